@@ -1,0 +1,41 @@
+// Structs shared with Rust: mirrored field for field in src/gpu_types.rs, every
+// field a vec4 so both sides agree without padding rules (checked by tests/layout.rs).
+
+const LIGHT_DIRECTIONAL: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const CONE_HARD: u32 = 0u;
+const CONE_SMOOTH: u32 = 1u;
+const SPECULAR_PHONG: u32 = 0u;
+const SPECULAR_BLINN: u32 = 1u;
+const GAMMA_POWER: u32 = 0u;
+const GAMMA_NONE: u32 = 1u;
+const GAMMA_SRGB: u32 = 2u;
+
+struct LightData {
+    // xyz: position (point, spot)
+    position: vec4<f32>,
+    // xyz: directional: unit vector toward the light; spot: unit cone axis
+    direction: vec4<f32>,
+    // rgb: color * intensity
+    radiance: vec4<f32>,
+    // constant, linear, quadratic
+    attenuation: vec4<f32>,
+    // cos(outer), 1 / (cos(inner) - cos(outer)), spot exponent
+    cone: vec4<f32>,
+    // x: LIGHT_*, y: CONE_*
+    kind: vec4<u32>,
+}
+
+struct SceneParams {
+    camera: vec4<f32>,
+    // rgb: emissive + ambient_scene * material.ambient
+    base: vec4<f32>,
+    diffuse: vec4<f32>,
+    // rgb: specular color, w: shininess
+    specular: vec4<f32>,
+    // x: exponent, y: scale (GAMMA_POWER)
+    gamma: vec4<f32>,
+    // x: SPECULAR_*, y: GAMMA_*, z: light count
+    modes: vec4<u32>,
+}

@@ -1,0 +1,77 @@
+//! Library errors. Input errors carry the file and the field path or line, so
+//! the binary can print one line a user can act on.
+
+use std::fmt;
+
+/// Every failure the library reports.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad user input: a scene field, a points row, a command-line value.
+    #[error("{0}")]
+    Input(InputError),
+    /// Reading or writing a file failed.
+    #[error("{file}: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// No GPU adapter could be found.
+    #[error(
+        "no GPU adapter found{detail}; install a Vulkan driver (on headless Linux, Mesa's lavapipe: \
+         `apt-get install mesa-vulkan-drivers`), or pick one with WGPU_BACKEND / WGPU_ADAPTER_NAME"
+    )]
+    NoAdapter { detail: String },
+    /// The device reported an error (validation, out of memory, device lost).
+    #[error("GPU error: {0}")]
+    Gpu(String),
+}
+
+impl Error {
+    /// True for errors caused by what the user typed or put in a file
+    /// (the binary exits with status 2 for these).
+    pub fn is_input(&self) -> bool {
+        matches!(self, Error::Input(_))
+    }
+
+    pub(crate) fn input(
+        file: impl Into<String>,
+        location: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::Input(InputError {
+            file: file.into(),
+            location: location.into(),
+            message: message.into(),
+        })
+    }
+
+    pub(crate) fn io(file: impl Into<String>, source: std::io::Error) -> Self {
+        Error::Io {
+            file: file.into(),
+            source,
+        }
+    }
+}
+
+/// `file: location: message`, e.g. `scene.json: lights[2].attenuation.quadratic: must be >= 0`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputError {
+    /// The file (or `command line`) the bad value came from.
+    pub file: String,
+    /// A field path (`lights[2].color`) or `line 7`; empty when the whole input is at fault.
+    pub location: String,
+    pub message: String,
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.location.is_empty() {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}: {}: {}", self.file, self.location, self.message)
+        }
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,63 @@
+//! `#[repr(C)]` mirrors of the structs in `shaders/types.wgsl`, field for field.
+//!
+//! Every field is 16 bytes (a vec4) so std140/std430 and Rust agree without padding
+//! rules; `tests/layout.rs` checks the offsets against naga's layouter, and the size
+//! asserts below catch a field added on one side only.
+
+use bytemuck::{Pod, Zeroable};
+
+/// `LightData.kind.x` values (mirrors `LIGHT_*` in types.wgsl).
+pub const LIGHT_DIRECTIONAL: u32 = 0;
+pub const LIGHT_POINT: u32 = 1;
+pub const LIGHT_SPOT: u32 = 2;
+/// `LightData.kind.y` values (mirrors `CONE_*`).
+pub const CONE_HARD: u32 = 0;
+pub const CONE_SMOOTH: u32 = 1;
+/// `SceneParams.modes.x` values (mirrors `SPECULAR_*`).
+pub const SPECULAR_PHONG: u32 = 0;
+pub const SPECULAR_BLINN: u32 = 1;
+/// `SceneParams.modes.y` values (mirrors `GAMMA_*`).
+pub const GAMMA_POWER: u32 = 0;
+pub const GAMMA_NONE: u32 = 1;
+pub const GAMMA_SRGB: u32 = 2;
+
+/// One light, with everything that is constant per light precomputed in f64 on the CPU.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightData {
+    /// xyz: position (point, spot). w: unused.
+    pub position: [f32; 4],
+    /// xyz: directional: the unit vector toward the light, `-normalize(direction)`;
+    /// spot: the unit cone axis `normalize(direction)`. w: unused.
+    pub direction: [f32; 4],
+    /// rgb: `color * intensity`. w: unused.
+    pub radiance: [f32; 4],
+    /// constant, linear, quadratic, unused.
+    pub attenuation: [f32; 4],
+    /// cos(outer), 1 / (cos(inner) - cos(outer)) for a smooth edge, spot exponent, unused.
+    pub cone: [f32; 4],
+    /// x: `LIGHT_*`, y: `CONE_*`, zw: unused.
+    pub kind: [u32; 4],
+}
+
+/// Scene-wide constants (a uniform buffer).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SceneParams {
+    /// xyz: camera position. w: unused.
+    pub camera: [f32; 4],
+    /// rgb: `emissive + ambient_scene * material.ambient`. w: unused.
+    pub base: [f32; 4],
+    /// rgb: material diffuse. w: unused.
+    pub diffuse: [f32; 4],
+    /// rgb: material specular. w: shininess.
+    pub specular: [f32; 4],
+    /// x: gamma exponent, y: gamma scale (for `GAMMA_POWER`). zw: unused.
+    pub gamma: [f32; 4],
+    /// x: `SPECULAR_*`, y: `GAMMA_*`, z: light count, w: unused.
+    pub modes: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<LightData>() == 96);
+const _: () = assert!(std::mem::size_of::<SceneParams>() == 96);
+const _: () = assert!(std::mem::align_of::<LightData>() == 4);

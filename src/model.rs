@@ -1,0 +1,161 @@
+//! What the lighting model derives from a scene once, on the CPU, in f64: the
+//! cone edges (shared by every evaluator, so all agree on which cones are hard) and
+//! the packed per-light constants the f32 paths consume.
+
+use glam::DVec3;
+
+use crate::gpu_types::*;
+use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone};
+
+/// A spot cone's edges as cosines.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpotEdges {
+    /// cos(outer): a point with cos_t >= this is inside a hard cone.
+    pub cos_outer: f64,
+    /// cos(inner) for a smooth edge, `None` for a hard one.
+    pub cos_inner: Option<f64>,
+}
+
+/// The cone's edges. The edge is smooth when `inner_deg < outer_deg`, unless the
+/// two cosines are so close that `1 / (cos_inner - cos_outer)` does not fit in f32
+/// (only angles within about 1e-17 rad of 0° or 180°): such an edge is sharper than
+/// f32 can resolve, and every evaluator treats it as hard, so none divides by a
+/// degenerate width.
+pub fn spot_edges(cone: &SpotCone) -> SpotEdges {
+    let cos_outer = f64::from(cone.outer_deg).to_radians().cos();
+    let cos_inner = cone
+        .inner_deg
+        .filter(|&inner| inner < cone.outer_deg)
+        .map(|inner| f64::from(inner).to_radians().cos())
+        .filter(|&ci| ci > cos_outer && 1.0 / (ci - cos_outer) <= f64::from(f32::MAX));
+    SpotEdges {
+        cos_outer,
+        cos_inner,
+    }
+}
+
+fn dvec3(v: [f32; 3]) -> DVec3 {
+    DVec3::new(v[0].into(), v[1].into(), v[2].into())
+}
+
+fn vec4(v: DVec3, w: f64) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+fn attenuation4(a: &Attenuation) -> [f32; 4] {
+    let Attenuation::Polynomial {
+        constant,
+        linear,
+        quadratic,
+    } = *a;
+    [constant, linear, quadratic, 0.0]
+}
+
+/// The scene as the f32 evaluators (cpu and gpu) see it: the same bytes for both.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PackedScene {
+    pub params: SceneParams,
+    /// One entry per scene light, in scene order.
+    pub lights: Vec<LightData>,
+}
+
+impl PackedScene {
+    pub fn new(scene: &Scene) -> PackedScene {
+        let m = &scene.material;
+        let base = dvec3(m.emissive) + dvec3(scene.ambient) * dvec3(m.ambient);
+        let (gamma, gamma_mode) = match scene.gamma {
+            Gamma::Power { exponent, scale } => ([exponent, scale, 0.0, 0.0], GAMMA_POWER),
+            Gamma::None => ([0.0; 4], GAMMA_NONE),
+            Gamma::Srgb => ([0.0; 4], GAMMA_SRGB),
+        };
+        let specular_mode = match scene.specular_model {
+            SpecularModel::Phong => SPECULAR_PHONG,
+            SpecularModel::Blinn => SPECULAR_BLINN,
+        };
+        let params = SceneParams {
+            camera: vec4(dvec3(scene.camera), 0.0),
+            base: vec4(base, 0.0),
+            diffuse: vec4(dvec3(m.diffuse), 0.0),
+            specular: vec4(dvec3(m.specular), m.shininess.into()),
+            gamma,
+            modes: [
+                specular_mode,
+                gamma_mode,
+                u32::try_from(scene.lights.len()).unwrap_or(u32::MAX),
+                0,
+            ],
+        };
+        let lights = scene
+            .lights
+            .iter()
+            .map(|light| {
+                let radiance = vec4(dvec3(light.color) * f64::from(light.intensity), 0.0);
+                match &light.source {
+                    LightSource::Directional { direction } => LightData {
+                        direction: vec4(-dvec3(*direction).normalize(), 0.0),
+                        radiance,
+                        kind: [LIGHT_DIRECTIONAL, CONE_HARD, 0, 0],
+                        ..LightData::default()
+                    },
+                    LightSource::Point {
+                        position,
+                        attenuation,
+                    } => LightData {
+                        position: vec4(dvec3(*position), 0.0),
+                        radiance,
+                        attenuation: attenuation4(attenuation),
+                        kind: [LIGHT_POINT, CONE_HARD, 0, 0],
+                        ..LightData::default()
+                    },
+                    LightSource::Spot {
+                        position,
+                        direction,
+                        attenuation,
+                        cone,
+                    } => {
+                        let edges = spot_edges(cone);
+                        let (inv_width, profile) = match edges.cos_inner {
+                            Some(ci) => (1.0 / (ci - edges.cos_outer), CONE_SMOOTH),
+                            None => (0.0, CONE_HARD),
+                        };
+                        LightData {
+                            position: vec4(dvec3(*position), 0.0),
+                            direction: vec4(dvec3(*direction).normalize(), 0.0),
+                            radiance,
+                            attenuation: attenuation4(attenuation),
+                            cone: [edges.cos_outer as f32, inv_width as f32, cone.exponent, 0.0],
+                            kind: [LIGHT_SPOT, profile, 0, 0],
+                        }
+                    }
+                }
+            })
+            .collect();
+        PackedScene { params, lights }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cone_edges_follow_inner_and_outer() {
+        let cone = |outer_deg, inner_deg| SpotCone {
+            outer_deg,
+            inner_deg,
+            exponent: 0.0,
+        };
+        let hard = spot_edges(&cone(30.0, None));
+        assert_eq!(hard.cos_outer, 30f64.to_radians().cos());
+        assert_eq!(hard.cos_inner, None);
+        // inner >= outer is a hard cone.
+        assert_eq!(spot_edges(&cone(30.0, Some(30.0))).cos_inner, None);
+        assert_eq!(spot_edges(&cone(30.0, Some(40.0))).cos_inner, None);
+        assert_eq!(
+            spot_edges(&cone(30.0, Some(25.0))).cos_inner,
+            Some(25f64.to_radians().cos())
+        );
+        // Distinct f32 angles whose f64 cosines coincide (both round to 1.0) are hard.
+        assert_eq!(spot_edges(&cone(1e-9, Some(0.0))).cos_inner, None);
+    }
+}

@@ -1,0 +1,206 @@
+//! Points (position + normal) and the points CSV format.
+
+use std::io::BufRead;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// The CSV header every points file starts with.
+pub const POINTS_HEADER: &str = "x,y,z,nx,ny,nz";
+const FIELDS: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
+
+/// Points to light, stored as vec4 (w = 0) so they upload to the GPU without a copy.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Points {
+    pub positions: Vec<[f32; 4]>,
+    /// Not necessarily unit length: every evaluator normalizes.
+    pub normals: Vec<[f32; 4]>,
+}
+
+impl Points {
+    pub fn with_capacity(n: usize) -> Points {
+        Points {
+            positions: Vec::with_capacity(n),
+            normals: Vec::with_capacity(n),
+        }
+    }
+
+    pub fn push(&mut self, position: [f32; 3], normal: [f32; 3]) {
+        let [x, y, z] = position;
+        let [nx, ny, nz] = normal;
+        self.positions.push([x, y, z, 0.0]);
+        self.normals.push([nx, ny, nz, 0.0]);
+    }
+
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Every `step`-th point, starting at 0 (a subsample for checks against the reference).
+    pub fn every(&self, step: usize) -> Points {
+        let step = step.max(1);
+        Points {
+            positions: self.positions.iter().step_by(step).copied().collect(),
+            normals: self.normals.iter().step_by(step).copied().collect(),
+        }
+    }
+
+    /// Reads a points CSV file.
+    pub fn from_csv_file(path: &Path) -> Result<Points> {
+        let label = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
+        Points::from_csv(std::io::BufReader::new(file), &label)
+    }
+
+    /// Reads points CSV (`x,y,z,nx,ny,nz` header, one point per row); `file` names
+    /// the source in errors. Blank lines are skipped; values are rounded to f32 and
+    /// must be finite.
+    pub fn from_csv(mut reader: impl BufRead, file: &str) -> Result<Points> {
+        let mut points = Points::default();
+        let mut line = String::new();
+        let mut number = 0usize;
+        let mut seen_header = false;
+        loop {
+            line.clear();
+            number += 1;
+            let read = reader.read_line(&mut line).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::InvalidData {
+                    Error::input(file, format!("line {number}"), "not valid UTF-8")
+                } else {
+                    Error::io(file, e)
+                }
+            })?;
+            if read == 0 {
+                break;
+            }
+            let mut text = line.trim_end_matches(['\n', '\r']);
+            if number == 1 {
+                text = text.strip_prefix('\u{feff}').unwrap_or(text);
+            }
+            if text.trim().is_empty() {
+                continue;
+            }
+            if !seen_header {
+                let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+                if fields != FIELDS {
+                    return Err(Error::input(
+                        file,
+                        format!("line {number}"),
+                        format!(
+                            "expected the header `{POINTS_HEADER}`, found `{}`",
+                            clip(text)
+                        ),
+                    ));
+                }
+                seen_header = true;
+                continue;
+            }
+            let row = parse_row(text)
+                .map_err(|message| Error::input(file, format!("line {number}"), message))?;
+            points.push([row[0], row[1], row[2]], [row[3], row[4], row[5]]);
+        }
+        if !seen_header {
+            return Err(Error::input(
+                file,
+                "",
+                format!("empty file (expected the header `{POINTS_HEADER}`)"),
+            ));
+        }
+        Ok(points)
+    }
+}
+
+fn clip(text: &str) -> String {
+    if text.len() > 60 {
+        format!("{}…", &text[..text.floor_char_boundary(60)])
+    } else {
+        text.to_string()
+    }
+}
+
+fn parse_row(text: &str) -> std::result::Result<[f32; 6], String> {
+    let mut row = [0f32; 6];
+    let mut fields = text.split(',');
+    for (i, name) in FIELDS.iter().enumerate() {
+        let Some(raw) = fields.next() else {
+            return Err(format!(
+                "expected 6 values ({POINTS_HEADER}), found {}",
+                text.split(',').count()
+            ));
+        };
+        let raw = raw.trim();
+        // Parsed straight to f32, so the decimal value is rounded once.
+        let v: f32 = raw
+            .parse()
+            .map_err(|_| format!("{name}: `{}` is not a number", clip(raw)))?;
+        if !v.is_finite() {
+            return Err(format!(
+                "{name}: `{}` is not finite in f32 (magnitude must be <= {:e})",
+                clip(raw),
+                f32::MAX
+            ));
+        }
+        row[i] = v;
+    }
+    if fields.next().is_some() {
+        return Err(format!(
+            "expected 6 values ({POINTS_HEADER}), found {}",
+            text.split(',').count()
+        ));
+    }
+    Ok(row)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Points> {
+        Points::from_csv(text.as_bytes(), "p.csv")
+    }
+
+    #[test]
+    fn reads_rows_in_order_with_crlf_bom_and_blank_lines() {
+        let p =
+            parse("\u{feff}x,y,z,nx,ny,nz\r\n1,2,3,0,0,1\r\n\r\n-4.5, 5e-3 ,6,1,0,0\n").unwrap();
+        assert_eq!(
+            p.positions,
+            vec![[1.0, 2.0, 3.0, 0.0], [-4.5, 5e-3, 6.0, 0.0]]
+        );
+        assert_eq!(p.normals, vec![[0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0]]);
+        assert!(parse("x,y,z,nx,ny,nz\n").unwrap().is_empty());
+    }
+
+    #[test]
+    fn errors_name_the_line_and_field() {
+        let e = |t: &str| parse(t).unwrap_err().to_string();
+        assert_eq!(
+            e("x,y,z,nx,ny,nz\n1,2,3,0,0,1\n1,2,3,0,zero,1\n"),
+            "p.csv: line 3: ny: `zero` is not a number"
+        );
+        assert_eq!(
+            e("x,y,z,nx,ny,nz\n1,2,3,0,0\n"),
+            "p.csv: line 2: expected 6 values (x,y,z,nx,ny,nz), found 5"
+        );
+        assert_eq!(
+            e("x,y,z,nx,ny,nz\n1,2,3,0,0,1,7\n"),
+            "p.csv: line 2: expected 6 values (x,y,z,nx,ny,nz), found 7"
+        );
+        assert!(e("x,y,z,nx,ny,nz\n1,2,NaN,0,0,1\n")
+            .starts_with("p.csv: line 2: z: `NaN` is not finite"));
+        assert!(e("x,y,z,nx,ny,nz\n1e39,2,3,0,0,1\n")
+            .starts_with("p.csv: line 2: x: `1e39` is not finite"));
+        assert_eq!(
+            e("a,b\n"),
+            "p.csv: line 1: expected the header `x,y,z,nx,ny,nz`, found `a,b`"
+        );
+        assert_eq!(
+            e(""),
+            "p.csv: empty file (expected the header `x,y,z,nx,ny,nz`)"
+        );
+    }
+}

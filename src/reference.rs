@@ -1,0 +1,178 @@
+//! The f64 reference evaluator: the oracle every other path is measured against.
+//!
+//! Written for clarity, straight from the formulas (README, "The lighting model"),
+//! from the scene types rather than the packed f32 constants. Inputs are the f32
+//! values read from the files, widened to f64, so a measured difference is the
+//! other evaluator's error alone. The function names match `shaders/lighting.wgsl`.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::model::spot_edges;
+use crate::points::Points;
+use crate::scene::{Attenuation, Gamma, Light, LightSource, Scene, SpecularModel, SpotCone};
+
+fn dvec3(v: [f32; 3]) -> DVec3 {
+    DVec3::new(v[0].into(), v[1].into(), v[2].into())
+}
+
+/// x / |x|, or zero for the zero vector.
+pub fn safe_normalize(x: DVec3) -> DVec3 {
+    let len = x.length();
+    if len > 0.0 {
+        x / len
+    } else {
+        DVec3::ZERO
+    }
+}
+
+/// x^e with 0^0 = 1 and x <= 0 giving 0 for e > 0.
+pub fn pow0(x: f64, e: f64) -> f64 {
+    if e == 0.0 {
+        1.0
+    } else if x <= 0.0 {
+        0.0
+    } else {
+        x.powf(e)
+    }
+}
+
+/// 1 / (k_c + k_l·d + k_q·d²).
+pub fn attenuation(a: &Attenuation, d: f64) -> f64 {
+    let Attenuation::Polynomial {
+        constant,
+        linear,
+        quadratic,
+    } = *a;
+    let (kc, kl, kq) = (f64::from(constant), f64::from(linear), f64::from(quadratic));
+    1.0 / (kc + kl * d + kq * d * d)
+}
+
+/// GLSL/WGSL smoothstep: t²(3 − 2t), t = clamp((x − e0)/(e1 − e0), 0, 1).
+pub fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The cone factor for cos_t = cos(angle between the cone axis and the ray to the point).
+pub fn spot_factor(cone: &SpotCone, cos_t: f64) -> f64 {
+    let edges = spot_edges(cone);
+    let f = match edges.cos_inner {
+        Some(cos_inner) => smoothstep(edges.cos_outer, cos_inner, cos_t),
+        // On the cone itself the point is lit.
+        None if cos_t >= edges.cos_outer => 1.0,
+        None => 0.0,
+    };
+    let e = f64::from(cone.exponent);
+    if e != 0.0 {
+        f * pow0(cos_t.max(0.0), e)
+    } else {
+        f
+    }
+}
+
+/// The specular factor s (used only where n·l > 0).
+pub fn specular_term(scene: &Scene, n: DVec3, l: DVec3, v: DVec3) -> f64 {
+    let x = match scene.specular_model {
+        // reflect(−l, n) = −l − 2 (n·(−l)) n
+        SpecularModel::Phong => (-l + 2.0 * n.dot(l) * n).dot(v),
+        SpecularModel::Blinn => n.dot(safe_normalize(l + v)),
+    };
+    pow0(x.max(0.0), scene.material.shininess.into())
+}
+
+/// diffuse·max(n·l, 0) + specular·s, zero where n·l <= 0.
+pub fn surface_response(scene: &Scene, n: DVec3, l: DVec3, v: DVec3) -> DVec3 {
+    let ndl = n.dot(l);
+    if ndl <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let m = &scene.material;
+    dvec3(m.diffuse) * ndl + dvec3(m.specular) * specular_term(scene, n, l, v)
+}
+
+/// att · spot · color · intensity · (diffuse·max(n·l,0) + specular·s).
+pub fn light_contribution(scene: &Scene, light: &Light, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
+    let radiance = dvec3(light.color) * f64::from(light.intensity);
+    let (l, att, spot) = match &light.source {
+        LightSource::Directional { direction } => (-dvec3(*direction).normalize(), 1.0, 1.0),
+        LightSource::Point {
+            position,
+            attenuation: a,
+        } => {
+            let w = dvec3(*position) - p;
+            let d = w.length();
+            if d == 0.0 {
+                return DVec3::ZERO;
+            }
+            (w / d, attenuation(a, d), 1.0)
+        }
+        LightSource::Spot {
+            position,
+            direction,
+            attenuation: a,
+            cone,
+        } => {
+            let w = dvec3(*position) - p;
+            let d = w.length();
+            if d == 0.0 {
+                return DVec3::ZERO;
+            }
+            let l = w / d;
+            let cos_t = (-l).dot(dvec3(*direction).normalize());
+            (l, attenuation(a, d), spot_factor(cone, cos_t))
+        }
+    };
+    att * spot * radiance * surface_response(scene, n, l, v)
+}
+
+/// IEC 61966-2-1 encoding of x clamped to [0, 1].
+pub fn srgb_encode(x: f64) -> f64 {
+    let c = x.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+pub fn apply_gamma(gamma: &Gamma, c: DVec3) -> DVec3 {
+    match *gamma {
+        Gamma::Power { exponent, scale } => {
+            let (g, a) = (f64::from(exponent), f64::from(scale));
+            a * DVec3::new(pow0(c.x, g), pow0(c.y, g), pow0(c.z, g))
+        }
+        Gamma::None => c,
+        Gamma::Srgb => DVec3::new(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z)),
+    }
+}
+
+/// The lit, gamma-encoded color of point p with (unnormalized) normal n_raw.
+pub fn shade_point(scene: &Scene, p: DVec3, n_raw: DVec3) -> DVec3 {
+    let m = &scene.material;
+    let n = safe_normalize(n_raw);
+    let v = safe_normalize(dvec3(scene.camera) - p);
+    let mut color = dvec3(m.emissive) + dvec3(scene.ambient) * dvec3(m.ambient);
+    for light in &scene.lights {
+        color += light_contribution(scene, light, p, n, v);
+    }
+    apply_gamma(&scene.gamma, color)
+}
+
+fn xyz(v: [f32; 4]) -> DVec3 {
+    DVec3::new(v[0].into(), v[1].into(), v[2].into())
+}
+
+/// The reference color of point `i`.
+pub fn shade_index(scene: &Scene, points: &Points, i: usize) -> [f64; 3] {
+    shade_point(scene, xyz(points.positions[i]), xyz(points.normals[i])).to_array()
+}
+
+/// Evaluates every point (in parallel over points; each point is scalar f64).
+pub fn evaluate(scene: &Scene, points: &Points) -> Vec<[f64; 3]> {
+    (0..points.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| shade_index(scene, points, i))
+        .collect()
+}

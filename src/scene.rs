@@ -1,0 +1,721 @@
+//! The scene file: types, defaults, and validation with field paths.
+//!
+//! The JSON is walked by hand rather than through `#[derive(Deserialize)]` so that
+//! every error names the exact field (`lights[2].attenuation.quadratic`), including
+//! inside tagged variants, where serde's derived errors lose the path. Every number
+//! is rounded to f32 when read, for every backend (the reference widens those f32
+//! values to f64), so measured differences are the evaluators' alone.
+
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use crate::error::{Error, Result};
+
+/// A scene: camera, material, lights and output transfer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Eye position; the view vector is `normalize(camera - p)`.
+    pub camera: [f32; 3],
+    /// Scene ambient light, multiplied by `material.ambient`.
+    pub ambient: [f32; 3],
+    pub material: Material,
+    pub specular_model: SpecularModel,
+    pub gamma: Gamma,
+    pub lights: Vec<Light>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    pub ambient: [f32; 3],
+    pub diffuse: [f32; 3],
+    pub specular: [f32; 3],
+    pub emissive: [f32; 3],
+    /// Phong/Blinn exponent; 0 means the specular term is 1 wherever n·l > 0.
+    pub shininess: f32,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            ambient: [1.0; 3],
+            diffuse: [1.0; 3],
+            specular: [0.0; 3],
+            emissive: [0.0; 3],
+            shininess: 32.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SpecularModel {
+    /// The lecture's: `max(reflect(-l, n)·v, 0)^shininess`.
+    #[default]
+    Phong,
+    /// OpenGL fixed-function with a local viewer: `max(n·normalize(l + v), 0)^shininess`.
+    Blinn,
+}
+
+/// Output transfer applied per channel to the linear color.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Gamma {
+    /// The lecture's `I_out = A·I_in^γ`.
+    Power { exponent: f32, scale: f32 },
+    /// Linear output.
+    None,
+    /// The IEC 61966-2-1 piecewise curve on x clamped to [0, 1].
+    Srgb,
+}
+
+impl Default for Gamma {
+    fn default() -> Self {
+        Gamma::Power {
+            exponent: (1.0 / 2.2) as f32,
+            scale: 1.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    pub color: [f32; 3],
+    pub intensity: f32,
+    pub source: LightSource,
+}
+
+/// What kind of light, with its geometry. New kinds are new variants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LightSource {
+    /// `direction` is the way the light travels (as in glTF); not necessarily unit length.
+    Directional { direction: [f32; 3] },
+    Point {
+        position: [f32; 3],
+        attenuation: Attenuation,
+    },
+    Spot {
+        position: [f32; 3],
+        /// The cone axis, the way the light travels; not necessarily unit length.
+        direction: [f32; 3],
+        attenuation: Attenuation,
+        cone: SpotCone,
+    },
+}
+
+impl LightSource {
+    /// The scene-file name of this kind.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            LightSource::Directional { .. } => "directional",
+            LightSource::Point { .. } => "point",
+            LightSource::Spot { .. } => "spot",
+        }
+    }
+}
+
+/// Distance attenuation. A tagged value (`"model"`, default `polynomial`) so that
+/// other models can be added without breaking existing files.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attenuation {
+    /// `1 / (constant + linear·d + quadratic·d²)`.
+    Polynomial {
+        constant: f32,
+        linear: f32,
+        quadratic: f32,
+    },
+}
+
+impl Default for Attenuation {
+    fn default() -> Self {
+        Attenuation::Polynomial {
+            constant: 1.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        }
+    }
+}
+
+/// A spot light's cone, in degrees from the axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpotCone {
+    pub outer_deg: f32,
+    /// With `inner_deg < outer_deg` the edge is smooth (smoothstep between the cosines);
+    /// absent, or `>= outer_deg`, the cone is hard.
+    pub inner_deg: Option<f32>,
+    /// OpenGL's GL_SPOT_EXPONENT: `spot *= max(cos_t, 0)^exponent` when non-zero.
+    pub exponent: f32,
+}
+
+impl Scene {
+    /// Reads and validates a scene file. Errors name the file and the field.
+    pub fn from_file(path: &Path) -> Result<Scene> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(&label, e))?;
+        Scene::from_json(&text, &label)
+    }
+
+    /// Parses and validates scene JSON; `file` is the name used in error messages.
+    pub fn from_json(text: &str, file: &str) -> Result<Scene> {
+        let value: Value = serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
+        parse_scene(&value).map_err(|e| Error::input(file, e.path, e.message))
+    }
+}
+
+fn json_syntax_error(file: &str, e: &serde_json::Error) -> Error {
+    // serde_json appends " at line L column C"; move the position to the front.
+    let text = e.to_string();
+    let message = match text.rfind(" at line ") {
+        Some(i) => text[..i].to_string(),
+        None => text,
+    };
+    Error::input(
+        file,
+        format!("line {} column {}", e.line(), e.column()),
+        format!("invalid JSON: {message}"),
+    )
+}
+
+/// A validation failure before the file name is attached.
+struct FieldError {
+    path: String,
+    message: String,
+}
+
+type FieldResult<T> = std::result::Result<T, FieldError>;
+
+fn fail<T>(path: impl Into<String>, message: impl Into<String>) -> FieldResult<T> {
+    Err(FieldError {
+        path: path.into(),
+        message: message.into(),
+    })
+}
+
+/// Constraint on a number, checked after rounding to f32.
+#[derive(Clone, Copy)]
+enum Check {
+    Finite,
+    NonNegative,
+    Positive,
+    Range(f32, f32),
+}
+
+/// An object whose keys were checked against the allowed names.
+struct Obj<'a> {
+    map: &'a Map<String, Value>,
+    path: String,
+}
+
+impl<'a> Obj<'a> {
+    fn new(value: &'a Value, path: &str, allowed: &[&str]) -> FieldResult<Obj<'a>> {
+        let Value::Object(map) = value else {
+            return fail(
+                path,
+                format!("expected an object, found {}", describe(value)),
+            );
+        };
+        let obj = Obj {
+            map,
+            path: path.to_string(),
+        };
+        if let Some(key) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
+            return fail(
+                obj.child(key),
+                format!("unknown field (expected one of: {})", allowed.join(", ")),
+            );
+        }
+        Ok(obj)
+    }
+
+    fn child(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.path)
+        }
+    }
+
+    fn get(&self, key: &str) -> Option<&'a Value> {
+        self.map.get(key)
+    }
+
+    fn required(&self, key: &str) -> FieldResult<&'a Value> {
+        match self.get(key) {
+            Some(v) => Ok(v),
+            None if self.path.is_empty() => fail(key, "missing required field"),
+            None => fail(self.child(key), "missing required field"),
+        }
+    }
+
+    fn number(&self, key: &str, default: f32, check: Check) -> FieldResult<f32> {
+        match self.get(key) {
+            None => Ok(default),
+            Some(v) => number(v, &self.child(key), check),
+        }
+    }
+
+    fn vec3(&self, key: &str, default: [f32; 3], check: Check) -> FieldResult<[f32; 3]> {
+        match self.get(key) {
+            None => Ok(default),
+            Some(v) => vec3(v, &self.child(key), check),
+        }
+    }
+}
+
+fn describe(value: &Value) -> &'static str {
+    match value {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+fn number(value: &Value, path: &str, check: Check) -> FieldResult<f32> {
+    let Some(x) = value.as_f64() else {
+        return fail(
+            path,
+            format!("expected a number, found {}", describe(value)),
+        );
+    };
+    let v = x as f32;
+    if !v.is_finite() {
+        return fail(
+            path,
+            format!(
+                "{x:e} is out of f32 range (magnitude must be <= {:e})",
+                f32::MAX
+            ),
+        );
+    }
+    match check {
+        Check::Finite => {}
+        Check::NonNegative if v < 0.0 => return fail(path, "must be >= 0"),
+        Check::Positive if v <= 0.0 => return fail(path, "must be > 0"),
+        Check::Range(lo, hi) if !(lo..=hi).contains(&v) => {
+            return fail(path, format!("must be in [{lo}, {hi}]"))
+        }
+        _ => {}
+    }
+    Ok(v)
+}
+
+/// Reads `n` numbers from an array, with element paths like `camera[1]`.
+fn array(value: &Value, path: &str, lens: &[usize], check: Check) -> FieldResult<Vec<f32>> {
+    let expected = match lens {
+        [n] => format!("an array of {n} numbers"),
+        _ => format!(
+            "an array of {} numbers",
+            lens.iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(" or ")
+        ),
+    };
+    let Value::Array(items) = value else {
+        return fail(
+            path,
+            format!("expected {expected}, found {}", describe(value)),
+        );
+    };
+    if !lens.contains(&items.len()) {
+        return fail(
+            path,
+            format!("expected {expected}, found {} elements", items.len()),
+        );
+    }
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, v)| number(v, &format!("{path}[{i}]"), check))
+        .collect()
+}
+
+fn vec3(value: &Value, path: &str, check: Check) -> FieldResult<[f32; 3]> {
+    let v = array(value, path, &[3], check)?;
+    Ok([v[0], v[1], v[2]])
+}
+
+fn nonzero_direction(value: &Value, path: &str) -> FieldResult<[f32; 3]> {
+    let d = vec3(value, path, Check::Finite)?;
+    if d.iter().all(|&c| c == 0.0) {
+        return fail(path, "must not be zero-length");
+    }
+    Ok(d)
+}
+
+/// A point or spot light position: `[x, y, z]` or the lecture's homogeneous `[x, y, z, 1]`.
+fn position(value: &Value, path: &str, kind: &str) -> FieldResult<[f32; 3]> {
+    let v = array(value, path, &[3, 4], Check::Finite)?;
+    if v.len() == 4 && v[3] != 1.0 {
+        return fail(
+            format!("{path}[3]"),
+            format!(
+                "w must be 1 for a {kind} light (w = 0 is a light at infinity: use kind \"directional\")"
+            ),
+        );
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
+fn parse_scene(value: &Value) -> FieldResult<Scene> {
+    let root = Obj::new(
+        value,
+        "",
+        &[
+            "camera",
+            "ambient",
+            "material",
+            "specular_model",
+            "gamma",
+            "lights",
+        ],
+    )
+    .map_err(|e| {
+        if e.path.is_empty() {
+            FieldError {
+                path: String::new(),
+                message: format!("the scene must be a JSON object ({})", e.message),
+            }
+        } else {
+            e
+        }
+    })?;
+
+    let camera = root.vec3("camera", [0.0; 3], Check::Finite)?;
+    let ambient = root.vec3("ambient", [0.0; 3], Check::NonNegative)?;
+    let material = match root.get("material") {
+        None => Material::default(),
+        Some(v) => parse_material(v, "material")?,
+    };
+    let specular_model = match root.get("specular_model") {
+        None => SpecularModel::default(),
+        Some(Value::String(s)) if s == "phong" => SpecularModel::Phong,
+        Some(Value::String(s)) if s == "blinn" => SpecularModel::Blinn,
+        Some(v) => {
+            return fail(
+                "specular_model",
+                format!("expected \"phong\" or \"blinn\", found {}", show(v)),
+            )
+        }
+    };
+    let gamma = match root.get("gamma") {
+        None => Gamma::default(),
+        Some(v) => parse_gamma(v, "gamma")?,
+    };
+    let lights = match root.get("lights") {
+        None => Vec::new(),
+        Some(Value::Array(items)) => items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| parse_light(v, &format!("lights[{i}]")))
+            .collect::<FieldResult<Vec<_>>>()?,
+        Some(v) => {
+            return fail(
+                "lights",
+                format!("expected an array of lights, found {}", describe(v)),
+            )
+        }
+    };
+    Ok(Scene {
+        camera,
+        ambient,
+        material,
+        specular_model,
+        gamma,
+        lights,
+    })
+}
+
+/// A short rendering of a JSON value for messages.
+fn show(value: &Value) -> String {
+    let s = value.to_string();
+    if s.len() > 40 {
+        format!("{}…", &s[..s.floor_char_boundary(40)])
+    } else {
+        s
+    }
+}
+
+fn parse_material(value: &Value, path: &str) -> FieldResult<Material> {
+    let m = Obj::new(
+        value,
+        path,
+        &["ambient", "diffuse", "specular", "emissive", "shininess"],
+    )?;
+    let d = Material::default();
+    Ok(Material {
+        ambient: m.vec3("ambient", d.ambient, Check::NonNegative)?,
+        diffuse: m.vec3("diffuse", d.diffuse, Check::NonNegative)?,
+        specular: m.vec3("specular", d.specular, Check::NonNegative)?,
+        emissive: m.vec3("emissive", d.emissive, Check::NonNegative)?,
+        shininess: m.number("shininess", d.shininess, Check::NonNegative)?,
+    })
+}
+
+fn parse_gamma(value: &Value, path: &str) -> FieldResult<Gamma> {
+    match value {
+        Value::String(s) if s == "none" => Ok(Gamma::None),
+        Value::String(s) if s == "srgb" => Ok(Gamma::Srgb),
+        Value::Object(_) => {
+            let g = Obj::new(value, path, &["exponent", "scale"])?;
+            let Gamma::Power { exponent, scale } = Gamma::default() else {
+                unreachable!("the default gamma is a power law")
+            };
+            Ok(Gamma::Power {
+                exponent: g.number("exponent", exponent, Check::Positive)?,
+                scale: g.number("scale", scale, Check::Positive)?,
+            })
+        }
+        v => fail(
+            path,
+            format!(
+                "expected {{\"exponent\": g, \"scale\": A}}, \"none\" or \"srgb\", found {}",
+                show(v)
+            ),
+        ),
+    }
+}
+
+fn parse_attenuation(obj: &Obj, key: &str) -> FieldResult<Attenuation> {
+    let Some(value) = obj.get(key) else {
+        return Ok(Attenuation::default());
+    };
+    let path = obj.child(key);
+    let a = Obj::new(value, &path, &["model", "constant", "linear", "quadratic"])?;
+    match a.get("model") {
+        None => {}
+        Some(Value::String(s)) if s == "polynomial" => {}
+        Some(v) => {
+            return fail(
+                a.child("model"),
+                format!(
+                    "unknown attenuation model {} (expected \"polynomial\")",
+                    show(v)
+                ),
+            )
+        }
+    }
+    let Attenuation::Polynomial {
+        constant,
+        linear,
+        quadratic,
+    } = Attenuation::default();
+    let constant = a.number("constant", constant, Check::NonNegative)?;
+    let linear = a.number("linear", linear, Check::NonNegative)?;
+    let quadratic = a.number("quadratic", quadratic, Check::NonNegative)?;
+    if constant == 0.0 && linear == 0.0 && quadratic == 0.0 {
+        return fail(
+            path,
+            "constant, linear and quadratic are all 0 (the light would be infinitely bright)",
+        );
+    }
+    Ok(Attenuation::Polynomial {
+        constant,
+        linear,
+        quadratic,
+    })
+}
+
+const KINDS: &str = "\"directional\", \"point\" or \"spot\"";
+
+fn parse_light(value: &Value, path: &str) -> FieldResult<Light> {
+    let Value::Object(map) = value else {
+        return fail(
+            path,
+            format!("expected a light object, found {}", describe(value)),
+        );
+    };
+    let kind = match map.get("kind") {
+        Some(Value::String(s)) => s.as_str(),
+        Some(v) => {
+            return fail(
+                format!("{path}.kind"),
+                format!("expected {KINDS}, found {}", show(v)),
+            )
+        }
+        None => {
+            return fail(
+                format!("{path}.kind"),
+                format!("missing (expected {KINDS})"),
+            )
+        }
+    };
+    const COMMON: [&str; 3] = ["kind", "color", "intensity"];
+    let allowed: Vec<&str> = match kind {
+        "directional" => [&COMMON[..], &["direction", "position"]].concat(),
+        "point" => [&COMMON[..], &["position", "attenuation"]].concat(),
+        "spot" => [
+            &COMMON[..],
+            &[
+                "position",
+                "direction",
+                "attenuation",
+                "outer_deg",
+                "inner_deg",
+                "exponent",
+            ],
+        ]
+        .concat(),
+        other => {
+            return fail(
+                format!("{path}.kind"),
+                format!("unknown light kind \"{other}\" (expected {KINDS})"),
+            )
+        }
+    };
+    let obj = Obj::new(value, path, &allowed)?;
+    let color = obj.vec3("color", [1.0; 3], Check::NonNegative)?;
+    let intensity = obj.number("intensity", 1.0, Check::NonNegative)?;
+    let source = match kind {
+        "directional" => {
+            let direction = match (obj.get("direction"), obj.get("position")) {
+                (Some(_), Some(_)) => {
+                    return fail(
+                        path,
+                        "give either `direction` or the homogeneous `position` [x, y, z, 0], not both",
+                    )
+                }
+                (Some(d), None) => nonzero_direction(d, &obj.child("direction"))?,
+                (None, Some(p)) => {
+                    let p_path = obj.child("position");
+                    let v = array(p, &p_path, &[4], Check::Finite).map_err(|e| FieldError {
+                        message: format!(
+                            "{} (a directional light's position is homogeneous: [x, y, z, 0])",
+                            e.message
+                        ),
+                        ..e
+                    })?;
+                    if v[3] != 0.0 {
+                        return fail(
+                            format!("{p_path}[3]"),
+                            "w must be 0 for a directional light (w = 1 is a positioned light: use kind \"point\")",
+                        );
+                    }
+                    if v[..3].iter().all(|&c| c == 0.0) {
+                        return fail(p_path, "must not be zero-length");
+                    }
+                    // The light sits at infinity toward (x, y, z): it travels the other way.
+                    [-v[0], -v[1], -v[2]]
+                }
+                (None, None) => {
+                    return fail(
+                        path,
+                        "a directional light needs `direction` or the homogeneous `position` [x, y, z, 0]",
+                    )
+                }
+            };
+            LightSource::Directional { direction }
+        }
+        "point" => LightSource::Point {
+            position: position(obj.required("position")?, &obj.child("position"), kind)?,
+            attenuation: parse_attenuation(&obj, "attenuation")?,
+        },
+        _ => {
+            let outer_deg = number(
+                obj.required("outer_deg")?,
+                &obj.child("outer_deg"),
+                Check::Range(0.0, 180.0),
+            )?;
+            let inner_deg = match obj.get("inner_deg") {
+                None => None,
+                Some(v) => Some(number(
+                    v,
+                    &obj.child("inner_deg"),
+                    Check::Range(0.0, 180.0),
+                )?),
+            };
+            LightSource::Spot {
+                position: position(obj.required("position")?, &obj.child("position"), kind)?,
+                direction: nonzero_direction(obj.required("direction")?, &obj.child("direction"))?,
+                attenuation: parse_attenuation(&obj, "attenuation")?,
+                cone: SpotCone {
+                    outer_deg,
+                    inner_deg,
+                    exponent: obj.number("exponent", 0.0, Check::NonNegative)?,
+                },
+            }
+        }
+    };
+    Ok(Light {
+        color,
+        intensity,
+        source,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(json: &str) -> String {
+        Scene::from_json(json, "s.json").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn defaults_match_the_documented_ones() {
+        let s = Scene::from_json("{}", "s.json").unwrap();
+        assert_eq!(s.camera, [0.0; 3]);
+        assert_eq!(s.ambient, [0.0; 3]);
+        assert_eq!(s.material, Material::default());
+        assert_eq!(s.material.diffuse, [1.0; 3]);
+        assert_eq!(s.material.specular, [0.0; 3]);
+        assert_eq!(s.material.shininess, 32.0);
+        assert_eq!(s.specular_model, SpecularModel::Phong);
+        assert_eq!(
+            s.gamma,
+            Gamma::Power {
+                exponent: 1.0 / 2.2,
+                scale: 1.0
+            }
+        );
+        assert!(s.lights.is_empty());
+    }
+
+    #[test]
+    fn homogeneous_directional_position_points_away_from_the_light() {
+        let s = Scene::from_json(
+            r#"{"lights":[{"kind":"directional","position":[-1.0,0.5,0.5,0.0]}]}"#,
+            "s.json",
+        )
+        .unwrap();
+        assert_eq!(
+            s.lights[0].source,
+            LightSource::Directional {
+                direction: [1.0, -0.5, -0.5]
+            }
+        );
+        assert_eq!(s.lights[0].color, [1.0; 3]);
+        assert_eq!(s.lights[0].intensity, 1.0);
+    }
+
+    #[test]
+    fn messages_name_the_field_path() {
+        assert_eq!(
+            err(r#"{"lights":[{"kind":"point","position":[0,0,0],"attenuation":{"quadradic":1}}]}"#),
+            "s.json: lights[0].attenuation.quadradic: unknown field (expected one of: model, constant, linear, quadratic)"
+        );
+        assert_eq!(
+            err(r#"{"camera":[0,"x",0]}"#),
+            "s.json: camera[1]: expected a number, found a string"
+        );
+        assert_eq!(
+            err(r#"{"lights":[{"kind":"spot","position":[0,0,0],"direction":[0,-1,0]}]}"#),
+            "s.json: lights[0].outer_deg: missing required field"
+        );
+        assert_eq!(
+            err("[1]"),
+            "s.json: the scene must be a JSON object (expected an object, found an array)"
+        );
+        assert!(
+            err("{\"camera\": [0,0,\n0,]}").starts_with("s.json: line 2 column 3: invalid JSON:")
+        );
+    }
+
+    #[test]
+    fn f32_overflow_is_rejected_after_rounding() {
+        // 1e39 is a finite f64 but rounds to +inf in f32.
+        assert!(err(r#"{"camera":[1e39,0,0]}"#)
+            .starts_with("s.json: camera[0]: 1e39 is out of f32 range"));
+    }
+}

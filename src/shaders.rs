@@ -1,0 +1,23 @@
+//! The only place WGSL text is assembled. Plain WGSL joined with `concat!`, so every
+//! string shipped to the device is valid WGSL as is (validated by `tests/shaders.rs`).
+
+/// Shared struct definitions and constants (mirrors `gpu_types`).
+pub const TYPES: &str = include_str!("../shaders/types.wgsl");
+/// The lighting model's pure functions (mirrored by `cpu`).
+pub const LIGHTING: &str = include_str!("../shaders/lighting.wgsl");
+/// Scene bindings and the light loop.
+pub const SCENE: &str = include_str!("../shaders/scene.wgsl");
+
+/// The per-vertex kernel, entry point [`VERTEX_ENTRY`].
+pub const VERTEX: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/lighting.wgsl"),
+    include_str!("../shaders/scene.wgsl"),
+    include_str!("../shaders/vertex.wgsl"),
+);
+pub const VERTEX_ENTRY: &str = "shade_vertices";
+/// Must match `VERTEX_WORKGROUP` in vertex.wgsl (checked in tests/shaders.rs).
+pub const VERTEX_WORKGROUP: u32 = 64;
+
+/// Every complete shader module the crate ships: (name, source).
+pub const ALL: &[(&str, &str)] = &[("vertex", VERTEX)];
