@@ -74,4 +74,22 @@ impl fmt::Display for InputError {
     }
 }
 
+/// `text` cut to at most `max` characters, with an ellipsis when cut (for quoting
+/// user input in messages).
+pub(crate) fn clip(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        Some((i, _)) => format!("{}…", &text[..i]),
+        None => text.to_string(),
+    }
+}
+
+/// wgpu's multi-line error text ("…\n\nCaused by:\n  …") as one line.
+pub(crate) fn one_line(text: &str) -> String {
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && *l != "Caused by:")
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -11,9 +11,7 @@ use std::num::NonZeroU64;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use wgpu::util::DeviceExt;
-
-use crate::error::{Error, Result};
+use crate::error::{one_line, Error, Result};
 use crate::gpu_types::{LightData, SceneParams};
 use crate::model::PackedScene;
 use crate::points::Points;
@@ -95,12 +93,19 @@ impl Gpu {
         let sink = fault.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
             let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
-            slot.get_or_insert_with(|| e.to_string());
+            slot.get_or_insert_with(|| one_line(&e.to_string()));
         }));
         let sink = fault.clone();
         device.set_device_lost_callback(move |reason, message| {
             let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
-            slot.get_or_insert_with(|| format!("device lost ({reason:?}): {message}"));
+            slot.get_or_insert_with(|| {
+                let detail = if message.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {message}")
+                };
+                format!("device lost ({reason:?}){detail}; create a new Gpu to continue")
+            });
         });
 
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -185,6 +190,17 @@ impl Gpu {
             .max(1)
     }
 
+    /// An error caught by an error scope, as one line; a lost device is named as such
+    /// (its operations fail validation with less telling messages).
+    fn scope_error(&self, context: &str, e: wgpu::Error) -> Error {
+        // The device-lost callback runs during a poll.
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        if let Err(lost) = self.check_fault() {
+            return lost;
+        }
+        Error::Gpu(format!("{context}: {}", one_line(&e.to_string())))
+    }
+
     fn check_fault(&self) -> Result<()> {
         let slot = self.fault.lock().unwrap_or_else(|p| p.into_inner());
         match slot.as_ref() {
@@ -198,6 +214,24 @@ impl Gpu {
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| Error::Gpu(format!("waiting for the device failed: {e}")))?;
         self.check_fault()
+    }
+
+    /// A buffer holding `contents`. Not `DeviceExt::create_buffer_init`: that panics
+    /// when the device is lost, while `write_buffer` reports through error scopes.
+    fn filled_buffer(
+        &self,
+        label: &str,
+        contents: &[u8],
+        usage: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: contents.len() as u64,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.queue.write_buffer(&buffer, 0, contents);
+        buffer
     }
 
     /// Evaluates every point: upload, one dispatch, read back.
@@ -222,37 +256,32 @@ impl Gpu {
         }
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let params = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene params"),
-                contents: bytemuck::bytes_of(&packed.params),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
+        let params = self.filled_buffer(
+            "scene params",
+            bytemuck::bytes_of(&packed.params),
+            wgpu::BufferUsages::UNIFORM,
+        );
         // A zero-size binding is invalid: a scene without lights still binds one slot.
         let mut light_data = packed.lights.clone();
         if light_data.is_empty() {
             light_data.push(LightData::default());
         }
-        let lights = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("lights"),
-                contents: bytemuck::cast_slice(&light_data),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
+        let lights = self.filled_buffer(
+            "lights",
+            bytemuck::cast_slice(&light_data),
+            wgpu::BufferUsages::STORAGE,
+        );
         let chunk_points = self.chunk_points();
         let per_dim = limits.max_compute_workgroups_per_dimension;
         let mut chunks = Vec::new();
         for start in (0..points.len()).step_by(chunk_points) {
             let end = (start + chunk_points).min(points.len());
             let storage = |label, data: &[[f32; 4]]| {
-                self.device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some(label),
-                        contents: bytemuck::cast_slice(data),
-                        usage: wgpu::BufferUsages::STORAGE,
-                    })
+                self.filled_buffer(
+                    label,
+                    bytemuck::cast_slice(data),
+                    wgpu::BufferUsages::STORAGE,
+                )
             };
             let positions = storage("positions", &points.positions[start..end]);
             let normals = storage("normals", &points.normals[start..end]);
@@ -293,13 +322,11 @@ impl Gpu {
             mapped_at_creation: false,
         });
         if let Some(e) = pollster::block_on(validation.pop()) {
-            return Err(Error::Gpu(format!("uploading the scene failed: {e}")));
+            return Err(self.scope_error("uploading the scene failed", e));
         }
         if let Some(e) = pollster::block_on(oom.pop()) {
-            return Err(Error::Gpu(format!(
-                "out of device memory uploading {} points: {e}",
-                points.len()
-            )));
+            let context = format!("out of device memory uploading {} points", points.len());
+            return Err(self.scope_error(&context, e));
         }
         self.check_fault()?;
         Ok(VertexJob {
@@ -374,7 +401,7 @@ impl VertexJob<'_> {
         gpu.wait()?;
         let elapsed = start.elapsed();
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("dispatch failed: {e}")));
+            return Err(gpu.scope_error("dispatch failed", e));
         }
         Ok(elapsed)
     }

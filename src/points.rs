@@ -3,7 +3,7 @@
 use std::io::BufRead;
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::error::{clip, Error, Result};
 
 /// The CSV header every points file starts with.
 pub const POINTS_HEADER: &str = "x,y,z,nx,ny,nz";
@@ -92,7 +92,7 @@ impl Points {
                         format!("line {number}"),
                         format!(
                             "expected the header `{POINTS_HEADER}`, found `{}`",
-                            clip(text)
+                            clip(text, 60)
                         ),
                     ));
                 }
@@ -114,14 +114,6 @@ impl Points {
     }
 }
 
-fn clip(text: &str) -> String {
-    if text.len() > 60 {
-        format!("{}…", &text[..text.floor_char_boundary(60)])
-    } else {
-        text.to_string()
-    }
-}
-
 fn parse_row(text: &str) -> std::result::Result<[f32; 6], String> {
     let mut row = [0f32; 6];
     let mut fields = text.split(',');
@@ -136,11 +128,11 @@ fn parse_row(text: &str) -> std::result::Result<[f32; 6], String> {
         // Parsed straight to f32, so the decimal value is rounded once.
         let v: f32 = raw
             .parse()
-            .map_err(|_| format!("{name}: `{}` is not a number", clip(raw)))?;
+            .map_err(|_| format!("{name}: `{}` is not a number", clip(raw, 60)))?;
         if !v.is_finite() {
             return Err(format!(
                 "{name}: `{}` is not finite in f32 (magnitude must be <= {:e})",
-                clip(raw),
+                clip(raw, 60),
                 f32::MAX
             ));
         }

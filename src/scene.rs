@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
-use crate::error::{Error, Result};
+use crate::error::{clip, Error, Result};
 
 /// A scene: camera, material, lights and output transfer.
 #[derive(Debug, Clone, PartialEq)]
@@ -429,12 +429,7 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
 
 /// A short rendering of a JSON value for messages.
 fn show(value: &Value) -> String {
-    let s = value.to_string();
-    if s.len() > 40 {
-        format!("{}…", &s[..s.floor_char_boundary(40)])
-    } else {
-        s
-    }
+    clip(&value.to_string(), 40)
 }
 
 fn parse_material(value: &Value, path: &str) -> FieldResult<Material> {
@@ -665,7 +660,8 @@ mod tests {
         assert_eq!(
             s.gamma,
             Gamma::Power {
-                exponent: 1.0 / 2.2,
+                // the f32 nearest 1/2.2, not 1/2.2 computed in f32
+                exponent: (1.0f64 / 2.2) as f32,
                 scale: 1.0
             }
         );

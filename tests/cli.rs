@@ -1,0 +1,444 @@
+//! The `lightbench` command as a user runs it: bad input, `eval` on each backend,
+//! the no-adapter fallback and the main job.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use lightbench::{reference, Points, Scene};
+
+const POINTS: &str = "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0.5,-0.25,0.2,0.1,1\n-1,-1,0.5,0,1,1\n";
+
+fn lightbench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lightbench"))
+        .args(args)
+        .output()
+        .expect("run lightbench")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+struct Files {
+    dir: tempfile::TempDir,
+}
+
+impl Files {
+    fn new() -> Files {
+        Files {
+            dir: tempfile::tempdir().unwrap(),
+        }
+    }
+
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.dir.path().join(name)
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Runs `eval` on a scene text; asserts exit code 2, the exact one-line message
+/// after the file name, and that no output file appeared.
+fn assert_scene_rejected(scene: &str, message: &str) {
+    let f = Files::new();
+    let scene_path = f.write("scene.json", scene);
+    let points = f.write("p.csv", POINTS);
+    let out = f.path("out.csv");
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&scene_path),
+        "--points",
+        s(&points),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&out),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "scene {scene}\nstderr: {err}");
+    assert_eq!(
+        err.trim_end(),
+        format!("error: {}: {message}", scene_path.display()),
+        "scene {scene}"
+    );
+    assert!(!out.exists(), "an output file was written for a bad scene");
+    assert_eq!(
+        std::fs::read_dir(f.dir.path()).unwrap().count(),
+        2,
+        "stray files"
+    );
+}
+
+const POINT_LIGHT: &str = r#"{"kind":"point","position":[0,0,1]"#;
+
+#[test]
+fn unknown_fields_are_rejected_by_name() {
+    assert_scene_rejected(
+        &format!(r#"{{"lights":[{POINT_LIGHT},"attenuation":{{"quadradic":0.1}}}}]}}"#),
+        "lights[0].attenuation.quadradic: unknown field (expected one of: model, constant, linear, quadratic)",
+    );
+    assert_scene_rejected(
+        r#"{"camra":[0,0,0]}"#,
+        "camra: unknown field (expected one of: camera, ambient, material, specular_model, gamma, lights)",
+    );
+    assert_scene_rejected(
+        r#"{"lights":[{"kind":"directional","direction":[0,0,-1],"attenuation":{}}]}"#,
+        "lights[0].attenuation: unknown field (expected one of: kind, color, intensity, direction, position)",
+    );
+    assert_scene_rejected(
+        r#"{"lights":[{"kind":"sun","direction":[0,0,-1]}]}"#,
+        r#"lights[0].kind: unknown light kind "sun" (expected "directional", "point" or "spot")"#,
+    );
+}
+
+#[test]
+fn non_finite_numbers_are_rejected() {
+    // JSON has no NaN or infinity: a literal is a syntax error at its position.
+    assert_scene_rejected(
+        r#"{"camera":[0,NaN,0]}"#,
+        "line 1 column 14: invalid JSON: expected value",
+    );
+    // Finite in f64 but infinite once rounded to f32.
+    assert_scene_rejected(
+        r#"{"lights":[{"kind":"directional","direction":[0,0,-1],"intensity":1e39}]}"#,
+        "lights[0].intensity: 1e39 is out of f32 range (magnitude must be <= 3.4028235e38)",
+    );
+    assert_scene_rejected(
+        r#"{"ambient":[0,0,1e400]}"#,
+        "line 1 column 21: invalid JSON: number out of range",
+    );
+}
+
+#[test]
+fn negative_colors_intensities_and_coefficients_are_rejected() {
+    assert_scene_rejected(
+        r#"{"material":{"diffuse":[1,-0.5,1]}}"#,
+        "material.diffuse[1]: must be >= 0",
+    );
+    assert_scene_rejected(r#"{"ambient":[-1,0,0]}"#, "ambient[0]: must be >= 0");
+    assert_scene_rejected(
+        &format!(r#"{{"lights":[{POINT_LIGHT},"color":[1,1,-1]}}]}}"#),
+        "lights[0].color[2]: must be >= 0",
+    );
+    assert_scene_rejected(
+        &format!(r#"{{"lights":[{POINT_LIGHT},"intensity":-2}}]}}"#),
+        "lights[0].intensity: must be >= 0",
+    );
+    assert_scene_rejected(
+        &format!(
+            r#"{{"lights":[{{"kind":"directional","direction":[0,0,-1]}},{POINT_LIGHT},"attenuation":{{"linear":-0.1}}}}]}}"#
+        ),
+        "lights[1].attenuation.linear: must be >= 0",
+    );
+}
+
+#[test]
+fn all_zero_attenuation_is_rejected() {
+    assert_scene_rejected(
+        &format!(
+            r#"{{"lights":[{POINT_LIGHT},"attenuation":{{"constant":0,"linear":0,"quadratic":0}}}}]}}"#
+        ),
+        "lights[0].attenuation: constant, linear and quadratic are all 0 (the light would be infinitely bright)",
+    );
+}
+
+#[test]
+fn zero_length_directions_are_rejected() {
+    assert_scene_rejected(
+        r#"{"lights":[{"kind":"directional","direction":[0,0,0]}]}"#,
+        "lights[0].direction: must not be zero-length",
+    );
+    assert_scene_rejected(
+        r#"{"lights":[{"kind":"directional","position":[0,0,0,0]}]}"#,
+        "lights[0].position: must not be zero-length",
+    );
+    assert_scene_rejected(
+        r#"{"lights":[{"kind":"spot","position":[0,0,0],"direction":[0,0,0],"outer_deg":30}]}"#,
+        "lights[0].direction: must not be zero-length",
+    );
+}
+
+#[test]
+fn cone_angles_outside_0_to_180_are_rejected() {
+    let spot = |extra: &str| {
+        format!(
+            r#"{{"lights":[{{"kind":"spot","position":[0,0,0],"direction":[0,0,-1],{extra}}}]}}"#
+        )
+    };
+    assert_scene_rejected(
+        &spot(r#""outer_deg":181"#),
+        "lights[0].outer_deg: must be in [0, 180]",
+    );
+    assert_scene_rejected(
+        &spot(r#""outer_deg":-1"#),
+        "lights[0].outer_deg: must be in [0, 180]",
+    );
+    assert_scene_rejected(
+        &spot(r#""outer_deg":30,"inner_deg":200"#),
+        "lights[0].inner_deg: must be in [0, 180]",
+    );
+    assert_scene_rejected(
+        &spot(r#""outer_deg":30,"exponent":-1"#),
+        "lights[0].exponent: must be >= 0",
+    );
+}
+
+#[test]
+fn gamma_exponent_and_scale_must_be_positive() {
+    assert_scene_rejected(r#"{"gamma":{"exponent":0}}"#, "gamma.exponent: must be > 0");
+    assert_scene_rejected(
+        r#"{"gamma":{"exponent":2.2,"scale":-1}}"#,
+        "gamma.scale: must be > 0",
+    );
+    assert_scene_rejected(
+        r#"{"gamma":"linear"}"#,
+        r#"gamma: expected {"exponent": g, "scale": A}, "none" or "srgb", found "linear""#,
+    );
+}
+
+#[test]
+fn negative_shininess_is_rejected() {
+    assert_scene_rejected(
+        r#"{"material":{"shininess":-1}}"#,
+        "material.shininess: must be >= 0",
+    );
+}
+
+#[test]
+fn a_malformed_points_row_names_its_line() {
+    let f = Files::new();
+    let scene = f.write("s.json", "{}");
+    let points = f.write("p.csv", "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,2,three,0,0,1\n");
+    let out = f.path("out.csv");
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&scene),
+        "--points",
+        s(&points),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o).trim_end(),
+        format!(
+            "error: {}: line 3: z: `three` is not a number",
+            points.display()
+        )
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_missing_file_is_a_clear_error() {
+    let f = Files::new();
+    let points = f.write("p.csv", POINTS);
+    let missing = f.path("nope.json");
+    let o = lightbench(&["eval", "--scene", s(&missing), "--points", s(&points)]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.starts_with(&format!("error: {}: ", missing.display())),
+        "{err}"
+    );
+    assert!(err.contains("No such file"), "{err}");
+}
+
+/// Parses an `r,g,b` CSV.
+fn read_colors(text: &str) -> Vec<[f64; 3]> {
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("r,g,b"));
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+const SCENE: &str = r#"{"camera":[0,0,5],"ambient":[0.05,0.05,0.05],
+  "material":{"diffuse":[0.8,0.8,0.8],"specular":[1,1,1],"shininess":32},
+  "lights":[{"kind":"directional","direction":[0,-1,-1]},
+            {"kind":"point","position":[1,2,3],"attenuation":{"constant":1,"linear":0.1,"quadratic":0.01}},
+            {"kind":"spot","position":[0,4,0],"direction":[0,-1,0],"outer_deg":30,"inner_deg":25}]}"#;
+
+#[test]
+fn eval_on_every_backend_agrees_with_the_reference() {
+    let f = Files::new();
+    let scene_path = f.write("s.json", SCENE);
+    let mut r = common::rng(7);
+    let scene = Scene::from_json(SCENE, "s.json").unwrap();
+    let points = common::random_points(&mut r, &scene, 500);
+    let mut csv = String::from("x,y,z,nx,ny,nz\n");
+    for (p, n) in points.positions.iter().zip(&points.normals) {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            p[0], p[1], p[2], n[0], n[1], n[2]
+        ));
+    }
+    let points_path = f.write("p.csv", &csv);
+    // The CSV round-trips the f32 points exactly.
+    assert_eq!(Points::from_csv_file(&points_path).unwrap(), points);
+    let expected = reference::evaluate(&scene, &points);
+
+    let mut backends = vec!["reference", "cpu"];
+    if common::gpu("eval_on_every_backend_agrees_with_the_reference").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let out = f.path(&format!("{backend}.csv"));
+        let o = lightbench(&[
+            "eval",
+            "--scene",
+            s(&scene_path),
+            "--points",
+            s(&points_path),
+            "--backend",
+            backend,
+            "--out",
+            s(&out),
+        ]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let got = read_colors(&std::fs::read_to_string(&out).unwrap());
+        assert_eq!(got.len(), points.len(), "{backend}: one row per point");
+        for (i, (g, e)) in got.iter().zip(&expected).enumerate() {
+            for c in 0..3 {
+                if backend == "reference" {
+                    // Shortest round-trip f64 output parses back to the same value.
+                    assert_eq!(g[c], e[c], "reference row {i}");
+                } else {
+                    assert!(
+                        common::within_tolerance(g[c] as f32, e[c]),
+                        "{backend} row {i} channel {c}: {} vs {}",
+                        g[c],
+                        e[c]
+                    );
+                }
+            }
+        }
+    }
+    // Without --out the CSV goes to standard output.
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&scene_path),
+        "--points",
+        s(&points_path),
+        "--backend",
+        "reference",
+    ]);
+    assert!(o.status.success());
+    assert_eq!(read_colors(&String::from_utf8(o.stdout).unwrap()), expected);
+}
+
+/// An environment where wgpu finds no adapter: Linux has no Metal backend.
+fn no_adapter(cmd: &mut Command) -> &mut Command {
+    cmd.env("WGPU_BACKEND", "metal")
+        .env_remove("WGPU_ADAPTER_NAME")
+}
+
+#[test]
+#[cfg(target_os = "linux")]
+fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let points = f.write("p.csv", POINTS);
+    let o = no_adapter(Command::new(env!("CARGO_BIN_EXE_lightbench")).args([
+        "eval",
+        "--scene",
+        s(&scene),
+        "--points",
+        s(&points),
+    ]))
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("using the cpu backend"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(read_colors(&String::from_utf8(o.stdout).unwrap()).len(), 3);
+
+    // Asking for the GPU explicitly fails, saying how to get one.
+    let out = f.path("out.csv");
+    let o = no_adapter(Command::new(env!("CARGO_BIN_EXE_lightbench")).args([
+        "eval",
+        "--scene",
+        s(&scene),
+        "--points",
+        s(&points),
+        "--backend",
+        "gpu",
+        "--out",
+        s(&out),
+    ]))
+    .output()
+    .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("no GPU adapter found"), "{err}");
+    assert!(err.contains("apt-get install mesa-vulkan-drivers"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn bad_arguments_exit_with_2() {
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        "s.json",
+        "--points",
+        "p.csv",
+        "--backend",
+        "tpu",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("invalid value 'tpu'"));
+    let o = lightbench(&["--vertices", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = lightbench(&["--vertices", "many"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn main_job_reports_costs_and_errors() {
+    let o = lightbench(&["--vertices", "20000", "--runs", "1"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for row in ["directional", "point", "spot (smooth)", "fixed cost"] {
+        assert!(
+            out.contains(&format!("  {row} ")),
+            "missing row {row}:\n{out}"
+        );
+    }
+    // The default-scene error rows: max abs error within the agreement bound's scale.
+    let backends: Vec<&str> = if common::gpu("main_job_reports_costs_and_errors").is_some() {
+        vec!["cpu", "gpu"]
+    } else {
+        vec!["cpu"]
+    };
+    for backend in backends {
+        let line = out
+            .lines()
+            .rev()
+            .find(|l| l.trim_start().starts_with(&format!("{backend} ")))
+            .unwrap_or_else(|| panic!("no error row for {backend}:\n{out}"));
+        let max_abs: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+        assert!(max_abs < 1e-4, "{backend} max abs error {max_abs}:\n{out}");
+    }
+}

@@ -1,0 +1,237 @@
+//! Shared test helpers: the GPU (or a loud SKIP), seeded scene generators, and the
+//! agreement check with its worst-case report.
+#![allow(dead_code)] // each test binary uses a different subset
+
+use std::sync::OnceLock;
+
+use glam::DVec3;
+use lightbench::model::spot_edges;
+use lightbench::scene::{
+    Attenuation, Gamma, Light, LightSource, Material, Scene, SpecularModel, SpotCone,
+};
+use lightbench::{Gpu, Points};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The GPU shared by every test in this binary (created once), or `None` after a
+/// loud SKIP line. With `LIGHTBENCH_REQUIRE_GPU=1` a missing GPU fails the test.
+pub fn gpu(test: &str) -> Option<&'static Gpu> {
+    static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
+        Ok(gpu) => Some(gpu),
+        Err(e) => {
+            if std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("{test}: LIGHTBENCH_REQUIRE_GPU=1 but no GPU: {e}");
+            }
+            eprintln!("\n*** SKIP {test}: no GPU adapter ({e}) ***\n");
+            None
+        }
+    }
+}
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+fn unit(rng: &mut ChaCha8Rng) -> [f32; 3] {
+    [rng.random(), rng.random(), rng.random()]
+}
+
+fn in_box(rng: &mut ChaCha8Rng, half: f32) -> [f32; 3] {
+    [
+        rng.random_range(-half..half),
+        rng.random_range(-half..half),
+        rng.random_range(-half..half),
+    ]
+}
+
+fn direction(rng: &mut ChaCha8Rng) -> [f32; 3] {
+    loop {
+        let d = in_box(rng, 1.0);
+        if d.iter().map(|c| c * c).sum::<f32>() > 0.01 {
+            return d;
+        }
+    }
+}
+
+fn attenuation(rng: &mut ChaCha8Rng) -> Attenuation {
+    // Half the lights use the lecture's 1/(1 + k d²) or 1/(1 + k0 d + k1 d²); the rest
+    // any non-negative, not-all-zero coefficients (constant >= 0.1 keeps a light
+    // that sits right next to a point from dominating every scene).
+    Attenuation::Polynomial {
+        constant: if rng.random_bool(0.5) {
+            1.0
+        } else {
+            rng.random_range(0.1..2.0)
+        },
+        linear: if rng.random_bool(0.3) {
+            0.0
+        } else {
+            rng.random_range(0.0..0.5)
+        },
+        quadratic: rng.random_range(0.0..0.5),
+    }
+}
+
+/// A random valid scene: every light kind, both specular models, every gamma mode,
+/// 1–64 lights, shininess 0–256 (0 and 256 themselves included).
+pub fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
+    let n_lights = match rng.random_range(0..4) {
+        0 => 1,
+        1 => 64,
+        _ => rng.random_range(1..=64),
+    };
+    let lights = (0..n_lights)
+        .map(|_| {
+            let source = match rng.random_range(0..3) {
+                0 => LightSource::Directional {
+                    direction: direction(rng),
+                },
+                1 => LightSource::Point {
+                    position: in_box(rng, 4.0),
+                    attenuation: attenuation(rng),
+                },
+                _ => {
+                    let outer_deg = rng.random_range(10.0..80.0f32);
+                    let inner_deg = match rng.random_range(0..3) {
+                        0 => None,
+                        // inner >= outer: a hard cone written with both angles
+                        1 => Some(outer_deg + rng.random_range(0.0..10.0)),
+                        _ => Some(outer_deg - rng.random_range(5.0..outer_deg.min(30.0))),
+                    };
+                    LightSource::Spot {
+                        position: in_box(rng, 4.0),
+                        direction: direction(rng),
+                        attenuation: attenuation(rng),
+                        cone: SpotCone {
+                            outer_deg,
+                            inner_deg,
+                            exponent: if rng.random_bool(0.5) {
+                                0.0
+                            } else {
+                                rng.random_range(0.0..16.0)
+                            },
+                        },
+                    }
+                }
+            };
+            Light {
+                color: unit(rng),
+                intensity: rng.random_range(0.0..2.0),
+                source,
+            }
+        })
+        .collect();
+    let shininess = match rng.random_range(0..5) {
+        0 => 0.0,
+        1 => 256.0,
+        _ => rng.random_range(0.0..256.0),
+    };
+    Scene {
+        camera: in_box(rng, 6.0),
+        ambient: unit(rng).map(|c| 0.2 * c),
+        material: Material {
+            ambient: unit(rng),
+            diffuse: unit(rng),
+            specular: unit(rng),
+            emissive: unit(rng).map(|c| if c < 0.5 { 0.0 } else { 0.1 * c }),
+            shininess,
+        },
+        specular_model: if rng.random_bool(0.5) {
+            SpecularModel::Phong
+        } else {
+            SpecularModel::Blinn
+        },
+        gamma: match rng.random_range(0..3) {
+            0 => Gamma::Power {
+                exponent: rng.random_range(0.3..2.5),
+                scale: rng.random_range(0.5..2.0),
+            },
+            1 => Gamma::None,
+            _ => Gamma::Srgb,
+        },
+        lights,
+    }
+}
+
+/// Random points in a box, with normals of random length and direction; a few
+/// degenerate ones: a zero normal, a point at the camera, a point at a light.
+pub fn random_points(rng: &mut ChaCha8Rng, scene: &Scene, n: usize) -> Points {
+    let mut points = Points::with_capacity(n);
+    for _ in 0..n {
+        let normal = direction(rng).map(|c| c * rng.random_range(0.5f32..4.0));
+        points.push(in_box(rng, 3.0), normal);
+    }
+    points.push(in_box(rng, 3.0), [0.0; 3]);
+    points.push(scene.camera, direction(rng));
+    if let Some(LightSource::Point { position, .. } | LightSource::Spot { position, .. }) = scene
+        .lights
+        .iter()
+        .map(|l| l.source)
+        .find(|s| matches!(s, LightSource::Point { .. } | LightSource::Spot { .. }))
+    {
+        points.push(position, direction(rng));
+    }
+    points
+}
+
+/// True when the point is within `tol` radians of a hard spot cone's edge, where a
+/// rounding error in cos_t legitimately flips the cone test.
+pub fn near_hard_cone_edge(scene: &Scene, p: [f32; 4], tol: f64) -> bool {
+    let p = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+    scene.lights.iter().any(|light| match &light.source {
+        LightSource::Spot {
+            position,
+            direction,
+            cone,
+            ..
+        } if spot_edges(cone).cos_inner.is_none() => {
+            let pos = DVec3::new(position[0].into(), position[1].into(), position[2].into());
+            let axis = DVec3::new(
+                direction[0].into(),
+                direction[1].into(),
+                direction[2].into(),
+            )
+            .normalize();
+            let ray = p - pos;
+            if ray.length() == 0.0 {
+                return false;
+            }
+            let angle = ray.normalize().dot(axis).clamp(-1.0, 1.0).acos();
+            (angle - f64::from(cone.outer_deg).to_radians()).abs() <= tol
+        }
+        _ => false,
+    })
+}
+
+/// The agreement bound of issue 2: |a − r| <= 1e-4·|r| + 1e-6 per channel.
+pub fn within_tolerance(a: f32, r: f64) -> bool {
+    (f64::from(a) - r).abs() <= 1e-4 * r.abs() + 1e-6
+}
+
+/// The worst channel of one comparison, for the failure message.
+#[derive(Debug, Clone, Default)]
+pub struct Worst {
+    pub ratio: f64,
+    pub what: String,
+}
+
+impl Worst {
+    /// Records the channel if its error/tolerance ratio is the worst seen.
+    pub fn see(&mut self, a: f32, r: f64, what: impl FnOnce() -> String) {
+        let allowed = 1e-4 * r.abs() + 1e-6;
+        let ratio = if a.is_finite() {
+            (f64::from(a) - r).abs() / allowed
+        } else {
+            f64::INFINITY
+        };
+        if ratio > self.ratio || (ratio.is_nan() && !self.ratio.is_nan()) {
+            self.ratio = ratio;
+            self.what = format!(
+                "{} got {a:e}, reference {r:e}, |diff| {:e}, allowed {allowed:e}",
+                what(),
+                (f64::from(a) - r).abs()
+            );
+        }
+    }
+}

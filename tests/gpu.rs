@@ -1,0 +1,133 @@
+//! GPU-path requirements: any point count (chunks and a 2-D grid), a caller's
+//! device, and device errors as `Err` rather than panics.
+
+mod common;
+
+use common::{gpu, within_tolerance, Worst};
+use lightbench::builtin::{default_scene, torus};
+use lightbench::{reference, Gpu, Points, Scene};
+
+/// Checks every `step`-th result against the reference.
+fn check_sample(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]], step: usize) {
+    assert_eq!(got.len(), points.len(), "{name}: one color per point");
+    let sample = points.every(step);
+    let expected = reference::evaluate(scene, &sample);
+    let mut worst = Worst::default();
+    for (k, e) in expected.iter().enumerate() {
+        let g = got[k * step];
+        for c in 0..3 {
+            worst.see(g[c], e[c], || {
+                format!("{name}: point {}, channel {c}:", k * step)
+            });
+            assert!(within_tolerance(g[c], e[c]), "{}", worst.what);
+        }
+    }
+}
+
+#[test]
+fn five_million_points_use_a_2d_grid_and_match_the_reference() {
+    let Some(gpu) = gpu("five_million_points") else {
+        return;
+    };
+    let n = 5_000_000;
+    let scene = default_scene();
+    let points = torus(n);
+    let job = gpu.upload(&scene, &points).unwrap();
+    // 5M points at 64 per workgroup need 78,125 workgroups: more than 65,535 in x.
+    assert!(n.div_ceil(64) > gpu.device().limits().max_compute_workgroups_per_dimension as usize);
+    job.dispatch().unwrap();
+    let got = job.read().unwrap();
+    check_sample("5M", &scene, &points, &got, 997);
+    // The tail of the last chunk and of the last row of workgroups is written too.
+    check_sample("5M tail", &scene, &points.every(1), &got, 1);
+}
+
+#[test]
+fn small_chunks_cover_every_point_in_order() {
+    if gpu("small_chunks").is_none() {
+        return;
+    }
+    let mut own = Gpu::new().unwrap();
+    // 10,007 points in chunks of 1,000: 11 chunks, the last one partial.
+    own.set_max_chunk_points(1000);
+    let scene = default_scene();
+    let points = torus(10_007);
+    let job = own.upload(&scene, &points).unwrap();
+    assert_eq!(job.chunks(), 11);
+    job.dispatch().unwrap();
+    check_sample("chunks", &scene, &points, &job.read().unwrap(), 1);
+}
+
+#[test]
+fn no_points_and_no_lights_are_fine() {
+    let Some(gpu) = gpu("no_points_and_no_lights") else {
+        return;
+    };
+    let scene = default_scene();
+    assert!(gpu.evaluate(&scene, &Points::default()).unwrap().is_empty());
+    let dark = Scene {
+        lights: Vec::new(),
+        ..scene
+    };
+    let points = torus(100);
+    check_sample(
+        "no lights",
+        &dark,
+        &points,
+        &gpu.evaluate(&dark, &points).unwrap(),
+        1,
+    );
+}
+
+#[test]
+fn a_callers_device_is_used_as_given() {
+    if gpu("a_callers_device").is_none() {
+        return;
+    }
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
+        &instance, None,
+    ))
+    .unwrap();
+    // Default limits, as a caller with its own renderer might have asked for.
+    let (device, queue) =
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let gpu = Gpu::from_device(device, queue, adapter.get_info()).unwrap();
+    // Default limits cap a storage binding at 128 MiB: 8 Mi points of 16 bytes.
+    assert!(gpu.chunk_points() <= (128 << 20) / 16);
+    let scene = default_scene();
+    let points = torus(5000);
+    check_sample(
+        "caller device",
+        &scene,
+        &points,
+        &gpu.evaluate(&scene, &points).unwrap(),
+        1,
+    );
+}
+
+#[test]
+fn a_lost_device_is_an_error_not_a_panic() {
+    if gpu("a_lost_device").is_none() {
+        return;
+    }
+    let gpu = Gpu::new().unwrap();
+    let scene = default_scene();
+    let points = torus(1000);
+    gpu.device().destroy();
+    let err = gpu
+        .evaluate(&scene, &points)
+        .expect_err("evaluating on a destroyed device must fail");
+    assert!(matches!(err, lightbench::Error::Gpu(_)), "{err}");
+    assert!(err.to_string().contains("device lost"), "{err}");
+    // A new evaluator works again.
+    let fresh = Gpu::new().unwrap();
+    check_sample(
+        "fresh",
+        &scene,
+        &points,
+        &fresh.evaluate(&scene, &points).unwrap(),
+        1,
+    );
+}
