@@ -23,7 +23,10 @@ pub fn gpu(test: &str) -> Option<&'static Gpu> {
             if std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() == Ok("1") {
                 panic!("{test}: LIGHTBENCH_REQUIRE_GPU=1 but no GPU: {e}");
             }
-            eprintln!("\n*** SKIP {test}: no GPU adapter ({e}) ***\n");
+            // Straight to the process's stderr: libtest captures `eprintln!` of
+            // passing tests, and a skip must be seen.
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "\n*** SKIP {test}: {e} ***\n");
             None
         }
     }
