@@ -26,8 +26,8 @@ struct Cli {
 
 #[derive(Args)]
 struct MainArgs {
-    /// Vertices of the procedural mesh.
-    #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 28)))]
+    /// Vertices of the procedural mesh (at most 2^26: the job holds ~100 bytes a vertex).
+    #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 26)))]
     vertices: u64,
     /// Timed runs per measurement (the median is reported).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]

@@ -149,12 +149,15 @@ impl Scene {
     /// Reads and validates a scene file. Errors name the file and the field.
     pub fn from_file(path: &Path) -> Result<Scene> {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(&label, e))?;
+        let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| Error::input(&label, "", format!("not valid UTF-8 ({e})")))?;
         Scene::from_json(&text, &label)
     }
 
     /// Parses and validates scene JSON; `file` is the name used in error messages.
     pub fn from_json(text: &str, file: &str) -> Result<Scene> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let value: Value = serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
         parse_scene(&value).map_err(|e| Error::input(file, e.path, e.message))
     }

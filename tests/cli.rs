@@ -244,6 +244,40 @@ fn a_malformed_points_row_names_its_line() {
 }
 
 #[test]
+fn a_scene_that_is_not_utf8_is_bad_input_and_a_bom_is_accepted() {
+    let f = Files::new();
+    let points = f.write("p.csv", POINTS);
+    let scene = f.path("latin1.json");
+    std::fs::write(&scene, b"{\"camera\": [0, 0, 0], \"x\xe9\": 1}").unwrap();
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&scene),
+        "--points",
+        s(&points),
+        "--backend",
+        "cpu",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with(&format!("error: {}: not valid UTF-8", scene.display())),
+        "{}",
+        stderr(&o)
+    );
+    let bom = f.write("bom.json", "\u{feff}{\"camera\": [0, 0, 1]}");
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&bom),
+        "--points",
+        s(&points),
+        "--backend",
+        "cpu",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
 fn a_missing_file_is_a_clear_error() {
     let f = Files::new();
     let points = f.write("p.csv", POINTS);
