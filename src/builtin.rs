@@ -3,10 +3,10 @@
 use crate::points::Points;
 use crate::scene::{Light, LightSource, Scene};
 
-/// The default scene's JSON (`scenes/default.json`): one light of each kind.
+/// The default scene's JSON (`scenes/default.json`).
 pub const DEFAULT_SCENE_JSON: &str = include_str!("../scenes/default.json");
 
-/// The default scene: one directional, one point and one smooth spot light.
+/// The default scene: a directional, a point, a smooth spot and a hard spot light.
 pub fn default_scene() -> Scene {
     Scene::from_json(DEFAULT_SCENE_JSON, "scenes/default.json")
         .expect("the embedded default scene is valid (checked by a unit test)")
@@ -100,10 +100,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn default_scene_parses_with_one_light_of_each_kind() {
+    fn default_scene_parses_with_every_light_kind() {
         let s = default_scene();
         let kinds: Vec<_> = s.lights.iter().map(|l| l.source.kind_name()).collect();
-        assert_eq!(kinds, ["directional", "point", "spot"]);
+        assert_eq!(kinds, ["directional", "point", "spot", "spot"]);
     }
 
     #[test]

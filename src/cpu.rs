@@ -5,6 +5,7 @@
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
+use crate::gbuffer::GBuffer;
 use crate::gpu_types::*;
 use crate::model::PackedScene;
 use crate::points::Points;
@@ -153,5 +154,21 @@ pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
         .zip(points.normals.par_iter())
         .with_min_len(1024)
         .map(|(p, n)| shade_point(scene, xyz(*p), xyz(*n)).to_array())
+        .collect()
+}
+
+/// Per-texel, as `shade_texels` in texel.wgsl: background texels (w = 0) are black.
+pub fn evaluate_texels(scene: &PackedScene, gbuffer: &GBuffer) -> Vec<[f32; 3]> {
+    gbuffer
+        .positions
+        .par_iter()
+        .zip(gbuffer.normals.par_iter())
+        .with_min_len(1024)
+        .map(|(p, n)| {
+            if p[3] == 0.0 {
+                return [0.0; 3];
+            }
+            shade_point(scene, xyz(*p), xyz(*n)).to_array()
+        })
         .collect()
 }

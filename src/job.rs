@@ -1,19 +1,25 @@
 //! The main job: what `lightbench` with no arguments measures and prints.
 //!
-//! Cost per vertex-light is marginal: (median time with K lights of one kind −
-//! median time with no lights) / (vertices · K), so loads, normalization, gamma
-//! and stores, which every kind pays once per vertex, are reported separately.
-//! Every timed result is also checked against the reference on a subsample.
+//! Cost per vertex-light (or texel-light) is marginal: (median time with K lights
+//! of one kind − median time with no lights) / (points · K), so loads,
+//! normalization, gamma and stores, which every kind pays once per point, are
+//! reported separately as the fixed cost. The per-texel domain evaluates the
+//! same points laid out as a G-buffer, so both domains are compared at equal
+//! counts. Every timed result is also checked against the reference.
 
 use std::fmt;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::accuracy::ErrorStats;
 use crate::builtin::{self, Kind};
 use crate::error::Result;
-use crate::gpu::{describe_adapter, Gpu};
+use crate::gbuffer::GBuffer;
+use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
+use crate::image::write_png;
 use crate::model::PackedScene;
 use crate::points::Points;
+use crate::render::{image_scene, shade_texels_8bit, Evaluator};
 use crate::scene::Scene;
 use crate::{cpu, reference};
 
@@ -27,6 +33,12 @@ pub struct MainJobOptions {
     pub runs: usize,
     /// Every `sample_step`-th vertex is checked against the reference.
     pub sample_step: usize,
+    /// Row width of the G-buffer the points are laid out in for the texel domain.
+    pub texel_width: u32,
+    /// Size of the rendered view of the default scene.
+    pub render_size: (u32, u32),
+    /// Where to write the rendered view (none: not written).
+    pub png: Option<PathBuf>,
 }
 
 impl Default for MainJobOptions {
@@ -36,6 +48,9 @@ impl Default for MainJobOptions {
             lights_per_kind: 8,
             runs: 5,
             sample_step: 128,
+            texel_width: 1024,
+            render_size: (1280, 720),
+            png: None,
         }
     }
 }
@@ -43,18 +58,39 @@ impl Default for MainJobOptions {
 /// One backend's measurement of one scene.
 #[derive(Debug, Clone, Copy)]
 pub struct Measured {
-    /// Median wall time of one evaluation of all vertices.
+    /// Median wall time of one evaluation of all points.
     pub median: Duration,
-    /// Error against the reference on the subsample.
+    /// Error against the reference (on the subsample, or on every texel of a render).
     pub error: ErrorStats,
 }
 
-/// Marginal cost of one light kind.
-#[derive(Debug, Clone)]
-pub struct KindCost {
-    pub kind: Kind,
+/// cpu and (when there is one) gpu measurements of one scene.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair {
     pub cpu: Measured,
     pub gpu: Option<Measured>,
+}
+
+/// One domain's costs: the no-light baseline and each kind with K lights.
+#[derive(Debug, Clone)]
+pub struct DomainCosts {
+    pub baseline: Pair,
+    pub kinds: Vec<(Kind, Pair)>,
+}
+
+/// The rendered view of the default scene.
+#[derive(Debug, Clone)]
+pub struct RenderReport {
+    pub width: u32,
+    pub height: u32,
+    pub covered: usize,
+    pub lights: usize,
+    pub backend: &'static str,
+    /// Per frame (gpu: kernel only, G-buffer resident), and error on every texel.
+    pub measured: Measured,
+    /// gpu only: the error with rgba16float normals instead of rgba32float.
+    pub f16_normals: Option<ErrorStats>,
+    pub png: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone)]
@@ -62,14 +98,12 @@ pub struct MainJobReport {
     pub options: MainJobOptions,
     pub device: Option<String>,
     pub cpu_threads: usize,
-    /// The no-light scene: per-vertex fixed cost.
-    pub baseline_cpu: Measured,
-    pub baseline_gpu: Option<Measured>,
-    pub costs: Vec<KindCost>,
-    /// The default scene (one light of each kind): error of each backend.
-    pub default_cpu: Measured,
-    pub default_gpu: Option<Measured>,
+    pub vertex: DomainCosts,
+    pub texel: DomainCosts,
+    /// The default scene per vertex: error of each backend on the subsample.
+    pub default_scene: Pair,
     pub sample_points: usize,
+    pub render: RenderReport,
 }
 
 fn median(mut runs: Vec<Duration>) -> Duration {
@@ -77,7 +111,7 @@ fn median(mut runs: Vec<Duration>) -> Duration {
     runs[runs.len() / 2]
 }
 
-/// The subsample's reference colors, and where its points sit in the full set.
+/// The subsample checked against the reference: every `step`-th point.
 struct Sample {
     step: usize,
     points: Points,
@@ -86,43 +120,153 @@ struct Sample {
 impl Sample {
     fn error(&self, scene: &Scene, full: &[[f32; 3]]) -> ErrorStats {
         let reference = reference::evaluate(scene, &self.points);
-        let values: Vec<[f32; 3]> = full.iter().step_by(self.step).copied().collect();
+        let values: Vec<[f32; 3]> = full
+            .iter()
+            .step_by(self.step)
+            .take(self.points.len())
+            .copied()
+            .collect();
         ErrorStats::compare(&reference, &values)
     }
 }
 
-fn measure_cpu(scene: &Scene, points: &Points, runs: usize, sample: &Sample) -> Measured {
-    let packed = PackedScene::new(scene);
-    let mut out = cpu::evaluate_packed(&packed, points); // warm-up
+/// Times `run` (after a warm-up) and returns the median and the last output.
+fn time_cpu(runs: usize, run: impl Fn() -> Vec<[f32; 3]>) -> (Duration, Vec<[f32; 3]>) {
+    let mut out = run();
     let times = (0..runs)
         .map(|_| {
             let start = Instant::now();
-            out = cpu::evaluate_packed(&packed, points);
+            out = run();
             start.elapsed()
         })
         .collect();
-    Measured {
-        median: median(times),
-        error: sample.error(scene, &out),
+    (median(times), out)
+}
+
+/// Times `dispatch` (after a warm-up: the first pays shader JIT and lazy buffer
+/// zeroing), then reads the result once.
+fn time_gpu(
+    runs: usize,
+    dispatch: impl Fn() -> Result<Duration>,
+    read: impl FnOnce() -> Result<Vec<[f32; 3]>>,
+) -> Result<(Duration, Vec<[f32; 3]>)> {
+    dispatch()?;
+    let times = (0..runs).map(|_| dispatch()).collect::<Result<Vec<_>>>()?;
+    Ok((median(times), read()?))
+}
+
+struct Domain<'a> {
+    points: &'a Points,
+    /// `Some` for the texel domain: the points as a G-buffer.
+    gbuffer: Option<GBuffer>,
+    sample: &'a Sample,
+    runs: usize,
+}
+
+impl Domain<'_> {
+    fn measure(&self, gpu: Option<&Gpu>, scene: &Scene) -> Result<Pair> {
+        let packed = PackedScene::new(scene);
+        let n = self.points.len();
+        let (median, out) = match &self.gbuffer {
+            None => time_cpu(self.runs, || cpu::evaluate_packed(&packed, self.points)),
+            Some(g) => time_cpu(self.runs, || cpu::evaluate_texels(&packed, g)),
+        };
+        let cpu = Measured {
+            median,
+            error: self.sample.error(scene, &out),
+        };
+        let gpu = match (gpu, &self.gbuffer) {
+            (None, _) => None,
+            (Some(gpu), None) => {
+                let job = gpu.upload(scene, self.points)?;
+                let (median, out) = time_gpu(self.runs, || job.dispatch(), || job.read())?;
+                Some(Measured {
+                    median,
+                    error: self.sample.error(scene, &out),
+                })
+            }
+            (Some(gpu), Some(g)) => {
+                let job = gpu.upload_texels(scene, g, &TexelOptions::default())?;
+                let read = || -> Result<Vec<[f32; 3]>> {
+                    let mut rgb = job.read()?.rgb().expect("float output");
+                    rgb.truncate(n);
+                    Ok(rgb)
+                };
+                let (median, out) = time_gpu(self.runs, || job.dispatch(), read)?;
+                Some(Measured {
+                    median,
+                    error: self.sample.error(scene, &out),
+                })
+            }
+        };
+        Ok(Pair { cpu, gpu })
+    }
+
+    fn costs(&self, gpu: Option<&Gpu>, base: &Scene, lights: usize) -> Result<DomainCosts> {
+        let baseline = self.measure(
+            gpu,
+            &Scene {
+                lights: Vec::new(),
+                ..base.clone()
+            },
+        )?;
+        let kinds = Kind::ALL
+            .iter()
+            .map(|&kind| {
+                let scene = builtin::single_kind_scene(base, kind, lights);
+                Ok((kind, self.measure(gpu, &scene)?))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(DomainCosts { baseline, kinds })
     }
 }
 
-fn measure_gpu(
-    gpu: &Gpu,
-    scene: &Scene,
-    points: &Points,
-    runs: usize,
-    sample: &Sample,
-) -> Result<Measured> {
-    let job = gpu.upload(scene, points)?;
-    job.dispatch()?; // warm-up: first dispatch pays shader JIT and lazy buffer zeroing
-    let times = (0..runs)
-        .map(|_| job.dispatch())
-        .collect::<Result<Vec<_>>>()?;
-    let out = job.read()?;
-    Ok(Measured {
-        median: median(times),
-        error: sample.error(scene, &out),
+fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Result<RenderReport> {
+    let (width, height) = options.render_size;
+    let (scene, encoding) = image_scene(base);
+    let gbuffer = GBuffer::procedural(&scene, width, height);
+    let expected = reference::evaluate_texels(&scene, &gbuffer);
+    let error = |rgb: &[[f32; 3]]| ErrorStats::compare(&expected, rgb);
+    let (measured, f16_normals, evaluator) = match gpu {
+        Some(gpu) => {
+            let job = gpu.upload_texels(&scene, &gbuffer, &TexelOptions::default())?;
+            let read = || Ok(job.read()?.rgb().expect("float output"));
+            let (median, out) = time_gpu(options.runs, || job.dispatch(), read)?;
+            let f16 = TexelOptions {
+                normals: NormalFormat::Rgba16Float,
+                ..TexelOptions::default()
+            };
+            let half = gpu.shade_texels(&scene, &gbuffer, &f16)?;
+            let f16_error = error(&half.rgb().expect("float output"));
+            let m = Measured {
+                median,
+                error: error(&out),
+            };
+            (m, Some(f16_error), Evaluator::Gpu(gpu))
+        }
+        None => {
+            let packed = PackedScene::new(&scene);
+            let (median, out) = time_cpu(options.runs, || cpu::evaluate_texels(&packed, &gbuffer));
+            let m = Measured {
+                median,
+                error: error(&out),
+            };
+            (m, None, Evaluator::Cpu)
+        }
+    };
+    if let Some(path) = &options.png {
+        let rgb = shade_texels_8bit(evaluator, &scene, &gbuffer, &TexelOptions::default())?;
+        write_png(path, width, height, &rgb, encoding)?;
+    }
+    Ok(RenderReport {
+        width,
+        height,
+        covered: gbuffer.covered(),
+        lights: scene.lights.len(),
+        backend: evaluator.name(),
+        measured,
+        f16_normals,
+        png: options.png.clone(),
     })
 }
 
@@ -133,6 +277,8 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         lights_per_kind: options.lights_per_kind.max(1),
         runs: options.runs.max(1),
         sample_step: options.sample_step.max(1),
+        texel_width: options.texel_width.max(1),
+        ..options.clone()
     };
     let points = builtin::torus(options.vertices);
     let sample = Sample {
@@ -140,52 +286,58 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         points: points.every(options.sample_step),
     };
     let base = builtin::default_scene();
-    let runs = options.runs;
-    let both = |scene: &Scene| -> Result<(Measured, Option<Measured>)> {
-        let c = measure_cpu(scene, &points, runs, &sample);
-        let g = gpu
-            .map(|g| measure_gpu(g, scene, &points, runs, &sample))
-            .transpose()?;
-        Ok((c, g))
+    let vertex = Domain {
+        points: &points,
+        gbuffer: None,
+        sample: &sample,
+        runs: options.runs,
     };
-    let (default_cpu, default_gpu) = both(&base)?;
-    let (baseline_cpu, baseline_gpu) = both(&Scene {
-        lights: Vec::new(),
-        ..base.clone()
-    })?;
-    let mut costs = Vec::new();
-    for kind in Kind::ALL {
-        let scene = builtin::single_kind_scene(&base, kind, options.lights_per_kind);
-        let (cpu, gpu) = both(&scene)?;
-        costs.push(KindCost { kind, cpu, gpu });
-    }
+    let default_scene = vertex.measure(gpu, &base)?;
+    let vertex_costs = vertex.costs(gpu, &base, options.lights_per_kind)?;
+    let texel = Domain {
+        gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
+        ..vertex
+    };
+    let texel_costs = texel.costs(gpu, &base, options.lights_per_kind)?;
+    let render = render_view(gpu, &base, &options)?;
     Ok(MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         cpu_threads: rayon::current_num_threads(),
-        baseline_cpu,
-        baseline_gpu,
-        costs,
-        default_cpu,
-        default_gpu,
+        vertex: vertex_costs,
+        texel: texel_costs,
+        default_scene,
         sample_points: sample.points.len(),
+        render,
         options,
     })
 }
 
 impl MainJobReport {
-    /// Marginal nanoseconds per vertex-light of `m` over `baseline`.
-    pub fn ns_per_vertex_light(&self, m: &Measured, baseline: &Measured) -> f64 {
+    /// Marginal nanoseconds per point-light of `m` over `baseline`.
+    pub fn ns_per_point_light(&self, m: &Measured, baseline: &Measured) -> f64 {
         let extra = m.median.as_secs_f64() - baseline.median.as_secs_f64();
         extra * 1e9 / (self.options.vertices as f64 * self.options.lights_per_kind as f64)
     }
 
-    fn ns_per_vertex(&self, m: &Measured) -> f64 {
+    fn ns_per_point(&self, m: &Measured) -> f64 {
         m.median.as_secs_f64() * 1e9 / self.options.vertices as f64
+    }
+
+    fn cost(&self, d: &DomainCosts, pick: impl Fn(&Pair) -> Option<Measured>) -> Vec<Option<f64>> {
+        let base = pick(&d.baseline);
+        d.kinds
+            .iter()
+            .map(|(_, p)| Some(self.ns_per_point_light(&pick(p)?, &base?)))
+            .collect()
     }
 }
 
-fn opt(v: Option<String>) -> String {
-    v.unwrap_or_else(|| "n/a".into())
+fn opt(v: Option<f64>, precision: usize) -> String {
+    v.map_or_else(|| "n/a".into(), |x| format!("{x:.precision$}"))
+}
+
+fn opt_e(v: Option<f64>) -> String {
+    v.map_or_else(|| "n/a".into(), |x| format!("{x:.3e}"))
 }
 
 impl fmt::Display for MainJobReport {
@@ -193,8 +345,8 @@ impl fmt::Display for MainJobReport {
         let o = &self.options;
         writeln!(
             f,
-            "lightbench: per-vertex lighting of a procedural torus, {} vertices",
-            o.vertices
+            "lightbench: per-vertex lighting of a procedural torus, {} vertices; per-texel lighting of the same points as a {}-wide G-buffer",
+            o.vertices, o.texel_width
         )?;
         match &self.device {
             Some(d) => writeln!(f, "gpu: {d}")?,
@@ -209,42 +361,55 @@ impl fmt::Display for MainJobReport {
         writeln!(f)?;
         writeln!(
             f,
-            "Cost per vertex-light, ns (marginal over a no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident)",
+            "Cost per point-light, ns (marginal over a no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident)",
             o.lights_per_kind, o.runs
         )?;
         writeln!(
             f,
-            "  {:<16} {:>10} {:>10}   {:>12} {:>12}",
-            "kind", "cpu", "gpu", "cpu max err", "gpu max err"
+            "  {:<16} {:>11} {:>11} {:>11} {:>11}   {:>11} {:>11}",
+            "kind",
+            "cpu vertex",
+            "gpu vertex",
+            "cpu texel",
+            "gpu texel",
+            "gpu v. err",
+            "gpu t. err"
         )?;
-        for c in &self.costs {
+        let columns = [
+            self.cost(&self.vertex, |p| Some(p.cpu)),
+            self.cost(&self.vertex, |p| p.gpu),
+            self.cost(&self.texel, |p| Some(p.cpu)),
+            self.cost(&self.texel, |p| p.gpu),
+        ];
+        for (i, (kind, v)) in self.vertex.kinds.iter().enumerate() {
+            let t = &self.texel.kinds[i].1;
             writeln!(
                 f,
-                "  {:<16} {:>10.3} {:>10}   {:>12.3e} {:>12}",
-                c.kind.name(),
-                self.ns_per_vertex_light(&c.cpu, &self.baseline_cpu),
-                opt(c
-                    .gpu
-                    .as_ref()
-                    .zip(self.baseline_gpu.as_ref())
-                    .map(|(g, b)| { format!("{:.3}", self.ns_per_vertex_light(g, b)) })),
-                c.cpu.error.max_abs,
-                opt(c.gpu.map(|g| format!("{:.3e}", g.error.max_abs))),
+                "  {:<16} {:>11} {:>11} {:>11} {:>11}   {:>11} {:>11}",
+                kind.name(),
+                opt(columns[0][i], 3),
+                opt(columns[1][i], 3),
+                opt(columns[2][i], 3),
+                opt(columns[3][i], 3),
+                opt_e(v.gpu.map(|g| g.error.max_abs)),
+                opt_e(t.gpu.map(|g| g.error.max_abs)),
             )?;
         }
+        let fixed = |m: Option<Measured>| m.map(|m| self.ns_per_point(&m));
         writeln!(
             f,
-            "  {:<16} {:>10.3} {:>10}   (ns per vertex, no lights: loads, normalize, gamma, store)",
+            "  {:<16} {:>11} {:>11} {:>11} {:>11}   (ns per point with no lights: loads, normalize, gamma, store)",
             "fixed cost",
-            self.ns_per_vertex(&self.baseline_cpu),
-            opt(self
-                .baseline_gpu
-                .map(|g| format!("{:.3}", self.ns_per_vertex(&g)))),
+            opt(fixed(Some(self.vertex.baseline.cpu)), 3),
+            opt(fixed(self.vertex.baseline.gpu), 3),
+            opt(fixed(Some(self.texel.baseline.cpu)), 3),
+            opt(fixed(self.texel.baseline.gpu), 3),
         )?;
         writeln!(f)?;
         writeln!(
             f,
-            "Error against the f64 reference, default scene (one light of each kind), {} sampled vertices",
+            "Error against the f64 reference, default scene per vertex ({} lights), {} sampled vertices",
+            builtin::default_scene().lights.len(),
             self.sample_points
         )?;
         writeln!(
@@ -259,9 +424,36 @@ impl fmt::Display for MainJobReport {
                 name, m.error.max_abs, m.error.max_rel, m.error.mean_abs, m.error.non_finite
             )
         };
-        row("cpu", &self.default_cpu)?;
-        if let Some(g) = &self.default_gpu {
+        row("cpu", &self.default_scene.cpu)?;
+        if let Some(g) = &self.default_scene.gpu {
             row("gpu", g)?;
+        }
+        let r = &self.render;
+        writeln!(f)?;
+        let per_texel_light = r.measured.median.as_secs_f64() * 1e9
+            / (r.covered.max(1) as f64 * r.lights.max(1) as f64);
+        writeln!(
+            f,
+            "Rendered view {}x{} per texel ({} texels covered, {} lights), {}: {:.2} ms per frame, {:.3} ns per covered texel-light",
+            r.width,
+            r.height,
+            r.covered,
+            r.lights,
+            r.backend,
+            r.measured.median.as_secs_f64() * 1e3,
+            per_texel_light
+        )?;
+        write!(
+            f,
+            "  max error vs reference on every texel: {:.3e}",
+            r.measured.error.max_abs
+        )?;
+        if let Some(h) = &r.f16_normals {
+            write!(f, "; with rgba16float normals: {:.3e}", h.max_abs)?;
+        }
+        writeln!(f)?;
+        if let Some(p) = &r.png {
+            writeln!(f, "  wrote {}", p.display())?;
         }
         Ok(())
     }

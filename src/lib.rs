@@ -30,13 +30,16 @@ pub mod accuracy;
 pub mod builtin;
 pub mod cpu;
 pub mod error;
+pub mod gbuffer;
 pub mod gpu;
 pub mod gpu_types;
+pub mod image;
 pub mod job;
 pub mod model;
 pub mod output;
 pub mod points;
 pub mod reference;
+pub mod render;
 pub mod scene;
 pub mod shaders;
 

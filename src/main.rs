@@ -1,20 +1,26 @@
 //! The `lightbench` command: a thin layer over the library.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
+use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use lightbench::gbuffer::{check_size, GBuffer};
+use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
+use lightbench::image::{write_png, ErrorMap};
 use lightbench::job::{run_main_job, MainJobOptions};
-use lightbench::output::{write_atomically, write_colors_csv, CsvFloat};
+use lightbench::output::{check_writable, write_atomically, write_colors_csv, CsvFloat};
+use lightbench::render::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
 use lightbench::{cpu, reference, Error, Gpu, Points, Scene};
 
 /// Evaluate light sources on the CPU and the GPU, and measure cost and error.
 ///
-/// With no command, runs the main job: the built-in scene over a procedural mesh,
-/// cost per vertex-light of each light kind on cpu and gpu, and each backend's
-/// error against the f64 reference.
+/// With no command, runs the main job: the built-in scene per vertex over a
+/// procedural mesh and per texel over a rendered view; cost per vertex-light and
+/// per texel-light of each light kind on cpu and gpu; each backend's error
+/// against the f64 reference; and the rendered image as a PNG.
 #[derive(Parser)]
 #[command(name = "lightbench", version, args_conflicts_with_subcommands = true)]
 struct Cli {
@@ -32,12 +38,17 @@ struct MainArgs {
     /// Timed runs per measurement (the median is reported).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
     runs: u64,
+    /// Where the main job writes the rendered default scene.
+    #[arg(long, default_value = "lightbench.png")]
+    png: PathBuf,
 }
 
 #[derive(Subcommand)]
 enum Command {
     /// Evaluate a scene at the points of a CSV file and write the colors as CSV.
     Eval(EvalArgs),
+    /// Render the built-in view (a ground plane and spheres) per texel to a PNG.
+    Render(RenderArgs),
 }
 
 #[derive(Args)]
@@ -54,6 +65,47 @@ struct EvalArgs {
     /// Output CSV (header r,g,b); standard output when absent.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// vertex: one invocation per point; texel: the points laid out row-major as a
+    /// G-buffer of --width texels a row, evaluated by the per-texel kernel.
+    #[arg(long, value_enum, default_value_t = Domain::Vertex)]
+    domain: Domain,
+    /// G-buffer width for --domain texel.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    width: u32,
+    #[command(flatten)]
+    texel: TexelArgs,
+}
+
+#[derive(Args)]
+struct TexelArgs {
+    /// G-buffer normal format (per-texel kernel on the gpu).
+    #[arg(long, value_enum, default_value_t = Normals::F32)]
+    normals: Normals,
+    /// Per-texel workgroup side (8×8 or 16×16 invocations).
+    #[arg(long, default_value_t = 8, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]).map(|s| s.parse::<u32>().expect("8 or 16")))]
+    workgroup: u32,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// Scene file (JSON); its camera, look_at and fov_deg frame the view.
+    #[arg(long)]
+    scene: PathBuf,
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..))]
+    width: u32,
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..))]
+    height: u32,
+    /// Output PNG (8-bit, encoded with the scene's gamma, or sRGB for a linear scene).
+    #[arg(long, default_value = "render.png")]
+    out: PathBuf,
+    /// Evaluator [default: gpu when an adapter exists, else cpu].
+    #[arg(long, value_enum)]
+    backend: Option<Backend>,
+    /// Also write a heatmap of |backend − reference| per texel (log scale, legend below).
+    #[arg(long)]
+    error_map: Option<PathBuf>,
+    #[command(flatten)]
+    texel: TexelArgs,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -66,6 +118,33 @@ enum Backend {
     Gpu,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Domain {
+    Vertex,
+    Texel,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Normals {
+    /// rgba32float
+    F32,
+    /// rgba16float (half the memory; its rounding error is reported)
+    F16,
+}
+
+impl TexelArgs {
+    fn options(&self) -> TexelOptions {
+        TexelOptions {
+            normals: match self.normals {
+                Normals::F32 => NormalFormat::Rgba32Float,
+                Normals::F16 => NormalFormat::Rgba16Float,
+            },
+            workgroup: self.workgroup,
+            ..TexelOptions::default()
+        }
+    }
+}
+
 /// The GPU for a default backend choice: `None`, with a notice, when there is none.
 fn gpu_or_notice() -> Option<Gpu> {
     match Gpu::new() {
@@ -74,6 +153,23 @@ fn gpu_or_notice() -> Option<Gpu> {
             eprintln!("lightbench: {e}\nlightbench: using the cpu backend");
             None
         }
+    }
+}
+
+/// The GPU a backend choice needs: required for `gpu`, tried for the default.
+fn gpu_for(backend: Option<Backend>) -> anyhow::Result<Option<Gpu>> {
+    Ok(match backend {
+        Some(Backend::Gpu) => Some(Gpu::new()?),
+        None => gpu_or_notice(),
+        Some(_) => None,
+    })
+}
+
+fn evaluator(backend: Option<Backend>, gpu: Option<&Gpu>) -> Evaluator<'_> {
+    match (backend, gpu) {
+        (Some(Backend::Reference), _) => Evaluator::Reference,
+        (_, Some(gpu)) => Evaluator::Gpu(gpu),
+        _ => Evaluator::Cpu,
     }
 }
 
@@ -94,25 +190,101 @@ fn emit<T: CsvFloat>(out: &Option<PathBuf>, colors: &[[T; 3]]) -> anyhow::Result
 }
 
 fn eval(args: &EvalArgs) -> anyhow::Result<()> {
+    if let Some(out) = &args.out {
+        check_writable(out)?;
+    }
+    let texel_options = args.texel.options();
     let scene = Scene::from_file(&args.scene)?;
     let points = Points::from_csv_file(&args.points)?;
-    let gpu = match args.backend {
-        Some(Backend::Gpu) => Some(Gpu::new()?),
-        None => gpu_or_notice(),
-        Some(_) => None,
+    let gpu = gpu_for(args.backend)?;
+    let ev = evaluator(args.backend, gpu.as_ref());
+    let colors = match (args.domain, ev) {
+        (Domain::Vertex, Evaluator::Reference) => Colors::F64(reference::evaluate(&scene, &points)),
+        (Domain::Vertex, Evaluator::Cpu) => Colors::F32(cpu::evaluate(&scene, &points)),
+        (Domain::Vertex, Evaluator::Gpu(gpu)) => Colors::F32(gpu.evaluate(&scene, &points)?),
+        (Domain::Texel, ev) => {
+            let gbuffer = GBuffer::from_points(&points, args.width);
+            let mut colors = shade_texels(ev, &scene, &gbuffer, &texel_options)?;
+            colors.truncate(points.len());
+            colors
+        }
     };
-    match (args.backend, gpu) {
-        (Some(Backend::Reference), _) => emit(&args.out, &reference::evaluate(&scene, &points)),
-        (_, Some(gpu)) => emit(&args.out, &gpu.evaluate(&scene, &points)?),
-        (_, None) => emit(&args.out, &cpu::evaluate(&scene, &points)),
+    match colors {
+        Colors::F64(c) => emit(&args.out, &c),
+        Colors::F32(c) => emit(&args.out, &c),
     }
 }
 
+fn render(args: &RenderArgs) -> anyhow::Result<()> {
+    check_writable(&args.out)?;
+    if let Some(map) = &args.error_map {
+        check_writable(map)?;
+    }
+    check_size(args.width, args.height, "command line")?;
+    let options = args.texel.options();
+    let scene = Scene::from_file(&args.scene)?;
+    let gpu = gpu_for(args.backend)?;
+    let ev = evaluator(args.backend, gpu.as_ref());
+    let (scene, encoding) = image_scene(&scene);
+    let gbuffer = GBuffer::procedural(&scene, args.width, args.height);
+    let device = gpu
+        .as_ref()
+        .map(|g| format!(" on {}", describe_adapter(g.adapter_info())))
+        .unwrap_or_default();
+    println!(
+        "render: {}x{}, {} of {} texels covered, backend {}{device}",
+        args.width,
+        args.height,
+        gbuffer.covered(),
+        gbuffer.len(),
+        ev.name()
+    );
+    let rgb = shade_texels_8bit(ev, &scene, &gbuffer, &options)?;
+    write_png(&args.out, args.width, args.height, &rgb, encoding)?;
+    println!(
+        "wrote {} ({encoding:?}-encoded 8-bit RGB)",
+        args.out.display()
+    );
+    if let Some(path) = &args.error_map {
+        write_error_map(path, ev, &scene, &gbuffer, &options)?;
+    }
+    Ok(())
+}
+
+fn write_error_map(
+    path: &Path,
+    ev: Evaluator,
+    scene: &Scene,
+    gbuffer: &GBuffer,
+    options: &TexelOptions,
+) -> anyhow::Result<()> {
+    let values = shade_texels(ev, scene, gbuffer, options)?.to_f64();
+    let expected = reference::evaluate_texels(scene, gbuffer);
+    let covered = gbuffer.positions.iter().map(|p| p[3] != 0.0);
+    let map = ErrorMap::new(gbuffer.width, gbuffer.height, &expected, &values, covered);
+    let (w, h, rgb) = map.to_rgb();
+    write_png(path, w, h, &rgb, lightbench::image::PngEncoding::Srgb)?;
+    let scale = match map.scale() {
+        Some((lo, hi)) => format!("log color scale {lo:.2e} .. {hi:.2e}"),
+        None => "all zero".into(),
+    };
+    println!(
+        "error map: max over channels of |{} - reference| per texel: min {:.3e}, max {:.3e} ({scale}); wrote {}",
+        ev.name(),
+        map.min().unwrap_or(0.0),
+        map.max(),
+        path.display()
+    );
+    Ok(())
+}
+
 fn main_job(args: &MainArgs) -> anyhow::Result<()> {
+    check_writable(&args.png)?;
     let gpu = gpu_or_notice();
     let options = MainJobOptions {
         vertices: args.vertices as usize,
         runs: args.runs as usize,
+        png: Some(args.png.clone()),
         ..MainJobOptions::default()
     };
     let report = run_main_job(gpu.as_ref(), &options)?;
@@ -124,6 +296,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Some(Command::Eval(args)) => eval(args),
+        Some(Command::Render(args)) => render(args),
         None => main_job(&cli.main),
     };
     match result {

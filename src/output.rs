@@ -65,6 +65,30 @@ pub fn write_atomically(
     })
 }
 
+/// Checks, before any work is done, that `path` can be written: its directory
+/// exists and it is not itself a directory. (The write itself may still fail.)
+pub fn check_writable(path: &Path) -> Result<()> {
+    let label = path.display().to_string();
+    if path.is_dir() {
+        return Err(Error::input(label, "", "is a directory, not a file"));
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(Error::input(
+            label,
+            "",
+            format!(
+                "cannot write here: directory {} does not exist",
+                dir.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()

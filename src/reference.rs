@@ -8,6 +8,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::gbuffer::GBuffer;
 use crate::model::spot_edges;
 use crate::points::Points;
 use crate::scene::{Attenuation, Gamma, Light, LightSource, Scene, SpecularModel, SpotCone};
@@ -174,5 +175,21 @@ pub fn evaluate(scene: &Scene, points: &Points) -> Vec<[f64; 3]> {
         .into_par_iter()
         .with_min_len(256)
         .map(|i| shade_index(scene, points, i))
+        .collect()
+}
+
+/// Per-texel: background texels (w = 0) are black.
+pub fn evaluate_texels(scene: &Scene, gbuffer: &GBuffer) -> Vec<[f64; 3]> {
+    gbuffer
+        .positions
+        .par_iter()
+        .zip(gbuffer.normals.par_iter())
+        .with_min_len(256)
+        .map(|(p, n)| {
+            if p[3] == 0.0 {
+                return [0.0; 3];
+            }
+            shade_point(scene, xyz(*p), xyz(*n)).to_array()
+        })
         .collect()
 }

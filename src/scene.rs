@@ -12,11 +12,19 @@ use serde_json::{Map, Value};
 
 use crate::error::{clip, Error, Result};
 
+/// Default vertical field of view, degrees.
+pub const DEFAULT_FOV_DEG: f32 = 60.0;
+
 /// A scene: camera, material, lights and output transfer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     /// Eye position; the view vector is `normalize(camera - p)`.
     pub camera: [f32; 3],
+    /// Where the camera looks, for rendered views (per-texel G-buffers); absent, it
+    /// looks down −z (OpenGL's convention). See [`Scene::view_direction`].
+    pub look_at: Option<[f32; 3]>,
+    /// Vertical field of view of rendered views, in degrees, in (0, 180).
+    pub fov_deg: f32,
     /// Scene ambient light, multiplied by `material.ambient`.
     pub ambient: [f32; 3],
     pub material: Material,
@@ -146,6 +154,16 @@ pub struct SpotCone {
 }
 
 impl Scene {
+    /// The unit view direction of rendered views: toward `look_at`, or −z.
+    pub fn view_direction(&self) -> glam::DVec3 {
+        let c = glam::DVec3::from_array(self.camera.map(f64::from));
+        match self.look_at {
+            // Distinct f32 points differ in f64 too, so this is never zero.
+            Some(t) => (glam::DVec3::from_array(t.map(f64::from)) - c).normalize(),
+            None => glam::DVec3::NEG_Z,
+        }
+    }
+
     /// Reads and validates a scene file. Errors name the file and the field.
     pub fn from_file(path: &Path) -> Result<Scene> {
         let label = path.display().to_string();
@@ -367,6 +385,8 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
         "",
         &[
             "camera",
+            "look_at",
+            "fov_deg",
             "ambient",
             "material",
             "specular_model",
@@ -386,6 +406,20 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
     })?;
 
     let camera = root.vec3("camera", [0.0; 3], Check::Finite)?;
+    let look_at = match root.get("look_at") {
+        None => None,
+        Some(v) => Some(vec3(v, "look_at", Check::Finite)?),
+    };
+    if look_at == Some(camera) {
+        return fail(
+            "look_at",
+            "must differ from camera (the view direction would be undefined)",
+        );
+    }
+    let fov_deg = root.number("fov_deg", DEFAULT_FOV_DEG, Check::Finite)?;
+    if !(fov_deg > 0.0 && fov_deg < 180.0) {
+        return fail("fov_deg", "must be in (0, 180), exclusive");
+    }
     let ambient = root.vec3("ambient", [0.0; 3], Check::NonNegative)?;
     let material = match root.get("material") {
         None => Material::default(),
@@ -422,6 +456,8 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
     };
     Ok(Scene {
         camera,
+        look_at,
+        fov_deg,
         ambient,
         material,
         specular_model,

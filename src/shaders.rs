@@ -19,5 +19,29 @@ pub const VERTEX_ENTRY: &str = "shade_vertices";
 /// Must match `VERTEX_WORKGROUP` in vertex.wgsl (checked in tests/shaders.rs).
 pub const VERTEX_WORKGROUP: u32 = 64;
 
+/// The per-texel kernel writing `rgba32float`, entry point [`TEXEL_ENTRY`].
+pub const TEXEL_RGBA32F: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/lighting.wgsl"),
+    include_str!("../shaders/scene.wgsl"),
+    include_str!("../shaders/texel.wgsl"),
+    include_str!("../shaders/texel_rgba32f.wgsl"),
+);
+/// The per-texel kernel writing `rgba8unorm`.
+pub const TEXEL_RGBA8: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/lighting.wgsl"),
+    include_str!("../shaders/scene.wgsl"),
+    include_str!("../shaders/texel.wgsl"),
+    include_str!("../shaders/texel_rgba8.wgsl"),
+);
+pub const TEXEL_ENTRY: &str = "shade_texels";
+/// The `override` that sets the texel workgroup's side.
+pub const TEXEL_WORKGROUP_OVERRIDE: &str = "TEXEL_WORKGROUP";
+
 /// Every complete shader module the crate ships: (name, source).
-pub const ALL: &[(&str, &str)] = &[("vertex", VERTEX)];
+pub const ALL: &[(&str, &str)] = &[
+    ("vertex", VERTEX),
+    ("texel_rgba32f", TEXEL_RGBA32F),
+    ("texel_rgba8", TEXEL_RGBA8),
+];

@@ -2,7 +2,10 @@
 
 mod common;
 
-use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, Worst};
+use common::{
+    gpu, near_hard_cone_edge, random_points, random_scene, random_scene_with_gamma, rng, Worst,
+};
+use lightbench::scene::Gamma;
 use lightbench::{cpu, reference, Points, Scene};
 
 const SCENES: u64 = 60;
@@ -86,6 +89,72 @@ fn gpu_agrees_with_reference_on_random_scenes() {
         return;
     };
     check("gpu", |scene, points| {
+        gpu.evaluate(scene, points).expect("gpu evaluation")
+    });
+}
+
+/// f32 unit roundoff.
+const U: f64 = 1.0 / 16_777_216.0;
+
+/// Decoding gammas (exponent g in (1, 2.5]) amplify f32 rounding beyond the 1e-4
+/// relative bound at high shininess; they must still stay within the bound the
+/// conditioning predicts: the specular base reflect(−l,n)·v carries about 8 ulp
+/// (normalizing n, l and v, the reflection and the dot), raised to the power s it
+/// becomes s·8u relative, and the gamma multiplies relative error by g:
+/// |a − r| <= (1e-4 + g·max(s, 1)·8u)·|r| + 1e-6.
+fn check_conditioned(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32; 3]>) {
+    let mut worst = 0.0f64;
+    let mut worst_what = String::new();
+    for seed in 0..20u64 {
+        let mut r = rng(500 + seed);
+        let mut scene = random_scene_with_gamma(&mut r, 1.0..=2.5);
+        scene.gamma = Gamma::Power {
+            exponent: 1.0 + (seed as f32 + 0.5) * 0.075,
+            scale: 1.0,
+        };
+        let Gamma::Power { exponent: g, .. } = scene.gamma else {
+            unreachable!()
+        };
+        let s = f64::from(scene.material.shininess).max(1.0);
+        let rel = 1e-4 + f64::from(g) * s * 8.0 * U;
+        let points = random_points(&mut r, &scene, 2000);
+        let expected = reference::evaluate(&scene, &points);
+        let got = evaluate(&scene, &points);
+        for (i, (a, e)) in got.iter().zip(&expected).enumerate() {
+            if near_hard_cone_edge(&scene, points.positions[i], HARD_EDGE_RAD) {
+                continue;
+            }
+            for c in 0..3 {
+                let allowed = rel * e[c].abs() + 1e-6;
+                let ratio = (f64::from(a[c]) - e[c]).abs() / allowed;
+                if ratio > worst {
+                    worst = ratio;
+                    worst_what = format!(
+                        "seed {seed} (g {g}, shininess {s}) point {i} channel {c}: {} vs {}",
+                        a[c], e[c]
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("{name}: decoding gammas, worst error/allowed = {worst:.3}");
+    assert!(
+        worst <= 1.0,
+        "{name}: outside the conditioned bound: {worst_what}"
+    );
+}
+
+#[test]
+fn cpu_error_with_decoding_gamma_follows_f32_conditioning() {
+    check_conditioned("cpu", cpu::evaluate);
+}
+
+#[test]
+fn gpu_error_with_decoding_gamma_follows_f32_conditioning() {
+    let Some(gpu) = gpu("gpu_error_with_decoding_gamma") else {
+        return;
+    };
+    check_conditioned("gpu", |scene, points| {
         gpu.evaluate(scene, points).expect("gpu evaluation")
     });
 }

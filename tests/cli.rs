@@ -90,7 +90,7 @@ fn unknown_fields_are_rejected_by_name() {
     );
     assert_scene_rejected(
         r#"{"camra":[0,0,0]}"#,
-        "camra: unknown field (expected one of: camera, ambient, material, specular_model, gamma, lights)",
+        "camra: unknown field (expected one of: camera, look_at, fov_deg, ambient, material, specular_model, gamma, lights)",
     );
     assert_scene_rejected(
         r#"{"lights":[{"kind":"directional","direction":[0,0,-1],"attenuation":{}}]}"#,
@@ -204,6 +204,22 @@ fn gamma_exponent_and_scale_must_be_positive() {
     assert_scene_rejected(
         r#"{"gamma":"linear"}"#,
         r#"gamma: expected {"exponent": g, "scale": A}, "none" or "srgb", found "linear""#,
+    );
+}
+
+#[test]
+fn view_fields_are_checked() {
+    assert_scene_rejected(
+        r#"{"camera":[1,2,3],"look_at":[1,2,3]}"#,
+        "look_at: must differ from camera (the view direction would be undefined)",
+    );
+    assert_scene_rejected(
+        r#"{"fov_deg":0}"#,
+        "fov_deg: must be in (0, 180), exclusive",
+    );
+    assert_scene_rejected(
+        r#"{"fov_deg":200}"#,
+        "fov_deg: must be in (0, 180), exclusive",
     );
 }
 
@@ -451,9 +467,15 @@ fn bad_arguments_exit_with_2() {
 
 #[test]
 fn main_job_reports_costs_and_errors() {
-    let o = lightbench(&["--vertices", "20000", "--runs", "1"]);
+    let f = Files::new();
+    let png = f.path("main.png");
+    let o = lightbench(&["--vertices", "20000", "--runs", "1", "--png", s(&png)]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
+    let (w, h, _) = lightbench::image::read_png(&png).unwrap();
+    assert_eq!((w, h), (1280, 720));
+    assert!(out.contains("Rendered view 1280x720 per texel"), "{out}");
+    assert!(out.contains("cpu texel"), "{out}");
     for row in ["directional", "point", "spot (smooth)", "fixed cost"] {
         assert!(
             out.contains(&format!("  {row} ")),
@@ -474,5 +496,169 @@ fn main_job_reports_costs_and_errors() {
             .unwrap_or_else(|| panic!("no error row for {backend}:\n{out}"));
         let max_abs: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
         assert!(max_abs < 1e-4, "{backend} max abs error {max_abs}:\n{out}");
+    }
+}
+
+#[test]
+fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let out = f.path("img.png");
+    let map = f.path("err.png");
+    let o = lightbench(&[
+        "render",
+        "--scene",
+        s(&scene),
+        "--width",
+        "64",
+        "--height",
+        "40",
+        "--out",
+        s(&out),
+        "--backend",
+        "reference",
+        "--error-map",
+        s(&map),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (w, h, rgb) = lightbench::image::read_png(&out).unwrap();
+    assert_eq!((w, h), (64, 40));
+    assert!(
+        rgb.iter().any(|c| *c != [0, 0, 0]),
+        "the image is all black"
+    );
+    // The reference against itself: every surface texel has zero error.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("min 0.000e0, max 0.000e0 (all zero)"),
+        "{stdout}"
+    );
+    let (mw, mh, heat) = lightbench::image::read_png(&map).unwrap();
+    assert_eq!(mw, 64);
+    assert!(mh > 40, "the legend strip is below the map");
+    let background = [48, 48, 48];
+    assert!(heat[..64 * 40]
+        .iter()
+        .all(|c| *c == [0, 0, 0] || *c == background));
+    // cpu and gpu renders decode too, at their own size.
+    let mut backends = vec!["cpu"];
+    if common::gpu("render_writes_pngs").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let out = f.path(&format!("{backend}.png"));
+        let o = lightbench(&[
+            "render",
+            "--scene",
+            s(&scene),
+            "--width",
+            "33",
+            "--height",
+            "17",
+            "--out",
+            s(&out),
+            "--backend",
+            backend,
+            "--workgroup",
+            "16",
+        ]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let (w, h, _) = lightbench::image::read_png(&out).unwrap();
+        assert_eq!((w, h), (33, 17), "{backend}");
+    }
+}
+
+#[test]
+fn render_rejects_bad_sizes_and_unwritable_paths_without_writing() {
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let out = f.path("img.png");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--scene", s(&scene), "--backend", "cpu"];
+        args.extend_from_slice(extra);
+        lightbench(&args)
+    };
+    let o = run(&["--width", "0", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--width"), "{}", stderr(&o));
+    let o = run(&["--width", "65536", "--height", "65536", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("image size 65536x65536 is too large"),
+        "{}",
+        stderr(&o)
+    );
+    let missing = f.path("no/such/dir/img.png");
+    let o = run(&["--out", s(&missing)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    let o = run(&["--out", s(&out), "--error-map", s(f.dir.path())]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+    let o = run(&["--out", s(&out), "--workgroup", "12"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!out.exists(), "no output for a rejected command");
+    assert_eq!(
+        std::fs::read_dir(f.dir.path()).unwrap().count(),
+        1,
+        "stray files"
+    );
+}
+
+#[test]
+fn eval_texel_domain_matches_vertex_domain_number_for_number() {
+    let f = Files::new();
+    let scene_path = f.write("s.json", SCENE);
+    let scene = Scene::from_json(SCENE, "s.json").unwrap();
+    let points = common::random_points(&mut common::rng(9), &scene, 300);
+    let mut csv = String::from("x,y,z,nx,ny,nz\n");
+    for (p, n) in points.positions.iter().zip(&points.normals) {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            p[0], p[1], p[2], n[0], n[1], n[2]
+        ));
+    }
+    let points_path = f.write("p.csv", &csv);
+    let mut backends = vec!["reference", "cpu"];
+    if common::gpu("eval_texel_domain").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let run = |domain: &str| {
+            let out = f.path(&format!("{backend}-{domain}.csv"));
+            let o = lightbench(&[
+                "eval",
+                "--scene",
+                s(&scene_path),
+                "--points",
+                s(&points_path),
+                "--backend",
+                backend,
+                "--domain",
+                domain,
+                "--width",
+                "17",
+                "--out",
+                s(&out),
+            ]);
+            assert!(o.status.success(), "{backend} {domain}: {}", stderr(&o));
+            read_colors(&std::fs::read_to_string(&out).unwrap())
+        };
+        let (vertex, texel) = (run("vertex"), run("texel"));
+        assert_eq!(texel.len(), points.len());
+        if backend == "reference" {
+            assert_eq!(vertex, texel);
+        } else {
+            for (i, (v, t)) in vertex.iter().zip(&texel).enumerate() {
+                for c in 0..3 {
+                    assert!(
+                        common::within_tolerance(t[c] as f32, v[c]),
+                        "{backend} point {i}: texel {} vs vertex {}",
+                        t[c],
+                        v[c]
+                    );
+                }
+            }
+        }
     }
 }

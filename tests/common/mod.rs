@@ -78,7 +78,21 @@ fn attenuation(rng: &mut ChaCha8Rng) -> Attenuation {
 
 /// A random valid scene: every light kind, both specular models, every gamma mode,
 /// 1–64 lights, shininess 0–256 (0 and 256 themselves included).
+///
+/// Power-law gammas are encoding exponents in [0.3, 1] (the lecture's is 1/2.2).
+/// An exponent g > 1 multiplies the relative error of the linear color by g, and a
+/// specular exponent s multiplies the f32 rounding of reflect(−l,n)·v (a few ulp)
+/// by s: at s·g ≳ 300 no f32 evaluation meets 1e-4 relative. Decoding exponents
+/// are tested against that conditioning in tests/agreement.rs.
 pub fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
+    random_scene_with_gamma(rng, 0.3..=1.0)
+}
+
+/// As [`random_scene`], with power-law gamma exponents drawn from `exponents`.
+pub fn random_scene_with_gamma(
+    rng: &mut ChaCha8Rng,
+    exponents: std::ops::RangeInclusive<f32>,
+) -> Scene {
     let n_lights = match rng.random_range(0..4) {
         0 => 1,
         1 => 64,
@@ -130,8 +144,12 @@ pub fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
         1 => 256.0,
         _ => rng.random_range(0.0..256.0),
     };
+    let camera = in_box(rng, 6.0);
     Scene {
-        camera: in_box(rng, 6.0),
+        camera,
+        // Toward the middle of the procedural view, so renders see its surfaces.
+        look_at: Some([0.0, -0.5, 0.0]).filter(|t| *t != camera),
+        fov_deg: rng.random_range(30.0..90.0),
         ambient: unit(rng).map(|c| 0.2 * c),
         material: Material {
             ambient: unit(rng),
@@ -147,7 +165,7 @@ pub fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
         },
         gamma: match rng.random_range(0..3) {
             0 => Gamma::Power {
-                exponent: rng.random_range(0.3..2.5),
+                exponent: rng.random_range(exponents),
                 scale: rng.random_range(0.5..2.0),
             },
             1 => Gamma::None,

@@ -1,0 +1,396 @@
+//! The WGSL evaluators through wgpu.
+//!
+//! [`Gpu`] owns (or is given) a device and queue and builds each pipeline once
+//! (texel variants on first use, then cached). A job holds one scene and its
+//! inputs resident on the device, so it can be dispatched repeatedly (for timing)
+//! and read back once: [`VertexJob`] for points, [`TexelJob`] for G-buffers.
+//! Inputs of any size are split to respect the device's limits: points into
+//! chunks within the storage-binding and buffer limits, each dispatched as a 2-D
+//! grid; images into tiles within `max_texture_dimension_2d`.
+
+mod texel;
+mod vertex;
+
+use std::collections::HashMap;
+use std::num::NonZeroU64;
+use std::sync::{Arc, Mutex};
+
+pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
+pub use vertex::VertexJob;
+
+use crate::error::{one_line, Error, Result};
+use crate::gpu_types::{LightData, SceneParams};
+use crate::model::PackedScene;
+use crate::scene::Scene;
+use crate::shaders;
+
+/// Bytes per point in each of the position, normal and color buffers (one vec4).
+const POINT_BYTES: u64 = 16;
+/// Upper bound on points per chunk. 4 Mi points is 64 MiB per buffer: large enough
+/// that per-chunk overhead is negligible, small enough to bound staging memory.
+pub const DEFAULT_MAX_CHUNK_POINTS: usize = 1 << 22;
+
+/// A GPU evaluator: device, queue and pipelines, created once and reused.
+pub struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    vertex_layout: wgpu::BindGroupLayout,
+    vertex: wgpu::ComputePipeline,
+    /// Texel pipelines by (output format, workgroup side), built on first use.
+    texel: Mutex<HashMap<(TexelOutput, u32), wgpu::ComputePipeline>>,
+    texel_layouts: [wgpu::BindGroupLayout; 2],
+    /// Errors that reached no error scope, and device loss; reported by the next call.
+    fault: Arc<Mutex<Option<String>>>,
+    max_chunk_points: usize,
+}
+
+impl std::fmt::Debug for Gpu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Gpu")
+            .field("adapter", &self.info.name)
+            .field("backend", &self.info.backend)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One line describing an adapter: name, backend, device type and driver.
+pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
+    let mut s = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
+    if !info.driver.is_empty() || !info.driver_info.is_empty() {
+        s.push_str(&format!(", driver {} {}", info.driver, info.driver_info));
+    }
+    s.trim_end().to_string()
+}
+
+/// The scene's uniform and light buffers, shared by every kernel's bind group.
+pub(crate) struct SceneBuffers {
+    params: wgpu::Buffer,
+    lights: wgpu::Buffer,
+}
+
+impl Gpu {
+    /// Creates an adapter and device, honouring `WGPU_BACKEND`, `WGPU_ADAPTER_NAME`
+    /// and `WGPU_POWER_PREF`.
+    pub fn new() -> Result<Gpu> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
+            &instance, None,
+        ))
+        .map_err(|e| Error::NoAdapter {
+            detail: format!(" ({e})"),
+        })?;
+        Gpu::from_adapter(&adapter)
+    }
+
+    /// Creates a device on the caller's adapter, with the adapter's own limits
+    /// (wgpu's defaults would cap storage bindings at 128 MiB on every device).
+    pub fn from_adapter(adapter: &wgpu::Adapter) -> Result<Gpu> {
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("lightbench"),
+            required_limits: adapter.limits(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Gpu(format!("requesting a device failed: {e}")))?;
+        Gpu::from_device(device, queue, adapter.get_info())
+    }
+
+    /// Uses the caller's device and queue. Installs an uncaptured-error handler and
+    /// a device-lost callback on it, so device errors come back as [`Error::Gpu`].
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        info: wgpu::AdapterInfo,
+    ) -> Result<Gpu> {
+        let fault = Arc::new(Mutex::new(None::<String>));
+        let sink = fault.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert_with(|| one_line(&e.to_string()));
+        }));
+        let sink = fault.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert_with(|| {
+                let detail = if message.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {message}")
+                };
+                format!("device lost ({reason:?}){detail}; create a new Gpu to continue")
+            });
+        });
+
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let vertex_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("lightbench vertex"),
+            entries: &[
+                scene_entries()[0],
+                scene_entries()[1],
+                storage_entry(2, true, POINT_BYTES as usize),
+                storage_entry(3, true, POINT_BYTES as usize),
+                storage_entry(4, false, POINT_BYTES as usize),
+            ],
+        });
+        let vertex = build_pipeline(
+            &device,
+            &vertex_layout,
+            "vertex.wgsl",
+            shaders::VERTEX,
+            shaders::VERTEX_ENTRY,
+            &[],
+        );
+        let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
+            .map(|output| texel::bind_group_layout(&device, output));
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "building the vertex pipeline failed: {}",
+                one_line(&e.to_string())
+            )));
+        }
+        let gpu = Gpu {
+            device,
+            queue,
+            info,
+            vertex_layout,
+            vertex,
+            texel: Mutex::new(HashMap::new()),
+            texel_layouts,
+            fault,
+            max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
+        };
+        gpu.check_fault()?;
+        Ok(gpu)
+    }
+
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// Caps points per chunk (the device's limits cap it too).
+    pub fn set_max_chunk_points(&mut self, max: usize) {
+        self.max_chunk_points = max.max(1);
+    }
+
+    /// An error caught by an error scope, as one line; a lost device is named as such
+    /// (its operations fail validation with less telling messages).
+    fn scope_error(&self, context: &str, e: wgpu::Error) -> Error {
+        // The device-lost callback runs during a poll.
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        if let Err(lost) = self.check_fault() {
+            return lost;
+        }
+        Error::Gpu(format!("{context}: {}", one_line(&e.to_string())))
+    }
+
+    fn check_fault(&self) -> Result<()> {
+        let slot = self.fault.lock().unwrap_or_else(|p| p.into_inner());
+        match slot.as_ref() {
+            Some(message) => Err(Error::Gpu(message.clone())),
+            None => Ok(()),
+        }
+    }
+
+    fn wait(&self) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu(format!("waiting for the device failed: {e}")))?;
+        self.check_fault()
+    }
+
+    /// A buffer holding `contents`. Not `DeviceExt::create_buffer_init`: that panics
+    /// when the device is lost, while `write_buffer` reports through error scopes.
+    fn filled_buffer(
+        &self,
+        label: &str,
+        contents: &[u8],
+        usage: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: contents.len() as u64,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.queue.write_buffer(&buffer, 0, contents);
+        buffer
+    }
+
+    /// Uploads the scene's constants; call inside the caller's error scopes.
+    fn upload_scene(&self, scene: &Scene) -> Result<SceneBuffers> {
+        let packed = PackedScene::new(scene);
+        let limit = self.device.limits().max_storage_buffer_binding_size;
+        let light_bytes = (packed.lights.len().max(1) * std::mem::size_of::<LightData>()) as u64;
+        if light_bytes > limit {
+            return Err(Error::Gpu(format!(
+                "{} lights need {light_bytes} bytes, more than this device's storage binding limit of {limit} bytes",
+                packed.lights.len()
+            )));
+        }
+        // A zero-size binding is invalid: a scene without lights still binds one slot.
+        let mut lights = packed.lights;
+        if lights.is_empty() {
+            lights.push(LightData::default());
+        }
+        Ok(SceneBuffers {
+            params: self.filled_buffer(
+                "scene params",
+                bytemuck::bytes_of(&packed.params),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            lights: self.filled_buffer(
+                "lights",
+                bytemuck::cast_slice(&lights),
+                wgpu::BufferUsages::STORAGE,
+            ),
+        })
+    }
+
+    /// Runs `build` between out-of-memory and validation scopes; errors from either
+    /// come back as [`Error::Gpu`] with `what` as context.
+    fn scoped<T>(&self, what: &str, build: impl FnOnce() -> Result<T>) -> Result<T> {
+        self.check_fault()?;
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let built = build();
+        let invalid = pollster::block_on(validation.pop());
+        let out_of_memory = pollster::block_on(oom.pop());
+        let value = built?;
+        if let Some(e) = invalid {
+            return Err(self.scope_error(&format!("{what} failed"), e));
+        }
+        if let Some(e) = out_of_memory {
+            return Err(self.scope_error(&format!("out of device memory: {what}"), e));
+        }
+        self.check_fault()?;
+        Ok(value)
+    }
+
+    /// Submits one command buffer and waits; returns submit → completion wall time.
+    fn submit_and_wait(
+        &self,
+        what: &str,
+        commands: wgpu::CommandBuffer,
+    ) -> Result<std::time::Duration> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let start = std::time::Instant::now();
+        self.queue.submit([commands]);
+        let waited = self.wait();
+        let elapsed = start.elapsed();
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(self.scope_error(&format!("{what} failed"), e));
+        }
+        waited?;
+        Ok(elapsed)
+    }
+
+    /// Maps `bytes` of a MAP_READ buffer, hands them to `read`, and unmaps.
+    fn read_mapped(
+        &self,
+        buffer: &wgpu::Buffer,
+        bytes: u64,
+        read: impl FnOnce(&[u8]),
+    ) -> Result<()> {
+        let slice = buffer.slice(0..bytes);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("readback was never completed".into()))?
+            .map_err(|e| Error::Gpu(format!("mapping the readback buffer failed: {e}")))?;
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("reading back failed: {e}")))?;
+            read(&view);
+        }
+        buffer.unmap();
+        Ok(())
+    }
+}
+
+fn build_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    label: &str,
+    source: &str,
+    entry: &str,
+    constants: &[(&str, f64)],
+) -> wgpu::ComputePipeline {
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pipeline_layout),
+        module: &module,
+        entry_point: Some(entry),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants,
+            ..Default::default()
+        },
+        cache: None,
+    })
+}
+
+/// Bindings 0 (params) and 1 (lights), the same in every kernel (scene.wgsl).
+fn scene_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
+    [
+        layout_entry(
+            0,
+            wgpu::BufferBindingType::Uniform,
+            std::mem::size_of::<SceneParams>(),
+        ),
+        storage_entry(1, true, std::mem::size_of::<LightData>()),
+    ]
+}
+
+fn layout_entry(
+    binding: u32,
+    ty: wgpu::BufferBindingType,
+    min_size: usize,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: false,
+            min_binding_size: NonZeroU64::new(min_size as u64),
+        },
+        count: None,
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool, element: usize) -> wgpu::BindGroupLayoutEntry {
+    layout_entry(
+        binding,
+        wgpu::BufferBindingType::Storage { read_only },
+        element,
+    )
+}
+
+fn whole(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry {
+        binding,
+        resource: buffer.as_entire_binding(),
+    }
+}

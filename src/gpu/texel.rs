@@ -1,0 +1,437 @@
+//! The per-texel kernel: a scene and G-buffer resident on the device as textures.
+
+use std::time::Duration;
+
+use super::{build_pipeline, scene_entries, whole, Gpu, SceneBuffers};
+use crate::error::{one_line, Error, Result};
+use crate::gbuffer::GBuffer;
+use crate::scene::Scene;
+use crate::shaders;
+
+/// The storage texture the texel kernel writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TexelOutput {
+    /// The kernel's f32 values, unquantized: for numerics.
+    Rgba32Float,
+    /// Clamped to [0, 1] and quantized to 8 bits by the store: for images.
+    Rgba8Unorm,
+}
+
+impl TexelOutput {
+    fn format(self) -> wgpu::TextureFormat {
+        match self {
+            TexelOutput::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
+            TexelOutput::Rgba8Unorm => wgpu::TextureFormat::Rgba8Unorm,
+        }
+    }
+
+    fn texel_bytes(self) -> u32 {
+        match self {
+            TexelOutput::Rgba32Float => 16,
+            TexelOutput::Rgba8Unorm => 4,
+        }
+    }
+
+    fn source(self) -> &'static str {
+        match self {
+            TexelOutput::Rgba32Float => shaders::TEXEL_RGBA32F,
+            TexelOutput::Rgba8Unorm => shaders::TEXEL_RGBA8,
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// How the G-buffer's normals are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NormalFormat {
+    Rgba32Float,
+    /// Half the memory; its rounding (about 5e-4 relative) adds to the output error.
+    Rgba16Float,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TexelOptions {
+    pub output: TexelOutput,
+    pub normals: NormalFormat,
+    /// Workgroup side: the kernel runs side × side invocations per workgroup.
+    pub workgroup: u32,
+    /// Largest tile side (the device's `max_texture_dimension_2d` caps it too).
+    pub max_tile: u32,
+}
+
+impl Default for TexelOptions {
+    fn default() -> Self {
+        TexelOptions {
+            output: TexelOutput::Rgba32Float,
+            normals: NormalFormat::Rgba32Float,
+            workgroup: 8,
+            max_tile: DEFAULT_MAX_TILE,
+        }
+    }
+}
+
+/// 4096² texels is 256 MiB per rgba32float texture: it bounds device memory per
+/// tile while keeping per-tile overhead negligible.
+pub const DEFAULT_MAX_TILE: u32 = 4096;
+
+/// A texel kernel's output, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TexelImage {
+    Float(Vec<[f32; 4]>),
+    Unorm(Vec<[u8; 4]>),
+}
+
+impl TexelImage {
+    /// The RGB channels of a float image (alpha is 1 for a surface, 0 for background).
+    pub fn rgb(&self) -> Option<Vec<[f32; 3]>> {
+        match self {
+            TexelImage::Float(v) => Some(v.iter().map(|c| [c[0], c[1], c[2]]).collect()),
+            TexelImage::Unorm(_) => None,
+        }
+    }
+}
+
+pub(super) fn bind_group_layout(
+    device: &wgpu::Device,
+    output: TexelOutput,
+) -> wgpu::BindGroupLayout {
+    let texture = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    };
+    let [params, lights] = scene_entries();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("lightbench texel"),
+        entries: &[
+            params,
+            lights,
+            texture(2),
+            texture(3),
+            wgpu::BindGroupLayoutEntry {
+                binding: 4,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: output.format(),
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            },
+        ],
+    })
+}
+
+impl Gpu {
+    fn texel_pipeline(&self, output: TexelOutput, side: u32) -> Result<wgpu::ComputePipeline> {
+        let max = self.device.limits().max_compute_invocations_per_workgroup;
+        if side == 0 || side * side > max || side > 16 {
+            return Err(Error::input(
+                "texel options",
+                "workgroup",
+                format!("{side} is not a valid workgroup side (1 to 16, side² <= {max})"),
+            ));
+        }
+        let mut cache = self.texel.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = cache.get(&(output, side)) {
+            return Ok(p.clone());
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let pipeline = build_pipeline(
+            &self.device,
+            &self.texel_layouts[output.index()],
+            "texel.wgsl",
+            output.source(),
+            shaders::TEXEL_ENTRY,
+            &[(shaders::TEXEL_WORKGROUP_OVERRIDE, f64::from(side))],
+        );
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "building the texel pipeline failed: {}",
+                one_line(&e.to_string())
+            )));
+        }
+        cache.insert((output, side), pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// The tile side used for `options`.
+    pub fn tile_side(&self, options: &TexelOptions) -> u32 {
+        self.device
+            .limits()
+            .max_texture_dimension_2d
+            .min(options.max_tile)
+            .max(1)
+    }
+
+    /// Evaluates every texel: upload, one dispatch, read back.
+    pub fn shade_texels(
+        &self,
+        scene: &Scene,
+        gbuffer: &GBuffer,
+        options: &TexelOptions,
+    ) -> Result<TexelImage> {
+        let job = self.upload_texels(scene, gbuffer, options)?;
+        job.dispatch()?;
+        job.read()
+    }
+
+    /// Uploads a scene and G-buffer (split into tiles), ready to dispatch.
+    pub fn upload_texels<'g>(
+        &'g self,
+        scene: &Scene,
+        gbuffer: &GBuffer,
+        options: &TexelOptions,
+    ) -> Result<TexelJob<'g>> {
+        let pipeline = self.texel_pipeline(options.output, options.workgroup)?;
+        let what = format!("uploading a {}x{} G-buffer", gbuffer.width, gbuffer.height);
+        self.scoped(&what, || {
+            let scene_buffers = self.upload_scene(scene)?;
+            let side = self.tile_side(options);
+            let mut tiles = Vec::new();
+            for y0 in (0..gbuffer.height).step_by(side as usize) {
+                for x0 in (0..gbuffer.width).step_by(side as usize) {
+                    let w = side.min(gbuffer.width - x0);
+                    let h = side.min(gbuffer.height - y0);
+                    tiles.push(self.upload_tile(
+                        &scene_buffers,
+                        &gbuffer.tile(x0, y0, w, h),
+                        (x0, y0),
+                        options,
+                    ));
+                }
+            }
+            let staging_bytes = tiles
+                .iter()
+                .map(|t| u64::from(padded_row(t.w, options.output)) * u64::from(t.h))
+                .max()
+                .unwrap_or(0)
+                .max(256);
+            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("texel readback"),
+                size: staging_bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            Ok(TexelJob {
+                gpu: self,
+                _scene: scene_buffers,
+                pipeline,
+                tiles,
+                staging,
+                width: gbuffer.width,
+                height: gbuffer.height,
+                output: options.output,
+            })
+        })
+    }
+
+    fn upload_tile(
+        &self,
+        scene: &SceneBuffers,
+        tile: &GBuffer,
+        origin: (u32, u32),
+        options: &TexelOptions,
+    ) -> Tile {
+        let size = wgpu::Extent3d {
+            width: tile.width,
+            height: tile.height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, usage| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let input = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST;
+        let write = |texture: &wgpu::Texture, bytes: &[u8], texel_bytes: u32| {
+            self.queue.write_texture(
+                texture.as_image_copy(),
+                bytes,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(tile.width * texel_bytes),
+                    rows_per_image: Some(tile.height),
+                },
+                size,
+            );
+        };
+        let positions = texture("gbuffer position", wgpu::TextureFormat::Rgba32Float, input);
+        write(&positions, bytemuck::cast_slice(&tile.positions), 16);
+        let normals = match options.normals {
+            NormalFormat::Rgba32Float => {
+                let t = texture("gbuffer normal", wgpu::TextureFormat::Rgba32Float, input);
+                write(&t, bytemuck::cast_slice(&tile.normals), 16);
+                t
+            }
+            NormalFormat::Rgba16Float => {
+                let t = texture("gbuffer normal", wgpu::TextureFormat::Rgba16Float, input);
+                let halves: Vec<u16> = tile
+                    .normals
+                    .iter()
+                    .flatten()
+                    .map(|&c| half::f16::from_f32(c).to_bits())
+                    .collect();
+                write(&t, bytemuck::cast_slice(&halves), 8);
+                t
+            }
+        };
+        let output = texture(
+            "texel output",
+            options.output.format(),
+            wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        let (pv, nv, ov) = (view(&positions), view(&normals), view(&output));
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("lightbench texel"),
+            layout: &self.texel_layouts[options.output.index()],
+            entries: &[
+                whole(0, &scene.params),
+                whole(1, &scene.lights),
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&pv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&nv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&ov),
+                },
+            ],
+        });
+        let wg = options.workgroup;
+        Tile {
+            x0: origin.0,
+            y0: origin.1,
+            w: tile.width,
+            h: tile.height,
+            _inputs: [positions, normals],
+            output,
+            bind_group,
+            groups: (tile.width.div_ceil(wg), tile.height.div_ceil(wg)),
+        }
+    }
+}
+
+/// Bytes per row of a readback copy: a multiple of 256, as wgpu requires.
+fn padded_row(width: u32, output: TexelOutput) -> u32 {
+    (width * output.texel_bytes()).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+}
+
+struct Tile {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+    _inputs: [wgpu::Texture; 2],
+    output: wgpu::Texture,
+    bind_group: wgpu::BindGroup,
+    groups: (u32, u32),
+}
+
+/// A scene and G-buffer resident on the device.
+pub struct TexelJob<'g> {
+    gpu: &'g Gpu,
+    _scene: SceneBuffers,
+    pipeline: wgpu::ComputePipeline,
+    tiles: Vec<Tile>,
+    staging: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    output: TexelOutput,
+}
+
+impl TexelJob<'_> {
+    /// Number of tiles the image was split into.
+    pub fn tiles(&self) -> usize {
+        self.tiles.len()
+    }
+
+    /// Runs the kernel over every tile and waits; returns submit → completion time.
+    pub fn dispatch(&self) -> Result<Duration> {
+        let gpu = self.gpu;
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("shade_texels"),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("shade_texels"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            for tile in &self.tiles {
+                pass.set_bind_group(0, &tile.bind_group, &[]);
+                pass.dispatch_workgroups(tile.groups.0, tile.groups.1, 1);
+            }
+        }
+        gpu.submit_and_wait("texel dispatch", encoder.finish())
+    }
+
+    /// Reads the image of the last dispatch back, row-major over the whole image.
+    pub fn read(&self) -> Result<TexelImage> {
+        let gpu = self.gpu;
+        let n = self.width as usize * self.height as usize;
+        let mut image = match self.output {
+            TexelOutput::Rgba32Float => TexelImage::Float(vec![[0.0; 4]; n]),
+            TexelOutput::Rgba8Unorm => TexelImage::Unorm(vec![[0; 4]; n]),
+        };
+        let texel_bytes = self.output.texel_bytes() as usize;
+        for tile in &self.tiles {
+            let row = padded_row(tile.w, self.output);
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            encoder.copy_texture_to_buffer(
+                tile.output.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &self.staging,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(row),
+                        rows_per_image: Some(tile.h),
+                    },
+                },
+                tile.output.size(),
+            );
+            gpu.submit_and_wait("texel readback copy", encoder.finish())?;
+            let bytes = u64::from(row) * u64::from(tile.h);
+            gpu.read_mapped(&self.staging, bytes, |data| {
+                for y in 0..tile.h as usize {
+                    let src = &data[y * row as usize..][..tile.w as usize * texel_bytes];
+                    let dst = (tile.y0 as usize + y) * self.width as usize + tile.x0 as usize;
+                    // Cast the (aligned) destination, not the mapped source.
+                    let w = tile.w as usize;
+                    match &mut image {
+                        TexelImage::Float(v) => {
+                            bytemuck::cast_slice_mut(&mut v[dst..dst + w]).copy_from_slice(src)
+                        }
+                        TexelImage::Unorm(v) => {
+                            bytemuck::cast_slice_mut(&mut v[dst..dst + w]).copy_from_slice(src)
+                        }
+                    }
+                }
+            })?;
+        }
+        gpu.check_fault()?;
+        Ok(image)
+    }
+}

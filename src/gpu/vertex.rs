@@ -1,0 +1,170 @@
+//! The per-vertex kernel: a scene and point set resident on the device.
+
+use std::time::Duration;
+
+use super::{whole, Gpu, SceneBuffers, POINT_BYTES};
+use crate::error::Result;
+use crate::points::Points;
+use crate::scene::Scene;
+use crate::shaders;
+
+impl Gpu {
+    /// The number of points each chunk holds (the last one may hold fewer).
+    pub fn chunk_points(&self) -> usize {
+        let limits = self.device.limits();
+        let by_binding = limits.max_storage_buffer_binding_size / POINT_BYTES;
+        let by_buffer = limits.max_buffer_size / POINT_BYTES;
+        // Keep a chunk's 2-D grid within the per-dimension limit in both dimensions.
+        let per_dim = u64::from(limits.max_compute_workgroups_per_dimension);
+        let by_grid = per_dim * per_dim * u64::from(shaders::VERTEX_WORKGROUP);
+        let n = by_binding.min(by_buffer).min(by_grid);
+        usize::try_from(n)
+            .unwrap_or(usize::MAX)
+            .min(self.max_chunk_points)
+            .max(1)
+    }
+
+    /// Evaluates every point: upload, one dispatch, read back.
+    pub fn evaluate(&self, scene: &Scene, points: &Points) -> Result<Vec<[f32; 3]>> {
+        let job = self.upload(scene, points)?;
+        job.dispatch()?;
+        job.read()
+    }
+
+    /// Uploads a scene and its points, ready to dispatch.
+    pub fn upload<'g>(&'g self, scene: &Scene, points: &Points) -> Result<VertexJob<'g>> {
+        let what = format!("uploading {} points", points.len());
+        self.scoped(&what, || {
+            let scene_buffers = self.upload_scene(scene)?;
+            let chunk_points = self.chunk_points();
+            let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
+            let mut chunks = Vec::new();
+            for start in (0..points.len()).step_by(chunk_points) {
+                let end = (start + chunk_points).min(points.len());
+                let storage = |label, data: &[[f32; 4]]| {
+                    self.filled_buffer(
+                        label,
+                        bytemuck::cast_slice(data),
+                        wgpu::BufferUsages::STORAGE,
+                    )
+                };
+                let positions = storage("positions", &points.positions[start..end]);
+                let normals = storage("normals", &points.normals[start..end]);
+                let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("colors"),
+                    size: (end - start) as u64 * POINT_BYTES,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                });
+                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("lightbench vertex"),
+                    layout: &self.vertex_layout,
+                    entries: &[
+                        whole(0, &scene_buffers.params),
+                        whole(1, &scene_buffers.lights),
+                        whole(2, &positions),
+                        whole(3, &normals),
+                        whole(4, &colors),
+                    ],
+                });
+                let groups = (end - start).div_ceil(shaders::VERTEX_WORKGROUP as usize) as u32;
+                let x = groups.min(per_dim);
+                chunks.push(Chunk {
+                    _inputs: [positions, normals],
+                    colors,
+                    bind_group,
+                    points: end - start,
+                    grid: (x, groups.div_ceil(x)),
+                });
+            }
+            let largest = chunks.iter().map(|c| c.points).max().unwrap_or(0) as u64;
+            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("colors readback"),
+                size: (largest * POINT_BYTES).max(POINT_BYTES),
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            Ok(VertexJob {
+                gpu: self,
+                _scene: scene_buffers,
+                chunks,
+                staging,
+                len: points.len(),
+            })
+        })
+    }
+}
+
+struct Chunk {
+    _inputs: [wgpu::Buffer; 2],
+    colors: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    points: usize,
+    grid: (u32, u32),
+}
+
+/// A scene and point set resident on the device.
+pub struct VertexJob<'g> {
+    gpu: &'g Gpu,
+    _scene: SceneBuffers,
+    chunks: Vec<Chunk>,
+    staging: wgpu::Buffer,
+    len: usize,
+}
+
+impl VertexJob<'_> {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Number of chunks the points were split into.
+    pub fn chunks(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// Runs the kernel over every chunk and waits for it; returns the wall time from
+    /// submit to completion (data already resident, no readback).
+    pub fn dispatch(&self) -> Result<Duration> {
+        let gpu = self.gpu;
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("shade_vertices"),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("shade_vertices"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&gpu.vertex);
+            for chunk in &self.chunks {
+                pass.set_bind_group(0, &chunk.bind_group, &[]);
+                pass.dispatch_workgroups(chunk.grid.0, chunk.grid.1, 1);
+            }
+        }
+        gpu.submit_and_wait("dispatch", encoder.finish())
+    }
+
+    /// Reads the colors of the last dispatch back, in input order.
+    pub fn read(&self) -> Result<Vec<[f32; 3]>> {
+        let gpu = self.gpu;
+        let mut out = Vec::with_capacity(self.len);
+        for chunk in &self.chunks {
+            let bytes = chunk.points as u64 * POINT_BYTES;
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            encoder.copy_buffer_to_buffer(&chunk.colors, 0, &self.staging, 0, bytes);
+            gpu.submit_and_wait("readback copy", encoder.finish())?;
+            gpu.read_mapped(&self.staging, bytes, |data| {
+                let colors: &[[f32; 4]] = bytemuck::cast_slice(data);
+                out.extend(colors.iter().map(|c| [c[0], c[1], c[2]]));
+            })?;
+        }
+        gpu.check_fault()?;
+        Ok(out)
+    }
+}
