@@ -434,7 +434,7 @@ impl fmt::Display for MainJobReport {
             / (r.covered.max(1) as f64 * r.lights.max(1) as f64);
         writeln!(
             f,
-            "Rendered view {}x{} per texel ({} texels covered, {} lights), {}: {:.2} ms per frame, {:.3} ns per covered texel-light",
+            "Rendered view {}x{} per texel ({} texels covered, {} lights), {}: {:.2} ms per frame, {:.3} ns per covered texel-light (fixed costs included)",
             r.width,
             r.height,
             r.covered,
