@@ -1,13 +1,15 @@
-//! `cargo bench`: cost of each light kind on cpu and gpu.
+//! `cargo bench`: cost of each light kind × {cpu, gpu} × {uber, specialized}.
 //!
 //! Throughput is in vertex-lights. Before a variant is timed its output is checked
 //! against the f64 reference on a subsample, so a fast wrong kernel cannot win.
-//! `LIGHTBENCH_BENCH_QUICK=1` shrinks the sizes for a smoke run.
+//! `LIGHTBENCH_BENCH_QUICK=1` shrinks the sizes for a smoke run;
+//! `LIGHTBENCH_KERNEL=uber|specialized` benches one kernel only.
 
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use lightbench::builtin::{default_scene, single_kind_scene, torus, Kind};
+use lightbench::features::Kernel;
 use lightbench::model::PackedScene;
 use lightbench::{cpu, reference, ErrorStats, Gpu, Points, Scene};
 
@@ -41,6 +43,14 @@ fn validate(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]]) {
     eprintln!("{name}: max abs error vs reference {:.3e}", stats.max_abs);
 }
 
+fn kernels() -> Vec<Kernel> {
+    match std::env::var("LIGHTBENCH_KERNEL").as_deref() {
+        Ok("uber") => vec![Kernel::Uber],
+        Ok("specialized") => vec![Kernel::Specialized],
+        _ => vec![Kernel::Uber, Kernel::Specialized],
+    }
+}
+
 fn light_kind(c: &mut Criterion) {
     let n = vertices();
     let points = torus(n);
@@ -59,33 +69,28 @@ fn light_kind(c: &mut Criterion) {
     for kind in Kind::ALL {
         let scene = single_kind_scene(&base, kind, LIGHTS);
         let packed = PackedScene::new(&scene);
-        let label = kind.name().replace(' ', "-");
-        validate(
-            &format!("cpu/{label}"),
-            &scene,
-            &points,
-            &cpu::evaluate_packed(&packed, &points),
-        );
-        group.bench_with_input(BenchmarkId::new("cpu", &label), &packed, |b, packed| {
-            b.iter(|| cpu::evaluate_packed(packed, &points))
-        });
-        if let Some(gpu) = &gpu {
-            let job = gpu.upload(&scene, &points).expect("upload");
-            job.dispatch().expect("warm-up dispatch");
-            validate(
-                &format!("gpu/{label}"),
-                &scene,
-                &points,
-                &job.read().expect("read"),
-            );
-            // Kernel wall time only (submit to completion, data resident).
-            group.bench_function(BenchmarkId::new("gpu", &label), |b| {
-                b.iter_custom(|iters| {
-                    (0..iters)
-                        .map(|_| job.dispatch().expect("dispatch"))
-                        .sum::<Duration>()
-                })
+        let label = kind.name().replace([' ', '(', ')'], "");
+        for kernel in kernels() {
+            let variant = format!("{}/{label}", kernel.name());
+            let out = cpu::evaluate_packed(&packed, &points, kernel);
+            validate(&format!("cpu/{variant}"), &scene, &points, &out);
+            group.bench_function(BenchmarkId::new("cpu", &variant), |b| {
+                b.iter(|| cpu::evaluate_packed(&packed, &points, kernel))
             });
+            if let Some(gpu) = &gpu {
+                let job = gpu.upload_with(&scene, &points, kernel).expect("upload");
+                job.dispatch().expect("warm-up dispatch");
+                let out = job.read().expect("read");
+                validate(&format!("gpu/{variant}"), &scene, &points, &out);
+                // Kernel wall time only (submit to completion, data resident).
+                group.bench_function(BenchmarkId::new("gpu", &variant), |b| {
+                    b.iter_custom(|iters| {
+                        (0..iters)
+                            .map(|_| job.dispatch().expect("dispatch"))
+                            .sum::<Duration>()
+                    })
+                });
+            }
         }
     }
     group.finish();

@@ -1,6 +1,7 @@
-// The scene's bindings, shared by every kernel, and the light loop over them.
+// The scene's bindings, shared by every kernel, and the light loops over them.
 
 @group(0) @binding(0) var<uniform> params: SceneParams;
+// Packed by kind: counts.x directional, then counts.y point, then counts.z spot.
 @group(0) @binding(1) var<storage, read> lights: array<LightData>;
 
 // The lit, gamma-encoded color of point p with (unnormalized) normal n_raw.
@@ -8,9 +9,34 @@ fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
     let s = params;
     let n = safe_normalize(n_raw);
     let v = safe_normalize(s.camera.xyz - p);
-    var color = s.base.rgb;
-    for (var i = 0u; i < s.modes.z; i += 1u) {
-        color += light_contribution(s, lights[i], p, n, v);
+    var color = vec3<f32>(0.0);
+    if (BASE) {
+        color = s.base.rgb;
+    }
+    if (SPECIALIZED) {
+        // A loop per kind: no per-light branch on kind.
+        let first_point = s.counts.x;
+        let first_spot = first_point + s.counts.y;
+        let end = first_spot + s.counts.z;
+        if (HAS_DIRECTIONAL) {
+            for (var i = 0u; i < first_point; i += 1u) {
+                color += directional_contribution(s, lights[i], n, v);
+            }
+        }
+        if (HAS_POINT) {
+            for (var i = first_point; i < first_spot; i += 1u) {
+                color += point_contribution(s, lights[i], p, n, v);
+            }
+        }
+        if (HAS_SPOT) {
+            for (var i = first_spot; i < end; i += 1u) {
+                color += spot_contribution(s, lights[i], p, n, v);
+            }
+        }
+    } else {
+        for (var i = 0u; i < s.modes.z; i += 1u) {
+            color += light_contribution(s, lights[i], p, n, v);
+        }
     }
     return apply_gamma(s, color);
 }

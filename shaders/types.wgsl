@@ -8,9 +8,12 @@ const CONE_HARD: u32 = 0u;
 const CONE_SMOOTH: u32 = 1u;
 const SPECULAR_PHONG: u32 = 0u;
 const SPECULAR_BLINN: u32 = 1u;
+const SPECULAR_RUNTIME: u32 = 2u;
 const GAMMA_POWER: u32 = 0u;
 const GAMMA_NONE: u32 = 1u;
 const GAMMA_SRGB: u32 = 2u;
+const GAMMA_SKIP: u32 = 3u;
+const GAMMA_RUNTIME: u32 = 4u;
 
 struct LightData {
     // xyz: position (point, spot)
@@ -38,4 +41,6 @@ struct SceneParams {
     gamma: vec4<f32>,
     // x: SPECULAR_*, y: GAMMA_*, z: light count
     modes: vec4<u32>,
+    // lights packed by kind: x directional, then y point, then z spot
+    counts: vec4<u32>,
 }

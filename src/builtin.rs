@@ -1,5 +1,6 @@
 //! The built-in inputs of the main job: the default scene and a procedural mesh.
 
+use crate::model::spot_edges;
 use crate::points::Points;
 use crate::scene::{Light, LightSource, Scene};
 
@@ -44,27 +45,36 @@ pub fn torus(vertices: usize) -> Points {
 pub enum Kind {
     Directional,
     Point,
-    Spot,
+    SpotHard,
+    SpotSmooth,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 3] = [Kind::Directional, Kind::Point, Kind::Spot];
+    pub const ALL: [Kind; 4] = [
+        Kind::Directional,
+        Kind::Point,
+        Kind::SpotHard,
+        Kind::SpotSmooth,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Kind::Directional => "directional",
             Kind::Point => "point",
-            Kind::Spot => "spot (smooth)",
+            Kind::SpotHard => "spot (hard)",
+            Kind::SpotSmooth => "spot (smooth)",
         }
     }
 
     fn matches(self, source: &LightSource) -> bool {
-        matches!(
-            (self, source),
-            (Kind::Directional, LightSource::Directional { .. })
-                | (Kind::Point, LightSource::Point { .. })
-                | (Kind::Spot, LightSource::Spot { .. })
-        )
+        match (self, source) {
+            (Kind::Directional, LightSource::Directional { .. }) => true,
+            (Kind::Point, LightSource::Point { .. }) => true,
+            (Kind::SpotHard | Kind::SpotSmooth, LightSource::Spot { cone, .. }) => {
+                spot_edges(cone).cos_inner.is_some() == (self == Kind::SpotSmooth)
+            }
+            _ => false,
+        }
     }
 }
 

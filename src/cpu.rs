@@ -1,15 +1,23 @@
 //! The f32 CPU evaluator. Mirrors `shaders/lighting.wgsl` and `shaders/scene.wgsl`
 //! function for function, with the same names and the same operation order, and
 //! reads the same packed constants the GPU gets, so the two can be read side by side.
+//!
+//! Specialization mirrors `shaders/features.wgsl`: the gates that matter per light
+//! (specular, attenuation, specular model) are const generics, so each specialized
+//! instantiation contains only its code; light kinds get a loop each. The uber
+//! instantiation is `<true, true, SPECULAR_RUNTIME>` with one loop branching on
+//! kind. Spot profiles and gamma are runtime branches here (the first is decided
+//! per light and predicted, the second once per point).
 
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
+use crate::features::Kernel;
 use crate::gbuffer::GBuffer;
 use crate::gpu_types::*;
 use crate::model::PackedScene;
 use crate::points::Points;
-use crate::scene::Scene;
+use crate::scene::{Scene, SpecularModel};
 
 fn xyz(v: [f32; 4]) -> Vec3 {
     Vec3::new(v[0], v[1], v[2])
@@ -40,18 +48,27 @@ pub fn attenuation(k: Vec4, d: f32) -> f32 {
     1.0 / (k.x + d * (k.y + k.z * d))
 }
 
-pub fn spot_factor(light: &LightData, cos_t: f32) -> f32 {
-    let cone = light.cone;
-    let mut f = if light.kind[1] == CONE_SMOOTH {
-        let t = ((cos_t - cone[0]) * cone[1]).clamp(0.0, 1.0);
-        t * t * (3.0 - 2.0 * t)
-    } else if cos_t >= cone[0] {
+pub fn smooth_cone(light: &LightData, cos_t: f32) -> f32 {
+    let t = ((cos_t - light.cone[0]) * light.cone[1]).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+pub fn hard_cone(light: &LightData, cos_t: f32) -> f32 {
+    if cos_t >= light.cone[0] {
         1.0
     } else {
         0.0
+    }
+}
+
+pub fn spot_factor(light: &LightData, cos_t: f32) -> f32 {
+    let mut f = if light.kind[1] == CONE_SMOOTH {
+        smooth_cone(light, cos_t)
+    } else {
+        hard_cone(light, cos_t)
     };
-    if cone[2] != 0.0 {
-        f *= pow0(cos_t.max(0.0), cone[2]);
+    if light.cone[2] != 0.0 {
+        f *= pow0(cos_t.max(0.0), light.cone[2]);
     }
     f
 }
@@ -61,53 +78,101 @@ fn reflect(e1: Vec3, e2: Vec3) -> Vec3 {
     e1 - 2.0 * e2.dot(e1) * e2
 }
 
-pub fn specular_term(s: &SceneParams, n: Vec3, l: Vec3, v: Vec3) -> f32 {
-    let x = if s.modes[0] == SPECULAR_BLINN {
-        n.dot(safe_normalize(l + v))
+pub fn phong_base(n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    reflect(-l, n).dot(v)
+}
+
+pub fn blinn_base(n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    n.dot(safe_normalize(l + v))
+}
+
+pub fn specular_term<const MODEL: u32>(s: &SceneParams, n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    let blinn = if MODEL == SPECULAR_RUNTIME {
+        s.modes[0] == SPECULAR_BLINN
     } else {
-        reflect(-l, n).dot(v)
+        MODEL == SPECULAR_BLINN
+    };
+    let x = if blinn {
+        blinn_base(n, l, v)
+    } else {
+        phong_base(n, l, v)
     };
     pow0(x.max(0.0), s.specular[3])
 }
 
-pub fn surface_response(s: &SceneParams, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
+pub fn surface_response<const SPECULAR: bool, const MODEL: u32>(
+    s: &SceneParams,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+) -> Vec3 {
     let ndl = n.dot(l);
     if ndl <= 0.0 {
         return Vec3::ZERO;
     }
-    xyz(s.diffuse) * ndl + xyz(s.specular) * specular_term(s, n, l, v)
+    let mut r = xyz(s.diffuse) * ndl;
+    if SPECULAR {
+        r += xyz(s.specular) * specular_term::<MODEL>(s, n, l, v);
+    }
+    r
 }
 
-pub fn directional_contribution(s: &SceneParams, light: &LightData, n: Vec3, v: Vec3) -> Vec3 {
-    xyz(light.radiance) * surface_response(s, n, xyz(light.direction), v)
+pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32>(
+    s: &SceneParams,
+    light: &LightData,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    xyz(light.radiance) * surface_response::<SPECULAR, MODEL>(s, n, xyz(light.direction), v)
 }
 
-pub fn positional_contribution(
+/// xyz: the unit vector toward a positioned light, w: its attenuation; zero for a
+/// light at the point itself.
+pub fn incidence<const ATTENUATION: bool>(light: &LightData, p: Vec3) -> Vec4 {
+    let w = xyz(light.position) - p;
+    let d2 = w.dot(w);
+    if d2 <= 0.0 {
+        return Vec4::ZERO;
+    }
+    let inv_d = 1.0 / d2.sqrt();
+    let mut att = 1.0;
+    if ATTENUATION {
+        att = attenuation(Vec4::from_array(light.attenuation), d2 * inv_d);
+    }
+    (w * inv_d).extend(att)
+}
+
+pub fn point_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
     s: &SceneParams,
     light: &LightData,
     p: Vec3,
     n: Vec3,
     v: Vec3,
 ) -> Vec3 {
-    let w = xyz(light.position) - p;
-    let d2 = w.dot(w);
-    if d2 <= 0.0 {
-        return Vec3::ZERO;
-    }
-    let inv_d = 1.0 / d2.sqrt();
-    let l = w * inv_d;
-    let mut f = attenuation(Vec4::from_array(light.attenuation), d2 * inv_d);
-    if light.kind[0] == LIGHT_SPOT {
-        f *= spot_factor(light, (-l).dot(xyz(light.direction)));
-    }
-    f * xyz(light.radiance) * surface_response(s, n, l, v)
+    let i = incidence::<ATTENUATION>(light, p);
+    i.w * xyz(light.radiance) * surface_response::<SPECULAR, MODEL>(s, n, i.truncate(), v)
 }
 
+pub fn spot_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+    s: &SceneParams,
+    light: &LightData,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    let i = incidence::<ATTENUATION>(light, p);
+    let l = i.truncate();
+    let f = i.w * spot_factor(light, (-l).dot(xyz(light.direction)));
+    f * xyz(light.radiance) * surface_response::<SPECULAR, MODEL>(s, n, l, v)
+}
+
+/// The uber kernel's per-light branch on kind.
 pub fn light_contribution(s: &SceneParams, light: &LightData, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
-    if light.kind[0] == LIGHT_DIRECTIONAL {
-        return directional_contribution(s, light, n, v);
+    match light.kind[0] {
+        LIGHT_DIRECTIONAL => directional_contribution::<true, SPECULAR_RUNTIME>(s, light, n, v),
+        LIGHT_POINT => point_contribution::<true, true, SPECULAR_RUNTIME>(s, light, p, n, v),
+        _ => spot_contribution::<true, true, SPECULAR_RUNTIME>(s, light, p, n, v),
     }
-    positional_contribution(s, light, p, n, v)
 }
 
 pub fn srgb_encode(x: f32) -> f32 {
@@ -118,47 +183,110 @@ pub fn srgb_encode(x: f32) -> f32 {
     1.055 * c.powf(1.0 / 2.4) - 0.055
 }
 
+pub fn gamma_power(s: &SceneParams, c: Vec3) -> Vec3 {
+    let g = s.gamma[0];
+    if g == 1.0 {
+        return s.gamma[1] * c;
+    }
+    s.gamma[1] * Vec3::new(pow0(c.x, g), pow0(c.y, g), pow0(c.z, g))
+}
+
+pub fn gamma_srgb(c: Vec3) -> Vec3 {
+    Vec3::new(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z))
+}
+
+/// The output transfer, chosen once per point (a predicted branch on the CPU).
 pub fn apply_gamma(s: &SceneParams, c: Vec3) -> Vec3 {
     match s.modes[1] {
-        GAMMA_POWER => {
-            let g = s.gamma[0];
-            s.gamma[1] * Vec3::new(pow0(c.x, g), pow0(c.y, g), pow0(c.z, g))
-        }
-        GAMMA_SRGB => Vec3::new(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z)),
+        GAMMA_POWER => gamma_power(s, c),
+        GAMMA_SRGB => gamma_srgb(c),
         _ => c,
     }
 }
 
-/// The lit, gamma-encoded color of point p with (unnormalized) normal n_raw.
-pub fn shade_point(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> Vec3 {
+fn frame(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> (Vec3, Vec3, Vec3) {
     let s = &scene.params;
-    let n = safe_normalize(n_raw);
-    let v = safe_normalize(xyz(s.camera) - p);
-    let mut color = xyz(s.base);
+    (
+        safe_normalize(n_raw),
+        safe_normalize(xyz(s.camera) - p),
+        xyz(s.base),
+    )
+}
+
+/// The uber kernel: one loop over every light, branching on kind.
+pub fn shade_point_uber(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> Vec3 {
+    let s = &scene.params;
+    let (n, v, mut color) = frame(scene, p, n_raw);
     for light in &scene.lights {
         color += light_contribution(s, light, p, n, v);
     }
     apply_gamma(s, color)
 }
 
-/// Evaluates every point, in parallel over points.
-pub fn evaluate(scene: &Scene, points: &Points) -> Vec<[f32; 3]> {
-    evaluate_packed(&PackedScene::new(scene), points)
+/// The specialized kernel: a loop per kind over the kind-packed lights.
+pub fn shade_point_specialized<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+    scene: &PackedScene,
+    p: Vec3,
+    n_raw: Vec3,
+) -> Vec3 {
+    let s = &scene.params;
+    let (n, v, mut color) = frame(scene, p, n_raw);
+    let first_point = s.counts[0] as usize;
+    let first_spot = first_point + s.counts[1] as usize;
+    for light in &scene.lights[..first_point] {
+        color += directional_contribution::<SPECULAR, MODEL>(s, light, n, v);
+    }
+    for light in &scene.lights[first_point..first_spot] {
+        color += point_contribution::<SPECULAR, ATTENUATION, MODEL>(s, light, p, n, v);
+    }
+    for light in &scene.lights[first_spot..] {
+        color += spot_contribution::<SPECULAR, ATTENUATION, MODEL>(s, light, p, n, v);
+    }
+    apply_gamma(s, color)
 }
 
-/// As [`evaluate`], for a scene already packed (so repeated runs pay for packing once).
-pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
+/// A per-point shading function.
+pub type ShadeFn = fn(&PackedScene, Vec3, Vec3) -> Vec3;
+
+/// The instantiation that evaluates `scene` with `kernel`.
+pub fn shade_fn(scene: &PackedScene, kernel: Kernel) -> ShadeFn {
+    let f = &scene.features;
+    if kernel == Kernel::Uber {
+        return shade_point_uber;
+    }
+    const P: u32 = SPECULAR_PHONG;
+    const B: u32 = SPECULAR_BLINN;
+    match (f.specular, f.attenuation, f.specular_model) {
+        (true, true, SpecularModel::Phong) => shade_point_specialized::<true, true, P>,
+        (true, true, SpecularModel::Blinn) => shade_point_specialized::<true, true, B>,
+        (true, false, SpecularModel::Phong) => shade_point_specialized::<true, false, P>,
+        (true, false, SpecularModel::Blinn) => shade_point_specialized::<true, false, B>,
+        // Without specular the model is irrelevant.
+        (false, true, _) => shade_point_specialized::<false, true, P>,
+        (false, false, _) => shade_point_specialized::<false, false, P>,
+    }
+}
+
+/// Evaluates every point with the specialized kernel, in parallel over points.
+pub fn evaluate(scene: &Scene, points: &Points) -> Vec<[f32; 3]> {
+    evaluate_packed(&PackedScene::new(scene), points, Kernel::Specialized)
+}
+
+/// As [`evaluate`], for a scene already packed, with the chosen kernel.
+pub fn evaluate_packed(scene: &PackedScene, points: &Points, kernel: Kernel) -> Vec<[f32; 3]> {
+    let shade = shade_fn(scene, kernel);
     points
         .positions
         .par_iter()
         .zip(points.normals.par_iter())
         .with_min_len(1024)
-        .map(|(p, n)| shade_point(scene, xyz(*p), xyz(*n)).to_array())
+        .map(|(p, n)| shade(scene, xyz(*p), xyz(*n)).to_array())
         .collect()
 }
 
 /// Per-texel, as `shade_texels` in texel.wgsl: background texels (w = 0) are black.
-pub fn evaluate_texels(scene: &PackedScene, gbuffer: &GBuffer) -> Vec<[f32; 3]> {
+pub fn evaluate_texels(scene: &PackedScene, gbuffer: &GBuffer, kernel: Kernel) -> Vec<[f32; 3]> {
+    let shade = shade_fn(scene, kernel);
     gbuffer
         .positions
         .par_iter()
@@ -168,7 +296,7 @@ pub fn evaluate_texels(scene: &PackedScene, gbuffer: &GBuffer) -> Vec<[f32; 3]> 
             if p[3] == 0.0 {
                 return [0.0; 3];
             }
-            shade_point(scene, xyz(*p), xyz(*n)).to_array()
+            shade(scene, xyz(*p), xyz(*n)).to_array()
         })
         .collect()
 }

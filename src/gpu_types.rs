@@ -13,13 +13,18 @@ pub const LIGHT_SPOT: u32 = 2;
 /// `LightData.kind.y` values (mirrors `CONE_*`).
 pub const CONE_HARD: u32 = 0;
 pub const CONE_SMOOTH: u32 = 1;
-/// `SceneParams.modes.x` values (mirrors `SPECULAR_*`).
+/// `SceneParams.modes.x` values (mirrors `SPECULAR_*`); `SPECULAR_RUNTIME` is the
+/// `SPECULAR_MODEL` override's uber default: read the model from `modes.x`.
 pub const SPECULAR_PHONG: u32 = 0;
 pub const SPECULAR_BLINN: u32 = 1;
-/// `SceneParams.modes.y` values (mirrors `GAMMA_*`).
+pub const SPECULAR_RUNTIME: u32 = 2;
+/// `SceneParams.modes.y` values (mirrors `GAMMA_*`); `GAMMA_SKIP` (identity) and
+/// `GAMMA_RUNTIME` (read `modes.y`) are values of the `GAMMA_MODE` override only.
 pub const GAMMA_POWER: u32 = 0;
 pub const GAMMA_NONE: u32 = 1;
 pub const GAMMA_SRGB: u32 = 2;
+pub const GAMMA_SKIP: u32 = 3;
+pub const GAMMA_RUNTIME: u32 = 4;
 
 /// One light, with everything that is constant per light precomputed in f64 on the CPU.
 #[repr(C)]
@@ -56,8 +61,10 @@ pub struct SceneParams {
     pub gamma: [f32; 4],
     /// x: `SPECULAR_*`, y: `GAMMA_*`, z: light count, w: unused.
     pub modes: [u32; 4],
+    /// Lights are packed by kind: x directional, then y point, then z spot. w: unused.
+    pub counts: [u32; 4],
 }
 
 const _: () = assert!(std::mem::size_of::<LightData>() == 96);
-const _: () = assert!(std::mem::size_of::<SceneParams>() == 96);
+const _: () = assert!(std::mem::size_of::<SceneParams>() == 112);
 const _: () = assert!(std::mem::align_of::<LightData>() == 4);

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use crate::accuracy::ErrorStats;
 use crate::builtin::{self, Kind};
 use crate::error::Result;
+use crate::features::Kernel;
 use crate::gbuffer::GBuffer;
 use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
 use crate::image::write_png;
@@ -62,6 +63,10 @@ pub struct Measured {
     pub median: Duration,
     /// Error against the reference (on the subsample, or on every texel of a render).
     pub error: ErrorStats,
+    /// gpu: the first (warm-up) dispatch, which pays the driver's shader JIT.
+    pub first: Option<Duration>,
+    /// gpu: pipeline creation, when this measurement built the pipeline.
+    pub compile: Option<Duration>,
 }
 
 /// cpu and (when there is one) gpu measurements of one scene.
@@ -71,9 +76,10 @@ pub struct Pair {
     pub gpu: Option<Measured>,
 }
 
-/// One domain's costs: the no-light baseline and each kind with K lights.
+/// One domain's costs with one kernel: the no-light baseline and each kind with K lights.
 #[derive(Debug, Clone)]
 pub struct DomainCosts {
+    pub kernel: Kernel,
     pub baseline: Pair,
     pub kinds: Vec<(Kind, Pair)>,
 }
@@ -98,7 +104,11 @@ pub struct MainJobReport {
     pub options: MainJobOptions,
     pub device: Option<String>,
     pub cpu_threads: usize,
+    pub vertex_uber: DomainCosts,
     pub vertex: DomainCosts,
+    /// Specialized, with the material's specular turned off: directional and point
+    /// only, to show how much of a light's cost is the specular term they share.
+    pub diffuse_only: DomainCosts,
     pub texel: DomainCosts,
     /// The default scene per vertex: error of each backend on the subsample.
     pub default_scene: Pair,
@@ -149,10 +159,10 @@ fn time_gpu(
     runs: usize,
     dispatch: impl Fn() -> Result<Duration>,
     read: impl FnOnce() -> Result<Vec<[f32; 3]>>,
-) -> Result<(Duration, Vec<[f32; 3]>)> {
-    dispatch()?;
+) -> Result<(Duration, Duration, Vec<[f32; 3]>)> {
+    let first = dispatch()?;
     let times = (0..runs).map(|_| dispatch()).collect::<Result<Vec<_>>>()?;
-    Ok((median(times), read()?))
+    Ok((median(times), first, read()?))
 }
 
 struct Domain<'a> {
@@ -164,60 +174,84 @@ struct Domain<'a> {
 }
 
 impl Domain<'_> {
-    fn measure(&self, gpu: Option<&Gpu>, scene: &Scene) -> Result<Pair> {
+    fn measure(&self, gpu: Option<&Gpu>, scene: &Scene, kernel: Kernel) -> Result<Pair> {
         let packed = PackedScene::new(scene);
         let n = self.points.len();
         let (median, out) = match &self.gbuffer {
-            None => time_cpu(self.runs, || cpu::evaluate_packed(&packed, self.points)),
-            Some(g) => time_cpu(self.runs, || cpu::evaluate_texels(&packed, g)),
+            None => time_cpu(self.runs, || {
+                cpu::evaluate_packed(&packed, self.points, kernel)
+            }),
+            Some(g) => time_cpu(self.runs, || cpu::evaluate_texels(&packed, g, kernel)),
         };
         let cpu = Measured {
             median,
             error: self.sample.error(scene, &out),
+            first: None,
+            compile: None,
         };
         let gpu = match (gpu, &self.gbuffer) {
             (None, _) => None,
             (Some(gpu), None) => {
-                let job = gpu.upload(scene, self.points)?;
-                let (median, out) = time_gpu(self.runs, || job.dispatch(), || job.read())?;
+                let job = gpu.upload_with(scene, self.points, kernel)?;
+                let (median, first, out) = time_gpu(self.runs, || job.dispatch(), || job.read())?;
                 Some(Measured {
                     median,
                     error: self.sample.error(scene, &out),
+                    first: Some(first),
+                    compile: job.compile_time(),
                 })
             }
             (Some(gpu), Some(g)) => {
-                let job = gpu.upload_texels(scene, g, &TexelOptions::default())?;
+                let options = TexelOptions {
+                    kernel,
+                    ..TexelOptions::default()
+                };
+                let job = gpu.upload_texels(scene, g, &options)?;
                 let read = || -> Result<Vec<[f32; 3]>> {
                     let mut rgb = job.read()?.rgb().expect("float output");
                     rgb.truncate(n);
                     Ok(rgb)
                 };
-                let (median, out) = time_gpu(self.runs, || job.dispatch(), read)?;
+                let (median, first, out) = time_gpu(self.runs, || job.dispatch(), read)?;
                 Some(Measured {
                     median,
                     error: self.sample.error(scene, &out),
+                    first: Some(first),
+                    compile: job.compile_time(),
                 })
             }
         };
         Ok(Pair { cpu, gpu })
     }
 
-    fn costs(&self, gpu: Option<&Gpu>, base: &Scene, lights: usize) -> Result<DomainCosts> {
+    fn costs(
+        &self,
+        gpu: Option<&Gpu>,
+        base: &Scene,
+        lights: usize,
+        kernel: Kernel,
+        kinds: &[Kind],
+    ) -> Result<DomainCosts> {
         let baseline = self.measure(
             gpu,
             &Scene {
                 lights: Vec::new(),
                 ..base.clone()
             },
+            kernel,
         )?;
-        let kinds = Kind::ALL
+        let kinds = kinds
             .iter()
             .map(|&kind| {
                 let scene = builtin::single_kind_scene(base, kind, lights);
-                Ok((kind, self.measure(gpu, &scene)?))
+                Ok((kind, self.measure(gpu, &scene, kernel)?))
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(DomainCosts { baseline, kinds })
+        Ok(DomainCosts {
+            kernel,
+            baseline,
+            kinds,
+        })
     }
 }
 
@@ -231,7 +265,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
         Some(gpu) => {
             let job = gpu.upload_texels(&scene, &gbuffer, &TexelOptions::default())?;
             let read = || Ok(job.read()?.rgb().expect("float output"));
-            let (median, out) = time_gpu(options.runs, || job.dispatch(), read)?;
+            let (median, first, out) = time_gpu(options.runs, || job.dispatch(), read)?;
             let f16 = TexelOptions {
                 normals: NormalFormat::Rgba16Float,
                 ..TexelOptions::default()
@@ -241,15 +275,21 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
             let m = Measured {
                 median,
                 error: error(&out),
+                first: Some(first),
+                compile: job.compile_time(),
             };
             (m, Some(f16_error), Evaluator::Gpu(gpu))
         }
         None => {
             let packed = PackedScene::new(&scene);
-            let (median, out) = time_cpu(options.runs, || cpu::evaluate_texels(&packed, &gbuffer));
+            let (median, out) = time_cpu(options.runs, || {
+                cpu::evaluate_texels(&packed, &gbuffer, Kernel::Specialized)
+            });
             let m = Measured {
                 median,
                 error: error(&out),
+                first: None,
+                compile: None,
             };
             (m, None, Evaluator::Cpu)
         }
@@ -292,18 +332,31 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         sample: &sample,
         runs: options.runs,
     };
-    let default_scene = vertex.measure(gpu, &base)?;
-    let vertex_costs = vertex.costs(gpu, &base, options.lights_per_kind)?;
+    let k = options.lights_per_kind;
+    let default_scene = vertex.measure(gpu, &base, Kernel::Specialized)?;
+    let vertex_uber = vertex.costs(gpu, &base, k, Kernel::Uber, &Kind::ALL)?;
+    let vertex_costs = vertex.costs(gpu, &base, k, Kernel::Specialized, &Kind::ALL)?;
+    let mut diffuse = base.clone();
+    diffuse.material.specular = [0.0; 3];
+    let diffuse_only = vertex.costs(
+        gpu,
+        &diffuse,
+        k,
+        Kernel::Specialized,
+        &[Kind::Directional, Kind::Point],
+    )?;
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
         ..vertex
     };
-    let texel_costs = texel.costs(gpu, &base, options.lights_per_kind)?;
+    let texel_costs = texel.costs(gpu, &base, k, Kernel::Specialized, &Kind::ALL)?;
     let render = render_view(gpu, &base, &options)?;
     Ok(MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         cpu_threads: rayon::current_num_threads(),
+        vertex_uber,
         vertex: vertex_costs,
+        diffuse_only,
         texel: texel_costs,
         default_scene,
         sample_points: sample.points.len(),
@@ -345,8 +398,8 @@ impl fmt::Display for MainJobReport {
         let o = &self.options;
         writeln!(
             f,
-            "lightbench: per-vertex lighting of a procedural torus, {} vertices; per-texel lighting of the same points as a {}-wide G-buffer",
-            o.vertices, o.texel_width
+            "lightbench: per-vertex lighting of a procedural torus, {} vertices, uber and specialized kernels; per-texel lighting of the same points",
+            o.vertices
         )?;
         match &self.device {
             Some(d) => writeln!(f, "gpu: {d}")?,
@@ -361,47 +414,121 @@ impl fmt::Display for MainJobReport {
         writeln!(f)?;
         writeln!(
             f,
-            "Cost per point-light, ns (marginal over a no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident)",
+            "Cost per vertex-light, ns (marginal over a no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident)",
             o.lights_per_kind, o.runs
         )?;
         writeln!(
             f,
-            "  {:<16} {:>11} {:>11} {:>11} {:>11}   {:>11} {:>11}",
-            "kind",
-            "cpu vertex",
-            "gpu vertex",
-            "cpu texel",
-            "gpu texel",
-            "gpu v. err",
-            "gpu t. err"
+            "  {:<16} {:>9} {:>9} {:>8}   {:>9} {:>9} {:>8}   {:>10}",
+            "kind", "cpu uber", "cpu spec", "speedup", "gpu uber", "gpu spec", "speedup", "gpu err"
         )?;
+        let cpu = |p: &Pair| Some(p.cpu);
+        let gpu = |p: &Pair| p.gpu;
         let columns = [
-            self.cost(&self.vertex, |p| Some(p.cpu)),
-            self.cost(&self.vertex, |p| p.gpu),
-            self.cost(&self.texel, |p| Some(p.cpu)),
-            self.cost(&self.texel, |p| p.gpu),
+            self.cost(&self.vertex_uber, cpu),
+            self.cost(&self.vertex, cpu),
+            self.cost(&self.vertex_uber, gpu),
+            self.cost(&self.vertex, gpu),
         ];
-        for (i, (kind, v)) in self.vertex.kinds.iter().enumerate() {
-            let t = &self.texel.kinds[i].1;
+        let ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a / b);
+        for (i, (kind, spec)) in self.vertex.kinds.iter().enumerate() {
+            let uber_err = self.vertex_uber.kinds[i].1.gpu.map(|g| g.error.max_abs);
+            let err = spec
+                .gpu
+                .map(|g| g.error.max_abs)
+                .zip(uber_err)
+                .map(|(a, b)| a.max(b));
             writeln!(
                 f,
-                "  {:<16} {:>11} {:>11} {:>11} {:>11}   {:>11} {:>11}",
+                "  {:<16} {:>9} {:>9} {:>8}   {:>9} {:>9} {:>8}   {:>10}",
                 kind.name(),
                 opt(columns[0][i], 3),
                 opt(columns[1][i], 3),
+                opt(ratio(columns[0][i], columns[1][i]), 2),
                 opt(columns[2][i], 3),
                 opt(columns[3][i], 3),
-                opt_e(v.gpu.map(|g| g.error.max_abs)),
-                opt_e(t.gpu.map(|g| g.error.max_abs)),
+                opt(ratio(columns[2][i], columns[3][i]), 2),
+                opt_e(err),
             )?;
         }
         let fixed = |m: Option<Measured>| m.map(|m| self.ns_per_point(&m));
         writeln!(
             f,
-            "  {:<16} {:>11} {:>11} {:>11} {:>11}   (ns per point with no lights: loads, normalize, gamma, store)",
+            "  {:<16} {:>9} {:>9} {:>8}   {:>9} {:>9}   (ns per vertex with no lights)",
             "fixed cost",
+            opt(fixed(Some(self.vertex_uber.baseline.cpu)), 3),
             opt(fixed(Some(self.vertex.baseline.cpu)), 3),
+            "",
+            opt(fixed(self.vertex_uber.baseline.gpu), 3),
             opt(fixed(self.vertex.baseline.gpu), 3),
+        )?;
+        let dir_point = |d: &DomainCosts, pick: &dyn Fn(&Pair) -> Option<Measured>| {
+            let c = self.cost(d, pick);
+            ratio(c[0], c[1])
+        };
+        writeln!(
+            f,
+            "  directional/point cost, specialized: cpu {}, gpu {}; diffuse only (no specular pow): cpu {}, gpu {}",
+            opt(dir_point(&self.vertex, &cpu), 2),
+            opt(dir_point(&self.vertex, &gpu), 2),
+            opt(dir_point(&self.diffuse_only, &cpu), 2),
+            opt(dir_point(&self.diffuse_only, &gpu), 2),
+        )?;
+        let diffuse = [
+            self.cost(&self.diffuse_only, cpu),
+            self.cost(&self.diffuse_only, gpu),
+        ];
+        writeln!(
+            f,
+            "  diffuse only, specialized, ns per vertex-light: directional cpu {} gpu {}, point cpu {} gpu {}",
+            opt(diffuse[0][0], 3),
+            opt(diffuse[1][0], 3),
+            opt(diffuse[0][1], 3),
+            opt(diffuse[1][1], 3),
+        )?;
+        let ms = |d: Option<Duration>| d.map(|d| d.as_secs_f64() * 1e3);
+        let compiles: Vec<String> = self
+            .vertex
+            .kinds
+            .iter()
+            .filter_map(|(kind, p)| {
+                let g = p.gpu?;
+                Some(format!(
+                    "{} {} + {}",
+                    kind.name(),
+                    opt(ms(g.compile), 1),
+                    opt(ms(g.first.map(|t| t.saturating_sub(g.median))), 1)
+                ))
+            })
+            .collect();
+        if !compiles.is_empty() {
+            writeln!(
+                f,
+                "  gpu specialized pipeline creation + first-dispatch overhead (JIT), ms: {}",
+                compiles.join(", ")
+            )?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Per texel, specialized (the same points as a {}-wide G-buffer, textureLoad in, storage texture out), ns per texel-light",
+            o.texel_width
+        )?;
+        let texel = [self.cost(&self.texel, cpu), self.cost(&self.texel, gpu)];
+        for (i, (kind, p)) in self.texel.kinds.iter().enumerate() {
+            writeln!(
+                f,
+                "  {:<16} cpu {:>9} gpu {:>9}   gpu err {:>10}",
+                kind.name(),
+                opt(texel[0][i], 3),
+                opt(texel[1][i], 3),
+                opt_e(p.gpu.map(|g| g.error.max_abs)),
+            )?;
+        }
+        writeln!(
+            f,
+            "  {:<16} cpu {:>9} gpu {:>9}   (ns per texel with no lights)",
+            "fixed cost",
             opt(fixed(Some(self.texel.baseline.cpu)), 3),
             opt(fixed(self.texel.baseline.gpu), 3),
         )?;

@@ -30,6 +30,7 @@ pub mod accuracy;
 pub mod builtin;
 pub mod cpu;
 pub mod error;
+pub mod features;
 pub mod gbuffer;
 pub mod gpu;
 pub mod gpu_types;

@@ -7,10 +7,12 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use lightbench::features::Kernel;
 use lightbench::gbuffer::{check_size, GBuffer};
 use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
 use lightbench::image::{write_png, ErrorMap};
 use lightbench::job::{run_main_job, MainJobOptions};
+use lightbench::model::PackedScene;
 use lightbench::output::{check_writable, write_atomically, write_colors_csv, CsvFloat};
 use lightbench::render::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
 use lightbench::{cpu, reference, Error, Gpu, Points, Scene};
@@ -78,6 +80,10 @@ struct EvalArgs {
 
 #[derive(Args)]
 struct TexelArgs {
+    /// uber: one loop branching on light kind, every feature compiled in (the
+    /// baseline); specialized: compiled for what the scene uses.
+    #[arg(long, value_enum, default_value_t = KernelArg::Specialized)]
+    kernel: KernelArg,
     /// G-buffer normal format (per-texel kernel on the gpu).
     #[arg(long, value_enum, default_value_t = Normals::F32)]
     normals: Normals,
@@ -119,6 +125,12 @@ enum Backend {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum KernelArg {
+    Uber,
+    Specialized,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Domain {
     Vertex,
     Texel,
@@ -140,7 +152,15 @@ impl TexelArgs {
                 Normals::F16 => NormalFormat::Rgba16Float,
             },
             workgroup: self.workgroup,
+            kernel: self.kernel(),
             ..TexelOptions::default()
+        }
+    }
+
+    fn kernel(&self) -> Kernel {
+        match self.kernel {
+            KernelArg::Uber => Kernel::Uber,
+            KernelArg::Specialized => Kernel::Specialized,
         }
     }
 }
@@ -200,8 +220,14 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
     let ev = evaluator(args.backend, gpu.as_ref());
     let colors = match (args.domain, ev) {
         (Domain::Vertex, Evaluator::Reference) => Colors::F64(reference::evaluate(&scene, &points)),
-        (Domain::Vertex, Evaluator::Cpu) => Colors::F32(cpu::evaluate(&scene, &points)),
-        (Domain::Vertex, Evaluator::Gpu(gpu)) => Colors::F32(gpu.evaluate(&scene, &points)?),
+        (Domain::Vertex, Evaluator::Cpu) => Colors::F32(cpu::evaluate_packed(
+            &PackedScene::new(&scene),
+            &points,
+            args.texel.kernel(),
+        )),
+        (Domain::Vertex, Evaluator::Gpu(gpu)) => {
+            Colors::F32(gpu.evaluate_with(&scene, &points, args.texel.kernel())?)
+        }
         (Domain::Texel, ev) => {
             let gbuffer = GBuffer::from_points(&points, args.width);
             let mut colors = shade_texels(ev, &scene, &gbuffer, &texel_options)?;

@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 
+use crate::features::Features;
 use crate::gpu_types::*;
 use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone};
 
@@ -55,7 +56,10 @@ fn attenuation4(a: &Attenuation) -> [f32; 4] {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PackedScene {
     pub params: SceneParams,
-    /// One entry per scene light, in scene order.
+    /// What the scene uses: selects the specialized kernel.
+    pub features: Features,
+    /// One entry per scene light, packed by kind (directional, point, spot), each
+    /// kind in scene order.
     pub lights: Vec<LightData>,
 }
 
@@ -84,8 +88,9 @@ impl PackedScene {
                 u32::try_from(scene.lights.len()).unwrap_or(u32::MAX),
                 0,
             ],
+            counts: [0; 4],
         };
-        let lights = scene
+        let mut lights: Vec<LightData> = scene
             .lights
             .iter()
             .map(|light| {
@@ -130,7 +135,20 @@ impl PackedScene {
                 }
             })
             .collect();
-        PackedScene { params, lights }
+        // Packed by kind (stable): the specialized kernels loop over each kind's
+        // range, and the uber kernel walks the same order, so both sum alike.
+        lights.sort_by_key(|l| l.kind[0]);
+        let mut params = params;
+        for kind in [LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT] {
+            let n = lights.iter().filter(|l| l.kind[0] == kind).count();
+            params.counts[kind as usize] = u32::try_from(n).unwrap_or(u32::MAX);
+        }
+        let features = Features::from_packed(scene, &params);
+        PackedScene {
+            params,
+            features,
+            lights,
+        }
     }
 }
 

@@ -72,7 +72,11 @@ pub fn shade_texels(
 ) -> Result<Colors> {
     Ok(match evaluator {
         Evaluator::Reference => Colors::F64(reference::evaluate_texels(scene, gbuffer)),
-        Evaluator::Cpu => Colors::F32(cpu::evaluate_texels(&PackedScene::new(scene), gbuffer)),
+        Evaluator::Cpu => Colors::F32(cpu::evaluate_texels(
+            &PackedScene::new(scene),
+            gbuffer,
+            options.kernel,
+        )),
         Evaluator::Gpu(gpu) => {
             let options = TexelOptions {
                 output: TexelOutput::Rgba32Float,

@@ -55,7 +55,7 @@ impl Default for Material {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum SpecularModel {
     /// The lecture's: `max(reflect(-l, n)·v, 0)^shininess`.
     #[default]

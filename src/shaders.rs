@@ -3,6 +3,8 @@
 
 /// Shared struct definitions and constants (mirrors `gpu_types`).
 pub const TYPES: &str = include_str!("../shaders/types.wgsl");
+/// The specialization overrides (set from `features::Features`).
+pub const FEATURES: &str = include_str!("../shaders/features.wgsl");
 /// The lighting model's pure functions (mirrored by `cpu`).
 pub const LIGHTING: &str = include_str!("../shaders/lighting.wgsl");
 /// Scene bindings and the light loop.
@@ -11,6 +13,7 @@ pub const SCENE: &str = include_str!("../shaders/scene.wgsl");
 /// The per-vertex kernel, entry point [`VERTEX_ENTRY`].
 pub const VERTEX: &str = concat!(
     include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/features.wgsl"),
     include_str!("../shaders/lighting.wgsl"),
     include_str!("../shaders/scene.wgsl"),
     include_str!("../shaders/vertex.wgsl"),
@@ -22,6 +25,7 @@ pub const VERTEX_WORKGROUP: u32 = 64;
 /// The per-texel kernel writing `rgba32float`, entry point [`TEXEL_ENTRY`].
 pub const TEXEL_RGBA32F: &str = concat!(
     include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/features.wgsl"),
     include_str!("../shaders/lighting.wgsl"),
     include_str!("../shaders/scene.wgsl"),
     include_str!("../shaders/texel.wgsl"),
@@ -30,6 +34,7 @@ pub const TEXEL_RGBA32F: &str = concat!(
 /// The per-texel kernel writing `rgba8unorm`.
 pub const TEXEL_RGBA8: &str = concat!(
     include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/features.wgsl"),
     include_str!("../shaders/lighting.wgsl"),
     include_str!("../shaders/scene.wgsl"),
     include_str!("../shaders/texel.wgsl"),

@@ -475,8 +475,19 @@ fn main_job_reports_costs_and_errors() {
     let (w, h, _) = lightbench::image::read_png(&png).unwrap();
     assert_eq!((w, h), (1280, 720));
     assert!(out.contains("Rendered view 1280x720 per texel"), "{out}");
-    assert!(out.contains("cpu texel"), "{out}");
-    for row in ["directional", "point", "spot (smooth)", "fixed cost"] {
+    assert!(out.contains("Per texel, specialized"), "{out}");
+    assert!(out.contains("cpu uber  cpu spec"), "{out}");
+    assert!(
+        out.contains("directional/point cost, specialized: cpu "),
+        "{out}"
+    );
+    for row in [
+        "directional",
+        "point",
+        "spot (hard)",
+        "spot (smooth)",
+        "fixed cost",
+    ] {
         assert!(
             out.contains(&format!("  {row} ")),
             "missing row {row}:\n{out}"
@@ -645,6 +656,26 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
             read_colors(&std::fs::read_to_string(&out).unwrap())
         };
         let (vertex, texel) = (run("vertex"), run("texel"));
+        // The uber kernel gives the same numbers (bit for bit: same source and order).
+        let uber_out = f.path(&format!("{backend}-uber.csv"));
+        let o = lightbench(&[
+            "eval",
+            "--scene",
+            s(&scene_path),
+            "--points",
+            s(&points_path),
+            "--backend",
+            backend,
+            "--kernel",
+            "uber",
+            "--out",
+            s(&uber_out),
+        ]);
+        assert!(o.status.success(), "{backend} uber: {}", stderr(&o));
+        assert_eq!(
+            read_colors(&std::fs::read_to_string(&uber_out).unwrap()),
+            vertex
+        );
         assert_eq!(texel.len(), points.len());
         if backend == "reference" {
             assert_eq!(vertex, texel);

@@ -34,8 +34,8 @@ fn every_shipped_shader_validates() {
     }
     // The function library on its own (no bindings), as later kernels include it.
     validate(
-        "types+lighting",
-        &[shaders::TYPES, shaders::LIGHTING].concat(),
+        "types+features+lighting",
+        &[shaders::TYPES, shaders::FEATURES, shaders::LIGHTING].concat(),
     );
 }
 
@@ -124,7 +124,8 @@ fn struct_layouts_match_naga() {
             diffuse,
             specular,
             gamma,
-            modes
+            modes,
+            counts
         })
     );
 }
@@ -155,7 +156,200 @@ fn shared_constants_match_naga() {
         ("GAMMA_POWER", gpu_types::GAMMA_POWER),
         ("GAMMA_NONE", gpu_types::GAMMA_NONE),
         ("GAMMA_SRGB", gpu_types::GAMMA_SRGB),
+        ("GAMMA_SKIP", gpu_types::GAMMA_SKIP),
+        ("GAMMA_RUNTIME", gpu_types::GAMMA_RUNTIME),
+        ("SPECULAR_RUNTIME", gpu_types::SPECULAR_RUNTIME),
     ] {
         assert_eq!(u32_constant(&module, name), value, "{name}");
+    }
+}
+
+/// What the compiled module can execute: the functions reachable from `entry` and
+/// whether a `pow` is evaluated, walking only the live side of branches whose
+/// condition became a constant when naga processed the overrides (naga keeps such
+/// branches in the IR; the driver's compiler drops them).
+struct Reachable {
+    functions: std::collections::BTreeSet<String>,
+    pow: bool,
+}
+
+fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)]) -> Reachable {
+    let module = validate("specialized", source);
+    let info = Validator::new(ValidationFlags::all(), Capabilities::empty())
+        .validate(&module)
+        .unwrap();
+    let constants: naga::back::PipelineConstants =
+        overrides.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    // The same processing wgpu applies before generating SPIR-V.
+    let (module, _) = naga::back::pipeline_constants::process_overrides(
+        &module,
+        &info,
+        Some((naga::ShaderStage::Compute, entry)),
+        &constants,
+    )
+    .expect("override processing");
+    let mut r = Reachable {
+        functions: Default::default(),
+        pow: false,
+    };
+    let ep = module
+        .entry_points
+        .iter()
+        .find(|e| e.name == entry)
+        .unwrap();
+    walk(&module, &ep.function, &ep.function.body, &mut r);
+    r
+}
+
+fn const_bool(
+    module: &naga::Module,
+    f: &naga::Function,
+    e: naga::Handle<naga::Expression>,
+) -> Option<bool> {
+    match f.expressions[e] {
+        naga::Expression::Literal(naga::Literal::Bool(b)) => Some(b),
+        naga::Expression::Constant(c) => {
+            match module.global_expressions[module.constants[c].init] {
+                naga::Expression::Literal(naga::Literal::Bool(b)) => Some(b),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut Reachable) {
+    use naga::Statement as S;
+    for statement in block.iter() {
+        match statement {
+            S::Emit(range) => {
+                for e in range.clone() {
+                    if let naga::Expression::Math {
+                        fun: naga::MathFunction::Pow,
+                        ..
+                    } = f.expressions[e]
+                    {
+                        r.pow = true;
+                    }
+                }
+            }
+            S::Call { function, .. } => {
+                let callee = &module.functions[*function];
+                let name = callee.name.clone().unwrap_or_default();
+                if r.functions.insert(name) {
+                    walk(module, callee, &callee.body, r);
+                }
+            }
+            S::If {
+                condition,
+                accept,
+                reject,
+            } => match const_bool(module, f, *condition) {
+                Some(true) => walk(module, f, accept, r),
+                Some(false) => walk(module, f, reject, r),
+                None => {
+                    walk(module, f, accept, r);
+                    walk(module, f, reject, r);
+                }
+            },
+            S::Block(b) => walk(module, f, b, r),
+            S::Loop {
+                body, continuing, ..
+            } => {
+                walk(module, f, body, r);
+                walk(module, f, continuing, r);
+            }
+            S::Switch { cases, .. } => {
+                for case in cases {
+                    walk(module, f, &case.body, r);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+fn specialized(json: &str) -> Reachable {
+    let scene = lightbench::Scene::from_json(json, "test.json").unwrap();
+    let features = lightbench::features::Features::of(&scene);
+    reachable_after_overrides(
+        shaders::VERTEX,
+        shaders::VERTEX_ENTRY,
+        &features.overrides(),
+    )
+}
+
+#[test]
+fn a_scene_without_spot_lights_compiles_no_cone_code() {
+    let r = specialized(
+        r#"{"lights":[{"kind":"point","position":[0,1,0]},{"kind":"directional","direction":[0,-1,0]}]}"#,
+    );
+    for cone in [
+        "spot_contribution",
+        "spot_factor",
+        "smooth_cone",
+        "hard_cone",
+    ] {
+        assert!(
+            !r.functions.contains(cone),
+            "{cone} is compiled: {:?}",
+            r.functions
+        );
+    }
+    assert!(r.functions.contains("point_contribution"));
+    assert!(r.functions.contains("directional_contribution"));
+    // No per-light branch on kind either.
+    assert!(
+        !r.functions.contains("light_contribution"),
+        "{:?}",
+        r.functions
+    );
+    // The control: with a spot light the cone code is there.
+    let spot = specialized(
+        r#"{"lights":[{"kind":"spot","position":[0,1,0],"direction":[0,-1,0],"outer_deg":30}]}"#,
+    );
+    assert!(spot.functions.contains("spot_factor") && spot.functions.contains("hard_cone"));
+    assert!(
+        !spot.functions.contains("smooth_cone"),
+        "{:?}",
+        spot.functions
+    );
+}
+
+#[test]
+fn a_scene_with_zero_specular_compiles_no_specular_pow() {
+    // gamma "none": the only other pow is the output transfer's.
+    let r = specialized(
+        r#"{"gamma":"none","material":{"specular":[0,0,0]},
+            "lights":[{"kind":"point","position":[0,1,0]},{"kind":"directional","direction":[0,-1,0]}]}"#,
+    );
+    assert!(!r.functions.contains("specular_term"), "{:?}", r.functions);
+    assert!(!r.pow, "a pow is still evaluated");
+    let with = specialized(
+        r#"{"gamma":"none","material":{"specular":[1,1,1]},
+            "lights":[{"kind":"point","position":[0,1,0]}]}"#,
+    );
+    assert!(with.functions.contains("specular_term") && with.pow);
+    // The uber kernel (override defaults) keeps everything.
+    let uber = reachable_after_overrides(shaders::VERTEX, shaders::VERTEX_ENTRY, &[]);
+    for f in ["light_contribution", "spot_factor", "specular_term"] {
+        assert!(uber.functions.contains(f), "{f}: {:?}", uber.functions);
+    }
+}
+
+#[test]
+fn every_override_the_rust_side_sets_exists_in_every_kernel() {
+    let f = lightbench::features::Features::of(&lightbench::builtin::default_scene());
+    for (name, source) in shaders::ALL {
+        let module = validate(name, source);
+        for (o, _) in f.overrides() {
+            assert!(
+                module
+                    .overrides
+                    .iter()
+                    .any(|(_, v)| v.name.as_deref() == Some(o)),
+                "{name}: no override {o}"
+            );
+        }
     }
 }

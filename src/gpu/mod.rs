@@ -14,11 +14,14 @@ mod vertex;
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
+pub use crate::features::Kernel;
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
 pub use vertex::VertexJob;
 
 use crate::error::{one_line, Error, Result};
+use crate::features::Features;
 use crate::gpu_types::{LightData, SceneParams};
 use crate::model::PackedScene;
 use crate::scene::Scene;
@@ -36,10 +39,9 @@ pub struct Gpu {
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
     vertex_layout: wgpu::BindGroupLayout,
-    vertex: wgpu::ComputePipeline,
-    /// Texel pipelines by (output format, workgroup side), built on first use.
-    texel: Mutex<HashMap<(TexelOutput, u32), wgpu::ComputePipeline>>,
     texel_layouts: [wgpu::BindGroupLayout; 2],
+    /// Pipelines built on first use and reused, with the time building took.
+    pipelines: Mutex<HashMap<PipelineKey, Built>>,
     /// Errors that reached no error scope, and device loss; reported by the next call.
     fault: Arc<Mutex<Option<String>>>,
     max_chunk_points: usize,
@@ -63,10 +65,31 @@ pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
     s.trim_end().to_string()
 }
 
+/// A pipeline: which kernel (uber, or specialized for these features) for which domain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum PipelineKey {
+    Vertex(Option<Features>),
+    Texel(TexelOutput, u32, Option<Features>),
+}
+
+#[derive(Clone)]
+struct Built {
+    pipeline: wgpu::ComputePipeline,
+    /// Wall time of create_compute_pipeline (some drivers compile later, at the
+    /// first dispatch: see the main job's first-dispatch time).
+    compile: Duration,
+}
+
+/// The specialization of `kernel` for a scene with `features` (`None`: uber).
+fn specialization(kernel: Kernel, features: &Features) -> Option<Features> {
+    (kernel == Kernel::Specialized).then_some(*features)
+}
+
 /// The scene's uniform and light buffers, shared by every kernel's bind group.
 pub(crate) struct SceneBuffers {
     params: wgpu::Buffer,
     lights: wgpu::Buffer,
+    features: Features,
 }
 
 impl Gpu {
@@ -134,19 +157,11 @@ impl Gpu {
                 storage_entry(4, false, POINT_BYTES as usize),
             ],
         });
-        let vertex = build_pipeline(
-            &device,
-            &vertex_layout,
-            "vertex.wgsl",
-            shaders::VERTEX,
-            shaders::VERTEX_ENTRY,
-            &[],
-        );
         let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
             .map(|output| texel::bind_group_layout(&device, output));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
-                "building the vertex pipeline failed: {}",
+                "creating the bind group layouts failed: {}",
                 one_line(&e.to_string())
             )));
         }
@@ -155,9 +170,8 @@ impl Gpu {
             queue,
             info,
             vertex_layout,
-            vertex,
-            texel: Mutex::new(HashMap::new()),
             texel_layouts,
+            pipelines: Mutex::new(HashMap::new()),
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
         };
@@ -175,6 +189,77 @@ impl Gpu {
 
     pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
         &self.info
+    }
+
+    /// The pipeline for `key`, built now (returning its build time) or cached.
+    fn pipeline(&self, key: PipelineKey) -> Result<(wgpu::ComputePipeline, Option<Duration>)> {
+        let mut cache = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(b) = cache.get(&key) {
+            return Ok((b.pipeline.clone(), None));
+        }
+        let (layout, label, source, entry, features, side) = match key {
+            PipelineKey::Vertex(f) => (
+                &self.vertex_layout,
+                "vertex.wgsl",
+                shaders::VERTEX,
+                shaders::VERTEX_ENTRY,
+                f,
+                None,
+            ),
+            PipelineKey::Texel(output, side, f) => (
+                &self.texel_layouts[output.index()],
+                "texel.wgsl",
+                output.source(),
+                shaders::TEXEL_ENTRY,
+                f,
+                Some(side),
+            ),
+        };
+        let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
+        if let Some(side) = side {
+            constants.push((shaders::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let start = Instant::now();
+        let pipeline = build_pipeline(&self.device, layout, label, source, entry, &constants);
+        let compile = start.elapsed();
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "building the {label} pipeline failed: {}",
+                one_line(&e.to_string())
+            )));
+        }
+        cache.insert(
+            key,
+            Built {
+                pipeline: pipeline.clone(),
+                compile,
+            },
+        );
+        Ok((pipeline, Some(compile)))
+    }
+
+    /// Build times of every pipeline built so far: (description, time).
+    pub fn compile_times(&self) -> Vec<(String, Duration)> {
+        let cache = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
+        let mut v: Vec<(String, Duration)> = cache
+            .iter()
+            .map(|(k, b)| {
+                let what = |f: &Option<Features>| match f {
+                    None => "uber".to_string(),
+                    Some(f) => format!("specialized [{}]", f.describe()),
+                };
+                let name = match k {
+                    PipelineKey::Vertex(f) => format!("vertex {}", what(f)),
+                    PipelineKey::Texel(o, side, f) => {
+                        format!("texel {o:?} {side}x{side} {}", what(f))
+                    }
+                };
+                (name, b.compile)
+            })
+            .collect();
+        v.sort();
+        v
     }
 
     /// Caps points per chunk (the device's limits cap it too).
@@ -243,6 +328,7 @@ impl Gpu {
             lights.push(LightData::default());
         }
         Ok(SceneBuffers {
+            features: packed.features,
             params: self.filled_buffer(
                 "scene params",
                 bytemuck::bytes_of(&packed.params),

@@ -2,8 +2,9 @@
 
 use std::time::Duration;
 
-use super::{build_pipeline, scene_entries, whole, Gpu, SceneBuffers};
-use crate::error::{one_line, Error, Result};
+use super::{scene_entries, specialization, whole, Gpu, PipelineKey, SceneBuffers};
+use crate::error::{Error, Result};
+use crate::features::Kernel;
 use crate::gbuffer::GBuffer;
 use crate::scene::Scene;
 use crate::shaders;
@@ -25,21 +26,21 @@ impl TexelOutput {
         }
     }
 
-    fn texel_bytes(self) -> u32 {
+    pub(super) fn texel_bytes(self) -> u32 {
         match self {
             TexelOutput::Rgba32Float => 16,
             TexelOutput::Rgba8Unorm => 4,
         }
     }
 
-    fn source(self) -> &'static str {
+    pub(super) fn source(self) -> &'static str {
         match self {
             TexelOutput::Rgba32Float => shaders::TEXEL_RGBA32F,
             TexelOutput::Rgba8Unorm => shaders::TEXEL_RGBA8,
         }
     }
 
-    fn index(self) -> usize {
+    pub(super) fn index(self) -> usize {
         self as usize
     }
 }
@@ -60,6 +61,7 @@ pub struct TexelOptions {
     pub workgroup: u32,
     /// Largest tile side (the device's `max_texture_dimension_2d` caps it too).
     pub max_tile: u32,
+    pub kernel: Kernel,
 }
 
 impl Default for TexelOptions {
@@ -69,6 +71,7 @@ impl Default for TexelOptions {
             normals: NormalFormat::Rgba32Float,
             workgroup: 8,
             max_tile: DEFAULT_MAX_TILE,
+            kernel: Kernel::Specialized,
         }
     }
 }
@@ -131,36 +134,16 @@ pub(super) fn bind_group_layout(
 }
 
 impl Gpu {
-    fn texel_pipeline(&self, output: TexelOutput, side: u32) -> Result<wgpu::ComputePipeline> {
+    fn check_workgroup(&self, side: u32) -> Result<()> {
         let max = self.device.limits().max_compute_invocations_per_workgroup;
-        if side == 0 || side * side > max || side > 16 {
+        if side == 0 || side > 16 || side * side > max {
             return Err(Error::input(
                 "texel options",
                 "workgroup",
                 format!("{side} is not a valid workgroup side (1 to 16, side² <= {max})"),
             ));
         }
-        let mut cache = self.texel.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(p) = cache.get(&(output, side)) {
-            return Ok(p.clone());
-        }
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let pipeline = build_pipeline(
-            &self.device,
-            &self.texel_layouts[output.index()],
-            "texel.wgsl",
-            output.source(),
-            shaders::TEXEL_ENTRY,
-            &[(shaders::TEXEL_WORKGROUP_OVERRIDE, f64::from(side))],
-        );
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "building the texel pipeline failed: {}",
-                one_line(&e.to_string())
-            )));
-        }
-        cache.insert((output, side), pipeline.clone());
-        Ok(pipeline)
+        Ok(())
     }
 
     /// The tile side used for `options`.
@@ -191,10 +174,13 @@ impl Gpu {
         gbuffer: &GBuffer,
         options: &TexelOptions,
     ) -> Result<TexelJob<'g>> {
-        let pipeline = self.texel_pipeline(options.output, options.workgroup)?;
+        self.check_workgroup(options.workgroup)?;
         let what = format!("uploading a {}x{} G-buffer", gbuffer.width, gbuffer.height);
         self.scoped(&what, || {
             let scene_buffers = self.upload_scene(scene)?;
+            let features = specialization(options.kernel, &scene_buffers.features);
+            let key = PipelineKey::Texel(options.output, options.workgroup, features);
+            let (pipeline, compile) = self.pipeline(key)?;
             let side = self.tile_side(options);
             let mut tiles = Vec::new();
             for y0 in (0..gbuffer.height).step_by(side as usize) {
@@ -225,6 +211,7 @@ impl Gpu {
                 gpu: self,
                 _scene: scene_buffers,
                 pipeline,
+                compile,
                 tiles,
                 staging,
                 width: gbuffer.width,
@@ -353,6 +340,7 @@ pub struct TexelJob<'g> {
     gpu: &'g Gpu,
     _scene: SceneBuffers,
     pipeline: wgpu::ComputePipeline,
+    compile: Option<Duration>,
     tiles: Vec<Tile>,
     staging: wgpu::Buffer,
     width: u32,
@@ -361,6 +349,11 @@ pub struct TexelJob<'g> {
 }
 
 impl TexelJob<'_> {
+    /// The time building this job's pipeline took, if this upload built it.
+    pub fn compile_time(&self) -> Option<Duration> {
+        self.compile
+    }
+
     /// Number of tiles the image was split into.
     pub fn tiles(&self) -> usize {
         self.tiles.len()

@@ -2,8 +2,9 @@
 
 use std::time::Duration;
 
-use super::{whole, Gpu, SceneBuffers, POINT_BYTES};
+use super::{specialization, whole, Gpu, PipelineKey, SceneBuffers, POINT_BYTES};
 use crate::error::Result;
+use crate::features::Kernel;
 use crate::points::Points;
 use crate::scene::Scene;
 use crate::shaders;
@@ -24,18 +25,40 @@ impl Gpu {
             .max(1)
     }
 
-    /// Evaluates every point: upload, one dispatch, read back.
+    /// Evaluates every point with the specialized kernel: upload, dispatch, read back.
     pub fn evaluate(&self, scene: &Scene, points: &Points) -> Result<Vec<[f32; 3]>> {
-        let job = self.upload(scene, points)?;
+        self.evaluate_with(scene, points, Kernel::Specialized)
+    }
+
+    /// As [`Gpu::evaluate`], with the chosen kernel.
+    pub fn evaluate_with(
+        &self,
+        scene: &Scene,
+        points: &Points,
+        kernel: Kernel,
+    ) -> Result<Vec<[f32; 3]>> {
+        let job = self.upload_with(scene, points, kernel)?;
         job.dispatch()?;
         job.read()
     }
 
-    /// Uploads a scene and its points, ready to dispatch.
+    /// Uploads a scene and its points for the specialized kernel, ready to dispatch.
     pub fn upload<'g>(&'g self, scene: &Scene, points: &Points) -> Result<VertexJob<'g>> {
+        self.upload_with(scene, points, Kernel::Specialized)
+    }
+
+    /// As [`Gpu::upload`], with the chosen kernel (its pipeline built on first use).
+    pub fn upload_with<'g>(
+        &'g self,
+        scene: &Scene,
+        points: &Points,
+        kernel: Kernel,
+    ) -> Result<VertexJob<'g>> {
         let what = format!("uploading {} points", points.len());
         self.scoped(&what, || {
             let scene_buffers = self.upload_scene(scene)?;
+            let key = PipelineKey::Vertex(specialization(kernel, &scene_buffers.features));
+            let (pipeline, compile) = self.pipeline(key)?;
             let chunk_points = self.chunk_points();
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
             let mut chunks = Vec::new();
@@ -86,6 +109,8 @@ impl Gpu {
             });
             Ok(VertexJob {
                 gpu: self,
+                pipeline,
+                compile,
                 _scene: scene_buffers,
                 chunks,
                 staging,
@@ -106,6 +131,8 @@ struct Chunk {
 /// A scene and point set resident on the device.
 pub struct VertexJob<'g> {
     gpu: &'g Gpu,
+    pipeline: wgpu::ComputePipeline,
+    compile: Option<std::time::Duration>,
     _scene: SceneBuffers,
     chunks: Vec<Chunk>,
     staging: wgpu::Buffer,
@@ -120,6 +147,11 @@ impl VertexJob<'_> {
 
     pub fn is_empty(&self) -> bool {
         self.len == 0
+    }
+
+    /// The time building this job's pipeline took, if this upload built it.
+    pub fn compile_time(&self) -> Option<Duration> {
+        self.compile
     }
 
     /// Number of chunks the points were split into.
@@ -141,7 +173,7 @@ impl VertexJob<'_> {
                 label: Some("shade_vertices"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&gpu.vertex);
+            pass.set_pipeline(&self.pipeline);
             for chunk in &self.chunks {
                 pass.set_bind_group(0, &chunk.bind_group, &[]);
                 pass.dispatch_workgroups(chunk.grid.0, chunk.grid.1, 1);

@@ -1,0 +1,22 @@
+// Specialization: `override` values set per scene at pipeline creation
+// (src/features.rs); naga substitutes them before code generation, so a branch on
+// a false gate is dead code. The defaults are the uber kernel: one loop over all
+// lights with a runtime branch on kind, every model read from SceneParams.
+// Each gate is one override (or a comparison of one): naga lowers `&&` and `||`
+// to branches on a variable, which would not fold.
+
+override SPECIALIZED: bool = false;
+override HAS_DIRECTIONAL: bool = true;
+override HAS_POINT: bool = true;
+override HAS_SPOT: bool = true;
+// Both hard and smooth cones: choose per light at run time.
+override SPOT_MIXED: bool = true;
+// Without SPOT_MIXED: every cone is smooth (true) or hard (false).
+override SPOT_SMOOTH: bool = true;
+override SPOT_EXPONENT: bool = true;
+override ATTENUATION: bool = true;
+override SPECULAR: bool = true;
+// emissive + ambient is non-zero
+override BASE: bool = true;
+override SPECULAR_MODEL: u32 = 2u; // SPECULAR_RUNTIME
+override GAMMA_MODE: u32 = 4u; // GAMMA_RUNTIME

@@ -1,0 +1,215 @@
+//! What a scene uses, so that a specialized kernel contains only that code.
+//!
+//! [`Features::of`] reads a scene; [`Features::overrides`] turns it into the WGSL
+//! `override` values of `shaders/features.wgsl`, which naga substitutes before
+//! code generation. The overrides' defaults are the uber kernel: one loop over all
+//! lights with a runtime branch on kind, and every model read at run time.
+
+use crate::gpu_types::*;
+use crate::model::{spot_edges, PackedScene};
+use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel};
+
+/// Which kernel evaluates a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Kernel {
+    /// One loop over every light, branching on its kind at run time; every feature
+    /// compiled in. The baseline.
+    Uber,
+    /// Compiled for the scene's [`Features`]: a loop per light kind present and
+    /// nothing the scene does not use.
+    #[default]
+    Specialized,
+}
+
+impl Kernel {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Uber => "uber",
+            Kernel::Specialized => "specialized",
+        }
+    }
+}
+
+/// The code paths a scene needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Features {
+    pub directional: bool,
+    pub point: bool,
+    pub spot: bool,
+    /// Some spot light has a hard cone.
+    pub spot_hard: bool,
+    /// Some spot light has a smooth cone.
+    pub spot_smooth: bool,
+    /// Some spot light has a non-zero GL_SPOT_EXPONENT.
+    pub spot_exponent: bool,
+    /// Some point or spot light's attenuation is not (1, 0, 0).
+    pub attenuation: bool,
+    /// The material's specular color is non-zero (else no specular term, no pow).
+    pub specular: bool,
+    pub specular_model: SpecularModel,
+    /// `GAMMA_POWER`, `GAMMA_SRGB` or `GAMMA_SKIP` (none, or exponent 1 and scale 1).
+    pub gamma: u32,
+    /// emissive + ambient·material.ambient is non-zero.
+    pub base: bool,
+}
+
+impl Features {
+    /// The features of a scene (see [`PackedScene::features`]).
+    pub fn of(scene: &Scene) -> Features {
+        PackedScene::new(scene).features
+    }
+
+    /// From the scene and its packed constants (`base` as uploaded, in f32).
+    pub(crate) fn from_packed(scene: &Scene, params: &SceneParams) -> Features {
+        let mut f = Features {
+            directional: false,
+            point: false,
+            spot: false,
+            spot_hard: false,
+            spot_smooth: false,
+            spot_exponent: false,
+            attenuation: false,
+            specular: scene.material.specular.iter().any(|&c| c != 0.0),
+            specular_model: scene.specular_model,
+            gamma: match scene.gamma {
+                Gamma::Power { exponent, scale } if exponent == 1.0 && scale == 1.0 => GAMMA_SKIP,
+                Gamma::None => GAMMA_SKIP,
+                Gamma::Power { .. } => GAMMA_POWER,
+                Gamma::Srgb => GAMMA_SRGB,
+            },
+            // What is uploaded, so "zero" means the f32 value is 0.
+            base: params.base[..3].iter().any(|&c| c != 0.0),
+        };
+        let nontrivial = |a: &Attenuation| {
+            let Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            } = *a;
+            (constant, linear, quadratic) != (1.0, 0.0, 0.0)
+        };
+        for light in &scene.lights {
+            match &light.source {
+                LightSource::Directional { .. } => f.directional = true,
+                LightSource::Point { attenuation, .. } => {
+                    f.point = true;
+                    f.attenuation |= nontrivial(attenuation);
+                }
+                LightSource::Spot {
+                    attenuation, cone, ..
+                } => {
+                    f.spot = true;
+                    f.attenuation |= nontrivial(attenuation);
+                    if spot_edges(cone).cos_inner.is_some() {
+                        f.spot_smooth = true;
+                    } else {
+                        f.spot_hard = true;
+                    }
+                    f.spot_exponent |= cone.exponent != 0.0;
+                }
+            }
+        }
+        f
+    }
+
+    /// The `override` values (name, value) that compile this scene's kernel.
+    pub fn overrides(&self) -> Vec<(&'static str, f64)> {
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        vec![
+            ("SPECIALIZED", 1.0),
+            ("HAS_DIRECTIONAL", b(self.directional)),
+            ("HAS_POINT", b(self.point)),
+            ("HAS_SPOT", b(self.spot)),
+            ("SPOT_MIXED", b(self.spot_hard && self.spot_smooth)),
+            ("SPOT_SMOOTH", b(self.spot_smooth)),
+            ("SPOT_EXPONENT", b(self.spot_exponent)),
+            ("ATTENUATION", b(self.attenuation)),
+            ("SPECULAR", b(self.specular)),
+            ("BASE", b(self.base)),
+            (
+                "SPECULAR_MODEL",
+                f64::from(match self.specular_model {
+                    SpecularModel::Phong => SPECULAR_PHONG,
+                    SpecularModel::Blinn => SPECULAR_BLINN,
+                }),
+            ),
+            ("GAMMA_MODE", f64::from(self.gamma)),
+        ]
+    }
+
+    /// One line for reports, e.g. `point+spot(smooth) attenuation specular:phong gamma:power`.
+    pub fn describe(&self) -> String {
+        let mut kinds = Vec::new();
+        if self.directional {
+            kinds.push("directional".to_string());
+        }
+        if self.point {
+            kinds.push("point".into());
+        }
+        if self.spot {
+            let mut profiles = Vec::new();
+            if self.spot_hard {
+                profiles.push("hard");
+            }
+            if self.spot_smooth {
+                profiles.push("smooth");
+            }
+            if self.spot_exponent {
+                profiles.push("exponent");
+            }
+            kinds.push(format!("spot({})", profiles.join(",")));
+        }
+        let mut s = if kinds.is_empty() {
+            "no lights".to_string()
+        } else {
+            kinds.join("+")
+        };
+        if self.attenuation {
+            s.push_str(" attenuation");
+        }
+        if self.specular {
+            s.push_str(match self.specular_model {
+                SpecularModel::Phong => " specular:phong",
+                SpecularModel::Blinn => " specular:blinn",
+            });
+        }
+        s.push_str(match self.gamma {
+            GAMMA_POWER => " gamma:power",
+            GAMMA_SRGB => " gamma:srgb",
+            _ => " gamma:skip",
+        });
+        if !self.base {
+            s.push_str(" no-ambient");
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtin::default_scene;
+
+    #[test]
+    fn default_scene_uses_everything_but_the_exponent() {
+        let f = Features::of(&default_scene());
+        assert!(f.directional && f.point && f.spot && f.spot_hard && f.spot_smooth);
+        assert!(!f.spot_exponent && f.attenuation && f.specular && f.base);
+        assert_eq!(f.gamma, GAMMA_POWER);
+    }
+
+    #[test]
+    fn trivial_parts_are_left_out() {
+        let s = Scene::from_json(
+            r#"{"material":{"specular":[0,0,0]},"gamma":{"exponent":1,"scale":1},
+                "lights":[{"kind":"point","position":[0,0,1]}]}"#,
+            "s.json",
+        )
+        .unwrap();
+        let f = Features::of(&s);
+        assert!(f.point && !f.directional && !f.spot);
+        assert!(!f.attenuation && !f.specular && !f.base);
+        assert_eq!(f.gamma, GAMMA_SKIP);
+        assert_eq!(f.describe(), "point gamma:skip no-ambient");
+    }
+}

@@ -1,0 +1,201 @@
+//! Uber and specialized kernels agree (2 ULP) and both match the reference, for
+//! seeded scenes covering every feature combination.
+
+mod common;
+
+use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance};
+use lightbench::features::{Features, Kernel};
+use lightbench::model::PackedScene;
+use lightbench::scene::{Attenuation, Gamma, LightSource, Scene};
+use lightbench::{cpu, reference, Points};
+use rand::Rng;
+
+const SCENES: u64 = 64;
+
+/// A random scene with a random subset of every feature switched off.
+fn feature_scene(seed: u64) -> Scene {
+    let mut r = rng(7000 + seed);
+    let mut scene = random_scene(&mut r);
+    let keep = [r.random_bool(0.6), r.random_bool(0.6), r.random_bool(0.6)];
+    scene.lights.retain(|l| match l.source {
+        LightSource::Directional { .. } => keep[0],
+        LightSource::Point { .. } => keep[1],
+        LightSource::Spot { .. } => keep[2],
+    });
+    let trivial = r.random_bool(0.4);
+    let profile = r.random_range(0..3); // 0 as drawn (mixed), 1 all hard, 2 all smooth
+    let no_exponent = r.random_bool(0.5);
+    for light in &mut scene.lights {
+        match &mut light.source {
+            LightSource::Point { attenuation, .. } if trivial => {
+                *attenuation = Attenuation::default();
+            }
+            LightSource::Spot {
+                attenuation, cone, ..
+            } => {
+                if trivial {
+                    *attenuation = Attenuation::default();
+                }
+                match profile {
+                    1 => cone.inner_deg = None,
+                    2 => cone.inner_deg = Some(cone.outer_deg * 0.6),
+                    _ => {}
+                }
+                if no_exponent {
+                    cone.exponent = 0.0;
+                }
+            }
+            _ => {}
+        }
+    }
+    if r.random_bool(0.4) {
+        scene.material.specular = [0.0; 3];
+    }
+    if r.random_bool(0.3) {
+        scene.ambient = [0.0; 3];
+        scene.material.emissive = [0.0; 3];
+    }
+    if r.random_bool(0.25) {
+        scene.gamma = Gamma::Power {
+            exponent: 1.0,
+            scale: 1.0,
+        };
+    }
+    scene
+}
+
+/// Distance in units in the last place between two f32 (0 for equal values,
+/// including 0 and -0).
+fn ulps(a: f32, b: f32) -> u64 {
+    if a == b {
+        return 0;
+    }
+    if a.is_nan() || b.is_nan() || a.is_sign_negative() != b.is_sign_negative() {
+        return u64::MAX;
+    }
+    (i64::from(a.to_bits() as i32) - i64::from(b.to_bits() as i32)).unsigned_abs()
+}
+
+fn check_pair(
+    name: &str,
+    seed: u64,
+    scene: &Scene,
+    points: &Points,
+    uber: &[[f32; 3]],
+    specialized: &[[f32; 3]],
+) -> u64 {
+    let expected = reference::evaluate(scene, points);
+    let mut worst = 0;
+    for i in 0..points.len() {
+        for c in 0..3 {
+            let d = ulps(uber[i][c], specialized[i][c]);
+            worst = worst.max(d);
+            assert!(
+                d <= 2,
+                "{name} seed {seed} [{}], point {i} channel {c}: uber {} vs specialized {} ({d} ulp)",
+                Features::of(scene).describe(),
+                uber[i][c],
+                specialized[i][c]
+            );
+            if near_hard_cone_edge(scene, points.positions[i], 1e-4) {
+                continue;
+            }
+            for (kernel, v) in [("uber", uber[i][c]), ("specialized", specialized[i][c])] {
+                assert!(
+                    within_tolerance(v, expected[i][c]),
+                    "{name} {kernel} seed {seed}, point {i} channel {c}: {v} vs reference {}",
+                    expected[i][c]
+                );
+            }
+        }
+    }
+    worst
+}
+
+fn combinations() -> Vec<(Scene, Points)> {
+    let scenes: Vec<(Scene, Points)> = (0..SCENES)
+        .map(|seed| {
+            let scene = feature_scene(seed);
+            let points = random_points(&mut rng(seed), &scene, 800);
+            (scene, points)
+        })
+        .collect();
+    // The seeds must reach every on/off state of every feature.
+    let features: Vec<Features> = scenes.iter().map(|(s, _)| Features::of(s)).collect();
+    let flags = |f: &Features| {
+        [
+            f.directional,
+            f.point,
+            f.spot,
+            f.spot_hard,
+            f.spot_smooth,
+            f.spot_exponent,
+            f.attenuation,
+            f.specular,
+            f.base,
+            f.gamma == lightbench::gpu_types::GAMMA_SKIP,
+        ]
+    };
+    for k in 0..10 {
+        assert!(features.iter().any(|f| flags(f)[k]), "feature {k} never on");
+        assert!(
+            features.iter().any(|f| !flags(f)[k]),
+            "feature {k} never off"
+        );
+    }
+    scenes
+}
+
+#[test]
+fn cpu_uber_and_specialized_agree() {
+    let mut worst = 0;
+    for (seed, (scene, points)) in combinations().iter().enumerate() {
+        let packed = PackedScene::new(scene);
+        let uber = cpu::evaluate_packed(&packed, points, Kernel::Uber);
+        let spec = cpu::evaluate_packed(&packed, points, Kernel::Specialized);
+        worst = worst.max(check_pair("cpu", seed as u64, scene, points, &uber, &spec));
+    }
+    eprintln!("cpu: worst uber vs specialized difference {worst} ulp");
+}
+
+#[test]
+fn gpu_uber_and_specialized_agree() {
+    let Some(gpu) = gpu("gpu_uber_and_specialized_agree") else {
+        return;
+    };
+    let mut worst = 0;
+    for (seed, (scene, points)) in combinations().iter().enumerate() {
+        let uber = gpu.evaluate_with(scene, points, Kernel::Uber).unwrap();
+        let spec = gpu
+            .evaluate_with(scene, points, Kernel::Specialized)
+            .unwrap();
+        worst = worst.max(check_pair("gpu", seed as u64, scene, points, &uber, &spec));
+    }
+    eprintln!("gpu: worst uber vs specialized difference {worst} ulp");
+}
+
+#[test]
+fn specialized_pipelines_are_cached_by_features() {
+    let Some(gpu) = gpu("specialized_pipelines_are_cached") else {
+        return;
+    };
+    let scene = feature_scene(3);
+    let points = random_points(&mut rng(3), &scene, 10);
+    let _first = gpu
+        .upload_with(&scene, &points, Kernel::Specialized)
+        .unwrap();
+    let again = gpu
+        .upload_with(&scene, &points, Kernel::Specialized)
+        .unwrap();
+    assert_eq!(
+        again.compile_time(),
+        None,
+        "the second upload rebuilt the pipeline"
+    );
+    let names = gpu.compile_times();
+    let described = Features::of(&scene).describe();
+    assert!(
+        names.iter().any(|(n, _)| n.contains(&described)),
+        "{described} not among {names:?}"
+    );
+}
