@@ -20,3 +20,10 @@ override SPECULAR: bool = true;
 override BASE: bool = true;
 override SPECULAR_MODEL: u32 = 2u; // SPECULAR_RUNTIME
 override GAMMA_MODE: u32 = 4u; // GAMMA_RUNTIME
+// Specialized only: the lights are in the uniform array (at most
+// UNIFORM_LIGHT_CAPACITY), and how many of each kind, so the loop bounds are
+// known when the pipeline is compiled.
+override UNIFORM_LIGHTS: bool = false;
+override N_DIRECTIONAL: u32 = 0u;
+override N_POINT: u32 = 0u;
+override N_SPOT: u32 = 0u;

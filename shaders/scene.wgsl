@@ -3,6 +3,16 @@
 @group(0) @binding(0) var<uniform> params: SceneParams;
 // Packed by kind: counts.x directional, then counts.y point, then counts.z spot.
 @group(0) @binding(1) var<storage, read> lights: array<LightData>;
+// The first UNIFORM_LIGHT_CAPACITY of the same lights: on lavapipe a uniform load
+// with a loop index is a cheap broadcast, a storage load is not.
+@group(0) @binding(5) var<uniform> uniform_lights: array<LightData, UNIFORM_LIGHT_CAPACITY>;
+
+fn light_at(i: u32) -> LightData {
+    if (UNIFORM_LIGHTS) {
+        return uniform_lights[i];
+    }
+    return lights[i];
+}
 
 // The lit, gamma-encoded color of point p with (unnormalized) normal n_raw.
 fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
@@ -14,23 +24,23 @@ fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
         color = s.base.rgb;
     }
     if (SPECIALIZED) {
-        // A loop per kind: no per-light branch on kind.
-        let first_point = s.counts.x;
-        let first_spot = first_point + s.counts.y;
-        let end = first_spot + s.counts.z;
+        // A loop per kind (no per-light branch on kind), bounds fixed at compile time.
+        let first_point = N_DIRECTIONAL;
+        let first_spot = first_point + N_POINT;
+        let end = first_spot + N_SPOT;
         if (HAS_DIRECTIONAL) {
             for (var i = 0u; i < first_point; i += 1u) {
-                color += directional_contribution(s, lights[i], n, v);
+                color += directional_contribution(s, light_at(i), n, v);
             }
         }
         if (HAS_POINT) {
             for (var i = first_point; i < first_spot; i += 1u) {
-                color += point_contribution(s, lights[i], p, n, v);
+                color += point_contribution(s, light_at(i), p, n, v);
             }
         }
         if (HAS_SPOT) {
             for (var i = first_spot; i < end; i += 1u) {
-                color += spot_contribution(s, lights[i], p, n, v);
+                color += spot_contribution(s, light_at(i), p, n, v);
             }
         }
     } else {

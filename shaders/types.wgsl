@@ -1,6 +1,8 @@
 // Structs shared with Rust: mirrored field for field in src/gpu_types.rs, every
 // field a vec4 so both sides agree without padding rules (checked by tests/layout.rs).
 
+// Lights a specialized kernel reads from a uniform buffer (when they fit).
+const UNIFORM_LIGHT_CAPACITY: u32 = 512u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;

@@ -51,6 +51,10 @@ pub struct Features {
     pub gamma: u32,
     /// emissive + ambient·material.ambient is non-zero.
     pub base: bool,
+    /// Lights of each kind (directional, point, spot): the loop bounds.
+    pub counts: [u32; 3],
+    /// At most `UNIFORM_LIGHT_CAPACITY` lights: read them from the uniform array.
+    pub uniform_lights: bool,
 }
 
 impl Features {
@@ -79,6 +83,8 @@ impl Features {
             },
             // What is uploaded, so "zero" means the f32 value is 0.
             base: params.base[..3].iter().any(|&c| c != 0.0),
+            counts: [params.counts[0], params.counts[1], params.counts[2]],
+            uniform_lights: scene.lights.len() <= UNIFORM_LIGHT_CAPACITY,
         };
         let nontrivial = |a: &Attenuation| {
             let Attenuation::Polynomial {
@@ -134,6 +140,10 @@ impl Features {
                 }),
             ),
             ("GAMMA_MODE", f64::from(self.gamma)),
+            ("UNIFORM_LIGHTS", b(self.uniform_lights)),
+            ("N_DIRECTIONAL", f64::from(self.counts[0])),
+            ("N_POINT", f64::from(self.counts[1])),
+            ("N_SPOT", f64::from(self.counts[2])),
         ]
     }
 
@@ -181,6 +191,11 @@ impl Features {
         if !self.base {
             s.push_str(" no-ambient");
         }
+        let [d, p, sp] = self.counts;
+        s.push_str(&format!(" lights:{d}/{p}/{sp}"));
+        if self.uniform_lights {
+            s.push_str(" uniform");
+        }
         s
     }
 }
@@ -210,6 +225,9 @@ mod tests {
         assert!(f.point && !f.directional && !f.spot);
         assert!(!f.attenuation && !f.specular && !f.base);
         assert_eq!(f.gamma, GAMMA_SKIP);
-        assert_eq!(f.describe(), "point gamma:skip no-ambient");
+        assert_eq!(
+            f.describe(),
+            "point gamma:skip no-ambient lights:0/1/0 uniform"
+        );
     }
 }

@@ -6,6 +6,10 @@
 
 use bytemuck::{Pod, Zeroable};
 
+/// Lights a specialized kernel reads from a uniform array instead of the storage
+/// buffer, when the scene has at most this many: 512 × 96 B = 48 KiB, within the
+/// 64 KiB uniform binding every WebGPU device offers (mirrors types.wgsl).
+pub const UNIFORM_LIGHT_CAPACITY: usize = 512;
 /// `LightData.kind.x` values (mirrors `LIGHT_*` in types.wgsl).
 pub const LIGHT_DIRECTIONAL: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;

@@ -157,6 +157,10 @@ fn shared_constants_match_naga() {
         ("GAMMA_NONE", gpu_types::GAMMA_NONE),
         ("GAMMA_SRGB", gpu_types::GAMMA_SRGB),
         ("GAMMA_SKIP", gpu_types::GAMMA_SKIP),
+        (
+            "UNIFORM_LIGHT_CAPACITY",
+            gpu_types::UNIFORM_LIGHT_CAPACITY as u32,
+        ),
         ("GAMMA_RUNTIME", gpu_types::GAMMA_RUNTIME),
         ("SPECULAR_RUNTIME", gpu_types::SPECULAR_RUNTIME),
     ] {

@@ -199,3 +199,27 @@ fn specialized_pipelines_are_cached_by_features() {
         "{described} not among {names:?}"
     );
 }
+
+#[test]
+fn more_lights_than_the_uniform_array_holds_use_the_storage_buffer() {
+    let Some(gpu) = gpu("more_lights_than_the_uniform_array") else {
+        return;
+    };
+    let capacity = lightbench::gpu_types::UNIFORM_LIGHT_CAPACITY;
+    let mut r = rng(99);
+    let mut scene = random_scene(&mut r);
+    let template = scene.lights.clone();
+    while scene.lights.len() <= capacity {
+        scene.lights.extend(template.iter().copied());
+    }
+    let features = Features::of(&scene);
+    assert!(!features.uniform_lights);
+    let small = Features::of(&feature_scene(1));
+    assert!(small.uniform_lights);
+    let points = random_points(&mut r, &scene, 300);
+    let uber = gpu.evaluate_with(&scene, &points, Kernel::Uber).unwrap();
+    let spec = gpu
+        .evaluate_with(&scene, &points, Kernel::Specialized)
+        .unwrap();
+    check_pair("gpu storage lights", 99, &scene, &points, &uber, &spec);
+}

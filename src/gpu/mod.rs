@@ -22,7 +22,7 @@ pub use vertex::VertexJob;
 
 use crate::error::{one_line, Error, Result};
 use crate::features::Features;
-use crate::gpu_types::{LightData, SceneParams};
+use crate::gpu_types::{LightData, SceneParams, UNIFORM_LIGHT_CAPACITY};
 use crate::model::PackedScene;
 use crate::scene::Scene;
 use crate::shaders;
@@ -89,6 +89,8 @@ fn specialization(kernel: Kernel, features: &Features) -> Option<Features> {
 pub(crate) struct SceneBuffers {
     params: wgpu::Buffer,
     lights: wgpu::Buffer,
+    /// The first `UNIFORM_LIGHT_CAPACITY` lights (zero-padded).
+    uniform_lights: wgpu::Buffer,
     features: Features,
 }
 
@@ -147,11 +149,13 @@ impl Gpu {
         });
 
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let [params, lights, uniform_lights] = scene_entries();
         let vertex_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("lightbench vertex"),
             entries: &[
-                scene_entries()[0],
-                scene_entries()[1],
+                params,
+                lights,
+                uniform_lights,
                 storage_entry(2, true, POINT_BYTES as usize),
                 storage_entry(3, true, POINT_BYTES as usize),
                 storage_entry(4, false, POINT_BYTES as usize),
@@ -322,12 +326,19 @@ impl Gpu {
                 packed.lights.len()
             )));
         }
+        let mut head = packed.lights[..packed.lights.len().min(UNIFORM_LIGHT_CAPACITY)].to_vec();
+        head.resize(UNIFORM_LIGHT_CAPACITY, LightData::default());
         // A zero-size binding is invalid: a scene without lights still binds one slot.
         let mut lights = packed.lights;
         if lights.is_empty() {
             lights.push(LightData::default());
         }
         Ok(SceneBuffers {
+            uniform_lights: self.filled_buffer(
+                "uniform lights",
+                bytemuck::cast_slice(&head),
+                wgpu::BufferUsages::UNIFORM,
+            ),
             features: packed.features,
             params: self.filled_buffer(
                 "scene params",
@@ -437,8 +448,11 @@ fn build_pipeline(
     })
 }
 
-/// Bindings 0 (params) and 1 (lights), the same in every kernel (scene.wgsl).
-fn scene_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
+const UNIFORM_LIGHT_BYTES: usize = UNIFORM_LIGHT_CAPACITY * std::mem::size_of::<LightData>();
+
+/// Bindings 0 (params), 1 (lights) and 5 (the uniform copy of the first lights),
+/// the same in every kernel (scene.wgsl).
+fn scene_entries() -> [wgpu::BindGroupLayoutEntry; 3] {
     [
         layout_entry(
             0,
@@ -446,6 +460,16 @@ fn scene_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
             std::mem::size_of::<SceneParams>(),
         ),
         storage_entry(1, true, std::mem::size_of::<LightData>()),
+        layout_entry(5, wgpu::BufferBindingType::Uniform, UNIFORM_LIGHT_BYTES),
+    ]
+}
+
+/// Bind group entries 0, 1 and 5 for a scene.
+fn scene_bindings(scene: &SceneBuffers) -> [wgpu::BindGroupEntry<'_>; 3] {
+    [
+        whole(0, &scene.params),
+        whole(1, &scene.lights),
+        whole(5, &scene.uniform_lights),
     ]
 }
 

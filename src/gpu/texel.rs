@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{scene_entries, specialization, whole, Gpu, PipelineKey, SceneBuffers};
+use super::{scene_bindings, scene_entries, specialization, Gpu, PipelineKey, SceneBuffers};
 use crate::error::{Error, Result};
 use crate::features::Kernel;
 use crate::gbuffer::GBuffer;
@@ -111,12 +111,13 @@ pub(super) fn bind_group_layout(
         },
         count: None,
     };
-    let [params, lights] = scene_entries();
+    let [params, lights, uniform_lights] = scene_entries();
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("lightbench texel"),
         entries: &[
             params,
             lights,
+            uniform_lights,
             texture(2),
             texture(3),
             wgpu::BindGroupLayoutEntry {
@@ -285,12 +286,14 @@ impl Gpu {
         );
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         let (pv, nv, ov) = (view(&positions), view(&normals), view(&output));
+        let [b0, b1, b5] = scene_bindings(scene);
         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("lightbench texel"),
             layout: &self.texel_layouts[options.output.index()],
             entries: &[
-                whole(0, &scene.params),
-                whole(1, &scene.lights),
+                b0,
+                b1,
+                b5,
                 wgpu::BindGroupEntry {
                     binding: 2,
                     resource: wgpu::BindingResource::TextureView(&pv),

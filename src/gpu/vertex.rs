@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{specialization, whole, Gpu, PipelineKey, SceneBuffers, POINT_BYTES};
+use super::{scene_bindings, specialization, whole, Gpu, PipelineKey, SceneBuffers, POINT_BYTES};
 use crate::error::Result;
 use crate::features::Kernel;
 use crate::points::Points;
@@ -79,12 +79,14 @@ impl Gpu {
                     usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 });
+                let [b0, b1, b5] = scene_bindings(&scene_buffers);
                 let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("lightbench vertex"),
                     layout: &self.vertex_layout,
                     entries: &[
-                        whole(0, &scene_buffers.params),
-                        whole(1, &scene_buffers.lights),
+                        b0,
+                        b1,
+                        b5,
                         whole(2, &positions),
                         whole(3, &normals),
                         whole(4, &colors),
