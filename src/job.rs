@@ -173,85 +173,165 @@ struct Domain<'a> {
     runs: usize,
 }
 
+/// A prepared evaluation: one timed run, and the output of the last run.
+type Runner<'a> = Box<dyn FnMut() -> Result<Duration> + 'a>;
+
+/// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
+/// so drift in the machine's speed affects every scene alike; returns per runner
+/// the warm-up time and the median.
+fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<(Duration, Duration)>> {
+    let firsts = runners
+        .iter_mut()
+        .map(|r| r())
+        .collect::<Result<Vec<_>>>()?;
+    let mut times = vec![Vec::with_capacity(runs); runners.len()];
+    for _ in 0..runs {
+        for (t, r) in times.iter_mut().zip(runners.iter_mut()) {
+            t.push(r()?);
+        }
+    }
+    Ok(firsts
+        .into_iter()
+        .zip(times.into_iter().map(median))
+        .collect())
+}
+
 impl Domain<'_> {
-    fn measure(&self, gpu: Option<&Gpu>, scene: &Scene, kernel: Kernel) -> Result<Pair> {
-        let packed = PackedScene::new(scene);
+    /// Measures each (scene, kernel) on the cpu and (when there is one) the gpu,
+    /// interleaved.
+    fn measure_all(&self, gpu: Option<&Gpu>, items: &[(Scene, Kernel)]) -> Result<Vec<Pair>> {
         let n = self.points.len();
-        let (median, out) = match &self.gbuffer {
-            None => time_cpu(self.runs, || {
-                cpu::evaluate_packed(&packed, self.points, kernel)
-            }),
-            Some(g) => time_cpu(self.runs, || cpu::evaluate_texels(&packed, g, kernel)),
-        };
-        let cpu = Measured {
-            median,
-            error: self.sample.error(scene, &out),
-            first: None,
-            compile: None,
-        };
-        let gpu = match (gpu, &self.gbuffer) {
-            (None, _) => None,
-            (Some(gpu), None) => {
-                let job = gpu.upload_with(scene, self.points, kernel)?;
-                let (median, first, out) = time_gpu(self.runs, || job.dispatch(), || job.read())?;
-                Some(Measured {
-                    median,
-                    error: self.sample.error(scene, &out),
-                    first: Some(first),
-                    compile: job.compile_time(),
+        let scenes: Vec<&Scene> = items.iter().map(|(s, _)| s).collect();
+        let packed: Vec<(PackedScene, Kernel)> = items
+            .iter()
+            .map(|(s, k)| (PackedScene::new(s), *k))
+            .collect();
+        let outputs: Vec<std::cell::RefCell<Vec<[f32; 3]>>> =
+            scenes.iter().map(|_| Default::default()).collect();
+        let mut runners: Vec<Runner> = packed
+            .iter()
+            .zip(&outputs)
+            .map(|((p, kernel), out)| -> Runner {
+                let kernel = *kernel;
+                Box::new(move || {
+                    let start = Instant::now();
+                    let v = match &self.gbuffer {
+                        None => cpu::evaluate_packed(p, self.points, kernel),
+                        Some(g) => cpu::evaluate_texels(p, g, kernel),
+                    };
+                    let t = start.elapsed();
+                    *out.borrow_mut() = v;
+                    Ok(t)
                 })
-            }
-            (Some(gpu), Some(g)) => {
+            })
+            .collect();
+        let cpu_times = interleaved(self.runs, &mut runners)?;
+        drop(runners);
+        let mut pairs: Vec<Pair> = cpu_times
+            .iter()
+            .zip(scenes.iter().zip(&outputs))
+            .map(|(&(_, median), (scene, out))| Pair {
+                cpu: Measured {
+                    median,
+                    error: self.sample.error(scene, &out.borrow()),
+                    first: None,
+                    compile: None,
+                },
+                gpu: None,
+            })
+            .collect();
+        let Some(gpu) = gpu else {
+            return Ok(pairs);
+        };
+        enum Job<'g> {
+            Vertex(crate::gpu::VertexJob<'g>),
+            Texel(crate::gpu::TexelJob<'g>),
+        }
+        let jobs = items
+            .iter()
+            .map(|(scene, kernel)| {
                 let options = TexelOptions {
-                    kernel,
+                    kernel: *kernel,
                     ..TexelOptions::default()
                 };
-                let job = gpu.upload_texels(scene, g, &options)?;
-                let read = || -> Result<Vec<[f32; 3]>> {
-                    let mut rgb = job.read()?.rgb().expect("float output");
-                    rgb.truncate(n);
-                    Ok(rgb)
-                };
-                let (median, first, out) = time_gpu(self.runs, || job.dispatch(), read)?;
-                Some(Measured {
-                    median,
-                    error: self.sample.error(scene, &out),
-                    first: Some(first),
-                    compile: job.compile_time(),
+                Ok(match &self.gbuffer {
+                    None => Job::Vertex(gpu.upload_with(scene, self.points, *kernel)?),
+                    Some(g) => Job::Texel(gpu.upload_texels(scene, g, &options)?),
                 })
-            }
-        };
-        Ok(Pair { cpu, gpu })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut runners: Vec<Runner> = jobs
+            .iter()
+            .map(|job| -> Runner {
+                Box::new(move || match job {
+                    Job::Vertex(j) => j.dispatch(),
+                    Job::Texel(j) => j.dispatch(),
+                })
+            })
+            .collect();
+        let gpu_times = interleaved(self.runs, &mut runners)?;
+        drop(runners);
+        for ((pair, job), (&(first, median), scene)) in pairs
+            .iter_mut()
+            .zip(&jobs)
+            .zip(gpu_times.iter().zip(&scenes))
+        {
+            let (out, compile) = match job {
+                Job::Vertex(j) => (j.read()?, j.compile_time()),
+                Job::Texel(j) => {
+                    let mut rgb = j.read()?.rgb().expect("float output");
+                    rgb.truncate(n);
+                    (rgb, j.compile_time())
+                }
+            };
+            pair.gpu = Some(Measured {
+                median,
+                error: self.sample.error(scene, &out),
+                first: Some(first),
+                compile,
+            });
+        }
+        Ok(pairs)
     }
 
+    fn measure(&self, gpu: Option<&Gpu>, scene: &Scene, kernel: Kernel) -> Result<Pair> {
+        Ok(self.measure_all(gpu, &[(scene.clone(), kernel)])?[0])
+    }
+
+    /// Several domain-cost tables measured in one interleaved set: for each
+    /// (base scene, kernel, kinds), its no-light baseline and K lights of each kind.
     fn costs(
         &self,
         gpu: Option<&Gpu>,
-        base: &Scene,
         lights: usize,
-        kernel: Kernel,
-        kinds: &[Kind],
-    ) -> Result<DomainCosts> {
-        let baseline = self.measure(
-            gpu,
-            &Scene {
+        tables: &[(&Scene, Kernel, &[Kind])],
+    ) -> Result<Vec<DomainCosts>> {
+        let mut items = Vec::new();
+        for &(base, kernel, kinds) in tables {
+            let none = Scene {
                 lights: Vec::new(),
                 ..base.clone()
-            },
-            kernel,
-        )?;
-        let kinds = kinds
+            };
+            items.push((none, kernel));
+            for &kind in kinds {
+                items.push((builtin::single_kind_scene(base, kind, lights), kernel));
+            }
+        }
+        let mut pairs = self.measure_all(gpu, &items)?.into_iter();
+        Ok(tables
             .iter()
-            .map(|&kind| {
-                let scene = builtin::single_kind_scene(base, kind, lights);
-                Ok((kind, self.measure(gpu, &scene, kernel)?))
+            .map(|&(_, kernel, kinds)| {
+                let baseline = pairs.next().expect("one result per item");
+                DomainCosts {
+                    kernel,
+                    baseline,
+                    kinds: kinds
+                        .iter()
+                        .map(|&k| (k, pairs.next().expect("one result per item")))
+                        .collect(),
+                }
             })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(DomainCosts {
-            kernel,
-            baseline,
-            kinds,
-        })
+            .collect())
     }
 }
 
@@ -334,22 +414,31 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     };
     let k = options.lights_per_kind;
     let default_scene = vertex.measure(gpu, &base, Kernel::Specialized)?;
-    let vertex_uber = vertex.costs(gpu, &base, k, Kernel::Uber, &Kind::ALL)?;
-    let vertex_costs = vertex.costs(gpu, &base, k, Kernel::Specialized, &Kind::ALL)?;
     let mut diffuse = base.clone();
     diffuse.material.specular = [0.0; 3];
-    let diffuse_only = vertex.costs(
-        gpu,
-        &diffuse,
-        k,
-        Kernel::Specialized,
-        &[Kind::Directional, Kind::Point],
-    )?;
+    let [vertex_uber, vertex_costs, diffuse_only]: [DomainCosts; 3] = vertex
+        .costs(
+            gpu,
+            k,
+            &[
+                (&base, Kernel::Uber, &Kind::ALL),
+                (&base, Kernel::Specialized, &Kind::ALL),
+                (
+                    &diffuse,
+                    Kernel::Specialized,
+                    &[Kind::Directional, Kind::Point],
+                ),
+            ],
+        )?
+        .try_into()
+        .expect("three tables");
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
         ..vertex
     };
-    let texel_costs = texel.costs(gpu, &base, k, Kernel::Specialized, &Kind::ALL)?;
+    let texel_costs = texel
+        .costs(gpu, k, &[(&base, Kernel::Specialized, &Kind::ALL)])?
+        .remove(0);
     let render = render_view(gpu, &base, &options)?;
     Ok(MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
@@ -414,7 +503,7 @@ impl fmt::Display for MainJobReport {
         writeln!(f)?;
         writeln!(
             f,
-            "Cost per vertex-light, ns (marginal over a no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident)",
+            "Cost per vertex-light, ns (marginal over each kernel's no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident; speedup: uber/specialized time of the whole scene)",
             o.lights_per_kind, o.runs
         )?;
         writeln!(
@@ -431,7 +520,11 @@ impl fmt::Display for MainJobReport {
             self.cost(&self.vertex, gpu),
         ];
         let ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a / b);
+        // Speedup on the whole single-kind scene (uber time / specialized time),
+        // not on the marginal costs, which subtract each kernel's own baseline.
+        let total = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64());
         for (i, (kind, spec)) in self.vertex.kinds.iter().enumerate() {
+            let uber = &self.vertex_uber.kinds[i].1;
             let uber_err = self.vertex_uber.kinds[i].1.gpu.map(|g| g.error.max_abs);
             let err = spec
                 .gpu
@@ -444,10 +537,10 @@ impl fmt::Display for MainJobReport {
                 kind.name(),
                 opt(columns[0][i], 3),
                 opt(columns[1][i], 3),
-                opt(ratio(columns[0][i], columns[1][i]), 2),
+                opt(ratio(total(Some(uber.cpu)), total(Some(spec.cpu))), 2),
                 opt(columns[2][i], 3),
                 opt(columns[3][i], 3),
-                opt(ratio(columns[2][i], columns[3][i]), 2),
+                opt(ratio(total(uber.gpu), total(spec.gpu)), 2),
                 opt_e(err),
             )?;
         }

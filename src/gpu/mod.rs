@@ -391,6 +391,31 @@ impl Gpu {
         Ok(elapsed)
     }
 
+    /// Encodes one compute pass running `pipeline` once per (bind group, grid),
+    /// submits it and waits; returns submit → completion wall time.
+    fn run_pass<'a>(
+        &self,
+        label: &str,
+        pipeline: &wgpu::ComputePipeline,
+        dispatches: impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))>,
+    ) -> Result<Duration> {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            for (bind_group, (x, y)) in dispatches {
+                pass.set_bind_group(0, bind_group, &[]);
+                pass.dispatch_workgroups(x, y, 1);
+            }
+        }
+        self.submit_and_wait(label, encoder.finish())
+    }
+
     /// Maps `bytes` of a MAP_READ buffer, hands them to `read`, and unmaps.
     fn read_mapped(
         &self,

@@ -364,24 +364,12 @@ impl TexelJob<'_> {
 
     /// Runs the kernel over every tile and waits; returns submit → completion time.
     pub fn dispatch(&self) -> Result<Duration> {
-        let gpu = self.gpu;
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("shade_texels"),
-            });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("shade_texels"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            for tile in &self.tiles {
-                pass.set_bind_group(0, &tile.bind_group, &[]);
-                pass.dispatch_workgroups(tile.groups.0, tile.groups.1, 1);
-            }
-        }
-        gpu.submit_and_wait("texel dispatch", encoder.finish())
+        let dispatches = self
+            .tiles
+            .iter()
+            .map(|tile| (&tile.bind_group, tile.groups));
+        self.gpu
+            .run_pass("shade_texels", &self.pipeline, dispatches)
     }
 
     /// Reads the image of the last dispatch back, row-major over the whole image.

@@ -164,24 +164,12 @@ impl VertexJob<'_> {
     /// Runs the kernel over every chunk and waits for it; returns the wall time from
     /// submit to completion (data already resident, no readback).
     pub fn dispatch(&self) -> Result<Duration> {
-        let gpu = self.gpu;
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("shade_vertices"),
-            });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("shade_vertices"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            for chunk in &self.chunks {
-                pass.set_bind_group(0, &chunk.bind_group, &[]);
-                pass.dispatch_workgroups(chunk.grid.0, chunk.grid.1, 1);
-            }
-        }
-        gpu.submit_and_wait("dispatch", encoder.finish())
+        let dispatches = self
+            .chunks
+            .iter()
+            .map(|chunk| (&chunk.bind_group, chunk.grid));
+        self.gpu
+            .run_pass("shade_vertices", &self.pipeline, dispatches)
     }
 
     /// Reads the colors of the last dispatch back, in input order.
