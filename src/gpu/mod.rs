@@ -1,7 +1,7 @@
 //! The WGSL evaluators through wgpu.
 //!
-//! [`Gpu`] owns (or is given) a device and queue and builds each pipeline once
-//! (texel variants on first use, then cached). A job holds one scene and its
+//! [`Gpu`] owns (or is given) a device and queue and builds each pipeline on first
+//! use, cached per (domain, kernel, scene features). A job holds one scene and its
 //! inputs resident on the device, so it can be dispatched repeatedly (for timing)
 //! and read back once: [`VertexJob`] for points, [`TexelJob`] for G-buffers.
 //! Inputs of any size are split to respect the device's limits: points into
