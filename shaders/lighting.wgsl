@@ -1,13 +1,34 @@
 // The lighting model, as pure functions. The single WGSL source of truth for every
 // kernel; src/cpu.rs mirrors it function for function, with the same names.
 
+fn max_abs(x: vec3<f32>) -> f32 {
+    return max(abs(x.x), max(abs(x.y), abs(x.z)));
+}
+
+// The exponent e with m = f * 2^e, f in [0.5, 1): scaling by 2^-e is exact and puts
+// the largest component in [0.5, 1), so a squared length can neither overflow
+// (above ~1.8e19 unscaled) nor underflow (below ~1e-19).
+fn exponent_of(m: f32) -> i32 {
+    return frexp(m).exp;
+}
+
+// Squared lengths in this range were computed without overflow or underflow, so
+// the unscaled formula rounds exactly as the scaled one: the fast path.
+const SAFE_LEN2_MIN: f32 = 7.888609e-31; // 2^-100
+const SAFE_LEN2_MAX: f32 = 1.2676506e30; // 2^100
+
 // x / |x|, or the zero vector for a zero-length x (no NaN from normalize(0)).
 fn safe_normalize(x: vec3<f32>) -> vec3<f32> {
     let len2 = dot(x, x);
-    if (len2 > 0.0) {
+    if ((len2 >= SAFE_LEN2_MIN) & (len2 <= SAFE_LEN2_MAX)) {
         return x * inverseSqrt(len2);
     }
-    return vec3<f32>(0.0);
+    let m = max_abs(x);
+    if (m == 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let u = ldexp(x, vec3<i32>(-exponent_of(m)));
+    return u * inverseSqrt(dot(u, u));
 }
 
 // x^e with the cases WGSL leaves undefined made explicit: x^0 = 1 (also 0^0,
@@ -22,9 +43,44 @@ fn pow0(x: f32, e: f32) -> f32 {
     return pow(x, e);
 }
 
-// 1 / (constant + linear*d + quadratic*d^2), in Horner form.
-fn attenuation(k: vec4<f32>, d: f32) -> f32 {
-    return 1.0 / (k.x + d * (k.y + k.z * d));
+// x^n for n in 0..=2.
+fn power(x: f32, n: u32) -> f32 {
+    if (n == 0u) {
+        return 1.0;
+    }
+    if (n == 1u) {
+        return x;
+    }
+    return x * x;
+}
+
+// 1 / (constant + linear*d + quadratic*d^2) for d = |w| and r = 1/d, with the
+// powers of d below the lowest (`orders.x`) and above the highest (`orders.y`)
+// non-zero coefficient factored out, so every denominator is at least that
+// coefficient: near the light 1/(d^s (k_s + d(..))) in Horner form, far away
+// r^q / (k_q + r(..)), where nothing overflows.
+fn attenuation(k: vec4<f32>, orders: vec2<u32>, d: f32, r: f32) -> f32 {
+    // The orders are per light (uniform across invocations); near/far is per point,
+    // so it is a select rather than a branch that SIMD lanes could disagree on.
+    var near: f32;
+    if (orders.x == 0u) {
+        near = k.x + d * (k.y + k.z * d);
+    } else if (orders.x == 1u) {
+        near = k.y + d * k.z;
+    } else {
+        near = k.z;
+    }
+    var far: f32;
+    if (orders.y == 2u) {
+        far = k.z + r * (k.y + r * k.x);
+    } else if (orders.y == 1u) {
+        far = k.y + r * k.x;
+    } else {
+        far = k.x;
+    }
+    let is_near = d <= 1.0;
+    let num = select(power(r, orders.y), power(r, orders.x), is_near);
+    return num / select(far, near, is_near);
 }
 
 fn smooth_cone(light: LightData, cos_t: f32) -> f32 {
@@ -107,30 +163,55 @@ fn directional_contribution(s: SceneParams, light: LightData, n: vec3<f32>, v: v
 }
 
 // xyz: the unit vector toward a positioned light, w: its attenuation; all zero
-// for a light at the point itself, which then contributes nothing.
+// for a light at the point itself, which then contributes nothing. Outside the
+// safe range, halving before subtracting keeps w finite for any finite inputs and
+// scaling by a power of two keeps its squared length in range; both are exact, so
+// the two paths agree bit for bit wherever both are valid.
 fn incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
     let w = light.position.xyz - p;
     let d2 = dot(w, w);
-    if (d2 <= 0.0) {
+    if ((d2 >= SAFE_LEN2_MIN) & (d2 <= SAFE_LEN2_MAX)) {
+        let inv_d = inverseSqrt(d2);
+        var att = 1.0;
+        if (ATTENUATION) {
+            att = attenuation(light.attenuation, light.kind.zw, d2 * inv_d, inv_d);
+        }
+        return vec4<f32>(w * inv_d, att);
+    }
+    let half_w = 0.5 * light.position.xyz - 0.5 * p;
+    let m = max_abs(half_w);
+    if (m == 0.0) {
         return vec4<f32>(0.0);
     }
-    let inv_d = inverseSqrt(d2);
+    let e = exponent_of(m);
+    let u = ldexp(half_w, vec3<i32>(-e));
+    let len2 = dot(u, u);
+    let inv = inverseSqrt(len2);
     var att = 1.0;
     if (ATTENUATION) {
-        att = attenuation(light.attenuation, d2 * inv_d);
+        // d = |w| = len2 * inv * 2^(e+1) and r = 1/d = inv * 2^-(e+1): no division.
+        let d = ldexp(len2 * inv, e + 1);
+        let r = ldexp(inv, -(e + 1));
+        att = attenuation(light.attenuation, light.kind.zw, d, r);
     }
-    return vec4<f32>(w * inv_d, att);
+    return vec4<f32>(u * inv, att);
+}
+
+// f * radiance * response, where a zero radiance or response gives 0 even when the
+// attenuation f is infinite (at the light itself with no constant term).
+fn attenuated(f: f32, radiance: vec3<f32>, response: vec3<f32>) -> vec3<f32> {
+    return select(vec3<f32>(0.0), f * radiance * response, radiance * response > vec3<f32>(0.0));
 }
 
 fn point_contribution(s: SceneParams, light: LightData, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     let i = incidence(light, p);
-    return i.w * light.radiance.rgb * surface_response(s, n, i.xyz, v);
+    return attenuated(i.w, light.radiance.rgb, surface_response(s, n, i.xyz, v));
 }
 
 fn spot_contribution(s: SceneParams, light: LightData, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     let i = incidence(light, p);
     let f = i.w * spot_factor(light, dot(-i.xyz, light.direction.xyz));
-    return f * light.radiance.rgb * surface_response(s, n, i.xyz, v);
+    return attenuated(f, light.radiance.rgb, surface_response(s, n, i.xyz, v));
 }
 
 // The uber kernel's per-light branch on kind.

@@ -1,5 +1,5 @@
 // Structs shared with Rust: mirrored field for field in src/gpu_types.rs, every
-// field a vec4 so both sides agree without padding rules (checked by tests/layout.rs).
+// field a vec4 so both sides agree without padding rules (checked by tests/shaders.rs).
 
 // Lights a specialized kernel reads from a uniform buffer (when they fit).
 const UNIFORM_LIGHT_CAPACITY: u32 = 512u;
@@ -28,7 +28,8 @@ struct LightData {
     attenuation: vec4<f32>,
     // cos(outer), 1 / (cos(inner) - cos(outer)), spot exponent
     cone: vec4<f32>,
-    // x: LIGHT_*, y: CONE_*
+    // x: LIGHT_*, y: CONE_*, z/w: lowest/highest power of d with a non-zero
+    // attenuation coefficient
     kind: vec4<u32>,
 }
 

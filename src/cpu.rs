@@ -23,13 +23,54 @@ fn xyz(v: [f32; 4]) -> Vec3 {
     Vec3::new(v[0], v[1], v[2])
 }
 
-/// x / |x|, or the zero vector for a zero-length x.
+pub fn max_abs(x: Vec3) -> f32 {
+    x.abs().max_element()
+}
+
+/// WGSL's `frexp(m).exp` for finite m > 0: m = f · 2^e with f in [0.5, 1).
+pub fn exponent_of(m: f32) -> i32 {
+    let biased = ((m.to_bits() >> 23) & 0xff) as i32;
+    if biased == 0 {
+        // Subnormal: scale into the normal range first (exact).
+        return exponent_of(m * 33_554_432.0) - 25;
+    }
+    biased - 126
+}
+
+/// 2^e as an f32, for e in [-126, 127].
+fn exp2i(e: i32) -> f32 {
+    f32::from_bits(((e + 127) as u32) << 23)
+}
+
+/// WGSL's `ldexp(x, e)` = x · 2^e, exact unless the result under- or overflows; in
+/// two steps so each power of two is a normal f32.
+pub fn ldexp(x: f32, e: i32) -> f32 {
+    let a = e / 2;
+    x * exp2i(a) * exp2i(e - a)
+}
+
+fn ldexp3(x: Vec3, e: i32) -> Vec3 {
+    Vec3::new(ldexp(x.x, e), ldexp(x.y, e), ldexp(x.z, e))
+}
+
+/// Squared lengths in [2^-100, 2^100] were computed without overflow or
+/// underflow: the unscaled formula rounds exactly as the scaled one there.
+pub const SAFE_LEN2_MIN: f32 = 7.888609e-31;
+pub const SAFE_LEN2_MAX: f32 = 1.2676506e30;
+
+/// x / |x|, or the zero vector for a zero-length x; outside the safe range scaled
+/// by a power of two first so the squared length can neither overflow nor underflow.
 pub fn safe_normalize(x: Vec3) -> Vec3 {
     let len2 = x.dot(x);
-    if len2 > 0.0 {
+    if (SAFE_LEN2_MIN..=SAFE_LEN2_MAX).contains(&len2) {
         return x * (1.0 / len2.sqrt());
     }
-    Vec3::ZERO
+    let m = max_abs(x);
+    if m == 0.0 {
+        return Vec3::ZERO;
+    }
+    let u = ldexp3(x, -exponent_of(m));
+    u * (1.0 / u.dot(u).sqrt())
 }
 
 /// x^e with x^0 = 1 (also 0^0) and x <= 0 giving 0 for e > 0.
@@ -43,9 +84,34 @@ pub fn pow0(x: f32, e: f32) -> f32 {
     x.powf(e)
 }
 
-/// 1 / (constant + linear*d + quadratic*d²), in Horner form.
-pub fn attenuation(k: Vec4, d: f32) -> f32 {
-    1.0 / (k.x + d * (k.y + k.z * d))
+/// x^n for n in 0..=2.
+pub fn power(x: f32, n: u32) -> f32 {
+    match n {
+        0 => 1.0,
+        1 => x,
+        _ => x * x,
+    }
+}
+
+/// 1 / (constant + linear·d + quadratic·d²) for d and r = 1/d, with the powers of d
+/// below the lowest (`orders[0]`) and above the highest (`orders[1]`) non-zero
+/// coefficient factored out: Horner in d near the light, in r far away.
+pub fn attenuation(k: Vec4, orders: [u32; 2], d: f32, r: f32) -> f32 {
+    let near = match orders[0] {
+        0 => k.x + d * (k.y + k.z * d),
+        1 => k.y + d * k.z,
+        _ => k.z,
+    };
+    let far = match orders[1] {
+        2 => k.z + r * (k.y + r * k.x),
+        1 => k.y + r * k.x,
+        _ => k.x,
+    };
+    if d <= 1.0 {
+        power(r, orders[0]) / near
+    } else {
+        power(r, orders[1]) / far
+    }
 }
 
 pub fn smooth_cone(light: &LightData, cos_t: f32) -> f32 {
@@ -127,19 +193,49 @@ pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32>(
 }
 
 /// xyz: the unit vector toward a positioned light, w: its attenuation; zero for a
-/// light at the point itself.
+/// light at the point itself. Halved before subtracting and scaled by a power of
+/// two (both exact), so nothing overflows for any finite inputs.
 pub fn incidence<const ATTENUATION: bool>(light: &LightData, p: Vec3) -> Vec4 {
     let w = xyz(light.position) - p;
     let d2 = w.dot(w);
-    if d2 <= 0.0 {
+    if (SAFE_LEN2_MIN..=SAFE_LEN2_MAX).contains(&d2) {
+        let inv_d = 1.0 / d2.sqrt();
+        let mut att = 1.0;
+        if ATTENUATION {
+            let orders = [light.kind[2], light.kind[3]];
+            att = attenuation(
+                Vec4::from_array(light.attenuation),
+                orders,
+                d2 * inv_d,
+                inv_d,
+            );
+        }
+        return (w * inv_d).extend(att);
+    }
+    let half_w = 0.5 * xyz(light.position) - 0.5 * p;
+    let m = max_abs(half_w);
+    if m == 0.0 {
         return Vec4::ZERO;
     }
-    let inv_d = 1.0 / d2.sqrt();
+    let e = exponent_of(m);
+    let u = ldexp3(half_w, -e);
+    let len2 = u.dot(u);
+    let inv = 1.0 / len2.sqrt();
     let mut att = 1.0;
     if ATTENUATION {
-        att = attenuation(Vec4::from_array(light.attenuation), d2 * inv_d);
+        let d = ldexp(len2 * inv, e + 1);
+        let r = ldexp(inv, -(e + 1));
+        let orders = [light.kind[2], light.kind[3]];
+        att = attenuation(Vec4::from_array(light.attenuation), orders, d, r);
     }
-    (w * inv_d).extend(att)
+    (u * inv).extend(att)
+}
+
+/// f · radiance · response, 0 where radiance · response is 0 even for an infinite f.
+pub fn attenuated(f: f32, radiance: Vec3, response: Vec3) -> Vec3 {
+    let full = f * radiance * response;
+    let lit = (radiance * response).cmpgt(Vec3::ZERO);
+    Vec3::select(lit, full, Vec3::ZERO)
 }
 
 pub fn point_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
@@ -150,7 +246,8 @@ pub fn point_contribution<const SPECULAR: bool, const ATTENUATION: bool, const M
     v: Vec3,
 ) -> Vec3 {
     let i = incidence::<ATTENUATION>(light, p);
-    i.w * xyz(light.radiance) * surface_response::<SPECULAR, MODEL>(s, n, i.truncate(), v)
+    let response = surface_response::<SPECULAR, MODEL>(s, n, i.truncate(), v);
+    attenuated(i.w, xyz(light.radiance), response)
 }
 
 pub fn spot_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
@@ -163,7 +260,11 @@ pub fn spot_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MO
     let i = incidence::<ATTENUATION>(light, p);
     let l = i.truncate();
     let f = i.w * spot_factor(light, (-l).dot(xyz(light.direction)));
-    f * xyz(light.radiance) * surface_response::<SPECULAR, MODEL>(s, n, l, v)
+    attenuated(
+        f,
+        xyz(light.radiance),
+        surface_response::<SPECULAR, MODEL>(s, n, l, v),
+    )
 }
 
 /// The uber kernel's per-light branch on kind.
@@ -299,4 +400,54 @@ pub fn evaluate_texels(scene: &PackedScene, gbuffer: &GBuffer, kernel: Kernel) -
             shade(scene, xyz(*p), xyz(*n)).to_array()
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exponent_of_is_frexp_for_normal_and_subnormal_values() {
+        // m = f · 2^e with f in [0.5, 1)
+        for m in [
+            1.0f32,
+            0.5,
+            0.75,
+            3.0,
+            1e30,
+            f32::MAX,
+            1e-30,
+            f32::MIN_POSITIVE,
+            1e-40,
+            1e-45,
+        ] {
+            let e = exponent_of(m);
+            let f = f64::from(m) / 2f64.powi(e);
+            assert!((0.5..1.0).contains(&f), "m {m:e}: e {e}, f {f}");
+        }
+    }
+
+    #[test]
+    fn ldexp_is_exact_across_the_range() {
+        assert_eq!(ldexp(1.0, 127), 2f32.powi(127));
+        // The smallest subnormal, 2^-149, scaled up by 2^148, is exactly 0.5.
+        assert_eq!(ldexp(f32::from_bits(1), 148), 0.5);
+        assert_eq!(ldexp(3.0, -2), 0.75);
+        assert_eq!(ldexp(f32::MAX, -128), f32::MAX / 2f32.powi(127) / 2.0);
+        assert_eq!(ldexp(1.0, -149), f32::from_bits(1));
+    }
+
+    #[test]
+    fn safe_normalize_is_unit_at_the_extremes() {
+        for x in [
+            Vec3::new(1e-25, 0.0, 0.0),
+            Vec3::new(1e30, 1e30, 0.0),
+            Vec3::new(1e-40, 0.0, 0.0),
+            Vec3::new(3e38, -3e38, 3e38),
+        ] {
+            let n = safe_normalize(x);
+            assert!((n.length() - 1.0).abs() < 1e-6, "{x:?} -> {n:?}");
+        }
+        assert_eq!(safe_normalize(Vec3::ZERO), Vec3::ZERO);
+    }
 }

@@ -1,7 +1,7 @@
 //! `#[repr(C)]` mirrors of the structs in `shaders/types.wgsl`, field for field.
 //!
 //! Every field is 16 bytes (a vec4) so std140/std430 and Rust agree without padding
-//! rules; `tests/layout.rs` checks the offsets against naga's layouter, and the size
+//! rules; `tests/shaders.rs` checks the offsets against naga's layouter, and the size
 //! asserts below catch a field added on one side only.
 
 use bytemuck::{Pod, Zeroable};
@@ -45,7 +45,8 @@ pub struct LightData {
     pub attenuation: [f32; 4],
     /// cos(outer), 1 / (cos(inner) - cos(outer)) for a smooth edge, spot exponent, unused.
     pub cone: [f32; 4],
-    /// x: `LIGHT_*`, y: `CONE_*`, zw: unused.
+    /// x: `LIGHT_*`, y: `CONE_*`, z and w: the lowest and highest power of d with a
+    /// non-zero attenuation coefficient (`model::attenuation_orders`).
     pub kind: [u32; 4],
 }
 

@@ -43,6 +43,22 @@ fn vec4(v: DVec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
 }
 
+/// The lowest and the highest power of d with a non-zero coefficient (0, 1 or 2).
+/// The kernels divide by the polynomial only after factoring these out, so no
+/// denominator can vanish or overflow: 1/(k_s d^s + …) near 0 and
+/// r^q/(k_q + …) with r = 1/d far away.
+pub fn attenuation_orders(a: &Attenuation) -> (u32, u32) {
+    let Attenuation::Polynomial {
+        constant,
+        linear,
+        quadratic,
+    } = *a;
+    let k = [constant, linear, quadratic];
+    let lowest = k.iter().position(|&c| c != 0.0).unwrap_or(0) as u32;
+    let highest = k.iter().rposition(|&c| c != 0.0).unwrap_or(0) as u32;
+    (lowest, highest)
+}
+
 fn attenuation4(a: &Attenuation) -> [f32; 4] {
     let Attenuation::Polynomial {
         constant,
@@ -109,7 +125,10 @@ impl PackedScene {
                         position: vec4(dvec3(*position), 0.0),
                         radiance,
                         attenuation: attenuation4(attenuation),
-                        kind: [LIGHT_POINT, CONE_HARD, 0, 0],
+                        kind: {
+                            let (lo, hi) = attenuation_orders(attenuation);
+                            [LIGHT_POINT, CONE_HARD, lo, hi]
+                        },
                         ..LightData::default()
                     },
                     LightSource::Spot {
@@ -129,7 +148,10 @@ impl PackedScene {
                             radiance,
                             attenuation: attenuation4(attenuation),
                             cone: [edges.cos_outer as f32, inv_width as f32, cone.exponent, 0.0],
-                            kind: [LIGHT_SPOT, profile, 0, 0],
+                            kind: {
+                                let (lo, hi) = attenuation_orders(attenuation);
+                                [LIGHT_SPOT, profile, lo, hi]
+                            },
                         }
                     }
                 }
@@ -155,6 +177,20 @@ impl PackedScene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn attenuation_orders_name_the_lowest_and_highest_nonzero_powers() {
+        let a = |constant, linear, quadratic| Attenuation::Polynomial {
+            constant,
+            linear,
+            quadratic,
+        };
+        assert_eq!(attenuation_orders(&a(1.0, 0.0, 0.0)), (0, 0));
+        assert_eq!(attenuation_orders(&a(1.0, 0.1, 0.01)), (0, 2));
+        assert_eq!(attenuation_orders(&a(0.0, 0.0, 1.0)), (2, 2));
+        assert_eq!(attenuation_orders(&a(0.0, 1.0, 0.0)), (1, 1));
+        assert_eq!(attenuation_orders(&a(1.0, 1.0, 0.0)), (0, 1));
+    }
 
     #[test]
     fn cone_edges_follow_inner_and_outer() {

@@ -42,11 +42,10 @@ fn every_shipped_shader_validates() {
 #[test]
 fn validation_rejects_a_broken_shader() {
     // The check above must be able to fail: a type error is caught.
-    let broken = shaders::VERTEX.replace("return 1.0 / (k.x", "return 1u / (k.x");
-    assert_ne!(
-        broken,
-        shaders::VERTEX,
-        "the replaced text is gone from the shader"
+    let broken = shaders::VERTEX.replace("inverseSqrt(dot(u, u))", "inverseSqrt(dot(u, 1u))");
+    assert!(
+        broken != shaders::VERTEX,
+        "the text to break is gone from the shader"
     );
     let module = naga::front::wgsl::parse_str(&broken);
     let invalid = match module {

@@ -1,0 +1,205 @@
+//! Stable formulations at the ends of the f32 range, on cpu and gpu and both
+//! kernels: each case is a tiny scene and one point, expected to equal the f64
+//! reference rounded to f32 (infinite where that overflows, never NaN).
+
+mod common;
+
+use lightbench::features::Kernel;
+use lightbench::model::PackedScene;
+use lightbench::{cpu, reference, Points, Scene};
+
+struct Case {
+    name: &'static str,
+    scene: String,
+    p: [f32; 3],
+    n: [f32; 3],
+}
+
+fn point_light(position: [f32; 3], attenuation: &str) -> String {
+    format!(
+        r#"{{"gamma":"none","material":{{"diffuse":[0.8,0.8,0.8]}},
+            "lights":[{{"kind":"point","position":[{},{},{}],"attenuation":{attenuation}}}]}}"#,
+        position[0], position[1], position[2]
+    )
+}
+
+fn cases() -> Vec<Case> {
+    let up = [0.0, 0.0, 1.0];
+    let case = |name, scene: String, p, n| Case { name, scene, p, n };
+    let inverse_square = r#"{"constant":0,"quadratic":1}"#;
+    let constant = r#"{"constant":1}"#;
+    vec![
+        // Pure inverse square 1e-20 from the light: 1e40 overflows f32: inf, not NaN.
+        case(
+            "d=1e-20, 1/d^2",
+            point_light([0.0, 0.0, 1e-20], inverse_square),
+            [0.0; 3],
+            up,
+        ),
+        case(
+            "d=1e-20, constant",
+            point_light([0.0, 0.0, 1e-20], constant),
+            [0.0; 3],
+            up,
+        ),
+        // d^2 would be 1e38 and 1e60: the unscaled form overflows, l becomes 0.
+        case(
+            "d=1e19, constant",
+            point_light([0.0, 0.0, 1e19], constant),
+            [0.0; 3],
+            up,
+        ),
+        case(
+            "d=1e30, constant",
+            point_light([0.0, 0.0, 1e30], constant),
+            [0.0; 3],
+            up,
+        ),
+        case(
+            "d=1e30, 1/d^2",
+            point_light([0.0, 0.0, 1e30], inverse_square),
+            [0.0; 3],
+            up,
+        ),
+        // 1/(1 + 1e-30 d) at d = 1e30 is 1/2: the reciprocal form in r = 1/d.
+        case(
+            "d=1e30, linear 1e-30",
+            point_light([0.0, 0.0, 1e30], r#"{"constant":1,"linear":1e-30}"#),
+            [0.0; 3],
+            up,
+        ),
+        case(
+            "quadratic 1e30 at d=1",
+            point_light([0.0, 0.0, 1.0], r#"{"constant":1,"quadratic":1e30}"#),
+            [0.0; 3],
+            up,
+        ),
+        case(
+            "linear only, d=1e-20",
+            point_light([0.0, 0.0, 1e-20], r#"{"constant":0,"linear":1}"#),
+            [0.0; 3],
+            up,
+        ),
+        // Halving before subtracting: w = 6e38 does not fit in f32.
+        case(
+            "w overflows f32",
+            point_light([0.0, 0.0, 3e38], constant),
+            [0.0, 0.0, -3e38],
+            up,
+        ),
+        case(
+            "light at the point",
+            point_light([0.0; 3], inverse_square),
+            [0.0; 3],
+            up,
+        ),
+        // Normals whose squared length under- or overflows f32.
+        case(
+            "normal 1e-25",
+            point_light([0.0, 0.0, 2.0], constant),
+            [0.0; 3],
+            [0.0, 0.0, 1e-25],
+        ),
+        case(
+            "normal 1e30",
+            point_light([0.0, 0.0, 2.0], constant),
+            [0.0; 3],
+            [0.0, 0.0, 1e30],
+        ),
+        case(
+            "zero normal",
+            point_light([0.0, 0.0, 2.0], constant),
+            [0.0; 3],
+            [0.0; 3],
+        ),
+        // Radiance 3e38 twice: the sum overflows to inf, which must stay inf.
+        case(
+            "huge colors",
+            r#"{"gamma":"none","lights":[
+                {"kind":"directional","direction":[0,0,-1],"intensity":3e38},
+                {"kind":"directional","direction":[0,0,-1],"intensity":3e38}]}"#
+                .to_string(),
+            [0.0; 3],
+            up,
+        ),
+    ]
+}
+
+/// The reference rounded to f32, the best an f32 evaluator can return.
+fn expected(scene: &Scene, points: &Points) -> [f64; 3] {
+    reference::evaluate(scene, points)[0].map(|r| f64::from(r as f32))
+}
+
+fn check(backend: &str, case: &Case, got: [f32; 3], want: [f64; 3]) {
+    for c in 0..3 {
+        let g = got[c];
+        assert!(!g.is_nan(), "{backend} [{}] channel {c}: NaN", case.name);
+        if want[c].is_infinite() {
+            assert_eq!(
+                f64::from(g),
+                want[c],
+                "{backend} [{}] channel {c}",
+                case.name
+            );
+        } else {
+            assert!(
+                common::within_tolerance(g, want[c]),
+                "{backend} [{}] channel {c}: {g} vs {}",
+                case.name,
+                want[c]
+            );
+        }
+    }
+}
+
+fn scene_and_points(case: &Case) -> (Scene, Points) {
+    let scene = Scene::from_json(&case.scene, case.name).expect("valid case scene");
+    let mut points = Points::default();
+    points.push(case.p, case.n);
+    (scene, points)
+}
+
+#[test]
+fn cpu_is_stable_at_the_extremes() {
+    for case in cases() {
+        let (scene, points) = scene_and_points(&case);
+        let want = expected(&scene, &points);
+        for kernel in [Kernel::Uber, Kernel::Specialized] {
+            let got = cpu::evaluate_packed(&PackedScene::new(&scene), &points, kernel)[0];
+            check(&format!("cpu {}", kernel.name()), &case, got, want);
+        }
+    }
+}
+
+#[test]
+fn gpu_is_stable_at_the_extremes() {
+    let Some(gpu) = common::gpu("gpu_is_stable_at_the_extremes") else {
+        return;
+    };
+    for case in cases() {
+        let (scene, points) = scene_and_points(&case);
+        let want = expected(&scene, &points);
+        for kernel in [Kernel::Uber, Kernel::Specialized] {
+            let got = gpu.evaluate_with(&scene, &points, kernel).unwrap()[0];
+            check(&format!("gpu {}", kernel.name()), &case, got, want);
+        }
+    }
+}
+
+#[test]
+fn the_cases_exercise_what_they_claim() {
+    // The expectations are not trivially zero: lit where light reaches, inf where
+    // the true value overflows f32.
+    let lit = |name: &str| {
+        let case = cases().into_iter().find(|c| c.name == name).unwrap();
+        let (scene, points) = scene_and_points(&case);
+        expected(&scene, &points)
+    };
+    assert_eq!(lit("d=1e-20, 1/d^2")[0], f64::INFINITY);
+    assert!((lit("d=1e30, constant")[0] - 0.8).abs() < 1e-6);
+    assert!((lit("d=1e30, linear 1e-30")[0] - 0.4).abs() < 1e-6);
+    assert!((lit("w overflows f32")[0] - 0.8).abs() < 1e-6);
+    assert!((lit("normal 1e-25")[0] - 0.8).abs() < 1e-6);
+    assert_eq!(lit("huge colors")[0], f64::INFINITY);
+    assert_eq!(lit("light at the point")[0], 0.0);
+}
