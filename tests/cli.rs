@@ -17,6 +17,13 @@ fn lightbench(args: &[&str]) -> Output {
         .expect("run lightbench")
 }
 
+/// `lightbench eval --scene SCENE --points POINTS EXTRA...`.
+fn eval(scene: &Path, points: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["eval", "--scene", s(scene), "--points", s(points)];
+    args.extend_from_slice(extra);
+    lightbench(&args)
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -54,17 +61,11 @@ fn assert_scene_rejected(scene: &str, message: &str) {
     let scene_path = f.write("scene.json", scene);
     let points = f.write("p.csv", POINTS);
     let out = f.path("out.csv");
-    let o = lightbench(&[
-        "eval",
-        "--scene",
-        s(&scene_path),
-        "--points",
-        s(&points),
-        "--backend",
-        "cpu",
-        "--out",
-        s(&out),
-    ]);
+    let o = eval(
+        &scene_path,
+        &points,
+        &["--backend", "cpu", "--out", s(&out)],
+    );
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "scene {scene}\nstderr: {err}");
     assert_eq!(
@@ -237,17 +238,7 @@ fn a_malformed_points_row_names_its_line() {
     let scene = f.write("s.json", "{}");
     let points = f.write("p.csv", "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,2,three,0,0,1\n");
     let out = f.path("out.csv");
-    let o = lightbench(&[
-        "eval",
-        "--scene",
-        s(&scene),
-        "--points",
-        s(&points),
-        "--backend",
-        "cpu",
-        "--out",
-        s(&out),
-    ]);
+    let o = eval(&scene, &points, &["--backend", "cpu", "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
         stderr(&o).trim_end(),
@@ -265,15 +256,7 @@ fn a_scene_that_is_not_utf8_is_bad_input_and_a_bom_is_accepted() {
     let points = f.write("p.csv", POINTS);
     let scene = f.path("latin1.json");
     std::fs::write(&scene, b"{\"camera\": [0, 0, 0], \"x\xe9\": 1}").unwrap();
-    let o = lightbench(&[
-        "eval",
-        "--scene",
-        s(&scene),
-        "--points",
-        s(&points),
-        "--backend",
-        "cpu",
-    ]);
+    let o = eval(&scene, &points, &["--backend", "cpu"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).starts_with(&format!("error: {}: not valid UTF-8", scene.display())),
@@ -281,15 +264,7 @@ fn a_scene_that_is_not_utf8_is_bad_input_and_a_bom_is_accepted() {
         stderr(&o)
     );
     let bom = f.write("bom.json", "\u{feff}{\"camera\": [0, 0, 1]}");
-    let o = lightbench(&[
-        "eval",
-        "--scene",
-        s(&bom),
-        "--points",
-        s(&points),
-        "--backend",
-        "cpu",
-    ]);
+    let o = eval(&bom, &points, &["--backend", "cpu"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
@@ -298,7 +273,7 @@ fn a_missing_file_is_a_clear_error() {
     let f = Files::new();
     let points = f.write("p.csv", POINTS);
     let missing = f.path("nope.json");
-    let o = lightbench(&["eval", "--scene", s(&missing), "--points", s(&points)]);
+    let o = eval(&missing, &points, &[]);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
     assert!(
@@ -351,17 +326,11 @@ fn eval_on_every_backend_agrees_with_the_reference() {
     }
     for backend in backends {
         let out = f.path(&format!("{backend}.csv"));
-        let o = lightbench(&[
-            "eval",
-            "--scene",
-            s(&scene_path),
-            "--points",
-            s(&points_path),
-            "--backend",
-            backend,
-            "--out",
-            s(&out),
-        ]);
+        let o = eval(
+            &scene_path,
+            &points_path,
+            &["--backend", backend, "--out", s(&out)],
+        );
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
         let got = read_colors(&std::fs::read_to_string(&out).unwrap());
         assert_eq!(got.len(), points.len(), "{backend}: one row per point");
@@ -382,15 +351,7 @@ fn eval_on_every_backend_agrees_with_the_reference() {
         }
     }
     // Without --out the CSV goes to standard output.
-    let o = lightbench(&[
-        "eval",
-        "--scene",
-        s(&scene_path),
-        "--points",
-        s(&points_path),
-        "--backend",
-        "reference",
-    ]);
+    let o = eval(&scene_path, &points_path, &["--backend", "reference"]);
     assert!(o.status.success());
     assert_eq!(read_colors(&String::from_utf8(o.stdout).unwrap()), expected);
 }
@@ -637,40 +598,38 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
     for backend in backends {
         let run = |domain: &str| {
             let out = f.path(&format!("{backend}-{domain}.csv"));
-            let o = lightbench(&[
-                "eval",
-                "--scene",
-                s(&scene_path),
-                "--points",
-                s(&points_path),
-                "--backend",
-                backend,
-                "--domain",
-                domain,
-                "--width",
-                "17",
-                "--out",
-                s(&out),
-            ]);
+            let o = eval(
+                &scene_path,
+                &points_path,
+                &[
+                    "--backend",
+                    backend,
+                    "--domain",
+                    domain,
+                    "--width",
+                    "17",
+                    "--out",
+                    s(&out),
+                ],
+            );
             assert!(o.status.success(), "{backend} {domain}: {}", stderr(&o));
             read_colors(&std::fs::read_to_string(&out).unwrap())
         };
         let (vertex, texel) = (run("vertex"), run("texel"));
         // The uber kernel gives the same numbers (bit for bit: same source and order).
         let uber_out = f.path(&format!("{backend}-uber.csv"));
-        let o = lightbench(&[
-            "eval",
-            "--scene",
-            s(&scene_path),
-            "--points",
-            s(&points_path),
-            "--backend",
-            backend,
-            "--kernel",
-            "uber",
-            "--out",
-            s(&uber_out),
-        ]);
+        let o = eval(
+            &scene_path,
+            &points_path,
+            &[
+                "--backend",
+                backend,
+                "--kernel",
+                "uber",
+                "--out",
+                s(&uber_out),
+            ],
+        );
         assert!(o.status.success(), "{backend} uber: {}", stderr(&o));
         assert_eq!(
             read_colors(&std::fs::read_to_string(&uber_out).unwrap()),
