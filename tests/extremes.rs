@@ -186,6 +186,50 @@ fn gpu_is_stable_at_the_extremes() {
     }
 }
 
+/// A subnormal normal: the CPU keeps it; WGSL lets a device flush subnormal
+/// inputs to zero, so on the GPU the result must be one of the two defined ones.
+#[test]
+fn subnormal_normals_are_kept_or_flushed_never_garbage() {
+    let case = Case {
+        name: "normal 1e-40 (subnormal)",
+        scene: point_light([2.0, 0.0, 0.0], r#"{"constant":1}"#),
+        p: [0.0; 3],
+        n: [1e-40, 0.0, 0.0],
+    };
+    let (scene, points) = scene_and_points(&case);
+    let kept = expected(&scene, &points);
+    let mut zero = Points::default();
+    zero.push(case.p, [0.0; 3]);
+    let flushed = expected(&scene, &zero);
+    assert!(
+        kept[0] > 0.5 && flushed[0] == 0.0,
+        "the two outcomes differ"
+    );
+    let packed = PackedScene::new(&scene);
+    check(
+        "cpu",
+        &case,
+        cpu::evaluate_packed(&packed, &points, Kernel::Specialized)[0],
+        kept,
+    );
+    let Some(gpu) = common::gpu("subnormal_normals") else {
+        return;
+    };
+    let got = gpu.evaluate(&scene, &points).unwrap()[0];
+    let is = |want: [f64; 3]| (0..3).all(|c| common::within_tolerance(got[c], want[c]));
+    assert!(
+        is(kept) || is(flushed),
+        "gpu {got:?}: neither kept {kept:?} nor flushed {flushed:?}"
+    );
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "subnormal normal on {}: {}",
+        gpu.adapter_info().name,
+        if is(kept) { "kept" } else { "flushed to zero" }
+    );
+}
+
 #[test]
 fn the_cases_exercise_what_they_claim() {
     // The expectations are not trivially zero: lit where light reaches, inf where
