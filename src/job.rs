@@ -140,31 +140,6 @@ impl Sample {
     }
 }
 
-/// Times `run` (after a warm-up) and returns the median and the last output.
-fn time_cpu(runs: usize, run: impl Fn() -> Vec<[f32; 3]>) -> (Duration, Vec<[f32; 3]>) {
-    let mut out = run();
-    let times = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            out = run();
-            start.elapsed()
-        })
-        .collect();
-    (median(times), out)
-}
-
-/// Times `dispatch` (after a warm-up: the first pays shader JIT and lazy buffer
-/// zeroing), then reads the result once.
-fn time_gpu(
-    runs: usize,
-    dispatch: impl Fn() -> Result<Duration>,
-    read: impl FnOnce() -> Result<Vec<[f32; 3]>>,
-) -> Result<(Duration, Duration, Vec<[f32; 3]>)> {
-    let first = dispatch()?;
-    let times = (0..runs).map(|_| dispatch()).collect::<Result<Vec<_>>>()?;
-    Ok((median(times), first, read()?))
-}
-
 struct Domain<'a> {
     points: &'a Points,
     /// `Some` for the texel domain: the points as a G-buffer.
@@ -344,8 +319,10 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
     let (measured, f16_normals, evaluator) = match gpu {
         Some(gpu) => {
             let job = gpu.upload_texels(&scene, &gbuffer, &TexelOptions::default())?;
-            let read = || Ok(job.read()?.rgb().expect("float output"));
-            let (median, first, out) = time_gpu(options.runs, || job.dispatch(), read)?;
+            let [(first, median)] = interleaved(options.runs, &mut [Box::new(|| job.dispatch())])?
+                .try_into()
+                .expect("one runner");
+            let out = job.read()?.rgb().expect("float output");
             let f16 = TexelOptions {
                 normals: NormalFormat::Rgba16Float,
                 ..TexelOptions::default()
@@ -362,9 +339,18 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
         }
         None => {
             let packed = PackedScene::new(&scene);
-            let (median, out) = time_cpu(options.runs, || {
-                cpu::evaluate_texels(&packed, &gbuffer, Kernel::Specialized)
-            });
+            let out = std::cell::RefCell::new(Vec::new());
+            let run = || {
+                let start = Instant::now();
+                let v = cpu::evaluate_texels(&packed, &gbuffer, Kernel::Specialized);
+                let t = start.elapsed();
+                *out.borrow_mut() = v;
+                Ok(t)
+            };
+            let [(_, median)] = interleaved(options.runs, &mut [Box::new(run)])?
+                .try_into()
+                .expect("one runner");
+            let out = out.into_inner();
             let m = Measured {
                 median,
                 error: error(&out),

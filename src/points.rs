@@ -49,6 +49,24 @@ impl Points {
         }
     }
 
+    /// Writes the points as CSV (`x,y,z,nx,ny,nz`), each value the shortest decimal
+    /// that round-trips, so [`Points::from_csv`] reads back the same f32 values.
+    pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        let mut buf = ryu::Buffer::new();
+        writeln!(out, "{POINTS_HEADER}")?;
+        for (p, n) in self.positions.iter().zip(&self.normals) {
+            let values = [p[0], p[1], p[2], n[0], n[1], n[2]];
+            for (i, v) in values.iter().enumerate() {
+                if i > 0 {
+                    out.write_all(b",")?;
+                }
+                out.write_all(buf.format(*v).as_bytes())?;
+            }
+            out.write_all(b"\n")?;
+        }
+        Ok(())
+    }
+
     /// Reads a points CSV file.
     pub fn from_csv_file(path: &Path) -> Result<Points> {
         let label = path.display().to_string();
@@ -165,6 +183,16 @@ mod tests {
         );
         assert_eq!(p.normals, vec![[0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0]]);
         assert!(parse("x,y,z,nx,ny,nz\n").unwrap().is_empty());
+    }
+
+    #[test]
+    fn written_csv_reads_back_exactly() {
+        let mut p = Points::default();
+        p.push([1e-30, -3.25, 1e7], [0.1, f32::MIN_POSITIVE, -0.0]);
+        p.push([f32::MAX, 0.3, -1.0], [1.0, 2.0, 3.0]);
+        let mut out = Vec::new();
+        p.write_csv(&mut out).unwrap();
+        assert_eq!(parse(std::str::from_utf8(&out).unwrap()).unwrap(), p);
     }
 
     #[test]

@@ -308,14 +308,9 @@ fn eval_on_every_backend_agrees_with_the_reference() {
     let mut r = common::rng(7);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
     let points = common::random_points(&mut r, &scene, 500);
-    let mut csv = String::from("x,y,z,nx,ny,nz\n");
-    for (p, n) in points.positions.iter().zip(&points.normals) {
-        csv.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            p[0], p[1], p[2], n[0], n[1], n[2]
-        ));
-    }
-    let points_path = f.write("p.csv", &csv);
+    let mut csv = Vec::new();
+    points.write_csv(&mut csv).unwrap();
+    let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
     // The CSV round-trips the f32 points exactly.
     assert_eq!(Points::from_csv_file(&points_path).unwrap(), points);
     let expected = reference::evaluate(&scene, &points);
@@ -583,14 +578,9 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
     let scene_path = f.write("s.json", SCENE);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
     let points = common::random_points(&mut common::rng(9), &scene, 300);
-    let mut csv = String::from("x,y,z,nx,ny,nz\n");
-    for (p, n) in points.positions.iter().zip(&points.normals) {
-        csv.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            p[0], p[1], p[2], n[0], n[1], n[2]
-        ));
-    }
-    let points_path = f.write("p.csv", &csv);
+    let mut csv = Vec::new();
+    points.write_csv(&mut csv).unwrap();
+    let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
     let mut backends = vec!["reference", "cpu"];
     if common::gpu("eval_texel_domain").is_some() {
         backends.push("gpu");
