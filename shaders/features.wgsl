@@ -27,3 +27,7 @@ override UNIFORM_LIGHTS: bool = false;
 override N_DIRECTIONAL: u32 = 0u;
 override N_POINT: u32 = 0u;
 override N_SPOT: u32 = 0u;
+// How the formulas are evaluated (NUMERICS_*): the stable forms (precise, the
+// default), the lecture's literal ones, cheaper approximations, or precise with a
+// compensated sum over lights. Set for uber and specialized kernels alike.
+override NUMERICS: u32 = 0u; // NUMERICS_PRECISE

@@ -31,8 +31,29 @@ fn safe_normalize(x: vec3<f32>) -> vec3<f32> {
     return u * inverseSqrt(dot(u, u));
 }
 
+// The fast variant's floor on squared lengths (the smallest normal f32): a zero
+// vector times inverseSqrt of it is 0, not 0 * inf.
+const FAST_LEN2_MIN: f32 = 1.1754944e-38; // 2^-126
+
+// The unit vector of x by the variant's formula; the zero vector for a zero x.
+fn unit(x: vec3<f32>) -> vec3<f32> {
+    if (NUMERICS == NUMERICS_FAST) {
+        return x * inverseSqrt(max(dot(x, x), FAST_LEN2_MIN));
+    }
+    if (NUMERICS == NUMERICS_LECTURE) {
+        // normalize as written: length overflows above ~1.8e19 and underflows below ~1e-19.
+        let len = length(x);
+        if (len == 0.0) {
+            return vec3<f32>(0.0);
+        }
+        return x / len;
+    }
+    return safe_normalize(x);
+}
+
 // x^e with the cases WGSL leaves undefined made explicit: x^0 = 1 (also 0^0,
-// where llvmpipe's pow returns 0), and x <= 0 gives 0 for e > 0.
+// where llvmpipe's pow returns 0), and x <= 0 gives 0 for e > 0. The fast
+// variant spells pow as exp2(e log2 x), which WGSL's pow bound is inherited from.
 fn pow0(x: f32, e: f32) -> f32 {
     if (e == 0.0) {
         return 1.0;
@@ -40,7 +61,46 @@ fn pow0(x: f32, e: f32) -> f32 {
     if (x <= 0.0) {
         return 0.0;
     }
+    if (NUMERICS == NUMERICS_FAST) {
+        return exp2(e * log2(x));
+    }
     return pow(x, e);
+}
+
+// log2(x) for finite x > 0 by a polynomial: x = m 2^e with m in [sqrt(1/2), sqrt(2)),
+// log2(m) = t q(t), t = m - 1, q fitted at Chebyshev nodes. Absolute error about
+// 2.8e-5 (POLY_LOG2_ERROR in src/bounds.rs). The fast variant's gamma.
+fn poly_log2(x: f32) -> f32 {
+    let fr = frexp(x);
+    let low = fr.fract < 0.70710677;
+    let m = select(fr.fract, 2.0 * fr.fract, low);
+    let e = f32(select(fr.exp, fr.exp - 1, low));
+    let t = m - 1.0;
+    let q = 1.4426405 + t * (-0.7206292 + t * (0.48573784 + t * (-0.38967522 + t * 0.25028785)));
+    return e + t * q;
+}
+
+// 2^y by a polynomial on the fraction, relative error about 3.5e-6
+// (POLY_EXP2_ERROR); y is clamped to where 2^y is between the smallest subnormal
+// and overflow, and the power of two is applied in two steps so each is in range.
+fn poly_exp2(y: f32) -> f32 {
+    let c = clamp(y, -149.0, 128.0);
+    let i = floor(c);
+    let f = c - i;
+    let p = 1.0000035 + f * (0.6929729 + f * (0.24160436 + f * (0.051745 + f * 0.013670309)));
+    let k = i32(i);
+    return ldexp(ldexp(p, k / 2), k - k / 2);
+}
+
+// pow0 by the two polynomials (same special cases).
+fn poly_pow(x: f32, e: f32) -> f32 {
+    if (e == 0.0) {
+        return 1.0;
+    }
+    if (x <= 0.0) {
+        return 0.0;
+    }
+    return poly_exp2(e * poly_log2(x));
 }
 
 // x^n for n in 0..=2.
@@ -90,24 +150,38 @@ fn smooth_cone(light: LightData, cos_t: f32) -> f32 {
     return t * t * (3.0 - 2.0 * t);
 }
 
-fn hard_cone(light: LightData, cos_t: f32) -> f32 {
-    // A point exactly on the cone is lit (the lecture's `angle > cutoff -> 0`).
+// `angle`: the lecture variant's angle in degrees.
+fn hard_cone(light: LightData, cos_t: f32, angle: f32) -> f32 {
+    if (NUMERICS == NUMERICS_LECTURE) {
+        // The lecture's `if (light_to_surface_angle > cone_angle) attenuation = 0`.
+        return select(1.0, 0.0, angle > light.position.w);
+    }
+    // A point exactly on the cone is lit, as in the lecture.
     return select(0.0, 1.0, cos_t >= light.cone.x);
 }
 
 // The cone factor for cos_t = cos(angle between the cone axis and the ray to p).
 fn spot_factor(light: LightData, cos_t: f32) -> f32 {
+    // The lecture variant goes through the angle, degrees(acos(dot)), the dot clamped
+    // so acos is defined; its smooth edge is evaluated on that angle's cosine, so the
+    // model is unchanged and only the round trip's error is added.
+    var c = cos_t;
+    var angle = 0.0;
+    if (NUMERICS == NUMERICS_LECTURE) {
+        angle = degrees(acos(clamp(cos_t, -1.0, 1.0)));
+        c = cos(radians(angle));
+    }
     var f: f32;
     if (SPOT_MIXED) {
         if (light.kind.y == CONE_SMOOTH) {
-            f = smooth_cone(light, cos_t);
+            f = smooth_cone(light, c);
         } else {
-            f = hard_cone(light, cos_t);
+            f = hard_cone(light, cos_t, angle);
         }
     } else if (SPOT_SMOOTH) {
-        f = smooth_cone(light, cos_t);
+        f = smooth_cone(light, c);
     } else {
-        f = hard_cone(light, cos_t);
+        f = hard_cone(light, cos_t, angle);
     }
     if (SPOT_EXPONENT) {
         if (light.cone.z != 0.0) {
@@ -122,7 +196,7 @@ fn phong_base(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f32 {
 }
 
 fn blinn_base(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f32 {
-    return dot(n, safe_normalize(l + v));
+    return dot(n, unit(l + v));
 }
 
 // The specular factor s; called only where n.l > 0. The model comes from the
@@ -169,6 +243,30 @@ fn directional_contribution(s: SceneParams, light: LightData, n: vec3<f32>, v: v
 // the two paths agree bit for bit wherever both are valid.
 fn incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
     let w = light.position.xyz - p;
+    let k = light.attenuation;
+    if (NUMERICS == NUMERICS_LECTURE) {
+        // As written: d = length(w), l = w / d, 1 / (k0 + k1 d + k2 d^2).
+        let d = length(w);
+        if (d == 0.0) {
+            return vec4<f32>(0.0);
+        }
+        var att = 1.0;
+        if (ATTENUATION) {
+            att = 1.0 / (k.x + k.y * d + k.z * d * d);
+        }
+        return vec4<f32>(w / d, att);
+    }
+    if (NUMERICS == NUMERICS_FAST) {
+        // One inverseSqrt and one division, no range checks.
+        let d2 = dot(w, w);
+        let inv_d = inverseSqrt(max(d2, FAST_LEN2_MIN));
+        var att = 1.0;
+        if (ATTENUATION) {
+            let d = d2 * inv_d;
+            att = 1.0 / (k.x + d * (k.y + k.z * d));
+        }
+        return vec4<f32>(w * inv_d, att);
+    }
     let d2 = dot(w, w);
     if ((d2 >= SAFE_LEN2_MIN) & (d2 <= SAFE_LEN2_MAX)) {
         let inv_d = inverseSqrt(d2);
@@ -214,6 +312,32 @@ fn spot_contribution(s: SceneParams, light: LightData, p: vec3<f32>, n: vec3<f32
     return attenuated(f, light.radiance.rgb, surface_response(s, n, i.xyz, v));
 }
 
+// A running sum over lights: s, and for the compensated variant Kahan's
+// correction c (the negated low-order part lost so far).
+struct Sum {
+    s: vec3<f32>,
+    c: vec3<f32>,
+}
+
+const F32_MAX: f32 = 3.4028235e38;
+
+// `one` is 1.0 read from a buffer (SceneParams.gamma.z): WGSL lets a compiler
+// reassociate, and llvmpipe does cancel (t - s) - y to 0 when it can see the
+// operands (probed by `gpu::probe`); t * one it cannot see through.
+fn sum_add(acc: ptr<function, Sum>, x: vec3<f32>, one: f32) {
+    if (NUMERICS == NUMERICS_COMPENSATED) {
+        let y = x - (*acc).c;
+        let t = (*acc).s + y;
+        // Once the sum is infinite the correction would be inf - inf: drop it, so
+        // an overflowing sum stays inf rather than turning NaN.
+        let c = (t * one - (*acc).s) - y;
+        (*acc).c = select(vec3<f32>(0.0), c, abs(t) <= vec3<f32>(F32_MAX));
+        (*acc).s = t;
+    } else {
+        (*acc).s += x;
+    }
+}
+
 // The uber kernel's per-light branch on kind.
 fn light_contribution(s: SceneParams, light: LightData, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     if (light.kind.x == LIGHT_DIRECTIONAL) {
@@ -230,7 +354,15 @@ fn srgb_encode(x: f32) -> f32 {
     if (c <= 0.0031308) {
         return 12.92 * c;
     }
-    return 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+    return 1.055 * gamma_pow(c, 1.0 / 2.4) - 0.055;
+}
+
+// pow0, or poly_pow in the fast variant: the gamma curve's power.
+fn gamma_pow(x: f32, g: f32) -> f32 {
+    if (NUMERICS == NUMERICS_FAST) {
+        return poly_pow(x, g);
+    }
+    return pow0(x, g);
 }
 
 fn gamma_power(s: SceneParams, c: vec3<f32>) -> vec3<f32> {
@@ -239,7 +371,7 @@ fn gamma_power(s: SceneParams, c: vec3<f32>) -> vec3<f32> {
         // pow(x, 1) is not exactly x on every device (exp2(log2(x))).
         return s.gamma.y * c;
     }
-    return s.gamma.y * vec3<f32>(pow0(c.r, g), pow0(c.g, g), pow0(c.b, g));
+    return s.gamma.y * vec3<f32>(gamma_pow(c.r, g), gamma_pow(c.g, g), gamma_pow(c.b, g));
 }
 
 fn gamma_srgb(c: vec3<f32>) -> vec3<f32> {

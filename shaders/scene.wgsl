@@ -17,11 +17,11 @@ fn light_at(i: u32) -> LightData {
 // The lit, gamma-encoded color of point p with (unnormalized) normal n_raw.
 fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
     let s = params;
-    let n = safe_normalize(n_raw);
-    let v = safe_normalize(s.camera.xyz - p);
-    var color = vec3<f32>(0.0);
+    let n = unit(n_raw);
+    let v = unit(s.camera.xyz - p);
+    var color = Sum(vec3<f32>(0.0), vec3<f32>(0.0));
     if (BASE) {
-        color = s.base.rgb;
+        color.s = s.base.rgb;
     }
     if (SPECIALIZED) {
         // A loop per kind (no per-light branch on kind), bounds fixed at compile time.
@@ -30,23 +30,23 @@ fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
         let end = first_spot + N_SPOT;
         if (HAS_DIRECTIONAL) {
             for (var i = 0u; i < first_point; i += 1u) {
-                color += directional_contribution(s, light_at(i), n, v);
+                sum_add(&color, directional_contribution(s, light_at(i), n, v), s.gamma.z);
             }
         }
         if (HAS_POINT) {
             for (var i = first_point; i < first_spot; i += 1u) {
-                color += point_contribution(s, light_at(i), p, n, v);
+                sum_add(&color, point_contribution(s, light_at(i), p, n, v), s.gamma.z);
             }
         }
         if (HAS_SPOT) {
             for (var i = first_spot; i < end; i += 1u) {
-                color += spot_contribution(s, light_at(i), p, n, v);
+                sum_add(&color, spot_contribution(s, light_at(i), p, n, v), s.gamma.z);
             }
         }
     } else {
         for (var i = 0u; i < s.modes.z; i += 1u) {
-            color += light_contribution(s, lights[i], p, n, v);
+            sum_add(&color, light_contribution(s, lights[i], p, n, v), s.gamma.z);
         }
     }
-    return apply_gamma(s, color);
+    return apply_gamma(s, color.s);
 }

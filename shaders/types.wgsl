@@ -16,9 +16,15 @@ const GAMMA_NONE: u32 = 1u;
 const GAMMA_SRGB: u32 = 2u;
 const GAMMA_SKIP: u32 = 3u;
 const GAMMA_RUNTIME: u32 = 4u;
+// Values of the NUMERICS override (src/features.rs `Numerics`).
+const NUMERICS_PRECISE: u32 = 0u;
+const NUMERICS_LECTURE: u32 = 1u;
+const NUMERICS_FAST: u32 = 2u;
+const NUMERICS_COMPENSATED: u32 = 3u;
 
 struct LightData {
-    // xyz: position (point, spot)
+    // xyz: position (point, spot); w: spot: the outer cone angle in degrees (the
+    // lecture-literal cone test compares angles)
     position: vec4<f32>,
     // xyz: directional: unit vector toward the light; spot: unit cone axis
     direction: vec4<f32>,
@@ -40,7 +46,7 @@ struct SceneParams {
     diffuse: vec4<f32>,
     // rgb: specular color, w: shininess
     specular: vec4<f32>,
-    // x: exponent, y: scale (GAMMA_POWER)
+    // x: exponent, y: scale (GAMMA_POWER), z: 1.0 (the compensated sum's opaque one)
     gamma: vec4<f32>,
     // x: SPECULAR_*, y: GAMMA_*, z: light count
     modes: vec4<u32>,

@@ -7,12 +7,13 @@
 //! instantiation contains only its code; light kinds get a loop each. The uber
 //! instantiation is `<true, true, SPECULAR_RUNTIME>` with one loop branching on
 //! kind. Spot profiles and gamma are runtime branches here (the first is decided
-//! per light and predicted, the second once per point).
+//! per light and predicted, the second once per point). The numerics variant
+//! (`NUMERICS`) is a const generic `N` everywhere it changes a formula.
 
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
-use crate::features::Kernel;
+use crate::features::{Kernel, Numerics, Variant};
 use crate::gbuffer::GBuffer;
 use crate::gpu_types::*;
 use crate::model::PackedScene;
@@ -42,8 +43,8 @@ fn exp2i(e: i32) -> f32 {
     f32::from_bits(((e + 127) as u32) << 23)
 }
 
-/// WGSL's `ldexp(x, e)` = x · 2^e, exact unless the result under- or overflows; in
-/// two steps so each power of two is a normal f32.
+/// WGSL's `ldexp(x, e)` = x · 2^e for e in [-252, 254], exact unless the result
+/// under- or overflows; in two steps so each power of two is a normal f32.
 pub fn ldexp(x: f32, e: i32) -> f32 {
     let a = e / 2;
     x * exp2i(a) * exp2i(e - a)
@@ -73,15 +74,77 @@ pub fn safe_normalize(x: Vec3) -> Vec3 {
     u * (1.0 / u.dot(u).sqrt())
 }
 
-/// x^e with x^0 = 1 (also 0^0) and x <= 0 giving 0 for e > 0.
-pub fn pow0(x: f32, e: f32) -> f32 {
+/// The fast variant's floor on squared lengths (2^-126).
+pub const FAST_LEN2_MIN: f32 = f32::MIN_POSITIVE;
+
+/// The unit vector of x by the variant's formula; zero for a zero x.
+pub fn unit<const N: u32>(x: Vec3) -> Vec3 {
+    if N == NUMERICS_FAST {
+        return x * (1.0 / x.dot(x).max(FAST_LEN2_MIN).sqrt());
+    }
+    if N == NUMERICS_LECTURE {
+        let len = x.dot(x).sqrt();
+        if len == 0.0 {
+            return Vec3::ZERO;
+        }
+        return x / len;
+    }
+    safe_normalize(x)
+}
+
+/// x^e with x^0 = 1 (also 0^0) and x <= 0 giving 0 for e > 0; exp2(e·log2 x) in
+/// the fast variant.
+pub fn pow0<const N: u32>(x: f32, e: f32) -> f32 {
     if e == 0.0 {
         return 1.0;
     }
     if x <= 0.0 {
         return 0.0;
     }
+    if N == NUMERICS_FAST {
+        return (e * x.log2()).exp2();
+    }
     x.powf(e)
+}
+
+/// WGSL's `frexp(x)`: (fract, exp) with x = fract · 2^exp, fract in [0.5, 1); (0, 0) for 0.
+fn frexp(x: f32) -> (f32, i32) {
+    if x == 0.0 {
+        return (0.0, 0);
+    }
+    let e = exponent_of(x.abs());
+    (ldexp(x, -e), e)
+}
+
+/// log2 by the polynomial in lighting.wgsl (same coefficients, same order).
+pub fn poly_log2(x: f32) -> f32 {
+    let (fract, exp) = frexp(x);
+    let low = fract < 0.707_106_77;
+    let m = if low { 2.0 * fract } else { fract };
+    let e = (if low { exp - 1 } else { exp }) as f32;
+    let t = m - 1.0;
+    let q = 1.442_640_5 + t * (-0.720_629_2 + t * (0.485_737_84 + t * (-0.389_675_22 + t * 0.250_287_85)));
+    e + t * q
+}
+
+/// 2^y by the polynomial in lighting.wgsl.
+pub fn poly_exp2(y: f32) -> f32 {
+    let c = y.clamp(-149.0, 128.0);
+    let i = c.floor();
+    let f = c - i;
+    let p = 1.000_003_5 + f * (0.692_972_9 + f * (0.241_604_36 + f * (0.051_745 + f * 0.013_670_309)));
+    let k = i as i32;
+    ldexp(ldexp(p, k / 2), k - k / 2)
+}
+
+pub fn poly_pow(x: f32, e: f32) -> f32 {
+    if e == 0.0 {
+        return 1.0;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    poly_exp2(e * poly_log2(x))
 }
 
 /// x^n for n in 0..=2.
@@ -119,7 +182,20 @@ pub fn smooth_cone(light: &LightData, cos_t: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
-pub fn hard_cone(light: &LightData, cos_t: f32) -> f32 {
+/// WGSL's `degrees` and `radians`: one multiplication each.
+fn degrees(x: f32) -> f32 {
+    x * 57.295_78
+}
+
+fn radians(x: f32) -> f32 {
+    x * 0.017_453_292
+}
+
+/// `angle`: the lecture variant's angle in degrees.
+pub fn hard_cone<const N: u32>(light: &LightData, cos_t: f32, angle: f32) -> f32 {
+    if N == NUMERICS_LECTURE {
+        return if angle > light.position[3] { 0.0 } else { 1.0 };
+    }
     if cos_t >= light.cone[0] {
         1.0
     } else {
@@ -127,14 +203,20 @@ pub fn hard_cone(light: &LightData, cos_t: f32) -> f32 {
     }
 }
 
-pub fn spot_factor(light: &LightData, cos_t: f32) -> f32 {
+pub fn spot_factor<const N: u32>(light: &LightData, cos_t: f32) -> f32 {
+    let mut c = cos_t;
+    let mut angle = 0.0;
+    if N == NUMERICS_LECTURE {
+        angle = degrees(cos_t.clamp(-1.0, 1.0).acos());
+        c = radians(angle).cos();
+    }
     let mut f = if light.kind[1] == CONE_SMOOTH {
-        smooth_cone(light, cos_t)
+        smooth_cone(light, c)
     } else {
-        hard_cone(light, cos_t)
+        hard_cone::<N>(light, cos_t, angle)
     };
     if light.cone[2] != 0.0 {
-        f *= pow0(cos_t.max(0.0), light.cone[2]);
+        f *= pow0::<N>(cos_t.max(0.0), light.cone[2]);
     }
     f
 }
@@ -148,25 +230,30 @@ pub fn phong_base(n: Vec3, l: Vec3, v: Vec3) -> f32 {
     reflect(-l, n).dot(v)
 }
 
-pub fn blinn_base(n: Vec3, l: Vec3, v: Vec3) -> f32 {
-    n.dot(safe_normalize(l + v))
+pub fn blinn_base<const N: u32>(n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    n.dot(unit::<N>(l + v))
 }
 
-pub fn specular_term<const MODEL: u32>(s: &SceneParams, n: Vec3, l: Vec3, v: Vec3) -> f32 {
+pub fn specular_term<const MODEL: u32, const N: u32>(
+    s: &SceneParams,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+) -> f32 {
     let blinn = if MODEL == SPECULAR_RUNTIME {
         s.modes[0] == SPECULAR_BLINN
     } else {
         MODEL == SPECULAR_BLINN
     };
     let x = if blinn {
-        blinn_base(n, l, v)
+        blinn_base::<N>(n, l, v)
     } else {
         phong_base(n, l, v)
     };
-    pow0(x.max(0.0), s.specular[3])
+    pow0::<N>(x.max(0.0), s.specular[3])
 }
 
-pub fn surface_response<const SPECULAR: bool, const MODEL: u32>(
+pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     s: &SceneParams,
     n: Vec3,
     l: Vec3,
@@ -178,37 +265,54 @@ pub fn surface_response<const SPECULAR: bool, const MODEL: u32>(
     }
     let mut r = xyz(s.diffuse) * ndl;
     if SPECULAR {
-        r += xyz(s.specular) * specular_term::<MODEL>(s, n, l, v);
+        r += xyz(s.specular) * specular_term::<MODEL, N>(s, n, l, v);
     }
     r
 }
 
-pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32>(
+pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     s: &SceneParams,
     light: &LightData,
     n: Vec3,
     v: Vec3,
 ) -> Vec3 {
-    xyz(light.radiance) * surface_response::<SPECULAR, MODEL>(s, n, xyz(light.direction), v)
+    xyz(light.radiance) * surface_response::<SPECULAR, MODEL, N>(s, n, xyz(light.direction), v)
 }
 
 /// xyz: the unit vector toward a positioned light, w: its attenuation; zero for a
 /// light at the point itself. Halved before subtracting and scaled by a power of
 /// two (both exact), so nothing overflows for any finite inputs.
-pub fn incidence<const ATTENUATION: bool>(light: &LightData, p: Vec3) -> Vec4 {
+pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Vec3) -> Vec4 {
     let w = xyz(light.position) - p;
+    let k = Vec4::from_array(light.attenuation);
+    if N == NUMERICS_LECTURE {
+        let d = w.dot(w).sqrt();
+        if d == 0.0 {
+            return Vec4::ZERO;
+        }
+        let mut att = 1.0;
+        if ATTENUATION {
+            att = 1.0 / (k.x + k.y * d + k.z * d * d);
+        }
+        return (w / d).extend(att);
+    }
+    if N == NUMERICS_FAST {
+        let d2 = w.dot(w);
+        let inv_d = 1.0 / d2.max(FAST_LEN2_MIN).sqrt();
+        let mut att = 1.0;
+        if ATTENUATION {
+            let d = d2 * inv_d;
+            att = 1.0 / (k.x + d * (k.y + k.z * d));
+        }
+        return (w * inv_d).extend(att);
+    }
     let d2 = w.dot(w);
     if (SAFE_LEN2_MIN..=SAFE_LEN2_MAX).contains(&d2) {
         let inv_d = 1.0 / d2.sqrt();
         let mut att = 1.0;
         if ATTENUATION {
             let orders = [light.kind[2], light.kind[3]];
-            att = attenuation(
-                Vec4::from_array(light.attenuation),
-                orders,
-                d2 * inv_d,
-                inv_d,
-            );
+            att = attenuation(k, orders, d2 * inv_d, inv_d);
         }
         return (w * inv_d).extend(att);
     }
@@ -226,7 +330,7 @@ pub fn incidence<const ATTENUATION: bool>(light: &LightData, p: Vec3) -> Vec4 {
         let d = ldexp(len2 * inv, e + 1);
         let r = ldexp(inv, -(e + 1));
         let orders = [light.kind[2], light.kind[3]];
-        att = attenuation(Vec4::from_array(light.attenuation), orders, d, r);
+        att = attenuation(k, orders, d, r);
     }
     (u * inv).extend(att)
 }
@@ -238,133 +342,211 @@ pub fn attenuated(f: f32, radiance: Vec3, response: Vec3) -> Vec3 {
     Vec3::select(lit, full, Vec3::ZERO)
 }
 
-pub fn point_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+pub fn point_contribution<
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const MODEL: u32,
+    const N: u32,
+>(
     s: &SceneParams,
     light: &LightData,
     p: Vec3,
     n: Vec3,
     v: Vec3,
 ) -> Vec3 {
-    let i = incidence::<ATTENUATION>(light, p);
-    let response = surface_response::<SPECULAR, MODEL>(s, n, i.truncate(), v);
+    let i = incidence::<ATTENUATION, N>(light, p);
+    let response = surface_response::<SPECULAR, MODEL, N>(s, n, i.truncate(), v);
     attenuated(i.w, xyz(light.radiance), response)
 }
 
-pub fn spot_contribution<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+pub fn spot_contribution<
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const MODEL: u32,
+    const N: u32,
+>(
     s: &SceneParams,
     light: &LightData,
     p: Vec3,
     n: Vec3,
     v: Vec3,
 ) -> Vec3 {
-    let i = incidence::<ATTENUATION>(light, p);
+    let i = incidence::<ATTENUATION, N>(light, p);
     let l = i.truncate();
-    let f = i.w * spot_factor(light, (-l).dot(xyz(light.direction)));
+    let f = i.w * spot_factor::<N>(light, (-l).dot(xyz(light.direction)));
     attenuated(
         f,
         xyz(light.radiance),
-        surface_response::<SPECULAR, MODEL>(s, n, l, v),
+        surface_response::<SPECULAR, MODEL, N>(s, n, l, v),
     )
 }
 
 /// The uber kernel's per-light branch on kind.
-pub fn light_contribution(s: &SceneParams, light: &LightData, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
+pub fn light_contribution<const N: u32>(
+    s: &SceneParams,
+    light: &LightData,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    const R: u32 = SPECULAR_RUNTIME;
     match light.kind[0] {
-        LIGHT_DIRECTIONAL => directional_contribution::<true, SPECULAR_RUNTIME>(s, light, n, v),
-        LIGHT_POINT => point_contribution::<true, true, SPECULAR_RUNTIME>(s, light, p, n, v),
-        _ => spot_contribution::<true, true, SPECULAR_RUNTIME>(s, light, p, n, v),
+        LIGHT_DIRECTIONAL => directional_contribution::<true, R, N>(s, light, n, v),
+        LIGHT_POINT => point_contribution::<true, true, R, N>(s, light, p, n, v),
+        _ => spot_contribution::<true, true, R, N>(s, light, p, n, v),
     }
 }
 
-pub fn srgb_encode(x: f32) -> f32 {
+/// pow0, or poly_pow in the fast variant: the gamma curve's power.
+pub fn gamma_pow<const N: u32>(x: f32, g: f32) -> f32 {
+    if N == NUMERICS_FAST {
+        return poly_pow(x, g);
+    }
+    pow0::<N>(x, g)
+}
+
+pub fn srgb_encode<const N: u32>(x: f32) -> f32 {
     let c = x.clamp(0.0, 1.0);
     if c <= 0.0031308 {
         return 12.92 * c;
     }
-    1.055 * c.powf(1.0 / 2.4) - 0.055
+    1.055 * gamma_pow::<N>(c, 1.0 / 2.4) - 0.055
 }
 
-pub fn gamma_power(s: &SceneParams, c: Vec3) -> Vec3 {
+pub fn gamma_power<const N: u32>(s: &SceneParams, c: Vec3) -> Vec3 {
     let g = s.gamma[0];
     if g == 1.0 {
         return s.gamma[1] * c;
     }
-    s.gamma[1] * Vec3::new(pow0(c.x, g), pow0(c.y, g), pow0(c.z, g))
+    s.gamma[1]
+        * Vec3::new(
+            gamma_pow::<N>(c.x, g),
+            gamma_pow::<N>(c.y, g),
+            gamma_pow::<N>(c.z, g),
+        )
 }
 
-pub fn gamma_srgb(c: Vec3) -> Vec3 {
-    Vec3::new(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z))
+pub fn gamma_srgb<const N: u32>(c: Vec3) -> Vec3 {
+    Vec3::new(
+        srgb_encode::<N>(c.x),
+        srgb_encode::<N>(c.y),
+        srgb_encode::<N>(c.z),
+    )
 }
 
 /// The output transfer, chosen once per point (a predicted branch on the CPU).
-pub fn apply_gamma(s: &SceneParams, c: Vec3) -> Vec3 {
+pub fn apply_gamma<const N: u32>(s: &SceneParams, c: Vec3) -> Vec3 {
     match s.modes[1] {
-        GAMMA_POWER => gamma_power(s, c),
-        GAMMA_SRGB => gamma_srgb(c),
+        GAMMA_POWER => gamma_power::<N>(s, c),
+        GAMMA_SRGB => gamma_srgb::<N>(c),
         _ => c,
     }
 }
 
-fn frame(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> (Vec3, Vec3, Vec3) {
+/// A running sum over lights, as `Sum` in scene.wgsl: s, and for the compensated
+/// variant Kahan's correction c.
+#[derive(Clone, Copy)]
+pub struct Sum {
+    pub s: Vec3,
+    pub c: Vec3,
+}
+
+/// `one`: SceneParams.gamma.z, 1.0 (opaque to a shader compiler; see lighting.wgsl).
+pub fn sum_add<const N: u32>(acc: &mut Sum, x: Vec3, one: f32) {
+    if N == NUMERICS_COMPENSATED {
+        let y = x - acc.c;
+        let t = acc.s + y;
+        let finite = t.abs().cmple(Vec3::splat(f32::MAX));
+        let c = (t * one - acc.s) - y;
+        acc.c = Vec3::select(finite, c, Vec3::ZERO);
+        acc.s = t;
+    } else {
+        acc.s += x;
+    }
+}
+
+fn frame<const N: u32>(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> (Vec3, Vec3, Sum) {
     let s = &scene.params;
     (
-        safe_normalize(n_raw),
-        safe_normalize(xyz(s.camera) - p),
-        xyz(s.base),
+        unit::<N>(n_raw),
+        unit::<N>(xyz(s.camera) - p),
+        Sum {
+            s: xyz(s.base),
+            c: Vec3::ZERO,
+        },
     )
 }
 
 /// The uber kernel: one loop over every light, branching on kind.
-pub fn shade_point_uber(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> Vec3 {
+pub fn shade_point_uber<const N: u32>(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> Vec3 {
     let s = &scene.params;
-    let (n, v, mut color) = frame(scene, p, n_raw);
+    let (n, v, mut color) = frame::<N>(scene, p, n_raw);
     for light in &scene.lights {
-        color += light_contribution(s, light, p, n, v);
+        sum_add::<N>(&mut color, light_contribution::<N>(s, light, p, n, v), s.gamma[2]);
     }
-    apply_gamma(s, color)
+    apply_gamma::<N>(s, color.s)
 }
 
 /// The specialized kernel: a loop per kind over the kind-packed lights.
-pub fn shade_point_specialized<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+pub fn shade_point_specialized<
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const MODEL: u32,
+    const N: u32,
+>(
     scene: &PackedScene,
     p: Vec3,
     n_raw: Vec3,
 ) -> Vec3 {
     let s = &scene.params;
-    let (n, v, mut color) = frame(scene, p, n_raw);
+    let (n, v, mut color) = frame::<N>(scene, p, n_raw);
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
     for light in &scene.lights[..first_point] {
-        color += directional_contribution::<SPECULAR, MODEL>(s, light, n, v);
+        let x = directional_contribution::<SPECULAR, MODEL, N>(s, light, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for light in &scene.lights[first_point..first_spot] {
-        color += point_contribution::<SPECULAR, ATTENUATION, MODEL>(s, light, p, n, v);
+        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for light in &scene.lights[first_spot..] {
-        color += spot_contribution::<SPECULAR, ATTENUATION, MODEL>(s, light, p, n, v);
+        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
     }
-    apply_gamma(s, color)
+    apply_gamma::<N>(s, color.s)
 }
 
 /// A per-point shading function.
 pub type ShadeFn = fn(&PackedScene, Vec3, Vec3) -> Vec3;
 
-/// The instantiation that evaluates `scene` with `kernel`.
-pub fn shade_fn(scene: &PackedScene, kernel: Kernel) -> ShadeFn {
+/// The instantiation that evaluates `scene` with `variant` (a [`Kernel`] means
+/// its precise numerics).
+pub fn shade_fn(scene: &PackedScene, variant: impl Into<Variant>) -> ShadeFn {
+    let v = variant.into();
+    match v.numerics {
+        Numerics::Precise => shade_fn_n::<NUMERICS_PRECISE>(scene, v.kernel),
+        Numerics::Lecture => shade_fn_n::<NUMERICS_LECTURE>(scene, v.kernel),
+        Numerics::Fast => shade_fn_n::<NUMERICS_FAST>(scene, v.kernel),
+        Numerics::Compensated => shade_fn_n::<NUMERICS_COMPENSATED>(scene, v.kernel),
+    }
+}
+
+fn shade_fn_n<const N: u32>(scene: &PackedScene, kernel: Kernel) -> ShadeFn {
     let f = &scene.features;
     if kernel == Kernel::Uber {
-        return shade_point_uber;
+        return shade_point_uber::<N>;
     }
     const P: u32 = SPECULAR_PHONG;
     const B: u32 = SPECULAR_BLINN;
     match (f.specular, f.attenuation, f.specular_model) {
-        (true, true, SpecularModel::Phong) => shade_point_specialized::<true, true, P>,
-        (true, true, SpecularModel::Blinn) => shade_point_specialized::<true, true, B>,
-        (true, false, SpecularModel::Phong) => shade_point_specialized::<true, false, P>,
-        (true, false, SpecularModel::Blinn) => shade_point_specialized::<true, false, B>,
+        (true, true, SpecularModel::Phong) => shade_point_specialized::<true, true, P, N>,
+        (true, true, SpecularModel::Blinn) => shade_point_specialized::<true, true, B, N>,
+        (true, false, SpecularModel::Phong) => shade_point_specialized::<true, false, P, N>,
+        (true, false, SpecularModel::Blinn) => shade_point_specialized::<true, false, B, N>,
         // Without specular the model is irrelevant.
-        (false, true, _) => shade_point_specialized::<false, true, P>,
-        (false, false, _) => shade_point_specialized::<false, false, P>,
+        (false, true, _) => shade_point_specialized::<false, true, P, N>,
+        (false, false, _) => shade_point_specialized::<false, false, P, N>,
     }
 }
 
@@ -374,8 +556,12 @@ pub fn evaluate(scene: &Scene, points: &Points) -> Vec<[f32; 3]> {
 }
 
 /// As [`evaluate`], for a scene already packed, with the chosen kernel.
-pub fn evaluate_packed(scene: &PackedScene, points: &Points, kernel: Kernel) -> Vec<[f32; 3]> {
-    let shade = shade_fn(scene, kernel);
+pub fn evaluate_packed(
+    scene: &PackedScene,
+    points: &Points,
+    variant: impl Into<Variant>,
+) -> Vec<[f32; 3]> {
+    let shade = shade_fn(scene, variant);
     points
         .positions
         .par_iter()
@@ -386,8 +572,12 @@ pub fn evaluate_packed(scene: &PackedScene, points: &Points, kernel: Kernel) -> 
 }
 
 /// Per-texel, as `shade_texels` in texel.wgsl: background texels (w = 0) are black.
-pub fn evaluate_texels(scene: &PackedScene, gbuffer: &GBuffer, kernel: Kernel) -> Vec<[f32; 3]> {
-    let shade = shade_fn(scene, kernel);
+pub fn evaluate_texels(
+    scene: &PackedScene,
+    gbuffer: &GBuffer,
+    variant: impl Into<Variant>,
+) -> Vec<[f32; 3]> {
+    let shade = shade_fn(scene, variant);
     gbuffer
         .positions
         .par_iter()

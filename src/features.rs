@@ -30,6 +30,82 @@ impl Kernel {
     }
 }
 
+/// How a kernel evaluates the formulas: the accuracy/speed trade-off (mirrors the
+/// `NUMERICS` override and `NUMERICS_*` in types.wgsl).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
+pub enum Numerics {
+    /// The stable forms: scaled lengths, attenuation factored by its lowest and
+    /// highest powers, cone tests on f64 cosines. Right for every finite input.
+    #[default]
+    Precise,
+    /// The lecture's formulas as written: `length`, `w / d`, 1/(k0 + k1 d + k2 d²),
+    /// the cone test on `degrees(acos(dot))` (clamped).
+    Lecture,
+    /// One `inverseSqrt` per vector, Horner attenuation with one division, pow as
+    /// exp2(e·log2 x), gamma by a polynomial log2/exp2; no range handling.
+    Fast,
+    /// Precise, with a compensated (Kahan) sum over lights.
+    Compensated,
+}
+
+impl Numerics {
+    pub const ALL: [Numerics; 4] = [
+        Numerics::Precise,
+        Numerics::Lecture,
+        Numerics::Fast,
+        Numerics::Compensated,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Numerics::Precise => "precise",
+            Numerics::Lecture => "lecture",
+            Numerics::Fast => "fast",
+            Numerics::Compensated => "compensated",
+        }
+    }
+
+    /// The `NUMERICS` override value.
+    pub fn code(self) -> u32 {
+        match self {
+            Numerics::Precise => NUMERICS_PRECISE,
+            Numerics::Lecture => NUMERICS_LECTURE,
+            Numerics::Fast => NUMERICS_FAST,
+            Numerics::Compensated => NUMERICS_COMPENSATED,
+        }
+    }
+
+    /// Whether the variant claims every finite input. The others are bounded only
+    /// where their intermediates stay finite, normal f32 (see `bounds`).
+    pub fn full_range(self) -> bool {
+        matches!(self, Numerics::Precise | Numerics::Compensated)
+    }
+}
+
+/// A kernel shape and its numerics: what one pipeline (or CPU instantiation) runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Variant {
+    pub kernel: Kernel,
+    pub numerics: Numerics,
+}
+
+impl Variant {
+    pub fn new(kernel: Kernel, numerics: Numerics) -> Variant {
+        Variant { kernel, numerics }
+    }
+
+    /// e.g. `specialized/precise`.
+    pub fn name(self) -> String {
+        format!("{}/{}", self.kernel.name(), self.numerics.name())
+    }
+}
+
+impl From<Kernel> for Variant {
+    fn from(kernel: Kernel) -> Variant {
+        Variant::new(kernel, Numerics::Precise)
+    }
+}
+
 /// The code paths a scene needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Features {

@@ -29,12 +29,18 @@ pub const GAMMA_NONE: u32 = 1;
 pub const GAMMA_SRGB: u32 = 2;
 pub const GAMMA_SKIP: u32 = 3;
 pub const GAMMA_RUNTIME: u32 = 4;
+/// `NUMERICS` override values (mirrors `NUMERICS_*`; see `features::Numerics`).
+pub const NUMERICS_PRECISE: u32 = 0;
+pub const NUMERICS_LECTURE: u32 = 1;
+pub const NUMERICS_FAST: u32 = 2;
+pub const NUMERICS_COMPENSATED: u32 = 3;
 
 /// One light, with everything that is constant per light precomputed in f64 on the CPU.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct LightData {
-    /// xyz: position (point, spot). w: unused.
+    /// xyz: position (point, spot). w: spot: the outer cone angle in degrees (for
+    /// the lecture variant's angle test).
     pub position: [f32; 4],
     /// xyz: directional: the unit vector toward the light, `-normalize(direction)`;
     /// spot: the unit cone axis `normalize(direction)`. w: unused.
@@ -62,7 +68,8 @@ pub struct SceneParams {
     pub diffuse: [f32; 4],
     /// rgb: material specular. w: shininess.
     pub specular: [f32; 4],
-    /// x: gamma exponent, y: gamma scale (for `GAMMA_POWER`). zw: unused.
+    /// x: gamma exponent, y: gamma scale (for `GAMMA_POWER`), z: 1.0, the opaque
+    /// one of the compensated sum (`sum_add` in lighting.wgsl). w: unused.
     pub gamma: [f32; 4],
     /// x: `SPECULAR_*`, y: `GAMMA_*`, z: light count, w: unused.
     pub modes: [u32; 4],

@@ -84,9 +84,9 @@ impl PackedScene {
         let m = &scene.material;
         let base = dvec3(m.emissive) + dvec3(scene.ambient) * dvec3(m.ambient);
         let (gamma, gamma_mode) = match scene.gamma {
-            Gamma::Power { exponent, scale } => ([exponent, scale, 0.0, 0.0], GAMMA_POWER),
-            Gamma::None => ([0.0; 4], GAMMA_NONE),
-            Gamma::Srgb => ([0.0; 4], GAMMA_SRGB),
+            Gamma::Power { exponent, scale } => ([exponent, scale, 1.0, 0.0], GAMMA_POWER),
+            Gamma::None => ([0.0, 0.0, 1.0, 0.0], GAMMA_NONE),
+            Gamma::Srgb => ([0.0, 0.0, 1.0, 0.0], GAMMA_SRGB),
         };
         let specular_mode = match scene.specular_model {
             SpecularModel::Phong => SPECULAR_PHONG,
@@ -143,7 +143,7 @@ impl PackedScene {
                             None => (0.0, CONE_HARD),
                         };
                         LightData {
-                            position: vec4(dvec3(*position), 0.0),
+                            position: vec4(dvec3(*position), cone.outer_deg.into()),
                             direction: vec4(dvec3(*direction).normalize(), 0.0),
                             radiance,
                             attenuation: attenuation4(attenuation),

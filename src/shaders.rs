@@ -44,9 +44,19 @@ pub const TEXEL_ENTRY: &str = "shade_texels";
 /// The `override` that sets the texel workgroup's side.
 pub const TEXEL_WORKGROUP_OVERRIDE: &str = "TEXEL_WORKGROUP";
 
+/// The device-behaviour probe (`gpu::probe`), entry point [`PROBE_ENTRY`].
+pub const PROBE: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/features.wgsl"),
+    include_str!("../shaders/lighting.wgsl"),
+    include_str!("../shaders/probe.wgsl"),
+);
+pub const PROBE_ENTRY: &str = "probe";
+
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
     ("vertex", VERTEX),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
+    ("probe", PROBE),
 ];

@@ -162,6 +162,10 @@ fn shared_constants_match_naga() {
         ),
         ("GAMMA_RUNTIME", gpu_types::GAMMA_RUNTIME),
         ("SPECULAR_RUNTIME", gpu_types::SPECULAR_RUNTIME),
+        ("NUMERICS_PRECISE", gpu_types::NUMERICS_PRECISE),
+        ("NUMERICS_LECTURE", gpu_types::NUMERICS_LECTURE),
+        ("NUMERICS_FAST", gpu_types::NUMERICS_FAST),
+        ("NUMERICS_COMPENSATED", gpu_types::NUMERICS_COMPENSATED),
     ] {
         assert_eq!(u32_constant(&module, name), value, "{name}");
     }

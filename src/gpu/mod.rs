@@ -8,6 +8,7 @@
 //! chunks within the storage-binding and buffer limits, each dispatched as a 2-D
 //! grid; images into tiles within `max_texture_dimension_2d`.
 
+mod probe;
 mod texel;
 mod vertex;
 
@@ -16,8 +17,9 @@ use std::num::NonZeroU64;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-pub use crate::features::Kernel;
+pub use crate::features::{Kernel, Numerics, Variant};
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
+pub use probe::{cpu_behaviour, Behaviour};
 pub use vertex::VertexJob;
 
 use crate::error::{one_line, Error, Result};
@@ -68,8 +70,8 @@ pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
 /// A pipeline: which kernel (uber, or specialized for these features) for which domain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum PipelineKey {
-    Vertex(Option<Features>),
-    Texel(TexelOutput, u32, Option<Features>),
+    Vertex(Option<Features>, Numerics),
+    Texel(TexelOutput, u32, Option<Features>, Numerics),
 }
 
 #[derive(Clone)]
@@ -201,25 +203,28 @@ impl Gpu {
         if let Some(b) = cache.get(&key) {
             return Ok((b.pipeline.clone(), None));
         }
-        let (layout, label, source, entry, features, side) = match key {
-            PipelineKey::Vertex(f) => (
+        let (layout, label, source, entry, features, side, numerics) = match key {
+            PipelineKey::Vertex(f, numerics) => (
                 &self.vertex_layout,
                 "vertex.wgsl",
                 shaders::VERTEX,
                 shaders::VERTEX_ENTRY,
                 f,
                 None,
+                numerics,
             ),
-            PipelineKey::Texel(output, side, f) => (
+            PipelineKey::Texel(output, side, f, numerics) => (
                 &self.texel_layouts[output.index()],
                 "texel.wgsl",
                 output.source(),
                 shaders::TEXEL_ENTRY,
                 f,
                 Some(side),
+                numerics,
             ),
         };
         let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
+        constants.push(("NUMERICS", f64::from(numerics.code())));
         if let Some(side) = side {
             constants.push((shaders::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
         }
@@ -254,9 +259,9 @@ impl Gpu {
                     Some(f) => format!("specialized [{}]", f.describe()),
                 };
                 let name = match k {
-                    PipelineKey::Vertex(f) => format!("vertex {}", what(f)),
-                    PipelineKey::Texel(o, side, f) => {
-                        format!("texel {o:?} {side}x{side} {}", what(f))
+                    PipelineKey::Vertex(f, n) => format!("vertex {}/{}", what(f), n.name()),
+                    PipelineKey::Texel(o, side, f, n) => {
+                        format!("texel {o:?} {side}x{side} {}/{}", what(f), n.name())
                     }
                 };
                 (name, b.compile)

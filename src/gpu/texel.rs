@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use super::{scene_bindings, scene_entries, specialization, Gpu, PipelineKey, SceneBuffers};
 use crate::error::{Error, Result};
-use crate::features::Kernel;
+use crate::features::{Kernel, Numerics};
 use crate::gbuffer::GBuffer;
 use crate::scene::Scene;
 use crate::shaders;
@@ -62,6 +62,7 @@ pub struct TexelOptions {
     /// Largest tile side (the device's `max_texture_dimension_2d` caps it too).
     pub max_tile: u32,
     pub kernel: Kernel,
+    pub numerics: Numerics,
 }
 
 impl Default for TexelOptions {
@@ -72,6 +73,7 @@ impl Default for TexelOptions {
             workgroup: 8,
             max_tile: DEFAULT_MAX_TILE,
             kernel: Kernel::Specialized,
+            numerics: Numerics::Precise,
         }
     }
 }
@@ -180,7 +182,12 @@ impl Gpu {
         self.scoped(&what, || {
             let scene_buffers = self.upload_scene(scene)?;
             let features = specialization(options.kernel, &scene_buffers.features);
-            let key = PipelineKey::Texel(options.output, options.workgroup, features);
+            let key = PipelineKey::Texel(
+                options.output,
+                options.workgroup,
+                features,
+                options.numerics,
+            );
             let (pipeline, compile) = self.pipeline(key)?;
             let side = self.tile_side(options);
             let mut tiles = Vec::new();

@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use super::{scene_bindings, specialization, whole, Gpu, PipelineKey, SceneBuffers, POINT_BYTES};
 use crate::error::Result;
-use crate::features::Kernel;
+use crate::features::{Kernel, Variant};
 use crate::points::Points;
 use crate::scene::Scene;
 use crate::shaders;
@@ -30,14 +30,15 @@ impl Gpu {
         self.evaluate_with(scene, points, Kernel::Specialized)
     }
 
-    /// As [`Gpu::evaluate`], with the chosen kernel.
+    /// As [`Gpu::evaluate`], with the chosen kernel (a [`Kernel`] means its precise
+    /// numerics).
     pub fn evaluate_with(
         &self,
         scene: &Scene,
         points: &Points,
-        kernel: Kernel,
+        variant: impl Into<Variant>,
     ) -> Result<Vec<[f32; 3]>> {
-        let job = self.upload_with(scene, points, kernel)?;
+        let job = self.upload_with(scene, points, variant)?;
         job.dispatch()?;
         job.read()
     }
@@ -52,12 +53,16 @@ impl Gpu {
         &'g self,
         scene: &Scene,
         points: &Points,
-        kernel: Kernel,
+        variant: impl Into<Variant>,
     ) -> Result<VertexJob<'g>> {
+        let variant = variant.into();
         let what = format!("uploading {} points", points.len());
         self.scoped(&what, || {
             let scene_buffers = self.upload_scene(scene)?;
-            let key = PipelineKey::Vertex(specialization(kernel, &scene_buffers.features));
+            let key = PipelineKey::Vertex(
+                specialization(variant.kernel, &scene_buffers.features),
+                variant.numerics,
+            );
             let (pipeline, compile) = self.pipeline(key)?;
             let chunk_points = self.chunk_points();
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;

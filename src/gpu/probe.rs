@@ -1,0 +1,234 @@
+//! Probes of the device behaviours that change results, run once per device:
+//! denormals, contraction into fma, pow(0, 0), acos just outside its domain, and
+//! whether the compensated sum over lights survives the driver's compiler.
+
+use serde::Serialize;
+
+use super::Gpu;
+use crate::error::{one_line, Error, Result};
+use crate::gpu_types::NUMERICS_COMPENSATED;
+use crate::shaders;
+
+/// What one backend does where the WGSL rules allow a choice.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Behaviour {
+    /// A subnormal input survives a multiplication by 1 (else it is flushed to 0).
+    pub subnormal_inputs_kept: bool,
+    /// A product of normal numbers with a subnormal result is kept.
+    pub subnormal_results_kept: bool,
+    /// a·a − fl(a·a) is non-zero: the multiply and subtract were fused into an fma.
+    pub fma_contraction: bool,
+    /// pow(0, 0) as computed (1 on a CPU, 0 on llvmpipe; the kernels never rely on it).
+    pub pow_0_0: f32,
+    /// acos of the f32 after 1 (NaN, or a clamped value; the kernels clamp first).
+    pub acos_above_1: f32,
+    /// The naive sum of 1 and 1024 terms of 2^-25 (exactly 1 in f32 round-to-nearest).
+    pub naive_sum: f32,
+    /// The same sum through the kernels' compensated `sum_add`: 1 + 2^-15 exactly
+    /// when the compensation survives compilation.
+    pub compensated_sum: f32,
+    /// Textbook Kahan with every operand visible to the compiler: whether the
+    /// compiler cancels (t - s) - y, which is why `sum_add` hides a factor of 1.
+    pub plain_kahan_sum: f32,
+}
+
+impl Behaviour {
+    /// Whether the compensated variant's correction survived the compiler.
+    pub fn compensated_sum_survives(&self) -> bool {
+        self.compensated_sum == PROBE_EXACT_SUM
+    }
+
+    /// One line per behaviour, for reports.
+    pub fn describe(&self) -> Vec<(String, String)> {
+        let yes = |b: bool, t: &str, f: &str| if b { t } else { f }.to_string();
+        vec![
+            (
+                "subnormal inputs".into(),
+                yes(self.subnormal_inputs_kept, "kept", "flushed to 0"),
+            ),
+            (
+                "subnormal results".into(),
+                yes(self.subnormal_results_kept, "kept", "flushed to 0"),
+            ),
+            (
+                "a*b - c".into(),
+                yes(self.fma_contraction, "fused (fma)", "rounded, not fused"),
+            ),
+            ("pow(0, 0)".into(), format!("{}", self.pow_0_0)),
+            ("acos(1 + 2^-23)".into(), format!("{}", self.acos_above_1)),
+            (
+                "compensated sum".into(),
+                format!(
+                    "{} (naive {}, exact {})",
+                    if self.compensated_sum_survives() {
+                        "survives"
+                    } else {
+                        "optimized away"
+                    },
+                    self.naive_sum,
+                    PROBE_EXACT_SUM
+                ),
+            ),
+            (
+                "textbook Kahan sum".into(),
+                if self.plain_kahan_sum == PROBE_EXACT_SUM {
+                    "survives".into()
+                } else {
+                    format!("optimized away ({})", self.plain_kahan_sum)
+                },
+            ),
+        ]
+    }
+}
+
+/// 1 + 1024 · 2^-25.
+pub const PROBE_EXACT_SUM: f32 = 1.0 + 1.0 / 32768.0;
+const PROBE_TERMS: usize = 1025;
+
+/// The probe's inputs (see shaders/probe.wgsl).
+pub fn probe_inputs() -> Vec<f32> {
+    let a = 1.0f32 + 1.0 / 4096.0;
+    let mut v = vec![
+        1e-40,
+        1.0,
+        1e-20,
+        a,
+        a * a,
+        0.0,
+        f32::from_bits(1.0f32.to_bits() + 1),
+        PROBE_TERMS as f32,
+    ];
+    v.push(1.0);
+    v.extend(std::iter::repeat_n(1.0 / 33_554_432.0, PROBE_TERMS - 1));
+    v
+}
+
+fn kahan_plain(terms: &[f32]) -> f32 {
+    let (mut s, mut c) = (0.0f32, 0.0f32);
+    for &t in terms {
+        let y = t - c;
+        let u = s + y;
+        c = (u - s) - y;
+        s = u;
+    }
+    s
+}
+
+/// The same probe on this CPU's f32 path (what `cpu` computes), for comparison.
+pub fn cpu_behaviour() -> Behaviour {
+    use std::hint::black_box;
+    let x = black_box(probe_inputs());
+    let mut naive = 0.0f32;
+    let mut acc = crate::cpu::Sum {
+        s: glam::Vec3::ZERO,
+        c: glam::Vec3::ZERO,
+    };
+    for &t in &x[8..] {
+        naive += t;
+        crate::cpu::sum_add::<NUMERICS_COMPENSATED>(&mut acc, glam::Vec3::splat(t), x[1]);
+    }
+    Behaviour {
+        subnormal_inputs_kept: x[0] * x[1] != 0.0,
+        subnormal_results_kept: x[2] * x[2] != 0.0,
+        fma_contraction: x[3] * x[3] - x[4] != 0.0,
+        pow_0_0: x[5].powf(x[5]),
+        acos_above_1: x[6].acos(),
+        naive_sum: naive,
+        compensated_sum: acc.s.x,
+        plain_kahan_sum: kahan_plain(&x[8..]),
+    }
+}
+
+impl Gpu {
+    /// Runs the probe shader once (a few milliseconds plus one pipeline build).
+    pub fn probe(&self) -> Result<Behaviour> {
+        let inputs = probe_inputs();
+        let out = self.scoped("running the device probe", || {
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("probe.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(shaders::PROBE.into()),
+                });
+            let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
+            let pipeline = self
+                .device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("probe"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(shaders::PROBE_ENTRY),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                });
+            let input = self.filled_buffer(
+                "probe in",
+                bytemuck::cast_slice(&inputs),
+                wgpu::BufferUsages::STORAGE,
+            );
+            let bytes = 8 * 4;
+            let output = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("probe out"),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("probe readback"),
+                size: bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("probe"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: input.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: output.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("probe") });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("probe"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+            encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
+            self.submit_and_wait("the device probe", encoder.finish())?;
+            let mut out = [0f32; 8];
+            self.read_mapped(&staging, bytes, |b| {
+                out.copy_from_slice(bytemuck::cast_slice(b))
+            })?;
+            Ok(out)
+        })
+        .map_err(|e| match e {
+            Error::Gpu(m) => Error::Gpu(one_line(&m)),
+            other => other,
+        })?;
+        Ok(Behaviour {
+            subnormal_inputs_kept: out[0] != 0.0,
+            subnormal_results_kept: out[1] != 0.0,
+            fma_contraction: out[2] != 0.0,
+            pow_0_0: out[3],
+            acos_above_1: out[4],
+            naive_sum: out[5],
+            compensated_sum: out[6],
+            plain_kahan_sum: out[7],
+        })
+    }
+}
