@@ -123,7 +123,8 @@ pub fn poly_log2(x: f32) -> f32 {
     let m = if low { 2.0 * fract } else { fract };
     let e = (if low { exp - 1 } else { exp }) as f32;
     let t = m - 1.0;
-    let q = 1.442_640_5 + t * (-0.720_629_2 + t * (0.485_737_84 + t * (-0.389_675_22 + t * 0.250_287_85)));
+    let q = 1.442_640_5
+        + t * (-0.720_629_2 + t * (0.485_737_84 + t * (-0.389_675_22 + t * 0.250_287_85)));
     e + t * q
 }
 
@@ -132,7 +133,8 @@ pub fn poly_exp2(y: f32) -> f32 {
     let c = y.clamp(-149.0, 128.0);
     let i = c.floor();
     let f = c - i;
-    let p = 1.000_003_5 + f * (0.692_972_9 + f * (0.241_604_36 + f * (0.051_745 + f * 0.013_670_309)));
+    let p =
+        1.000_003_5 + f * (0.692_972_9 + f * (0.241_604_36 + f * (0.051_745 + f * 0.013_670_309)));
     let k = i as i32;
     ldexp(ldexp(p, k / 2), k - k / 2)
 }
@@ -482,7 +484,11 @@ pub fn shade_point_uber<const N: u32>(scene: &PackedScene, p: Vec3, n_raw: Vec3)
     let s = &scene.params;
     let (n, v, mut color) = frame::<N>(scene, p, n_raw);
     for light in &scene.lights {
-        sum_add::<N>(&mut color, light_contribution::<N>(s, light, p, n, v), s.gamma[2]);
+        sum_add::<N>(
+            &mut color,
+            light_contribution::<N>(s, light, p, n, v),
+            s.gamma[2],
+        );
     }
     apply_gamma::<N>(s, color.s)
 }

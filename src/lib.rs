@@ -27,6 +27,7 @@
 //! ```
 
 pub mod accuracy;
+pub mod bounds;
 pub mod builtin;
 pub mod cpu;
 pub mod error;
@@ -43,6 +44,8 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shaders;
+pub mod suite;
+pub mod validate;
 
 pub use accuracy::ErrorStats;
 pub use error::{Error, InputError, Result};

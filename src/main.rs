@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use lightbench::features::Kernel;
+use lightbench::features::{Kernel, Numerics, Variant};
 use lightbench::gbuffer::{check_size, GBuffer};
 use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
 use lightbench::image::{write_png, ErrorMap};
@@ -15,6 +15,7 @@ use lightbench::job::{run_main_job, MainJobOptions};
 use lightbench::model::PackedScene;
 use lightbench::output::{check_writable, write_atomically, write_colors_csv, CsvFloat};
 use lightbench::render::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
+use lightbench::validate::ValidateOptions;
 use lightbench::{cpu, reference, Error, Gpu, Points, Scene};
 
 /// Evaluate light sources on the CPU and the GPU, and measure cost and error.
@@ -51,6 +52,69 @@ enum Command {
     Eval(EvalArgs),
     /// Render the built-in view (a ground plane and spheres) per texel to a PNG.
     Render(RenderArgs),
+    /// Check every backend and kernel variant against error bounds derived from the
+    /// WGSL accuracy rules, on the built-in extreme-case suite (and a scene of yours).
+    /// Exit code 0 when every result is within its bound, 1 when one is not.
+    Validate(ValidateArgs),
+}
+
+#[derive(Args)]
+struct ValidateArgs {
+    /// Also validate this scene: random points around its camera and lights plus
+    /// its own edge cases (cone edges, d near 0, grazing light).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Random points sampled for --scene.
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 22)))]
+    samples: u64,
+    /// Skip the built-in suite (only with --scene).
+    #[arg(long, requires = "scene")]
+    no_suite: bool,
+    /// Backends to check [default: cpu and gpu; cpu only, with a notice, without an adapter].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    backend: Vec<ValidateBackend>,
+    /// Numerics variants, comma-separated [default: all].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    numerics: Vec<NumericsArg>,
+    /// Kernel shapes, comma-separated [default: both].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    kernel: Vec<KernelArg>,
+    /// Write every result (and the device probes) as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Self-test of validate: the backends evaluate every attenuation this much too
+    /// large (relative), so validate must fail.
+    #[arg(long, hide = true)]
+    plant_attenuation_error: Option<f32>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ValidateBackend {
+    Cpu,
+    Gpu,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum NumericsArg {
+    /// Stable formulations, right for every finite input.
+    Precise,
+    /// The lecture's formulas as written (length, acos/degrees cone test).
+    Lecture,
+    /// inverseSqrt, one division, exp2/log2 powers, polynomial gamma.
+    Fast,
+    /// Precise with a compensated (Kahan) sum over lights.
+    Compensated,
+}
+
+impl NumericsArg {
+    fn numerics(self) -> Numerics {
+        match self {
+            NumericsArg::Precise => Numerics::Precise,
+            NumericsArg::Lecture => Numerics::Lecture,
+            NumericsArg::Fast => Numerics::Fast,
+            NumericsArg::Compensated => Numerics::Compensated,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -84,6 +148,9 @@ struct TexelArgs {
     /// baseline); specialized: compiled for what the scene uses.
     #[arg(long, value_enum, default_value_t = KernelArg::Specialized)]
     kernel: KernelArg,
+    /// How the kernel evaluates the formulas (see `lightbench validate`).
+    #[arg(long, value_enum, default_value_t = NumericsArg::Precise)]
+    numerics: NumericsArg,
     /// G-buffer normal format (per-texel kernel on the gpu).
     #[arg(long, value_enum, default_value_t = Normals::F32)]
     normals: Normals,
@@ -152,13 +219,20 @@ impl TexelArgs {
                 Normals::F16 => NormalFormat::Rgba16Float,
             },
             workgroup: self.workgroup,
-            kernel: self.kernel(),
+            kernel: self.kernel.kernel(),
+            numerics: self.numerics.numerics(),
             ..TexelOptions::default()
         }
     }
 
-    fn kernel(&self) -> Kernel {
-        match self.kernel {
+    fn variant(&self) -> Variant {
+        Variant::new(self.kernel.kernel(), self.numerics.numerics())
+    }
+}
+
+impl KernelArg {
+    fn kernel(self) -> Kernel {
+        match self {
             KernelArg::Uber => Kernel::Uber,
             KernelArg::Specialized => Kernel::Specialized,
         }
@@ -223,10 +297,10 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         (Domain::Vertex, Evaluator::Cpu) => Colors::F32(cpu::evaluate_packed(
             &PackedScene::new(&scene),
             &points,
-            args.texel.kernel(),
+            args.texel.variant(),
         )),
         (Domain::Vertex, Evaluator::Gpu(gpu)) => {
-            Colors::F32(gpu.evaluate_with(&scene, &points, args.texel.kernel())?)
+            Colors::F32(gpu.evaluate_with(&scene, &points, args.texel.variant())?)
         }
         (Domain::Texel, ev) => {
             let gbuffer = GBuffer::from_points(&points, args.width);
@@ -304,6 +378,78 @@ fn write_error_map(
     Ok(())
 }
 
+/// `validate` found results outside their bounds (exit code 1).
+#[derive(Debug, thiserror::Error)]
+#[error("validate: {failed} of {total} results failed their bounds (listed above)")]
+struct ValidationFailed {
+    failed: usize,
+    total: usize,
+}
+
+fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
+    if let Some(json) = &args.json {
+        check_writable(json)?;
+    }
+    let user = match &args.scene {
+        Some(path) => Some(Scene::from_file(path)?),
+        None => None,
+    };
+    let want = |b: ValidateBackend| args.backend.is_empty() || args.backend.contains(&b);
+    let gpu = if !want(ValidateBackend::Gpu) {
+        None
+    } else if args.backend.contains(&ValidateBackend::Gpu) {
+        Some(Gpu::new()?)
+    } else {
+        gpu_or_notice()
+    };
+    let mut options = ValidateOptions {
+        cpu: want(ValidateBackend::Cpu),
+        gpu: gpu.is_some(),
+        planted_attenuation_error: args.plant_attenuation_error,
+        ..ValidateOptions::default()
+    };
+    if !args.numerics.is_empty() {
+        options.numerics = args.numerics.iter().map(|n| n.numerics()).collect();
+        options.numerics.dedup();
+    }
+    if !args.kernel.is_empty() {
+        options.kernels = args.kernel.iter().map(|k| k.kernel()).collect();
+        options.kernels.dedup();
+    }
+    let mut cases = if args.no_suite {
+        Vec::new()
+    } else {
+        lightbench::validate::suite_cases()
+    };
+    if let Some(scene) = &user {
+        cases.push(lightbench::validate::scene_case(
+            scene,
+            args.samples as usize,
+        ));
+    }
+    if let Some(g) = &gpu {
+        println!("validate: gpu {}", describe_adapter(g.adapter_info()));
+    }
+    let report = lightbench::validate::run(&cases, gpu.as_ref(), &options)?;
+    print!("{report}");
+    if let Some(json) = &args.json {
+        write_atomically(json, |w| {
+            serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
+            w.write_all(b"\n")
+        })?;
+        println!("wrote {}", json.display());
+    }
+    let failed = report.failed();
+    if failed > 0 {
+        return Err(ValidationFailed {
+            failed,
+            total: report.results.len(),
+        }
+        .into());
+    }
+    Ok(())
+}
+
 fn main_job(args: &MainArgs) -> anyhow::Result<()> {
     check_writable(&args.png)?;
     let gpu = gpu_or_notice();
@@ -323,6 +469,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Some(Command::Eval(args)) => eval(args),
         Some(Command::Render(args)) => render(args),
+        Some(Command::Validate(args)) => validate(args),
         None => main_job(&cli.main),
     };
     match result {

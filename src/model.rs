@@ -59,13 +59,98 @@ pub fn attenuation_orders(a: &Attenuation) -> (u32, u32) {
     (lowest, highest)
 }
 
-fn attenuation4(a: &Attenuation) -> [f32; 4] {
+/// One light's constants in f64, before rounding to [`LightData`]: what the
+/// f32 paths would use with exact arithmetic (kept for `bounds`, which needs both).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactLight {
+    pub position: DVec3,
+    /// Spot: the outer angle in degrees.
+    pub outer_deg: f64,
+    pub direction: DVec3,
+    pub radiance: DVec3,
+    /// constant, linear, quadratic
+    pub attenuation: [f64; 3],
+    /// cos(outer), 1 / (cos(inner) - cos(outer)) or 0, exponent
+    pub cone: [f64; 3],
+    pub kind: [u32; 4],
+}
+
+impl ExactLight {
+    fn new(light: &crate::scene::Light) -> ExactLight {
+        let radiance = dvec3(light.color) * f64::from(light.intensity);
+        let none = ExactLight {
+            position: DVec3::ZERO,
+            outer_deg: 0.0,
+            direction: DVec3::ZERO,
+            radiance,
+            attenuation: [0.0; 3],
+            cone: [0.0; 3],
+            kind: [LIGHT_DIRECTIONAL, CONE_HARD, 0, 0],
+        };
+        match &light.source {
+            LightSource::Directional { direction } => ExactLight {
+                direction: -dvec3(*direction).normalize(),
+                ..none
+            },
+            LightSource::Point {
+                position,
+                attenuation,
+            } => {
+                let (lo, hi) = attenuation_orders(attenuation);
+                ExactLight {
+                    position: dvec3(*position),
+                    attenuation: attenuation3(attenuation),
+                    kind: [LIGHT_POINT, CONE_HARD, lo, hi],
+                    ..none
+                }
+            }
+            LightSource::Spot {
+                position,
+                direction,
+                attenuation,
+                cone,
+            } => {
+                let edges = spot_edges(cone);
+                let (inv_width, profile) = match edges.cos_inner {
+                    Some(ci) => (1.0 / (ci - edges.cos_outer), CONE_SMOOTH),
+                    None => (0.0, CONE_HARD),
+                };
+                let (lo, hi) = attenuation_orders(attenuation);
+                ExactLight {
+                    position: dvec3(*position),
+                    outer_deg: cone.outer_deg.into(),
+                    direction: dvec3(*direction).normalize(),
+                    radiance,
+                    attenuation: attenuation3(attenuation),
+                    cone: [edges.cos_outer, inv_width, cone.exponent.into()],
+                    kind: [LIGHT_SPOT, profile, lo, hi],
+                }
+            }
+        }
+    }
+
+    /// Rounded to f32: what the kernels read.
+    pub fn packed(&self) -> LightData {
+        let a = self.attenuation;
+        let c = self.cone;
+        LightData {
+            position: vec4(self.position, self.outer_deg),
+            direction: vec4(self.direction, 0.0),
+            radiance: vec4(self.radiance, 0.0),
+            attenuation: [a[0] as f32, a[1] as f32, a[2] as f32, 0.0],
+            cone: [c[0] as f32, c[1] as f32, c[2] as f32, 0.0],
+            kind: self.kind,
+        }
+    }
+}
+
+fn attenuation3(a: &Attenuation) -> [f64; 3] {
     let Attenuation::Polynomial {
         constant,
         linear,
         quadratic,
     } = *a;
-    [constant, linear, quadratic, 0.0]
+    [constant.into(), linear.into(), quadratic.into()]
 }
 
 /// The scene as the f32 evaluators (cpu and gpu) see it: the same bytes for both.
@@ -77,6 +162,10 @@ pub struct PackedScene {
     /// One entry per scene light, packed by kind (directional, point, spot), each
     /// kind in scene order.
     pub lights: Vec<LightData>,
+    /// `lights` before rounding, in the same order.
+    pub exact_lights: Vec<ExactLight>,
+    /// `params.base` before rounding.
+    pub exact_base: DVec3,
 }
 
 impl PackedScene {
@@ -92,7 +181,7 @@ impl PackedScene {
             SpecularModel::Phong => SPECULAR_PHONG,
             SpecularModel::Blinn => SPECULAR_BLINN,
         };
-        let params = SceneParams {
+        let mut params = SceneParams {
             camera: vec4(dvec3(scene.camera), 0.0),
             base: vec4(base, 0.0),
             diffuse: vec4(dvec3(m.diffuse), 0.0),
@@ -106,61 +195,11 @@ impl PackedScene {
             ],
             counts: [0; 4],
         };
-        let mut lights: Vec<LightData> = scene
-            .lights
-            .iter()
-            .map(|light| {
-                let radiance = vec4(dvec3(light.color) * f64::from(light.intensity), 0.0);
-                match &light.source {
-                    LightSource::Directional { direction } => LightData {
-                        direction: vec4(-dvec3(*direction).normalize(), 0.0),
-                        radiance,
-                        kind: [LIGHT_DIRECTIONAL, CONE_HARD, 0, 0],
-                        ..LightData::default()
-                    },
-                    LightSource::Point {
-                        position,
-                        attenuation,
-                    } => LightData {
-                        position: vec4(dvec3(*position), 0.0),
-                        radiance,
-                        attenuation: attenuation4(attenuation),
-                        kind: {
-                            let (lo, hi) = attenuation_orders(attenuation);
-                            [LIGHT_POINT, CONE_HARD, lo, hi]
-                        },
-                        ..LightData::default()
-                    },
-                    LightSource::Spot {
-                        position,
-                        direction,
-                        attenuation,
-                        cone,
-                    } => {
-                        let edges = spot_edges(cone);
-                        let (inv_width, profile) = match edges.cos_inner {
-                            Some(ci) => (1.0 / (ci - edges.cos_outer), CONE_SMOOTH),
-                            None => (0.0, CONE_HARD),
-                        };
-                        LightData {
-                            position: vec4(dvec3(*position), cone.outer_deg.into()),
-                            direction: vec4(dvec3(*direction).normalize(), 0.0),
-                            radiance,
-                            attenuation: attenuation4(attenuation),
-                            cone: [edges.cos_outer as f32, inv_width as f32, cone.exponent, 0.0],
-                            kind: {
-                                let (lo, hi) = attenuation_orders(attenuation);
-                                [LIGHT_SPOT, profile, lo, hi]
-                            },
-                        }
-                    }
-                }
-            })
-            .collect();
+        let mut exact_lights: Vec<ExactLight> = scene.lights.iter().map(ExactLight::new).collect();
         // Packed by kind (stable): the specialized kernels loop over each kind's
         // range, and the uber kernel walks the same order, so both sum alike.
-        lights.sort_by_key(|l| l.kind[0]);
-        let mut params = params;
+        exact_lights.sort_by_key(|l| l.kind[0]);
+        let lights: Vec<LightData> = exact_lights.iter().map(ExactLight::packed).collect();
         for kind in [LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT] {
             let n = lights.iter().filter(|l| l.kind[0] == kind).count();
             params.counts[kind as usize] = u32::try_from(n).unwrap_or(u32::MAX);
@@ -170,6 +209,8 @@ impl PackedScene {
             params,
             features,
             lights,
+            exact_lights,
+            exact_base: base,
         }
     }
 }

@@ -18,8 +18,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 pub use crate::features::{Kernel, Numerics, Variant};
+pub use probe::{cpu_behaviour, Behaviour, PROBE_EXACT_SUM};
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
-pub use probe::{cpu_behaviour, Behaviour};
 pub use vertex::VertexJob;
 
 use crate::error::{one_line, Error, Result};

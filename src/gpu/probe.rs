@@ -143,83 +143,86 @@ impl Gpu {
     /// Runs the probe shader once (a few milliseconds plus one pipeline build).
     pub fn probe(&self) -> Result<Behaviour> {
         let inputs = probe_inputs();
-        let out = self.scoped("running the device probe", || {
-            let module = self
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("probe.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(shaders::PROBE.into()),
+        let out = self
+            .scoped("running the device probe", || {
+                let module = self
+                    .device
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some("probe.wgsl"),
+                        source: wgpu::ShaderSource::Wgsl(shaders::PROBE.into()),
+                    });
+                let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
+                let pipeline =
+                    self.device
+                        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                            label: Some("probe"),
+                            layout: None,
+                            module: &module,
+                            entry_point: Some(shaders::PROBE_ENTRY),
+                            compilation_options: wgpu::PipelineCompilationOptions {
+                                constants: &constants,
+                                ..Default::default()
+                            },
+                            cache: None,
+                        });
+                let input = self.filled_buffer(
+                    "probe in",
+                    bytemuck::cast_slice(&inputs),
+                    wgpu::BufferUsages::STORAGE,
+                );
+                let bytes = 8 * 4;
+                let output = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("probe out"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
                 });
-            let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
-            let pipeline = self
-                .device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("probe readback"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("probe"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(shaders::PROBE_ENTRY),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: input.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: output.as_entire_binding(),
+                        },
+                    ],
                 });
-            let input = self.filled_buffer(
-                "probe in",
-                bytemuck::cast_slice(&inputs),
-                wgpu::BufferUsages::STORAGE,
-            );
-            let bytes = 8 * 4;
-            let output = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("probe out"),
-                size: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("probe readback"),
-                size: bytes,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("probe"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: input.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: output.as_entire_binding(),
-                    },
-                ],
-            });
-            let mut encoder = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("probe") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("probe"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.dispatch_workgroups(1, 1, 1);
-            }
-            encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
-            self.submit_and_wait("the device probe", encoder.finish())?;
-            let mut out = [0f32; 8];
-            self.read_mapped(&staging, bytes, |b| {
-                out.copy_from_slice(bytemuck::cast_slice(b))
+                let mut encoder =
+                    self.device
+                        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                            label: Some("probe"),
+                        });
+                {
+                    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("probe"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_pipeline(&pipeline);
+                    pass.set_bind_group(0, &bind_group, &[]);
+                    pass.dispatch_workgroups(1, 1, 1);
+                }
+                encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
+                self.submit_and_wait("the device probe", encoder.finish())?;
+                let mut out = [0f32; 8];
+                self.read_mapped(&staging, bytes, |b| {
+                    out.copy_from_slice(bytemuck::cast_slice(b))
+                })?;
+                Ok(out)
+            })
+            .map_err(|e| match e {
+                Error::Gpu(m) => Error::Gpu(one_line(&m)),
+                other => other,
             })?;
-            Ok(out)
-        })
-        .map_err(|e| match e {
-            Error::Gpu(m) => Error::Gpu(one_line(&m)),
-            other => other,
-        })?;
         Ok(Behaviour {
             subnormal_inputs_kept: out[0] != 0.0,
             subnormal_results_kept: out[1] != 0.0,

@@ -1,0 +1,645 @@
+//! `lightbench validate`: every suite case (and optionally a user's scene) on every
+//! backend and kernel variant, each value checked against the interval the WGSL
+//! accuracy rules allow (`bounds`) and measured against the f64 reference.
+//!
+//! Verdicts per (case, backend, variant):
+//! - **fail**: a NaN; a value outside its derived bound; an infinite known answer
+//!   not returned as +inf; or, for the full-range variants (precise,
+//!   compensated), a value the rules cannot bound at all.
+//! - **range**: the lecture and fast variants make no claim where an intermediate
+//!   leaves the finite, normal f32 range; such values are reported, not failed.
+//! - **pass** otherwise.
+
+use serde::Serialize;
+
+use crate::bounds::{self, BoundScene, PointBound};
+use crate::features::{Kernel, Numerics, Variant};
+use crate::gpu::{cpu_behaviour, Behaviour, Gpu};
+use crate::model::PackedScene;
+use crate::points::Points;
+use crate::reference;
+use crate::scene::{Attenuation, Light, LightSource, Scene};
+use crate::suite::{self, Case};
+use crate::{cpu, Result};
+
+/// What `validate` runs.
+#[derive(Debug, Clone)]
+pub struct ValidateOptions {
+    pub cpu: bool,
+    pub gpu: bool,
+    pub kernels: Vec<Kernel>,
+    pub numerics: Vec<Numerics>,
+    /// Plants a relative error of this size in every attenuation the backends
+    /// compute (their scenes' coefficients are divided by 1 + e; the bounds and the
+    /// reference keep the true scene): a self-test that validate catches errors.
+    pub planted_attenuation_error: Option<f32>,
+}
+
+impl Default for ValidateOptions {
+    fn default() -> Self {
+        ValidateOptions {
+            cpu: true,
+            gpu: true,
+            kernels: vec![Kernel::Uber, Kernel::Specialized],
+            numerics: Numerics::ALL.to_vec(),
+            planted_attenuation_error: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    Pass,
+    /// Outside the variant's claimed range (lecture, fast): reported only.
+    Range,
+    Fail,
+}
+
+/// One case on one backend with one variant.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    pub case: String,
+    pub backend: String,
+    pub variant: String,
+    pub numerics: String,
+    pub channels: usize,
+    pub max_abs: f64,
+    pub mean_abs: f64,
+    /// Over channels whose reference is at least 1e-6 in magnitude.
+    pub max_rel: f64,
+    /// f32 ULPs between the value and the reference rounded to f32.
+    pub max_ulp: u64,
+    pub nan: usize,
+    pub inf: usize,
+    /// Channels whose bound the WGSL rules leave open.
+    pub unbounded: usize,
+    /// Channels outside their bound.
+    pub out_of_bound: usize,
+    /// The largest |value − reference| / (bound's half-width about the reference):
+    /// how much of the allowed error was used (≤ 1 unless out of bound).
+    pub bound_used: f64,
+    /// The widest bound as a relative half-width, over decided channels: how far
+    /// the result can be trusted.
+    pub bound_rel: f64,
+    /// Channels whose bound spans a branch the rules cannot decide (lit or not at a
+    /// hard cone's edge, n·l at 0, a subnormal kept or flushed): the error
+    /// statistics leave them out.
+    pub undecided: usize,
+    pub verdict: Verdict,
+    /// The inputs and values of the first failing channel, to reproduce it.
+    pub failure: Option<String>,
+}
+
+/// Everything `validate` found.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub backends: Vec<(String, Behaviour)>,
+    pub results: Vec<CaseResult>,
+    pub cases: usize,
+}
+
+impl Report {
+    pub fn failed(&self) -> usize {
+        self.results
+            .iter()
+            .filter(|r| r.verdict == Verdict::Fail)
+            .count()
+    }
+}
+
+/// A backend to run: the CPU f32 path or a GPU.
+enum Backend<'a> {
+    Cpu,
+    Gpu(&'a Gpu),
+}
+
+impl Backend<'_> {
+    fn name(&self) -> String {
+        match self {
+            Backend::Cpu => "cpu".into(),
+            Backend::Gpu(g) => format!("gpu ({})", g.adapter_info().name),
+        }
+    }
+
+    fn evaluate(&self, scene: &Scene, points: &Points, v: Variant) -> Result<Vec<[f32; 3]>> {
+        match self {
+            Backend::Cpu => Ok(cpu::evaluate_packed(&PackedScene::new(scene), points, v)),
+            Backend::Gpu(g) => g.evaluate_with(scene, points, v),
+        }
+    }
+}
+
+/// Divides every attenuation coefficient by 1 + e: attenuation comes out (1 + e) times too large.
+fn planted(scene: &Scene, e: f32) -> Scene {
+    let mut s = scene.clone();
+    for light in &mut s.lights {
+        if let LightSource::Point { attenuation, .. } | LightSource::Spot { attenuation, .. } =
+            &mut light.source
+        {
+            let Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            } = attenuation;
+            for k in [constant, linear, quadratic] {
+                *k = (f64::from(*k) / (1.0 + f64::from(e))) as f32;
+            }
+        }
+    }
+    s
+}
+
+fn ulp_distance(a: f32, b: f32) -> u64 {
+    if !a.is_finite() || !b.is_finite() {
+        return if a == b { 0 } else { u64::MAX };
+    }
+    // Map to a monotone integer line (negative floats reversed).
+    let key = |x: f32| {
+        let i = x.to_bits() as i32;
+        if i < 0 {
+            i64::from(i32::MIN) - i64::from(i)
+        } else {
+            i64::from(i)
+        }
+    };
+    key(a).abs_diff(key(b))
+}
+
+/// Checks one backend's values for one case and variant.
+fn judge(
+    case: &Case,
+    backend: String,
+    variant: Variant,
+    bound: &[PointBound],
+    reference: &[[f64; 3]],
+    values: &[[f32; 3]],
+) -> CaseResult {
+    let mut r = CaseResult {
+        case: case.name.to_string(),
+        backend,
+        variant: variant.name(),
+        numerics: variant.numerics.name().to_string(),
+        channels: 0,
+        max_abs: 0.0,
+        mean_abs: 0.0,
+        max_rel: 0.0,
+        max_ulp: 0,
+        nan: 0,
+        inf: 0,
+        unbounded: 0,
+        out_of_bound: 0,
+        bound_used: 0.0,
+        bound_rel: 0.0,
+        undecided: 0,
+        verdict: Verdict::Pass,
+        failure: None,
+    };
+    let mut sum = 0.0;
+    let mut finite = 0usize;
+    let fail = |r: &mut CaseResult, i: usize, c: usize, why: String| {
+        r.verdict = Verdict::Fail;
+        if r.failure.is_none() {
+            r.failure = Some(format!(
+                "point {i}: position {:?} normal {:?}, channel {c}: {why}",
+                case.points.positions[i][..3].to_vec(),
+                case.points.normals[i][..3].to_vec(),
+            ));
+        }
+    };
+    for (i, (v, (b, re))) in values.iter().zip(bound.iter().zip(reference)).enumerate() {
+        for c in 0..3 {
+            r.channels += 1;
+            let (x, undecided, b, re) = (v[c], b.undecided, b.channels[c], re[c]);
+            let exact = case.exact.as_ref().map(|e| e[i][c]);
+            if x.is_nan() {
+                r.nan += 1;
+                fail(&mut r, i, c, format!("NaN (reference {re:e})"));
+                continue;
+            }
+            if x.is_infinite() {
+                r.inf += 1;
+            }
+            if let Some(e) = exact.filter(|e| e.is_infinite()) {
+                if f64::from(x) != e {
+                    fail(&mut r, i, c, format!("{x:e}, expected {e}"));
+                }
+                continue;
+            }
+            if let Some(e) = exact {
+                if !b.contains(e) {
+                    fail(
+                        &mut r,
+                        i,
+                        c,
+                        format!("the bound {b:?} misses the known answer {e}"),
+                    );
+                }
+            }
+            // Where the variant's formula departs from the model (the fast variant's
+            // floor on squared lengths) the bound cannot hold the reference.
+            let off_model = b.is_bounded() && re.is_finite() && !b.contains(re);
+            if !b.is_bounded() || off_model {
+                r.unbounded += 1;
+                if variant.numerics.full_range() {
+                    let why = if off_model {
+                        format!(
+                            "the bound [{:e}, {:e}] misses the reference {re:e}",
+                            b.lo, b.hi
+                        )
+                    } else {
+                        format!("{x:e}: no bound (reference {re:e})")
+                    };
+                    fail(&mut r, i, c, why);
+                } else if r.verdict == Verdict::Pass {
+                    r.verdict = Verdict::Range;
+                }
+                continue;
+            } else if !b.contains(x.into()) {
+                r.out_of_bound += 1;
+                fail(
+                    &mut r,
+                    i,
+                    c,
+                    format!(
+                        "{x:e} outside [{:e}, {:e}] (reference {re:e}, error {:e})",
+                        b.lo,
+                        b.hi,
+                        (f64::from(x) - re).abs()
+                    ),
+                );
+            } else {
+                let radius = b.radius_about(re);
+                if radius > 0.0 {
+                    r.bound_used = r.bound_used.max((f64::from(x) - re).abs() / radius);
+                }
+                if undecided {
+                    r.undecided += 1;
+                    continue;
+                }
+                if re.abs() >= 1e-6 {
+                    r.bound_rel = r.bound_rel.max(radius / re.abs());
+                }
+            }
+            if x.is_finite() && re.is_finite() {
+                let abs = (f64::from(x) - re).abs();
+                sum += abs;
+                finite += 1;
+                r.max_abs = r.max_abs.max(abs);
+                if re.abs() >= 1e-6 {
+                    r.max_rel = r.max_rel.max(abs / re.abs());
+                }
+                r.max_ulp = r.max_ulp.max(ulp_distance(x, re as f32));
+            }
+        }
+    }
+    r.mean_abs = if finite > 0 { sum / finite as f64 } else { 0.0 };
+    r
+}
+
+/// The bound of every point of a case for one numerics variant.
+pub fn case_bounds(scene: &Scene, points: &Points, numerics: Numerics) -> Vec<PointBound> {
+    let bs = BoundScene::new(&PackedScene::new(scene));
+    (0..points.len())
+        .map(|i| {
+            let p = &points.positions[i];
+            let n = &points.normals[i];
+            bounds::shade_point(numerics, &bs, [p[0], p[1], p[2]], [n[0], n[1], n[2]])
+        })
+        .collect()
+}
+
+/// Runs `cases` on the chosen backends and variants.
+pub fn run(cases: &[Case], gpu: Option<&Gpu>, options: &ValidateOptions) -> Result<Report> {
+    let mut backends = Vec::new();
+    let mut behaviours = Vec::new();
+    if options.cpu {
+        backends.push(Backend::Cpu);
+        behaviours.push(("cpu".to_string(), cpu_behaviour()));
+    }
+    if let (true, Some(g)) = (options.gpu, gpu) {
+        behaviours.push((Backend::Gpu(g).name(), g.probe()?));
+        backends.push(Backend::Gpu(g));
+    }
+    let mut results = Vec::new();
+    for case in cases {
+        let reference = reference::evaluate(&case.scene, &case.points);
+        let scene = match options.planted_attenuation_error {
+            Some(e) => planted(&case.scene, e),
+            None => case.scene.clone(),
+        };
+        for &numerics in &options.numerics {
+            let bound = case_bounds(&case.scene, &case.points, numerics);
+            for backend in &backends {
+                for &kernel in &options.kernels {
+                    let variant = Variant::new(kernel, numerics);
+                    let values = backend.evaluate(&scene, &case.points, variant)?;
+                    results.push(judge(
+                        case,
+                        backend.name(),
+                        variant,
+                        &bound,
+                        &reference,
+                        &values,
+                    ));
+                }
+            }
+        }
+    }
+    Ok(Report {
+        backends: behaviours,
+        results,
+        cases: cases.len(),
+    })
+}
+
+/// The built-in suite.
+pub fn suite_cases() -> Vec<Case> {
+    suite::cases()
+}
+
+/// A small deterministic generator (xorshift64*), so `validate --scene` samples the
+/// same points on every run without a random-number dependency.
+struct Sampler(u64);
+
+impl Sampler {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+
+    fn direction(&mut self) -> [f64; 3] {
+        loop {
+            let v = [0, 1, 2].map(|_| self.range(-1.0, 1.0));
+            let n2: f64 = v.iter().map(|c| c * c).sum();
+            if (0.01..=1.0).contains(&n2) {
+                return v.map(|c| c / n2.sqrt());
+            }
+        }
+    }
+}
+
+fn f32x3(v: [f64; 3]) -> [f32; 3] {
+    v.map(|c| c as f32)
+}
+
+fn offset(p: [f64; 3], d: [f64; 3], t: f64) -> [f64; 3] {
+    [p[0] + d[0] * t, p[1] + d[1] * t, p[2] + d[2] * t]
+}
+
+/// A user scene's case: `samples` random points in the box around its camera and
+/// lights, plus its own edge cases: points on and beside every spot cone's edges,
+/// at d = 0, 1e-6 and 1e-3 from every positioned light, and lit at grazing
+/// incidence by every directional light.
+pub fn scene_case(scene: &Scene, samples: usize) -> Case {
+    let mut rng = Sampler(0x9e37_79b9_7f4a_7c15);
+    let mut lo = scene.camera.map(f64::from);
+    let mut hi = lo;
+    for light in &scene.lights {
+        if let LightSource::Point { position, .. } | LightSource::Spot { position, .. } =
+            light.source
+        {
+            for c in 0..3 {
+                lo[c] = lo[c].min(position[c].into());
+                hi[c] = hi[c].max(position[c].into());
+            }
+        }
+    }
+    let pad = (0..3).map(|c| hi[c] - lo[c]).fold(1.0, f64::max) * 0.5;
+    let mut points = Points::with_capacity(samples + 16 * scene.lights.len());
+    for _ in 0..samples {
+        let p = [0, 1, 2].map(|c| rng.range(lo[c] - pad, hi[c] + pad));
+        points.push(f32x3(p), f32x3(rng.direction()));
+    }
+    for light in &scene.lights {
+        edge_points(light, &mut rng, &mut points);
+    }
+    Case {
+        name: "scene",
+        what: "the user's scene: random points and its edge cases",
+        scene: scene.clone(),
+        points,
+        exact: None,
+    }
+}
+
+fn edge_points(light: &Light, rng: &mut Sampler, points: &mut Points) {
+    let p64 = |p: [f32; 3]| p.map(f64::from);
+    match light.source {
+        LightSource::Directional { direction } => {
+            // A normal 0.01° from perpendicular to the light, on either side.
+            let d = p64(direction);
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let l = d.map(|c| -c / len);
+            let t = if l[0].abs() < 0.9 {
+                [1.0, 0.0, 0.0]
+            } else {
+                [0.0, 1.0, 0.0]
+            };
+            // t minus its component along l: perpendicular to l.
+            let k = t[0] * l[0] + t[1] * l[1] + t[2] * l[2];
+            let perp = [0, 1, 2].map(|c| t[c] - k * l[c]);
+            for s in [1.745e-4, -1.745e-4, 0.0] {
+                points.push([0.0; 3], f32x3(offset(perp, l, s)));
+            }
+        }
+        LightSource::Point { position, .. } => {
+            let p = p64(position);
+            for d in [0.0, 1e-6, 1e-3] {
+                let u = rng.direction();
+                points.push(f32x3(offset(p, u, d)), f32x3(u.map(|c| -c)));
+            }
+        }
+        LightSource::Spot {
+            position,
+            direction,
+            cone,
+            ..
+        } => {
+            let p = p64(position);
+            let d = p64(direction);
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let axis = d.map(|c| c / len);
+            for dist in [0.0, 1e-6, 1e-3] {
+                let u = rng.direction();
+                points.push(f32x3(offset(p, u, dist)), f32x3(u.map(|c| -c)));
+            }
+            let t = if axis[0].abs() < 0.9 {
+                [1.0, 0.0, 0.0]
+            } else {
+                [0.0, 1.0, 0.0]
+            };
+            let k = t[0] * axis[0] + t[1] * axis[1] + t[2] * axis[2];
+            let perp = [0, 1, 2].map(|c| t[c] - k * axis[c]);
+            let pl = (perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2]).sqrt();
+            let perp = perp.map(|c| c / pl);
+            let mut angles = vec![f64::from(cone.outer_deg)];
+            if let Some(inner) = cone.inner_deg {
+                angles.push(inner.into());
+            }
+            for a in angles {
+                for delta in [-0.01, -1e-4, 0.0, 1e-4, 0.01] {
+                    let th = (a + delta).clamp(0.0, 180.0).to_radians();
+                    // Distance 2 from the light along the ray at angle th to the axis.
+                    let ray = [0, 1, 2].map(|c| axis[c] * th.cos() + perp[c] * th.sin());
+                    points.push(f32x3(offset(p, ray, 2.0)), f32x3(ray.map(|c| -c)));
+                }
+            }
+        }
+    }
+}
+
+/// The distinct items, in first-seen order.
+fn unique<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut v: Vec<&str> = Vec::new();
+    for x in items {
+        if !v.contains(&x) {
+            v.push(x);
+        }
+    }
+    v
+}
+
+impl std::fmt::Display for Report {
+    /// Device behaviours, then per backend a table of cases × numerics (the worse
+    /// kernel shape of each cell), a summary per variant, and every failure.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (backend, b) in &self.backends {
+            writeln!(f, "{backend}:")?;
+            for (what, value) in b.describe() {
+                writeln!(f, "  {what:<20} {value}")?;
+            }
+        }
+        let backends = unique(self.results.iter().map(|r| r.backend.as_str()));
+        let numerics = unique(self.results.iter().map(|r| r.numerics.as_str()));
+        let cases = unique(self.results.iter().map(|r| r.case.as_str()));
+        writeln!(
+            f,
+            "\ncell: pass with the share of its bound used (error / bound), `range` where the\n\
+             variant makes no claim (an intermediate leaves f32's normal range), FAIL.\n\
+             summary over passing cases and decided channels: max relative error against\n\
+             f64, max f32 ULPs, the widest bound (relative half-width), and the channels\n\
+             whose bound spans an undecidable branch (e.g. a point on a hard cone's edge)"
+        )?;
+        for backend in &backends {
+            writeln!(f, "\n{backend}")?;
+            write!(f, "  {:<24}", "case")?;
+            for n in &numerics {
+                write!(f, " {n:>12}")?;
+            }
+            writeln!(f)?;
+            for case in &cases {
+                write!(f, "  {case:<24}")?;
+                for n in &numerics {
+                    let cell: Vec<&CaseResult> = self
+                        .results
+                        .iter()
+                        .filter(|r| r.backend == *backend && r.case == *case && r.numerics == *n)
+                        .collect();
+                    let text = if cell.iter().any(|r| r.verdict == Verdict::Fail) {
+                        "FAIL".to_string()
+                    } else if cell.iter().any(|r| r.verdict == Verdict::Range) {
+                        "range".to_string()
+                    } else {
+                        let used = cell.iter().map(|r| r.bound_used).fold(0.0, f64::max);
+                        format!("ok {used:.2}")
+                    };
+                    write!(f, " {text:>12}")?;
+                }
+                writeln!(f)?;
+            }
+            writeln!(
+                f,
+                "  {:<24} {:>5} {:>6} {:>5} {:>10} {:>9} {:>10} {:>9}",
+                "variant", "pass", "range", "fail", "max rel", "max ulp", "bound rel", "undecided"
+            )?;
+            let variants = unique(
+                self.results
+                    .iter()
+                    .filter(|r| r.backend == *backend)
+                    .map(|r| r.variant.as_str()),
+            );
+            for v in variants {
+                let rs: Vec<&CaseResult> = self
+                    .results
+                    .iter()
+                    .filter(|r| r.backend == *backend && r.variant == v)
+                    .collect();
+                let count = |x: Verdict| rs.iter().filter(|r| r.verdict == x).count();
+                let max = |g: &dyn Fn(&CaseResult) -> f64| {
+                    rs.iter()
+                        .filter(|r| r.verdict == Verdict::Pass)
+                        .map(|r| g(r))
+                        .fold(0.0, f64::max)
+                };
+                let ulp = rs
+                    .iter()
+                    .filter(|r| r.verdict == Verdict::Pass)
+                    .map(|r| r.max_ulp)
+                    .max()
+                    .unwrap_or(0);
+                writeln!(
+                    f,
+                    "  {v:<24} {:>5} {:>6} {:>5} {:>10.2e} {:>9} {:>10.2e} {:>9}",
+                    count(Verdict::Pass),
+                    count(Verdict::Range),
+                    count(Verdict::Fail),
+                    max(&|r| r.max_rel),
+                    ulp,
+                    max(&|r| r.bound_rel),
+                    rs.iter().map(|r| r.undecided).sum::<usize>()
+                )?;
+            }
+        }
+        let failures: Vec<&CaseResult> = self
+            .results
+            .iter()
+            .filter(|r| r.verdict == Verdict::Fail)
+            .collect();
+        if failures.is_empty() {
+            writeln!(
+                f,
+                "\nall {} results within their bounds ({} cases)",
+                self.results.len(),
+                self.cases
+            )?;
+        } else {
+            writeln!(
+                f,
+                "\n{} of {} results FAILED:",
+                failures.len(),
+                self.results.len()
+            )?;
+            for r in failures {
+                writeln!(
+                    f,
+                    "  {} / {} / {}: {}",
+                    r.case,
+                    r.backend,
+                    r.variant,
+                    r.failure.as_deref().unwrap_or("")
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ulp_distance_counts_across_zero() {
+        assert_eq!(ulp_distance(1.0, 1.0), 0);
+        assert_eq!(ulp_distance(1.0, f32::from_bits(1.0f32.to_bits() + 3)), 3);
+        assert_eq!(ulp_distance(f32::from_bits(1), -f32::from_bits(1)), 2);
+        assert_eq!(ulp_distance(0.0, -0.0), 0);
+    }
+}

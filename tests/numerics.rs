@@ -1,0 +1,276 @@
+//! The extreme-case suite, the derived bounds and `validate` (issue 5): every case
+//! on cpu and gpu with every variant, a planted error that must be caught, the
+//! device probes, and the bounds on random scenes.
+
+mod common;
+
+use common::{gpu, random_points, random_scene, rng};
+use lightbench::bounds;
+use lightbench::features::{Kernel, Numerics, Variant};
+use lightbench::model::PackedScene;
+use lightbench::suite::{self, Case};
+use lightbench::validate::{self, ValidateOptions, Verdict};
+use lightbench::{cpu, reference};
+
+fn case(name: &str) -> Case {
+    suite::cases()
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no suite case {name}"))
+}
+
+/// Runs one case on cpu (always) and gpu (when there is one, else a loud SKIP of
+/// that half) with every kernel and numerics variant, and asserts its verdicts:
+/// precise and compensated pass, lecture and fast never fail (they may be out of
+/// their range), nothing is NaN, and a known answer is the reference's.
+fn check_case(name: &str) {
+    let case = case(name);
+    if let Some(exact) = &case.exact {
+        let r = reference::evaluate(&case.scene, &case.points);
+        for (i, (r, e)) in r.iter().zip(exact).enumerate() {
+            for c in 0..3 {
+                // The f64 textbook formulas on these inputs round only in the 16th digit.
+                let ok = if e[c].is_infinite() {
+                    // +inf in f32: the model's value exceeds the largest f32.
+                    r[c] > f64::from(f32::MAX)
+                } else {
+                    (r[c] - e[c]).abs() <= 1e-12 * e[c].abs().max(1.0)
+                };
+                assert!(
+                    ok,
+                    "{name}: point {i} channel {c}: reference {} != known {}",
+                    r[c], e[c]
+                );
+            }
+        }
+    }
+    let g = gpu(&format!("suite case {name} on the gpu"));
+    let report = validate::run(
+        std::slice::from_ref(&case),
+        g,
+        &ValidateOptions {
+            gpu: g.is_some(),
+            ..ValidateOptions::default()
+        },
+    )
+    .expect("validate runs");
+    let backends = if g.is_some() { 2 } else { 1 };
+    assert_eq!(report.results.len(), backends * 2 * Numerics::ALL.len());
+    for r in &report.results {
+        let what = format!("{name} / {} / {}", r.backend, r.variant);
+        assert_eq!(r.nan, 0, "{what}: NaN: {:?}", r.failure);
+        assert_ne!(r.verdict, Verdict::Fail, "{what}: {:?}", r.failure);
+        if r.numerics == "precise" || r.numerics == "compensated" {
+            assert_eq!(r.verdict, Verdict::Pass, "{what}: {r:?}");
+            assert_eq!(r.unbounded, 0, "{what}");
+        }
+        assert_eq!(r.channels, 3 * case.points.len(), "{what}");
+    }
+}
+
+macro_rules! suite_tests {
+    ($($test:ident => $name:literal,)*) => {
+        $(
+            #[test]
+            fn $test() {
+                check_case($name);
+            }
+        )*
+
+        #[test]
+        fn every_suite_case_has_a_test() {
+            let tested = [$($name),*];
+            for c in suite::cases() {
+                assert!(tested.contains(&c.name), "suite case {} has no test", c.name);
+            }
+            assert_eq!(tested.len(), suite::cases().len());
+        }
+    };
+}
+
+suite_tests! {
+    case_d_0 => "d=0",
+    case_d_1e_minus20 => "d=1e-20",
+    case_d_1e19 => "d=1e19",
+    case_d_1e30 => "d=1e30",
+    case_k_unit => "k=(1,0,0)",
+    case_k_1e_minus30 => "k=1e-30",
+    case_k_1e30 => "k=1e30",
+    case_inverse_square => "inverse-square near 0",
+    case_zero_normal => "zero normal",
+    case_unnormalized_normals => "unnormalized normals",
+    case_subnormal_normal => "subnormal normal",
+    case_ndotl_zero => "n.l=±0",
+    case_grazing => "grazing",
+    case_cone_0 => "cone 0°",
+    case_cone_90 => "cone 90°",
+    case_cone_179_9 => "cone 179.9°",
+    case_cone_180 => "cone 180°",
+    case_inner_equals_outer => "inner == outer",
+    case_smooth_edge => "smooth edge",
+    case_hard_cone_ulp => "hard cone ±1 ulp",
+    case_shininess_0 => "shininess 0",
+    case_shininess_1e_minus6 => "shininess 1e-6",
+    case_shininess_128 => "shininess 128",
+    case_shininess_2048 => "shininess 2048",
+    case_shininess_1e6 => "shininess 1e6",
+    case_pow_0_0 => "pow(0,0)",
+    case_camera_at_point => "camera at the point",
+    case_color_0 => "color 0",
+    case_color_inf => "color 1e30 -> inf",
+    case_gamma_of_0 => "gamma of 0",
+    case_gamma_above_1 => "gamma of >1",
+    case_gamma_2_2 => "gamma 2.2",
+    case_position_1e6 => "position 1e6",
+    case_position_1e7 => "position 1e7",
+    case_bright_and_dim => "1 bright + 4095 dim",
+}
+
+#[test]
+fn a_planted_attenuation_error_of_1e_minus3_fails_validate_on_every_backend() {
+    let g = gpu("planted error on the gpu");
+    let options = ValidateOptions {
+        gpu: g.is_some(),
+        kernels: vec![Kernel::Specialized],
+        numerics: vec![Numerics::Precise],
+        planted_attenuation_error: Some(1e-3),
+        ..ValidateOptions::default()
+    };
+    let report = validate::run(&suite::cases(), g, &options).unwrap();
+    let mut backends: Vec<&str> = report.results.iter().map(|r| r.backend.as_str()).collect();
+    backends.dedup();
+    backends.sort();
+    backends.dedup();
+    for b in backends {
+        let failed: Vec<&str> = report
+            .results
+            .iter()
+            .filter(|r| r.backend == b && r.verdict == Verdict::Fail)
+            .map(|r| r.case.as_str())
+            .collect();
+        // Every case with a lit, attenuated point at a moderate distance must catch it.
+        for must in [
+            "k=1e-30",
+            "k=1e30",
+            "inverse-square near 0",
+            "gamma 2.2",
+            "position 1e6",
+        ] {
+            assert!(
+                failed.contains(&must),
+                "{b}: {must} not caught; failed: {failed:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_device_probe_sees_a_surviving_compensated_sum() {
+    let cpu = lightbench::gpu::cpu_behaviour();
+    assert!(cpu.compensated_sum_survives(), "{cpu:?}");
+    assert_eq!(cpu.plain_kahan_sum, lightbench::gpu::PROBE_EXACT_SUM);
+    assert_eq!(cpu.naive_sum, 1.0);
+    assert_eq!(cpu.pow_0_0, 1.0);
+    assert!(cpu.acos_above_1.is_nan());
+    let Some(g) = gpu("device probe") else { return };
+    let b = g.probe().unwrap();
+    // WGSL addition is correctly rounded: 1 + 2^-25 is 1, 1024 times.
+    assert_eq!(b.naive_sum, 1.0, "{b:?}");
+    // The kernels' compensated sum must survive this device's compiler, or the
+    // compensated variant is naive here.
+    assert!(b.compensated_sum_survives(), "{b:?}");
+}
+
+#[test]
+fn compensated_accumulation_removes_the_sum_error_on_every_backend() {
+    // 1 + 4095 × 5e-5 summed in f32: every naive addition rounds down by about
+    // 0.4 ULP, 1.7e-4 relative in all; the compensated sum is within a few u.
+    let case = case("1 bright + 4095 dim");
+    let exact = reference::evaluate(&case.scene, &case.points)[0][0];
+    let packed = PackedScene::new(&case.scene);
+    let rel = |x: f32| (f64::from(x) - exact).abs() / exact;
+    let mut values = vec![];
+    for n in [Numerics::Precise, Numerics::Compensated] {
+        let v = Variant::new(Kernel::Specialized, n);
+        values.push((
+            "cpu",
+            n,
+            cpu::evaluate_packed(&packed, &case.points, v)[0][0],
+        ));
+        if let Some(g) = gpu("compensated sum on the gpu") {
+            values.push((
+                "gpu",
+                n,
+                g.evaluate_with(&case.scene, &case.points, v).unwrap()[0][0],
+            ));
+        }
+    }
+    for (backend, n, x) in values {
+        match n {
+            Numerics::Precise => assert!(rel(x) > 1e-5, "{backend}: naive {x} ~ {exact}"),
+            _ => assert!(
+                rel(x) < 4.0 * bounds::U,
+                "{backend}: compensated {x} vs {exact}"
+            ),
+        }
+    }
+}
+
+#[test]
+fn every_variant_stays_within_its_bounds_on_random_scenes_without_nan() {
+    let g = gpu("bounds on random scenes");
+    let mut checked = 0usize;
+    for seed in 0..16 {
+        let mut r = rng(500 + seed);
+        let scene = random_scene(&mut r);
+        let points = random_points(&mut r, &scene, 1500);
+        let packed = PackedScene::new(&scene);
+        let reference = reference::evaluate(&scene, &points);
+        for n in Numerics::ALL {
+            let bound = validate::case_bounds(&scene, &points, n);
+            let v = Variant::new(Kernel::Specialized, n);
+            let mut backends = vec![("cpu", cpu::evaluate_packed(&packed, &points, v))];
+            if let Some(g) = g {
+                backends.push(("gpu", g.evaluate_with(&scene, &points, v).unwrap()));
+            }
+            for (i, b) in bound.iter().enumerate() {
+                for c in 0..3 {
+                    let iv = b.channels[c];
+                    // Every finite input here is in every variant's range.
+                    assert!(iv.is_bounded(), "seed {seed} {n:?} point {i}: no bound");
+                    assert!(
+                        iv.contains(reference[i][c]),
+                        "seed {seed} {n:?} point {i} ch {c}: reference {} outside {iv:?}",
+                        reference[i][c]
+                    );
+                    for (name, values) in &backends {
+                        let x = values[i][c];
+                        assert!(!x.is_nan(), "{name} seed {seed} {n:?} point {i}: NaN");
+                        assert!(
+                            iv.contains(x.into()),
+                            "{name} seed {seed} {n:?} point {i} ch {c}: {x} outside {iv:?} (reference {})",
+                            reference[i][c]
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked}");
+}
+
+#[test]
+fn the_precise_bound_is_tight_where_nothing_is_ill_conditioned() {
+    // One point light at d = 2 with attenuation, gamma none: the bound must be a
+    // few dozen u wide, far below the 1e-3 a planted error adds.
+    let case = case("k=1e-30");
+    let b = validate::case_bounds(&case.scene, &case.points, Numerics::Precise);
+    let r = reference::evaluate(&case.scene, &case.points);
+    for (b, r) in b.iter().zip(&r) {
+        for c in 0..3 {
+            let rel = b.channels[c].radius_about(r[c]) / r[c];
+            assert!(rel < 1e-5, "relative half-width {rel:e}");
+        }
+    }
+}
