@@ -268,8 +268,8 @@ fn the_precise_bound_is_tight_where_nothing_is_ill_conditioned() {
     let b = validate::case_bounds(&case.scene, &case.points, Numerics::Precise);
     let r = reference::evaluate(&case.scene, &case.points);
     for (b, r) in b.iter().zip(&r) {
-        for c in 0..3 {
-            let rel = b.channels[c].radius_about(r[c]) / r[c];
+        for (iv, &r) in b.channels.iter().zip(r) {
+            let rel = iv.radius_about(r) / r;
             assert!(rel < 1e-5, "relative half-width {rel:e}");
         }
     }
