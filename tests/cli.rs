@@ -642,3 +642,81 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
         }
     }
 }
+
+/// `lightbench validate` on the cpu backend with the precise specialized kernel (the
+/// full matrix runs in tests/numerics.rs).
+fn validate(extra: &[&str]) -> Output {
+    let mut args = vec![
+        "validate",
+        "--backend",
+        "cpu",
+        "--numerics",
+        "precise",
+        "--kernel",
+        "specialized",
+    ];
+    args.extend_from_slice(extra);
+    lightbench(&args)
+}
+
+#[test]
+fn validate_passes_on_a_correct_kernel_and_writes_json() {
+    let f = Files::new();
+    let json = f.path("v.json");
+    let o = validate(&["--json", s(&json)]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}\n{}", stderr(&o));
+    assert!(out.contains("within their bounds (35 cases)"), "{out}");
+    assert!(out.contains("compensated sum"), "probes missing: {out}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let results = report["results"].as_array().unwrap();
+    assert_eq!(results.len(), 35);
+    assert!(results.iter().all(|r| r["verdict"] == "pass"));
+}
+
+#[test]
+fn validate_exits_1_and_names_the_inputs_when_a_planted_error_is_caught() {
+    let o = validate(&["--plant-attenuation-error", "1e-3"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{out}\n{}", stderr(&o));
+    assert!(out.contains("FAILED"), "{out}");
+    // A failure names the point so it can be reproduced.
+    assert!(
+        out.contains("k=1e-30 / cpu / specialized/precise: point 0: position [0.0, 0.0, 0.0]"),
+        "{out}"
+    );
+    assert!(
+        stderr(&o).contains("results failed their bounds"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn validate_checks_a_users_scene_with_its_edge_cases() {
+    let f = Files::new();
+    let scene = f.write(
+        "s.json",
+        r#"{"camera": [0, 0, 5], "material": {"specular": [1, 1, 1], "shininess": 64},
+            "lights": [{"kind": "spot", "position": [0, 3, 0], "direction": [0, -1, 0],
+                        "outer_deg": 30, "inner_deg": 20},
+                       {"kind": "point", "position": [1, 1, 1],
+                        "attenuation": {"constant": 0, "linear": 0, "quadratic": 1}},
+                       {"kind": "directional", "direction": [1, -1, 0]}]}"#,
+    );
+    let o = validate(&["--scene", s(&scene), "--no-suite", "--samples", "500"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}\n{}", stderr(&o));
+    assert!(
+        out.contains("all 1 results within their bounds (1 cases)"),
+        "{out}"
+    );
+    // A bad scene is bad input: exit 2, and no JSON written.
+    let bad = f.write("bad.json", r#"{"lights": [{"kind": "point"}]}"#);
+    let json = f.path("v.json");
+    let o = validate(&["--scene", s(&bad), "--json", s(&json)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bad.json: lights[0]"), "{}", stderr(&o));
+    assert!(!json.exists());
+}
