@@ -36,3 +36,16 @@ fn probe() {
     probe_out[6] = acc.s.x;
     probe_out[7] = s_plain;
 }
+
+// How many loop iterations one invocation may run in total: llvmpipe's loop
+// limiter ends every loop after 65535 iterations summed over the invocation.
+// Input 0: the iterations to try; output 0: the iterations that ran.
+@compute @workgroup_size(1)
+fn probe_loop_budget() {
+    let n = u32(probe_in[0]);
+    var count = 0u;
+    for (var i = 0u; i < n; i += 1u) {
+        count += 1u;
+    }
+    probe_out[0] = f32(count);
+}

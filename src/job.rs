@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use crate::accuracy::ErrorStats;
 use crate::builtin::{self, Kind};
 use crate::error::Result;
-use crate::features::Kernel;
+use crate::features::{Kernel, Numerics, Variant};
 use crate::gbuffer::GBuffer;
 use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
 use crate::image::write_png;
@@ -40,6 +40,8 @@ pub struct MainJobOptions {
     pub render_size: (u32, u32),
     /// Where to write the rendered view (none: not written).
     pub png: Option<PathBuf>,
+    /// Where to write the error-against-run-time plot (none: not written).
+    pub svg: Option<PathBuf>,
 }
 
 impl Default for MainJobOptions {
@@ -52,6 +54,7 @@ impl Default for MainJobOptions {
             texel_width: 1024,
             render_size: (1280, 720),
             png: None,
+            svg: None,
         }
     }
 }
@@ -79,9 +82,17 @@ pub struct Pair {
 /// One domain's costs with one kernel: the no-light baseline and each kind with K lights.
 #[derive(Debug, Clone)]
 pub struct DomainCosts {
-    pub kernel: Kernel,
+    pub variant: Variant,
     pub baseline: Pair,
     pub kinds: Vec<(Kind, Pair)>,
+}
+
+/// One numerics variant's costs and errors.
+#[derive(Debug, Clone)]
+pub struct NumericsRow {
+    pub numerics: Numerics,
+    pub costs: DomainCosts,
+    pub default_scene: Pair,
 }
 
 /// The rendered view of the default scene.
@@ -112,6 +123,11 @@ pub struct MainJobReport {
     pub texel: DomainCosts,
     /// The default scene per vertex: error of each backend on the subsample.
     pub default_scene: Pair,
+    /// Per numerics variant (specialized kernel): the per-kind costs and the
+    /// default scene's error; precise is `vertex` and `default_scene`.
+    pub numerics: Vec<NumericsRow>,
+    /// Accumulation error against f64 by light count.
+    pub accumulation: Vec<crate::validate::AccumulationRow>,
     pub sample_points: usize,
     pub render: RenderReport,
 }
@@ -174,10 +190,10 @@ fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<(Duration, Dur
 impl Domain<'_> {
     /// Measures each (scene, kernel) on the cpu and (when there is one) the gpu,
     /// interleaved.
-    fn measure_all(&self, gpu: Option<&Gpu>, items: &[(Scene, Kernel)]) -> Result<Vec<Pair>> {
+    fn measure_all(&self, gpu: Option<&Gpu>, items: &[(Scene, Variant)]) -> Result<Vec<Pair>> {
         let n = self.points.len();
         let scenes: Vec<&Scene> = items.iter().map(|(s, _)| s).collect();
-        let packed: Vec<(PackedScene, Kernel)> = items
+        let packed: Vec<(PackedScene, Variant)> = items
             .iter()
             .map(|(s, k)| (PackedScene::new(s), *k))
             .collect();
@@ -186,8 +202,8 @@ impl Domain<'_> {
         let mut runners: Vec<Runner> = packed
             .iter()
             .zip(&outputs)
-            .map(|((p, kernel), out)| -> Runner {
-                let kernel = *kernel;
+            .map(|((p, variant), out)| -> Runner {
+                let kernel = *variant;
                 Box::new(move || {
                     let start = Instant::now();
                     let v = match &self.gbuffer {
@@ -226,7 +242,8 @@ impl Domain<'_> {
             .iter()
             .map(|(scene, kernel)| {
                 let options = TexelOptions {
-                    kernel: *kernel,
+                    kernel: kernel.kernel,
+                    numerics: kernel.numerics,
                     ..TexelOptions::default()
                 };
                 Ok(match &self.gbuffer {
@@ -269,17 +286,13 @@ impl Domain<'_> {
         Ok(pairs)
     }
 
-    fn measure(&self, gpu: Option<&Gpu>, scene: &Scene, kernel: Kernel) -> Result<Pair> {
-        Ok(self.measure_all(gpu, &[(scene.clone(), kernel)])?[0])
-    }
-
     /// Several domain-cost tables measured in one interleaved set: for each
     /// (base scene, kernel, kinds), its no-light baseline and K lights of each kind.
     fn costs(
         &self,
         gpu: Option<&Gpu>,
         lights: usize,
-        tables: &[(&Scene, Kernel, &[Kind])],
+        tables: &[(&Scene, Variant, &[Kind])],
     ) -> Result<Vec<DomainCosts>> {
         let mut items = Vec::new();
         for &(base, kernel, kinds) in tables {
@@ -295,10 +308,10 @@ impl Domain<'_> {
         let mut pairs = self.measure_all(gpu, &items)?.into_iter();
         Ok(tables
             .iter()
-            .map(|&(_, kernel, kinds)| {
+            .map(|&(_, variant, kinds)| {
                 let baseline = pairs.next().expect("one result per item");
                 DomainCosts {
-                    kernel,
+                    variant,
                     baseline,
                     kinds: kinds
                         .iter()
@@ -399,34 +412,49 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         runs: options.runs,
     };
     let k = options.lights_per_kind;
-    let default_scene = vertex.measure(gpu, &base, Kernel::Specialized)?;
+    let spec = |n| Variant::new(Kernel::Specialized, n);
+    let others = [Numerics::Lecture, Numerics::Fast, Numerics::Compensated];
+    let defaults: Vec<(Scene, Variant)> = Numerics::ALL
+        .iter()
+        .map(|&n| (base.clone(), spec(n)))
+        .collect();
+    let mut default_pairs = vertex.measure_all(gpu, &defaults)?.into_iter();
+    let default_scene = default_pairs.next().expect("precise first");
     let mut diffuse = base.clone();
     diffuse.material.specular = [0.0; 3];
-    let [vertex_uber, vertex_costs, diffuse_only]: [DomainCosts; 3] = vertex
-        .costs(
-            gpu,
-            k,
-            &[
-                (&base, Kernel::Uber, &Kind::ALL),
-                (&base, Kernel::Specialized, &Kind::ALL),
-                (
-                    &diffuse,
-                    Kernel::Specialized,
-                    &[Kind::Directional, Kind::Point],
-                ),
-            ],
-        )?
-        .try_into()
-        .expect("three tables");
+    // One interleaved set, so drift in the machine's speed affects every variant alike.
+    let mut tables: Vec<(&Scene, Variant, &[Kind])> = vec![
+        (&base, Kernel::Uber.into(), &Kind::ALL),
+        (&base, Kernel::Specialized.into(), &Kind::ALL),
+        (
+            &diffuse,
+            Kernel::Specialized.into(),
+            &[Kind::Directional, Kind::Point],
+        ),
+    ];
+    tables.extend(others.iter().map(|&n| (&base, spec(n), &Kind::ALL[..])));
+    let mut measured = vertex.costs(gpu, k, &tables)?.into_iter();
+    let mut next = || measured.next().expect("one result per table");
+    let (vertex_uber, vertex_costs, diffuse_only) = (next(), next(), next());
+    let numerics: Vec<NumericsRow> = others
+        .iter()
+        .map(|&n| NumericsRow {
+            numerics: n,
+            costs: next(),
+            default_scene: default_pairs.next().expect("one per variant"),
+        })
+        .collect();
+    let accumulation =
+        crate::validate::accumulation_study(gpu, &crate::validate::ACCUMULATION_LIGHTS)?;
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
         ..vertex
     };
     let texel_costs = texel
-        .costs(gpu, k, &[(&base, Kernel::Specialized, &Kind::ALL)])?
+        .costs(gpu, k, &[(&base, Kernel::Specialized.into(), &Kind::ALL)])?
         .remove(0);
     let render = render_view(gpu, &base, &options)?;
-    Ok(MainJobReport {
+    let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         cpu_threads: rayon::current_num_threads(),
         vertex_uber,
@@ -434,10 +462,21 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         diffuse_only,
         texel: texel_costs,
         default_scene,
+        numerics,
+        accumulation,
         sample_points: sample.points.len(),
         render,
         options,
-    })
+    };
+    if let Some(path) = &report.options.svg {
+        crate::plot::error_time_svg(
+            path,
+            "lightbench: error against run time per numerics variant",
+            &["cpu", "gpu"],
+            &report.trade_offs(),
+        )?;
+    }
+    Ok(report)
 }
 
 impl MainJobReport {
@@ -449,6 +488,58 @@ impl MainJobReport {
 
     fn ns_per_point(&self, m: &Measured) -> f64 {
         m.median.as_secs_f64() * 1e9 / self.options.vertices as f64
+    }
+
+    /// Every numerics variant (specialized): its costs and the default scene's error.
+    pub fn variants(&self) -> Vec<(Numerics, &DomainCosts, &Pair)> {
+        let mut v = vec![(Numerics::Precise, &self.vertex, &self.default_scene)];
+        v.extend(
+            self.numerics
+                .iter()
+                .map(|r| (r.numerics, &r.costs, &r.default_scene)),
+        );
+        v
+    }
+
+    /// One variant on one backend: the mean cost per vertex-light over the light
+    /// kinds, and the errors (max abs, max rel, mean abs) over the default scene and
+    /// every per-kind scene.
+    fn trade_off(
+        &self,
+        costs: &DomainCosts,
+        default: &Pair,
+        pick: &dyn Fn(&Pair) -> Option<Measured>,
+    ) -> Option<(f64, ErrorStats)> {
+        let c: Vec<f64> = self.cost(costs, pick).into_iter().collect::<Option<_>>()?;
+        let ns = c.iter().sum::<f64>() / c.len().max(1) as f64;
+        let mut e = pick(default)?.error;
+        for (_, p) in &costs.kinds {
+            let k = pick(p)?.error;
+            e.max_abs = e.max_abs.max(k.max_abs);
+            e.max_rel = e.max_rel.max(k.max_rel);
+            e.non_finite += k.non_finite;
+        }
+        Some((ns, e))
+    }
+
+    /// The points of the error-against-run-time plot.
+    pub fn trade_offs(&self) -> Vec<crate::plot::TradeOff> {
+        let mut v = Vec::new();
+        for (n, costs, default) in self.variants() {
+            let picks: [(usize, &dyn Fn(&Pair) -> Option<Measured>); 2] =
+                [(0, &|p: &Pair| Some(p.cpu)), (1, &|p: &Pair| p.gpu)];
+            for (series, pick) in picks {
+                if let Some((ns, e)) = self.trade_off(costs, default, pick) {
+                    v.push(crate::plot::TradeOff {
+                        label: n.name().to_string(),
+                        series,
+                        ns,
+                        error: e.max_abs,
+                    });
+                }
+            }
+        }
+        v
     }
 
     fn cost(&self, d: &DomainCosts, pick: impl Fn(&Pair) -> Option<Measured>) -> Vec<Option<f64>> {
@@ -633,6 +724,66 @@ impl fmt::Display for MainJobReport {
         row("cpu", &self.default_scene.cpu)?;
         if let Some(g) = &self.default_scene.gpu {
             row("gpu", g)?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Error against run time, per vertex, specialized kernel, each numerics variant: ns per vertex-light (mean over the 4 kinds; per kind dir/point/hard/smooth), error vs f64 over the default and per-kind scenes"
+        )?;
+        writeln!(
+            f,
+            "  {:<12} {:<4} {:>8}   {:<27} {:>10} {:>10} {:>10}",
+            "variant", "", "ns", "per kind", "max abs", "max rel", "mean abs"
+        )?;
+        for (n, costs, default) in self.variants() {
+            let picks: [(&str, &dyn Fn(&Pair) -> Option<Measured>); 2] =
+                [("cpu", &|p: &Pair| Some(p.cpu)), ("gpu", &|p: &Pair| p.gpu)];
+            for (backend, pick) in picks {
+                let Some((ns, e)) = self.trade_off(costs, default, pick) else {
+                    continue;
+                };
+                let kinds: Vec<String> = self
+                    .cost(costs, pick)
+                    .into_iter()
+                    .map(|c| opt(c, 2))
+                    .collect();
+                writeln!(
+                    f,
+                    "  {:<12} {:<4} {:>8.3}   {:<27} {:>10.3e} {:>10.3e} {:>10.3e}",
+                    n.name(),
+                    backend,
+                    ns,
+                    kinds.join("/"),
+                    e.max_abs,
+                    e.max_rel,
+                    e.mean_abs
+                )?;
+            }
+        }
+        if let Some(p) = &o.svg {
+            writeln!(f, "  wrote {} (error against cost, log-log)", p.display())?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Accumulation over n lights (directional, intensities 1e-3..1, 8 points), max relative error vs f64: naive (precise) and compensated; bound γ(n)·Σ|x|/|Σx| for any order; gpu n/a beyond the device's loop budget"
+        )?;
+        writeln!(
+            f,
+            "  {:>6} {:>11} {:>11} {:>11} {:>11} {:>11}",
+            "n", "cpu naive", "cpu comp.", "gpu naive", "gpu comp.", "naive bound"
+        )?;
+        for r in &self.accumulation {
+            writeln!(
+                f,
+                "  {:>6} {:>11.2e} {:>11.2e} {:>11} {:>11} {:>11.2e}",
+                r.lights,
+                r.cpu[0],
+                r.cpu[1],
+                opt_e(r.gpu.map(|g| g[0])),
+                opt_e(r.gpu.map(|g| g[1])),
+                r.naive_bound
+            )?;
         }
         let r = &self.render;
         writeln!(f)?;

@@ -39,6 +39,7 @@ pub mod image;
 pub mod job;
 pub mod model;
 pub mod output;
+pub mod plot;
 pub mod points;
 pub mod reference;
 pub mod render;

@@ -44,6 +44,9 @@ struct MainArgs {
     /// Where the main job writes the rendered default scene.
     #[arg(long, default_value = "lightbench.png")]
     png: PathBuf,
+    /// Where the main job writes the error-against-run-time plot (SVG).
+    #[arg(long, default_value = "lightbench-numerics.svg")]
+    svg: PathBuf,
 }
 
 #[derive(Subcommand)]
@@ -452,11 +455,13 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
 
 fn main_job(args: &MainArgs) -> anyhow::Result<()> {
     check_writable(&args.png)?;
+    check_writable(&args.svg)?;
     let gpu = gpu_or_notice();
     let options = MainJobOptions {
         vertices: args.vertices as usize,
         runs: args.runs as usize,
         png: Some(args.png.clone()),
+        svg: Some(args.svg.clone()),
         ..MainJobOptions::default()
     };
     let report = run_main_job(gpu.as_ref(), &options)?;

@@ -33,6 +33,22 @@ pub struct Scene {
     pub lights: Vec<Light>,
 }
 
+/// The defaults of an empty scene file (`{}`).
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            camera: [0.0; 3],
+            look_at: None,
+            fov_deg: DEFAULT_FOV_DEG,
+            ambient: [0.0; 3],
+            material: Material::default(),
+            specular_model: SpecularModel::default(),
+            gamma: Gamma::default(),
+            lights: Vec::new(),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
     pub ambient: [f32; 3],
@@ -680,6 +696,11 @@ fn parse_light(value: &Value, path: &str) -> FieldResult<Light> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn default_is_the_empty_file() {
+        assert_eq!(Scene::from_json("{}", "s.json").unwrap(), Scene::default());
+    }
+
     use super::*;
 
     fn err(json: &str) -> String {

@@ -495,6 +495,94 @@ fn edge_points(light: &Light, rng: &mut Sampler, points: &mut Points) {
     }
 }
 
+/// Light counts of the accumulation study.
+pub const ACCUMULATION_LIGHTS: [usize; 7] = [1, 16, 256, 4096, 16384, 65535, 65536];
+
+/// The accumulation error at one light count.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct AccumulationRow {
+    pub lights: usize,
+    /// Max relative error against f64: [precise (naive sum), compensated].
+    pub cpu: [f64; 2],
+    /// `None` without a gpu, or beyond the device's loop budget (`Behaviour::loop_budget`).
+    pub gpu: Option<[f64; 2]>,
+    /// γ(n): the naive sum's bound relative to Σ|x| in any order (all terms are
+    /// positive here, so relative to the sum).
+    pub naive_bound: f64,
+}
+
+/// `n` directional lights with intensities log-uniform in [1e-3, 1] from directions
+/// within 70° of the normal, over 8 points: only the sum over lights rounds
+/// noticeably (diffuse 1, no specular, ambient 0, no gamma).
+pub fn accumulation_case(n: usize) -> (Scene, Points) {
+    let mut rng = Sampler(0x2545_f491_4f6c_dd1d ^ n as u64);
+    let lights = (0..n)
+        .map(|_| {
+            let theta = rng.range(0.0, 70f64.to_radians());
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            let d = [
+                -(theta.sin() * phi.cos()),
+                -(theta.sin() * phi.sin()),
+                -theta.cos(),
+            ];
+            Light {
+                color: [1.0; 3],
+                intensity: 10f64.powf(rng.range(-3.0, 0.0)) as f32,
+                source: LightSource::Directional {
+                    direction: f32x3(d),
+                },
+            }
+        })
+        .collect();
+    let scene = Scene {
+        lights,
+        gamma: crate::scene::Gamma::None,
+        ..Scene::default()
+    };
+    let mut points = Points::with_capacity(8);
+    for i in 0..8 {
+        let t = f64::from(i) * 0.05;
+        points.push([0.0; 3], f32x3([t, -t, 1.0]));
+    }
+    (scene, points)
+}
+
+/// Measures the accumulation error of the naive and compensated sums on the cpu
+/// and (when given) the gpu, for each light count.
+pub fn accumulation_study(gpu: Option<&Gpu>, counts: &[usize]) -> Result<Vec<AccumulationRow>> {
+    let variants =
+        [Numerics::Precise, Numerics::Compensated].map(|n| Variant::new(Kernel::Specialized, n));
+    counts
+        .iter()
+        .map(|&n| {
+            let (scene, points) = accumulation_case(n);
+            let exact = reference::evaluate(&scene, &points);
+            let rel = |v: &[[f32; 3]]| {
+                v.iter()
+                    .zip(&exact)
+                    .flat_map(|(v, e)| (0..3).map(move |c| (f64::from(v[c]) - e[c]).abs() / e[c]))
+                    .fold(0.0, f64::max)
+            };
+            let packed = PackedScene::new(&scene);
+            let cpu = variants.map(|v| rel(&cpu::evaluate_packed(&packed, &points, v)));
+            let gpu = match gpu {
+                Some(g) if g.loop_budget()?.is_none_or(|b| n <= b as usize) => {
+                    let a = rel(&g.evaluate_with(&scene, &points, variants[0])?);
+                    let b = rel(&g.evaluate_with(&scene, &points, variants[1])?);
+                    Some([a, b])
+                }
+                _ => None,
+            };
+            Ok(AccumulationRow {
+                lights: n,
+                cpu,
+                gpu,
+                naive_bound: bounds::gamma(n),
+            })
+        })
+        .collect()
+}
+
 /// The distinct items, in first-seen order.
 fn unique<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
     let mut v: Vec<&str> = Vec::new();

@@ -425,9 +425,31 @@ fn bad_arguments_exit_with_2() {
 fn main_job_reports_costs_and_errors() {
     let f = Files::new();
     let png = f.path("main.png");
-    let o = lightbench(&["--vertices", "20000", "--runs", "1", "--png", s(&png)]);
+    let svg = f.path("numerics.svg");
+    let o = lightbench(&[
+        "--vertices",
+        "20000",
+        "--runs",
+        "1",
+        "--png",
+        s(&png),
+        "--svg",
+        s(&svg),
+    ]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
+    // The error-against-run-time table and plot: every variant on the cpu.
+    assert!(out.contains("Error against run time"), "{out}");
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    for variant in ["precise", "lecture", "fast", "compensated"] {
+        assert!(
+            out.lines()
+                .any(|l| l.trim_start().starts_with(variant) && l.contains(" cpu ")),
+            "no {variant} row:\n{out}"
+        );
+        assert!(plot.contains(variant), "{variant} missing from the plot");
+    }
+    assert!(out.contains("Accumulation over n lights"), "{out}");
     let (w, h, _) = lightbench::image::read_png(&png).unwrap();
     assert_eq!((w, h), (1280, 720));
     assert!(out.contains("Rendered view 1280x720 per texel"), "{out}");

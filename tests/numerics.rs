@@ -274,3 +274,64 @@ fn the_precise_bound_is_tight_where_nothing_is_ill_conditioned() {
         }
     }
 }
+
+#[test]
+fn a_scene_beyond_the_devices_loop_budget_is_refused_not_truncated() {
+    let Some(g) = gpu("loop budget") else { return };
+    let Some(budget) = g.loop_budget().unwrap() else {
+        // No limit on this device: a 65536-light scene must then evaluate like the cpu.
+        let (scene, points) = validate::accumulation_case(65536);
+        let c = cpu::evaluate_packed(&PackedScene::new(&scene), &points, Kernel::Specialized);
+        let v = g
+            .evaluate_with(&scene, &points, Kernel::Specialized)
+            .unwrap();
+        assert_eq!(c, v);
+        return;
+    };
+    // llvmpipe ends every loop once an invocation has run 65535 iterations.
+    assert_eq!(budget, 65535, "an unexpected budget");
+    let (scene, points) = validate::accumulation_case(budget as usize + 1);
+    let e = g
+        .evaluate_with(&scene, &points, Kernel::Specialized)
+        .expect_err("must refuse");
+    assert!(e.to_string().contains("loop"), "{e}");
+    // At the budget the naive sum is computed in the cpu's order, bit for bit.
+    let (scene, points) = validate::accumulation_case(budget as usize);
+    let c = cpu::evaluate_packed(&PackedScene::new(&scene), &points, Kernel::Specialized);
+    let v = g
+        .evaluate_with(&scene, &points, Kernel::Specialized)
+        .unwrap();
+    assert_eq!(c, v);
+}
+
+#[test]
+fn the_accumulation_study_shows_the_compensated_sum_ahead_from_256_lights() {
+    let g = gpu("accumulation study");
+    let rows = validate::accumulation_study(g, &[16, 256, 4096, 65535]).unwrap();
+    for r in rows {
+        let mut pairs = vec![("cpu", r.cpu)];
+        if let Some(gpu) = r.gpu {
+            pairs.push(("gpu", gpu));
+        }
+        for (backend, [naive, compensated]) in pairs {
+            // Both within the naive bound; the compensated one within a few u.
+            assert!(
+                naive <= r.naive_bound,
+                "{backend} n {}: {naive:e}",
+                r.lights
+            );
+            assert!(
+                compensated <= 4.0 * bounds::U,
+                "{backend} n {}: {compensated:e}",
+                r.lights
+            );
+            if r.lights >= 256 {
+                assert!(
+                    compensated < naive,
+                    "{backend} n {}: {compensated:e} vs {naive:e}",
+                    r.lights
+                );
+            }
+        }
+    }
+}

@@ -18,7 +18,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 pub use crate::features::{Kernel, Numerics, Variant};
-pub use probe::{cpu_behaviour, Behaviour, PROBE_EXACT_SUM};
+pub use probe::{cpu_behaviour, Behaviour, LOOP_BUDGET_TRIES, PROBE_EXACT_SUM};
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
 pub use vertex::VertexJob;
 
@@ -47,6 +47,8 @@ pub struct Gpu {
     /// Errors that reached no error scope, and device loss; reported by the next call.
     fault: Arc<Mutex<Option<String>>>,
     max_chunk_points: usize,
+    /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
+    loop_budget: std::sync::OnceLock<Option<u32>>,
 }
 
 impl std::fmt::Debug for Gpu {
@@ -95,6 +97,9 @@ pub(crate) struct SceneBuffers {
     uniform_lights: wgpu::Buffer,
     features: Features,
 }
+
+/// llvmpipe's total loop iterations per invocation (gallivm's loop limiter).
+const LLVMPIPE_LOOP_BUDGET: usize = 65535;
 
 impl Gpu {
     /// Creates an adapter and device, honouring `WGPU_BACKEND`, `WGPU_ADAPTER_NAME`
@@ -180,6 +185,7 @@ impl Gpu {
             pipelines: Mutex::new(HashMap::new()),
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
+            loop_budget: std::sync::OnceLock::new(),
         };
         gpu.check_fault()?;
         Ok(gpu)
@@ -323,6 +329,19 @@ impl Gpu {
     /// Uploads the scene's constants; call inside the caller's error scopes.
     fn upload_scene(&self, scene: &Scene) -> Result<SceneBuffers> {
         let packed = PackedScene::new(scene);
+        // Every kernel runs one loop iteration per light per point; scenes below
+        // the smallest known limit (llvmpipe's) skip the probe.
+        if packed.lights.len() >= LLVMPIPE_LOOP_BUDGET {
+            if let Some(budget) = self.loop_budget()? {
+                if packed.lights.len() > budget as usize {
+                    return Err(Error::Gpu(format!(
+                        "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; use at most {budget} lights here",
+                        packed.lights.len(),
+                        self.info.name
+                    )));
+                }
+            }
+        }
         let limit = self.device.limits().max_storage_buffer_binding_size;
         let light_bytes = (packed.lights.len().max(1) * std::mem::size_of::<LightData>()) as u64;
         if light_bytes > limit {

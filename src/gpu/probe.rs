@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use super::Gpu;
-use crate::error::{one_line, Error, Result};
+use crate::error::Result;
 use crate::gpu_types::NUMERICS_COMPENSATED;
 use crate::shaders;
 
@@ -30,6 +30,9 @@ pub struct Behaviour {
     /// Textbook Kahan with every operand visible to the compiler: whether the
     /// compiler cancels (t - s) - y, which is why `sum_add` hides a factor of 1.
     pub plain_kahan_sum: f32,
+    /// Loop iterations one invocation may run in total, where the driver limits
+    /// them (llvmpipe: 65535, after which every loop exits after one iteration).
+    pub loop_budget: Option<u32>,
 }
 
 impl Behaviour {
@@ -68,6 +71,15 @@ impl Behaviour {
                     self.naive_sum,
                     PROBE_EXACT_SUM
                 ),
+            ),
+            (
+                "loop iterations".into(),
+                match self.loop_budget {
+                    Some(b) => format!(
+                        "at most {b} per invocation in total: scenes with more lights are refused"
+                    ),
+                    None => format!("no limit seen up to {LOOP_BUDGET_TRIES}"),
+                },
             ),
             (
                 "textbook Kahan sum".into(),
@@ -136,93 +148,17 @@ pub fn cpu_behaviour() -> Behaviour {
         naive_sum: naive,
         compensated_sum: acc.s.x,
         plain_kahan_sum: kahan_plain(&x[8..]),
+        loop_budget: None,
     }
 }
 
+/// Loop iterations the budget probe tries: more than any scene needs per point.
+pub const LOOP_BUDGET_TRIES: u32 = 1 << 22;
+
 impl Gpu {
-    /// Runs the probe shader once (a few milliseconds plus one pipeline build).
+    /// Runs the probe shader (a few milliseconds plus two pipeline builds).
     pub fn probe(&self) -> Result<Behaviour> {
-        let inputs = probe_inputs();
-        let out = self
-            .scoped("running the device probe", || {
-                let module = self
-                    .device
-                    .create_shader_module(wgpu::ShaderModuleDescriptor {
-                        label: Some("probe.wgsl"),
-                        source: wgpu::ShaderSource::Wgsl(shaders::PROBE.into()),
-                    });
-                let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
-                let pipeline =
-                    self.device
-                        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                            label: Some("probe"),
-                            layout: None,
-                            module: &module,
-                            entry_point: Some(shaders::PROBE_ENTRY),
-                            compilation_options: wgpu::PipelineCompilationOptions {
-                                constants: &constants,
-                                ..Default::default()
-                            },
-                            cache: None,
-                        });
-                let input = self.filled_buffer(
-                    "probe in",
-                    bytemuck::cast_slice(&inputs),
-                    wgpu::BufferUsages::STORAGE,
-                );
-                let bytes = 8 * 4;
-                let output = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("probe out"),
-                    size: bytes,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                });
-                let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("probe readback"),
-                    size: bytes,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("probe"),
-                    layout: &pipeline.get_bind_group_layout(0),
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: input.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: output.as_entire_binding(),
-                        },
-                    ],
-                });
-                let mut encoder =
-                    self.device
-                        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                            label: Some("probe"),
-                        });
-                {
-                    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("probe"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_pipeline(&pipeline);
-                    pass.set_bind_group(0, &bind_group, &[]);
-                    pass.dispatch_workgroups(1, 1, 1);
-                }
-                encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
-                self.submit_and_wait("the device probe", encoder.finish())?;
-                let mut out = [0f32; 8];
-                self.read_mapped(&staging, bytes, |b| {
-                    out.copy_from_slice(bytemuck::cast_slice(b))
-                })?;
-                Ok(out)
-            })
-            .map_err(|e| match e {
-                Error::Gpu(m) => Error::Gpu(one_line(&m)),
-                other => other,
-            })?;
+        let out = self.run_probe(shaders::PROBE_ENTRY, &probe_inputs())?;
         Ok(Behaviour {
             subnormal_inputs_kept: out[0] != 0.0,
             subnormal_results_kept: out[1] != 0.0,
@@ -232,6 +168,98 @@ impl Gpu {
             naive_sum: out[5],
             compensated_sum: out[6],
             plain_kahan_sum: out[7],
+            loop_budget: self.loop_budget()?,
+        })
+    }
+
+    /// The loop iterations one invocation may run in total (`None`: no limit up to
+    /// [`LOOP_BUDGET_TRIES`]); probed once, then cached.
+    pub fn loop_budget(&self) -> Result<Option<u32>> {
+        if let Some(b) = self.loop_budget.get() {
+            return Ok(*b);
+        }
+        let tries = LOOP_BUDGET_TRIES;
+        let ran = self.run_probe("probe_loop_budget", &[tries as f32])?[0] as u32;
+        let budget = (ran < tries).then_some(ran);
+        Ok(*self.loop_budget.get_or_init(|| budget))
+    }
+
+    /// Runs one entry point of probe.wgsl on `inputs`; returns its 8 outputs.
+    fn run_probe(&self, entry: &str, inputs: &[f32]) -> Result<[f32; 8]> {
+        self.scoped("running the device probe", || {
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("probe.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(shaders::PROBE.into()),
+                });
+            let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
+            let pipeline = self
+                .device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("probe"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                });
+            let input = self.filled_buffer(
+                "probe in",
+                bytemuck::cast_slice(inputs),
+                wgpu::BufferUsages::STORAGE,
+            );
+            let bytes = 8 * 4;
+            let output = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("probe out"),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("probe readback"),
+                size: bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("probe"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: input.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: output.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("probe"),
+                });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("probe"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+            encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
+            self.submit_and_wait("the device probe", encoder.finish())?;
+            let mut out = [0f32; 8];
+            self.read_mapped(&staging, bytes, |b| {
+                out.copy_from_slice(bytemuck::cast_slice(b))
+            })?;
+            Ok(out)
         })
     }
 }
