@@ -87,6 +87,12 @@ pub struct DomainCosts {
     pub kinds: Vec<(Kind, Pair)>,
 }
 
+/// One backend's measurement of a pair.
+type Pick = fn(&Pair) -> Option<Measured>;
+
+/// The backends of a [`Pair`], by name.
+const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
+
 /// One numerics variant's costs and errors.
 #[derive(Debug, Clone)]
 pub struct NumericsRow {
@@ -508,7 +514,7 @@ impl MainJobReport {
         &self,
         costs: &DomainCosts,
         default: &Pair,
-        pick: &dyn Fn(&Pair) -> Option<Measured>,
+        pick: Pick,
     ) -> Option<(f64, ErrorStats)> {
         let c: Vec<f64> = self.cost(costs, pick).into_iter().collect::<Option<_>>()?;
         let ns = c.iter().sum::<f64>() / c.len().max(1) as f64;
@@ -526,9 +532,7 @@ impl MainJobReport {
     pub fn trade_offs(&self) -> Vec<crate::plot::TradeOff> {
         let mut v = Vec::new();
         for (n, costs, default) in self.variants() {
-            let picks: [(usize, &dyn Fn(&Pair) -> Option<Measured>); 2] =
-                [(0, &|p: &Pair| Some(p.cpu)), (1, &|p: &Pair| p.gpu)];
-            for (series, pick) in picks {
+            for (series, (_, pick)) in BACKENDS.into_iter().enumerate() {
                 if let Some((ns, e)) = self.trade_off(costs, default, pick) {
                     v.push(crate::plot::TradeOff {
                         label: n.name().to_string(),
@@ -736,9 +740,7 @@ impl fmt::Display for MainJobReport {
             "variant", "", "ns", "per kind", "max abs", "max rel", "mean abs"
         )?;
         for (n, costs, default) in self.variants() {
-            let picks: [(&str, &dyn Fn(&Pair) -> Option<Measured>); 2] =
-                [("cpu", &|p: &Pair| Some(p.cpu)), ("gpu", &|p: &Pair| p.gpu)];
-            for (backend, pick) in picks {
+            for (backend, pick) in BACKENDS {
                 let Some((ns, e)) = self.trade_off(costs, default, pick) else {
                     continue;
                 };
