@@ -92,12 +92,13 @@ fn poly_exp2(y: f32) -> f32 {
     return ldexp(ldexp(p, k / 2), k - k / 2);
 }
 
-// pow0 by the two polynomials (same special cases).
+// pow0 by the two polynomials, for e >= 0 (gamma exponents). Below the smallest
+// normal (frexp of a flushed subnormal is 0) it returns 0, off by at most 2^(-126 e).
 fn poly_pow(x: f32, e: f32) -> f32 {
     if (e == 0.0) {
         return 1.0;
     }
-    if (x <= 0.0) {
+    if (x < FAST_LEN2_MIN) {
         return 0.0;
     }
     return poly_exp2(e * poly_log2(x));

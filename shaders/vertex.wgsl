@@ -3,7 +3,8 @@
 const VERTEX_WORKGROUP: u32 = 64u;
 
 @group(0) @binding(2) var<storage, read> positions: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> normals: array<vec4<f32>>;
+// Binding 3, the normals, and `vertex_normal(i)` come from vertex_normals_f32.wgsl
+// or vertex_normals_f16.wgsl.
 @group(0) @binding(4) var<storage, read_write> colors: array<vec4<f32>>;
 
 // A 2-D grid of workgroups, so a chunk may exceed 65535 workgroups in x; the bound
@@ -15,5 +16,5 @@ fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= arrayLength(&colors)) {
         return;
     }
-    colors[i] = vec4<f32>(shade_point(positions[i].xyz, normals[i].xyz), 1.0);
+    colors[i] = vec4<f32>(shade_point(positions[i].xyz, vertex_normal(i)), 1.0);
 }

@@ -508,28 +508,57 @@ pub fn pow0(numerics: Numerics, x: Iv, e: f64, poly: bool) -> Iv {
     if e == 0.0 {
         return Iv::point(1.0);
     }
+    if poly {
+        return poly_pow(x, e);
+    }
+    // Every exponent here is > 0 (shininess, spot exponent, gamma): for subnormal x
+    // (kept, or flushed and then caught by the x <= 0 test) x^e is in [0, 2^(-126 e)].
+    let tiny = Iv {
+        lo: 0.0,
+        hi: next_up(MIN_NORMAL.powf(e.max(0.0))),
+    };
     let e = Iv::point(e);
     let positive = |x: Iv| {
-        let x = Iv {
-            lo: x.lo.max(2f64.powi(-149)),
+        if x.hi < MIN_NORMAL {
+            return tiny;
+        }
+        let normal = Iv {
+            lo: x.lo.max(MIN_NORMAL),
             hi: x.hi,
         };
-        if poly {
-            poly_pow(x, e)
-        } else if numerics == Numerics::Fast {
-            exp2(mul(e, log2(x)))
+        let r = if numerics == Numerics::Fast {
+            exp2(mul(e, log2(normal)))
         } else {
-            pow(x, e)
+            pow(normal, e)
+        };
+        if x.lo < MIN_NORMAL {
+            r.hull(tiny)
+        } else {
+            r
         }
     };
     branch(le(x, Iv::point(0.0)), || Iv::point(0.0), || positive(x))
 }
 
-/// The fast variant's polynomial pow: exp2 and log2 within their fitted errors.
-fn poly_pow(x: Iv, e: Iv) -> Iv {
-    if x.lo < MIN_NORMAL {
+/// The fast variant's polynomial pow (e > 0, as every gamma exponent is): 0 below
+/// the smallest normal, else exp2 and log2 within their fitted errors.
+fn poly_pow(x: Iv, e: f64) -> Iv {
+    if e < 0.0 {
         return UNBOUNDED;
     }
+    // Below 2^-126: 0, where the model's x^e is at most 2^(-126 e).
+    let tiny = (x.lo < MIN_NORMAL).then(|| Iv {
+        lo: 0.0,
+        hi: MIN_NORMAL.powf(e),
+    });
+    if x.hi < MIN_NORMAL {
+        return tiny.unwrap_or(Iv::point(0.0));
+    }
+    let x = Iv {
+        lo: x.lo.max(MIN_NORMAL),
+        hi: x.hi,
+    };
+    let e = Iv::point(e);
     let l = x.map_monotone(f64::log2);
     let l = abs_widen(l, POLY_LOG2_ERROR + POLY_ROUNDING * l.mag().max(1.0));
     let y = mul(e, l);
@@ -543,7 +572,11 @@ fn poly_pow(x: Iv, e: Iv) -> Iv {
         lo: r.lo * (1.0 - rel),
         hi: r.hi * (1.0 + rel),
     };
-    f32_result(r, 0.0)
+    let r = f32_result(r, 0.0);
+    match tiny {
+        Some(t) => r.hull(t),
+        None => r,
+    }
 }
 
 /// `attenuation` (precise: factored by the lowest and highest powers).
@@ -893,13 +926,20 @@ fn shade_point_channels(
 
 fn shade_exact_inputs(numerics: Numerics, s: &BoundScene, p: [f32; 3], n_raw: [f32; 3]) -> V3 {
     let p = V3::exact(p);
-    let n = unit(numerics, V3::exact(n_raw));
+    let n_in = if numerics.f16_vertex_normals() {
+        // Stored as f16: the hull of the f32 normal the model uses and its rounding.
+        V3(n_raw.map(|c| Iv::hull_of(c.into(), half::f16::from_f32(c).to_f64())))
+    } else {
+        V3::exact(n_raw)
+    };
+    let n = unit(numerics, n_in);
     let v = unit(numerics, s.camera.zip(p, sub));
     let terms: Vec<V3> = s
         .lights
         .iter()
         .map(|light| contribution(numerics, s, light, p, n, v))
         .collect();
+
     // Any order (reassociation is allowed): the exact sum widened by γ_n Σ|terms|.
     let n_terms = terms.len() + 1;
     let color = V3([0, 1, 2].map(|c| {

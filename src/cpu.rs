@@ -139,11 +139,12 @@ pub fn poly_exp2(y: f32) -> f32 {
     ldexp(ldexp(p, k / 2), k - k / 2)
 }
 
+/// pow0 by the polynomials, for e >= 0; 0 below the smallest normal.
 pub fn poly_pow(x: f32, e: f32) -> f32 {
     if e == 0.0 {
         return 1.0;
     }
-    if x <= 0.0 {
+    if x < FAST_LEN2_MIN {
         return 0.0;
     }
     poly_exp2(e * poly_log2(x))
@@ -567,14 +568,26 @@ pub fn evaluate_packed(
     points: &Points,
     variant: impl Into<Variant>,
 ) -> Vec<[f32; 3]> {
+    let variant = variant.into();
     let shade = shade_fn(scene, variant);
+    let f16 = variant.numerics.f16_vertex_normals();
     points
         .positions
         .par_iter()
         .zip(points.normals.par_iter())
         .with_min_len(1024)
-        .map(|(p, n)| shade(scene, xyz(*p), xyz(*n)).to_array())
+        .map(|(p, n)| {
+            // The fast variant's vertex normals are stored as f16, as on the gpu.
+            let n = if f16 { f16_rounded(xyz(*n)) } else { xyz(*n) };
+            shade(scene, xyz(*p), n).to_array()
+        })
         .collect()
+}
+
+/// x with each component rounded to f16 and back.
+pub fn f16_rounded(x: Vec3) -> Vec3 {
+    let r = |c: f32| half::f16::from_f32(c).to_f32();
+    Vec3::new(r(x.x), r(x.y), r(x.z))
 }
 
 /// Per-texel, as `shade_texels` in texel.wgsl: background texels (w = 0) are black.

@@ -75,6 +75,13 @@ impl Numerics {
         }
     }
 
+    /// Whether the per-vertex kernel reads its normals as f16 (8 bytes a vertex
+    /// instead of 16): the fast variant's. (Per texel the G-buffer's normal format
+    /// is chosen separately.)
+    pub fn f16_vertex_normals(self) -> bool {
+        self == Numerics::Fast
+    }
+
     /// Whether the variant claims every finite input. The others are bounded only
     /// where their intermediates stay finite, normal f32 (see `bounds`).
     pub fn full_range(self) -> bool {

@@ -17,6 +17,16 @@ pub const VERTEX: &str = concat!(
     include_str!("../shaders/lighting.wgsl"),
     include_str!("../shaders/scene.wgsl"),
     include_str!("../shaders/vertex.wgsl"),
+    include_str!("../shaders/vertex_normals_f32.wgsl"),
+);
+/// The per-vertex kernel reading f16 normals (the fast variant's).
+pub const VERTEX_F16_NORMALS: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/features.wgsl"),
+    include_str!("../shaders/lighting.wgsl"),
+    include_str!("../shaders/scene.wgsl"),
+    include_str!("../shaders/vertex.wgsl"),
+    include_str!("../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_ENTRY: &str = "shade_vertices";
 /// Must match `VERTEX_WORKGROUP` in vertex.wgsl (checked in tests/shaders.rs).
@@ -56,6 +66,7 @@ pub const PROBE_ENTRY: &str = "probe";
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
     ("vertex", VERTEX),
+    ("vertex_f16_normals", VERTEX_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
     ("probe", PROBE),

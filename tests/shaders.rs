@@ -7,6 +7,11 @@ use lightbench::gpu_types::{self, LightData, SceneParams};
 use lightbench::shaders;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
+/// What every WebGPU device offers beyond naga's strictest setting:
+/// `unpack2x16float` (core WGSL; naga gates it for downlevel GL, and wgpu enables
+/// it on Vulkan, Metal and DX12 as `DownlevelFlags::SHADER_F16_IN_F32`).
+const CAPABILITIES: Capabilities = Capabilities::SHADER_FLOAT16_IN_FLOAT32;
+
 fn parse(name: &str, source: &str) -> naga::Module {
     naga::front::wgsl::parse_str(source)
         .unwrap_or_else(|e| panic!("{name}: WGSL parse error:\n{}", e.emit_to_string(source)))
@@ -14,7 +19,7 @@ fn parse(name: &str, source: &str) -> naga::Module {
 
 fn validate(name: &str, source: &str) -> naga::Module {
     let module = parse(name, source);
-    Validator::new(ValidationFlags::all(), Capabilities::empty())
+    Validator::new(ValidationFlags::all(), CAPABILITIES)
         .validate(&module)
         .unwrap_or_else(|e| {
             panic!(
@@ -50,7 +55,7 @@ fn validation_rejects_a_broken_shader() {
     let module = naga::front::wgsl::parse_str(&broken);
     let invalid = match module {
         Err(_) => true,
-        Ok(m) => Validator::new(ValidationFlags::all(), Capabilities::empty())
+        Ok(m) => Validator::new(ValidationFlags::all(), CAPABILITIES)
             .validate(&m)
             .is_err(),
     };
@@ -182,7 +187,7 @@ struct Reachable {
 
 fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)]) -> Reachable {
     let module = validate("specialized", source);
-    let info = Validator::new(ValidationFlags::all(), Capabilities::empty())
+    let info = Validator::new(ValidationFlags::all(), CAPABILITIES)
         .validate(&module)
         .unwrap();
     let constants: naga::back::PipelineConstants =

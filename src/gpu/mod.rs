@@ -31,6 +31,8 @@ use crate::shaders;
 
 /// Bytes per point in each of the position, normal and color buffers (one vec4).
 const POINT_BYTES: u64 = 16;
+/// A vertex normal as three f16 and a pad.
+const F16_NORMAL_BYTES: u64 = 8;
 /// Upper bound on points per chunk. 4 Mi points is 64 MiB per buffer: large enough
 /// that per-chunk overhead is negligible, small enough to bound staging memory.
 pub const DEFAULT_MAX_CHUNK_POINTS: usize = 1 << 22;
@@ -40,7 +42,8 @@ pub struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
-    vertex_layout: wgpu::BindGroupLayout,
+    /// Indexed by `f16_vertex_normals` (0: f32 normals, 1: f16).
+    vertex_layouts: [wgpu::BindGroupLayout; 2],
     texel_layouts: [wgpu::BindGroupLayout; 2],
     /// Pipelines built on first use and reused, with the time building took.
     pipelines: Mutex<HashMap<PipelineKey, Built>>,
@@ -157,16 +160,18 @@ impl Gpu {
 
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let [params, lights, uniform_lights] = scene_entries();
-        let vertex_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("lightbench vertex"),
-            entries: &[
-                params,
-                lights,
-                uniform_lights,
-                storage_entry(2, true, POINT_BYTES as usize),
-                storage_entry(3, true, POINT_BYTES as usize),
-                storage_entry(4, false, POINT_BYTES as usize),
-            ],
+        let vertex_layouts = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench vertex"),
+                entries: &[
+                    params,
+                    lights,
+                    uniform_lights,
+                    storage_entry(2, true, POINT_BYTES as usize),
+                    storage_entry(3, true, normal_bytes as usize),
+                    storage_entry(4, false, POINT_BYTES as usize),
+                ],
+            })
         });
         let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
             .map(|output| texel::bind_group_layout(&device, output));
@@ -180,7 +185,7 @@ impl Gpu {
             device,
             queue,
             info,
-            vertex_layout,
+            vertex_layouts,
             texel_layouts,
             pipelines: Mutex::new(HashMap::new()),
             fault,
@@ -211,9 +216,13 @@ impl Gpu {
         }
         let (layout, label, source, entry, features, side, numerics) = match key {
             PipelineKey::Vertex(f, numerics) => (
-                &self.vertex_layout,
+                &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
                 "vertex.wgsl",
-                shaders::VERTEX,
+                if numerics.f16_vertex_normals() {
+                    shaders::VERTEX_F16_NORMALS
+                } else {
+                    shaders::VERTEX
+                },
                 shaders::VERTEX_ENTRY,
                 f,
                 None,

@@ -77,7 +77,16 @@ impl Gpu {
                     )
                 };
                 let positions = storage("positions", &points.positions[start..end]);
-                let normals = storage("normals", &points.normals[start..end]);
+                let normals = if variant.numerics.f16_vertex_normals() {
+                    let packed = f16_normals(&points.normals[start..end]);
+                    self.filled_buffer(
+                        "normals (f16)",
+                        bytemuck::cast_slice(&packed),
+                        wgpu::BufferUsages::STORAGE,
+                    )
+                } else {
+                    storage("normals", &points.normals[start..end])
+                };
                 let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("colors"),
                     size: (end - start) as u64 * POINT_BYTES,
@@ -87,7 +96,8 @@ impl Gpu {
                 let [b0, b1, b5] = scene_bindings(&scene_buffers);
                 let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("lightbench vertex"),
-                    layout: &self.vertex_layout,
+                    layout: &self.vertex_layouts
+                        [usize::from(variant.numerics.f16_vertex_normals())],
                     entries: &[
                         b0,
                         b1,
@@ -125,6 +135,15 @@ impl Gpu {
             })
         })
     }
+}
+
+/// Normals as pack2x16float pairs: (x, y) and (z, 0), as vertex_normals_f16.wgsl reads them.
+fn f16_normals(normals: &[[f32; 4]]) -> Vec<[u32; 2]> {
+    let h = |x: f32| u32::from(half::f16::from_f32(x).to_bits());
+    normals
+        .iter()
+        .map(|n| [h(n[0]) | h(n[1]) << 16, h(n[2])])
+        .collect()
 }
 
 struct Chunk {
