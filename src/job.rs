@@ -134,6 +134,8 @@ pub struct MainJobReport {
     pub numerics: Vec<NumericsRow>,
     /// Accumulation error against f64 by light count.
     pub accumulation: Vec<crate::validate::AccumulationRow>,
+    /// Error at large world offsets, without and with rebasing.
+    pub rebase: Vec<crate::rebase::RebaseRow>,
     pub sample_points: usize,
     pub render: RenderReport,
 }
@@ -452,6 +454,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         .collect();
     let accumulation =
         crate::validate::accumulation_study(gpu, &crate::validate::ACCUMULATION_LIGHTS)?;
+    let rebase = crate::rebase::rebase_study(gpu, &crate::rebase::REBASE_OFFSETS)?;
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
         ..vertex
@@ -470,6 +473,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         default_scene,
         numerics,
         accumulation,
+        rebase,
         sample_points: sample.points.len(),
         render,
         options,
@@ -785,6 +789,27 @@ impl fmt::Display for MainJobReport {
                 opt_e(r.gpu.map(|g| g[0])),
                 opt_e(r.gpu.map(|g| g[1])),
                 r.naive_bound
+            )?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Large world coordinates (a point light 0.5 from 256 points, the scene moved by the offset in x and y), max relative error vs f64: rounded to f32 in world coordinates, and rebased to the camera in f64 first (`eval --rebase camera`)"
+        )?;
+        writeln!(
+            f,
+            "  {:>8} {:>11} {:>11} {:>11} {:>11}",
+            "offset", "cpu world", "cpu rebased", "gpu world", "gpu rebased"
+        )?;
+        for r in &self.rebase {
+            writeln!(
+                f,
+                "  {:>8.0e} {:>11.2e} {:>11.2e} {:>11} {:>11}",
+                r.offset,
+                r.cpu[0],
+                r.cpu[1],
+                opt_e(r.gpu.map(|g| g[0])),
+                opt_e(r.gpu.map(|g| g[1])),
             )?;
         }
         let r = &self.render;

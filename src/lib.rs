@@ -41,6 +41,7 @@ pub mod model;
 pub mod output;
 pub mod plot;
 pub mod points;
+pub mod rebase;
 pub mod reference;
 pub mod render;
 pub mod scene;

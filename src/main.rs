@@ -14,6 +14,7 @@ use lightbench::image::{write_png, ErrorMap};
 use lightbench::job::{run_main_job, MainJobOptions};
 use lightbench::model::PackedScene;
 use lightbench::output::{check_writable, write_atomically, write_colors_csv, CsvFloat};
+use lightbench::rebase::{load_rebased, Origin};
 use lightbench::render::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
 use lightbench::validate::ValidateOptions;
 use lightbench::{cpu, reference, Error, Gpu, Points, Scene};
@@ -138,6 +139,11 @@ struct EvalArgs {
     /// G-buffer of --width texels a row, evaluated by the per-texel kernel.
     #[arg(long, value_enum, default_value_t = Domain::Vertex)]
     domain: Domain,
+    /// Subtract a local origin in f64 from every position (scene and points) before
+    /// rounding to f32: for coordinates far from 0, where f32 spacing (1/16 at 1e6)
+    /// would move the inputs.
+    #[arg(long, value_enum, default_value_t = RebaseArg::None)]
+    rebase: RebaseArg,
     /// G-buffer width for --domain texel.
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=65536))]
     width: u32,
@@ -198,6 +204,16 @@ enum Backend {
 enum KernelArg {
     Uber,
     Specialized,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum RebaseArg {
+    /// World coordinates as given.
+    None,
+    /// Relative to the camera position written in the scene.
+    Camera,
+    /// Relative to the mean of the points' positions.
+    Centroid,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -291,8 +307,22 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         check_writable(out)?;
     }
     let texel_options = args.texel.options();
-    let scene = Scene::from_file(&args.scene)?;
-    let points = Points::from_csv_file(&args.points)?;
+    let origin = match args.rebase {
+        RebaseArg::None => None,
+        RebaseArg::Camera => Some(Origin::Camera),
+        RebaseArg::Centroid => Some(Origin::Centroid),
+    };
+    let (scene, points) = match origin {
+        None => (
+            Scene::from_file(&args.scene)?,
+            Points::from_csv_file(&args.points)?,
+        ),
+        Some(origin) => {
+            let (scene, points, o) = load_rebased(&args.scene, &args.points, origin)?;
+            eprintln!("lightbench: positions rebased to the origin {o:?}");
+            (scene, points)
+        }
+    };
     let gpu = gpu_for(args.backend)?;
     let ev = evaluator(args.backend, gpu.as_ref());
     let colors = match (args.domain, ev) {

@@ -77,63 +77,125 @@ impl Points {
     /// Reads points CSV (`x,y,z,nx,ny,nz` header, one point per row); `file` names
     /// the source in errors. Blank lines are skipped; values are rounded to f32 and
     /// must be finite.
-    pub fn from_csv(mut reader: impl BufRead, file: &str) -> Result<Points> {
+    pub fn from_csv(reader: impl BufRead, file: &str) -> Result<Points> {
         let mut points = Points::default();
-        let mut line = String::new();
-        let mut number = 0usize;
-        let mut seen_header = false;
-        loop {
-            line.clear();
-            number += 1;
-            let read = reader.read_line(&mut line).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::InvalidData {
-                    Error::input(file, format!("line {number}"), "not valid UTF-8")
-                } else {
-                    Error::io(file, e)
-                }
-            })?;
-            if read == 0 {
-                break;
-            }
-            let mut text = line.trim_end_matches(['\n', '\r']);
-            if number == 1 {
-                text = text.strip_prefix('\u{feff}').unwrap_or(text);
-            }
-            if text.trim().is_empty() {
-                continue;
-            }
-            if !seen_header {
-                let fields: Vec<&str> = text.split(',').map(str::trim).collect();
-                if fields != FIELDS {
-                    return Err(Error::input(
-                        file,
-                        format!("line {number}"),
-                        format!(
-                            "expected the header `{POINTS_HEADER}`, found `{}`",
-                            clip(text, 60)
-                        ),
-                    ));
-                }
-                seen_header = true;
-                continue;
-            }
-            let row = parse_row(text)
-                .map_err(|message| Error::input(file, format!("line {number}"), message))?;
+        read_rows::<f32>(reader, file, |row| {
             points.push([row[0], row[1], row[2]], [row[3], row[4], row[5]]);
-        }
-        if !seen_header {
-            return Err(Error::input(
-                file,
-                "",
-                format!("empty file (expected the header `{POINTS_HEADER}`)"),
-            ));
+        })?;
+        Ok(points)
+    }
+
+    /// Reads a points CSV file keeping the positions in f64 (for rebasing before
+    /// they are rounded to f32): one `[x, y, z, nx, ny, nz]` per point.
+    pub fn world_rows_from_csv_file(path: &Path) -> Result<Vec<[f64; 6]>> {
+        let label = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
+        let mut rows = Vec::new();
+        read_rows::<f64>(std::io::BufReader::new(file), &label, |r| rows.push(r))?;
+        Ok(rows)
+    }
+
+    /// Points from f64 rows with `origin` subtracted in f64 first, then rounded to
+    /// f32; `file` names the source in errors (a position still beyond f32's range).
+    pub fn from_world_rows(rows: &[[f64; 6]], origin: [f64; 3], file: &str) -> Result<Points> {
+        let mut points = Points::with_capacity(rows.len());
+        for (i, r) in rows.iter().enumerate() {
+            let p = [0, 1, 2].map(|c| (r[c] - origin[c]) as f32);
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(Error::input(
+                    file,
+                    format!("point {}", i + 1),
+                    "the position relative to the origin is beyond f32's range",
+                ));
+            }
+            points.push(p, [r[3] as f32, r[4] as f32, r[5] as f32]);
         }
         Ok(points)
     }
 }
 
-fn parse_row(text: &str) -> std::result::Result<[f32; 6], String> {
-    let mut row = [0f32; 6];
+/// Reads the CSV's rows as `T` (f32: rounded once from the decimal; f64 for world
+/// positions), handing each to `row`.
+fn read_rows<T: CsvValue>(
+    mut reader: impl BufRead,
+    file: &str,
+    mut row: impl FnMut([T; 6]),
+) -> Result<()> {
+    let mut line = String::new();
+    let mut number = 0usize;
+    let mut seen_header = false;
+    loop {
+        line.clear();
+        number += 1;
+        let read = reader.read_line(&mut line).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::InvalidData {
+                Error::input(file, format!("line {number}"), "not valid UTF-8")
+            } else {
+                Error::io(file, e)
+            }
+        })?;
+        if read == 0 {
+            break;
+        }
+        let mut text = line.trim_end_matches(['\n', '\r']);
+        if number == 1 {
+            text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        }
+        if text.trim().is_empty() {
+            continue;
+        }
+        if !seen_header {
+            let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+            if fields != FIELDS {
+                return Err(Error::input(
+                    file,
+                    format!("line {number}"),
+                    format!(
+                        "expected the header `{POINTS_HEADER}`, found `{}`",
+                        clip(text, 60)
+                    ),
+                ));
+            }
+            seen_header = true;
+            continue;
+        }
+        let values = parse_row::<T>(text)
+            .map_err(|message| Error::input(file, format!("line {number}"), message))?;
+        row(values);
+    }
+    if !seen_header {
+        return Err(Error::input(
+            file,
+            "",
+            format!("empty file (expected the header `{POINTS_HEADER}`)"),
+        ));
+    }
+    Ok(())
+}
+
+/// A CSV number type: parsed straight from the decimal text.
+trait CsvValue: std::str::FromStr + Copy + Default {
+    fn is_finite(self) -> bool;
+    /// What "finite" means, for the error message.
+    const RANGE: &'static str;
+}
+
+impl CsvValue for f32 {
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    const RANGE: &'static str = "in f32 (magnitude must be <= 3.4028235e38)";
+}
+
+impl CsvValue for f64 {
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    const RANGE: &'static str = "in f64";
+}
+
+fn parse_row<T: CsvValue>(text: &str) -> std::result::Result<[T; 6], String> {
+    let mut row = [T::default(); 6];
     let mut fields = text.split(',');
     for (i, name) in FIELDS.iter().enumerate() {
         let Some(raw) = fields.next() else {
@@ -143,15 +205,15 @@ fn parse_row(text: &str) -> std::result::Result<[f32; 6], String> {
             ));
         };
         let raw = raw.trim();
-        // Parsed straight to f32, so the decimal value is rounded once.
-        let v: f32 = raw
+        // Parsed straight to T, so the decimal value is rounded once.
+        let v: T = raw
             .parse()
             .map_err(|_| format!("{name}: `{}` is not a number", clip(raw, 60)))?;
         if !v.is_finite() {
             return Err(format!(
-                "{name}: `{}` is not finite in f32 (magnitude must be <= {:e})",
+                "{name}: `{}` is not finite {}",
                 clip(raw, 60),
-                f32::MAX
+                T::RANGE
             ));
         }
         row[i] = v;

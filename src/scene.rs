@@ -197,6 +197,75 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// As [`Scene::from_json`], with `origin` subtracted in f64 from every position
+    /// (camera, look_at, point and spot light positions) before the values are
+    /// rounded to f32: a scene far from the origin keeps its local precision.
+    pub fn from_json_relative_to(text: &str, file: &str, origin: [f64; 3]) -> Result<Scene> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let mut value: Value =
+            serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
+        shift_positions(&mut value, origin);
+        parse_scene(&value).map_err(|e| Error::input(file, e.path, e.message))
+    }
+
+    /// The camera position as written, in f64 (the origin of camera-relative
+    /// rebasing); `[0, 0, 0]` when absent or malformed (parsing reports the latter).
+    pub fn camera_in_json(text: &str) -> [f64; 3] {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        serde_json::from_str::<Value>(text)
+            .ok()
+            .and_then(|v| numbers3(v.get("camera")?))
+            .unwrap_or([0.0; 3])
+    }
+}
+
+fn numbers3(v: &Value) -> Option<[f64; 3]> {
+    let a = v.as_array()?;
+    if a.len() < 3 {
+        return None;
+    }
+    Some([a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?])
+}
+
+/// Subtracts `origin` from the position fields that are well-formed; anything else
+/// is left for `parse_scene` to report.
+fn shift_positions(value: &mut Value, origin: [f64; 3]) {
+    let shift = |v: &mut Value| {
+        let Some(items) = v.as_array_mut() else {
+            return;
+        };
+        if items.len() < 3 || items.iter().take(3).any(|x| !x.is_number()) {
+            return;
+        }
+        for (c, item) in items.iter_mut().take(3).enumerate() {
+            let x = item.as_f64().unwrap_or(0.0) - origin[c];
+            if let Some(n) = serde_json::Number::from_f64(x) {
+                *item = Value::Number(n);
+            }
+        }
+    };
+    let Some(root) = value.as_object_mut() else {
+        return;
+    };
+    for key in ["camera", "look_at"] {
+        if let Some(v) = root.get_mut(key) {
+            shift(v);
+        }
+    }
+    if let Some(Value::Array(lights)) = root.get_mut("lights") {
+        for light in lights {
+            let positioned = matches!(
+                light.get("kind").and_then(Value::as_str),
+                Some("point" | "spot")
+            );
+            if let (true, Some(p)) = (positioned, light.get_mut("position")) {
+                shift(p);
+            }
+        }
+    }
+}
+
 fn json_syntax_error(file: &str, e: &serde_json::Error) -> Error {
     // serde_json appends " at line L column C"; move the position to the front.
     let text = e.to_string();

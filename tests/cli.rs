@@ -742,3 +742,66 @@ fn validate_checks_a_users_scene_with_its_edge_cases() {
     assert!(stderr(&o).contains("bad.json: lights[0]"), "{}", stderr(&o));
     assert!(!json.exists());
 }
+
+#[test]
+fn eval_rebase_keeps_local_precision_at_1e6() {
+    let f = Files::new();
+    let world = |o: f64| {
+        format!(
+            r#"{{"camera": [{}, 0, 2], "material": {{"specular": [0.5, 0.5, 0.5]}}, "gamma": "none",
+                "lights": [{{"kind": "point", "position": [{}, 0, 0.4],
+                             "attenuation": {{"constant": 1, "linear": 0.1}}}}]}}"#,
+            o + 0.05,
+            o + 0.3
+        )
+    };
+    let points = |o: f64| {
+        let mut t = String::from("x,y,z,nx,ny,nz\n");
+        for i in 0..8 {
+            t.push_str(&format!("{},0.013,0,0.1,0,1\n", o + 0.0123 * f64::from(i)));
+        }
+        t
+    };
+    let scene = f.write("world.json", &world(1e6));
+    let pts = f.write("world.csv", &points(1e6));
+    let out = f.path("out.csv");
+    let o = eval(
+        &scene,
+        &pts,
+        &["--backend", "cpu", "--rebase", "camera", "--out", s(&out)],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got = read_colors(&std::fs::read_to_string(&out).unwrap());
+    // The truth: the same scene at the origin, where f32 holds every input closely.
+    let local = Scene::from_json(&world(0.0), "local").unwrap();
+    let local_points = Points::from_csv(points(0.0).as_bytes(), "local").unwrap();
+    let truth = reference::evaluate(&local, &local_points);
+    let err = |c: &[[f64; 3]]| {
+        c.iter()
+            .zip(&truth)
+            .flat_map(|(a, b)| (0..3).map(move |i| (a[i] - b[i]).abs() / b[i]))
+            .fold(0.0, f64::max)
+    };
+    assert!(err(&got) < 1e-5, "rebased error {}", err(&got));
+    // Without rebasing, rounding the inputs at 1e6 to f32 moves the light.
+    let o = eval(&scene, &pts, &["--backend", "cpu", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let world_err = err(&read_colors(&std::fs::read_to_string(&out).unwrap()));
+    assert!(world_err > 1e-3, "world error {world_err}");
+    // Centroid-relative works too, and bad points are still bad input.
+    let o = eval(
+        &scene,
+        &pts,
+        &["--backend", "cpu", "--rebase", "centroid", "--out", s(&out)],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(err(&read_colors(&std::fs::read_to_string(&out).unwrap())) < 1e-5);
+    let bad = f.write("bad.csv", "x,y,z,nx,ny,nz\n1,2,x,0,0,1\n");
+    let o = eval(&scene, &bad, &["--backend", "cpu", "--rebase", "camera"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("bad.csv: line 2: z: `x` is not a number"),
+        "{}",
+        stderr(&o)
+    );
+}
