@@ -183,6 +183,8 @@ fn shared_constants_match_naga() {
 struct Reachable {
     functions: std::collections::BTreeSet<String>,
     pow: bool,
+    /// Every math builtin evaluated, by naga's name (`Acos`, `Exp2`, ...).
+    math: std::collections::BTreeSet<String>,
 }
 
 fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)]) -> Reachable {
@@ -203,6 +205,7 @@ fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)
     let mut r = Reachable {
         functions: Default::default(),
         pow: false,
+        math: Default::default(),
     };
     let ep = module
         .entry_points
@@ -230,20 +233,20 @@ fn const_bool(
     }
 }
 
-fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut Reachable) {
+/// Walks the live statements of `block`; returns whether it certainly returns
+/// (so statements after it are dead, as after `if (NUMERICS == ...) { return ...; }`).
+fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut Reachable) -> bool {
     use naga::Statement as S;
     for statement in block.iter() {
-        match statement {
+        let returns = match statement {
             S::Emit(range) => {
                 for e in range.clone() {
-                    if let naga::Expression::Math {
-                        fun: naga::MathFunction::Pow,
-                        ..
-                    } = f.expressions[e]
-                    {
-                        r.pow = true;
+                    if let naga::Expression::Math { fun, .. } = f.expressions[e] {
+                        r.pow |= fun == naga::MathFunction::Pow;
+                        r.math.insert(format!("{fun:?}"));
                     }
                 }
+                false
             }
             S::Call { function, .. } => {
                 let callee = &module.functions[*function];
@@ -251,6 +254,7 @@ fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut 
                 if r.functions.insert(name) {
                     walk(module, callee, &callee.body, r);
                 }
+                false
             }
             S::If {
                 condition,
@@ -260,8 +264,9 @@ fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut 
                 Some(true) => walk(module, f, accept, r),
                 Some(false) => walk(module, f, reject, r),
                 None => {
-                    walk(module, f, accept, r);
-                    walk(module, f, reject, r);
+                    let a = walk(module, f, accept, r);
+                    let b = walk(module, f, reject, r);
+                    a && b
                 }
             },
             S::Block(b) => walk(module, f, b, r),
@@ -270,15 +275,22 @@ fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut 
             } => {
                 walk(module, f, body, r);
                 walk(module, f, continuing, r);
+                false
             }
             S::Switch { cases, .. } => {
                 for case in cases {
                     walk(module, f, &case.body, r);
                 }
+                false
             }
-            _ => {}
+            S::Return { .. } | S::Kill => true,
+            _ => false,
+        };
+        if returns {
+            return true;
         }
     }
+    false
 }
 
 fn specialized(json: &str) -> Reachable {
@@ -364,4 +376,50 @@ fn every_override_the_rust_side_sets_exists_in_every_kernel() {
             );
         }
     }
+}
+
+#[test]
+fn each_numerics_variant_compiles_only_its_own_formulas() {
+    let scene = lightbench::Scene::from_json(
+        r#"{"material":{"specular":[1,1,1]},
+            "lights":[{"kind":"spot","position":[0,1,0],"direction":[0,-1,0],"outer_deg":30,"inner_deg":20}]}"#,
+        "test.json",
+    )
+    .unwrap();
+    let features = lightbench::features::Features::of(&scene);
+    let variant = |n: lightbench::features::Numerics| {
+        let mut o = features.overrides();
+        o.push(("NUMERICS", f64::from(n.code())));
+        let source = if n.f16_vertex_normals() {
+            shaders::VERTEX_F16_NORMALS
+        } else {
+            shaders::VERTEX
+        };
+        reachable_after_overrides(source, shaders::VERTEX_ENTRY, &o)
+    };
+    use lightbench::features::Numerics;
+    // Precise: cosines precomputed on the cpu, no acos; pow for specular and gamma.
+    let precise = variant(Numerics::Precise);
+    assert!(!precise.math.contains("Acos"), "{:?}", precise.math);
+    assert!(precise.pow && precise.math.contains("Frexp"));
+    // Lecture: the angle through acos and degrees.
+    let lecture = variant(Numerics::Lecture);
+    assert!(
+        lecture.math.contains("Acos") && lecture.math.contains("Degrees"),
+        "{:?}",
+        lecture.math
+    );
+    assert!(
+        !lecture.math.contains("Frexp"),
+        "no scaling in the lecture's length: {:?}",
+        lecture.math
+    );
+    // Fast: exp2/log2 and the gamma polynomial, no pow builtin, no scaling.
+    let fast = variant(Numerics::Fast);
+    assert!(!fast.pow, "{:?}", fast.math);
+    assert!(fast.math.contains("Exp2") && fast.math.contains("Log2"));
+    assert!(fast.functions.contains("poly_pow") && !fast.functions.contains("safe_normalize"));
+    // Compensated: precise plus the correction's select; the others do not have it.
+    let compensated = variant(Numerics::Compensated);
+    assert!(compensated.functions.contains("sum_add"));
 }
