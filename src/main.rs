@@ -104,7 +104,7 @@ enum NumericsArg {
     Precise,
     /// The lecture's formulas as written (length, acos/degrees cone test).
     Lecture,
-    /// inverseSqrt, one division, exp2/log2 powers, polynomial gamma.
+    /// inverseSqrt, one division, exp2/log2 powers, polynomial gamma, f16 vertex normals.
     Fast,
     /// Precise with a compensated (Kahan) sum over lights.
     Compensated,
