@@ -25,6 +25,10 @@ pub enum Error {
     /// The device reported an error (validation, out of memory, device lost).
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// A measured result failed its check against the derived bound (a timed kernel
+    /// that computes the wrong thing fails loudly instead of winning).
+    #[error("result check failed: {0}")]
+    Check(String),
 }
 
 impl Error {

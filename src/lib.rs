@@ -27,6 +27,7 @@
 //! ```
 
 pub mod accuracy;
+pub mod bench;
 pub mod bounds;
 pub mod builtin;
 pub mod cpu;

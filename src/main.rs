@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use lightbench::bench::{run_bench, BenchBackend, BenchOptions};
 use lightbench::features::{Kernel, Numerics, Variant};
 use lightbench::gbuffer::{check_size, GBuffer};
 use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
@@ -60,6 +61,32 @@ enum Command {
     /// WGSL accuracy rules, on the built-in extreme-case suite (and a scene of yours).
     /// Exit code 0 when every result is within its bound, 1 when one is not.
     Validate(ValidateArgs),
+    /// Time one configuration (scene, points, backend, kernel): kernel and wall time,
+    /// upload and readback, vertex-lights per second, and the error of a checked sample.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Scene file (JSON) [default: the built-in scene].
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// A vertex count (points of the procedural torus) or a points CSV file.
+    #[arg(long, default_value = "1048576")]
+    points: String,
+    /// [default: gpu when an adapter exists, else cpu]
+    #[arg(long, value_enum)]
+    backend: Option<ValidateBackend>,
+    #[arg(long, value_enum, default_value_t = KernelArg::Specialized)]
+    kernel: KernelArg,
+    #[arg(long, value_enum, default_value_t = NumericsArg::Precise)]
+    numerics: NumericsArg,
+    /// Timed runs after one warm-up (the median is reported).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    runs: u64,
+    /// Also write the result as one JSON object (times in seconds, throughputs per second).
+    #[arg(long)]
+    json: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -483,6 +510,56 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn bench(args: &BenchArgs) -> anyhow::Result<()> {
+    if let Some(json) = &args.json {
+        check_writable(json)?;
+    }
+    let (scene, label) = match &args.scene {
+        Some(path) => (Scene::from_file(path)?, path.display().to_string()),
+        None => (lightbench::builtin::default_scene(), "built-in".to_string()),
+    };
+    let points = if !args.points.is_empty() && args.points.bytes().all(|b| b.is_ascii_digit()) {
+        match args.points.parse::<usize>() {
+            Ok(n) if (1..=1 << 26).contains(&n) => lightbench::builtin::torus(n),
+            _ => {
+                return Err(Error::Input(lightbench::InputError {
+                    file: "command line".into(),
+                    location: "--points".into(),
+                    message: format!("{} is not a vertex count in 1..=67108864", args.points),
+                })
+                .into())
+            }
+        }
+    } else {
+        Points::from_csv_file(args.points.as_ref())?
+    };
+    let gpu = match args.backend {
+        Some(ValidateBackend::Gpu) => Some(Gpu::new()?),
+        Some(ValidateBackend::Cpu) => None,
+        None => gpu_or_notice(),
+    };
+    let backend = if gpu.is_some() {
+        BenchBackend::Gpu
+    } else {
+        BenchBackend::Cpu
+    };
+    let options = BenchOptions {
+        variant: Variant::new(args.kernel.kernel(), args.numerics.numerics()),
+        runs: args.runs as usize,
+        ..BenchOptions::default()
+    };
+    let result = run_bench(&scene, &label, &points, backend, gpu.as_ref(), &options)?;
+    print!("{result}");
+    if let Some(json) = &args.json {
+        write_atomically(json, |w| {
+            serde_json::to_writer_pretty(&mut *w, &result).map_err(std::io::Error::other)?;
+            w.write_all(b"\n")
+        })?;
+        println!("wrote {}", json.display());
+    }
+    Ok(())
+}
+
 fn main_job(args: &MainArgs) -> anyhow::Result<()> {
     check_writable(&args.png)?;
     check_writable(&args.svg)?;
@@ -505,6 +582,7 @@ fn main() -> ExitCode {
         Some(Command::Eval(args)) => eval(args),
         Some(Command::Render(args)) => render(args),
         Some(Command::Validate(args)) => validate(args),
+        Some(Command::Bench(args)) => bench(args),
         None => main_job(&cli.main),
     };
     match result {

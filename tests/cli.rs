@@ -805,3 +805,59 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
         stderr(&o)
     );
 }
+
+#[test]
+fn bench_json_fields_are_consistent_on_every_backend() {
+    let f = Files::new();
+    let mut backends = vec!["cpu"];
+    if common::gpu("bench --backend gpu").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let json = f.path(&format!("{backend}.json"));
+        let o = lightbench(&[
+            "bench",
+            "--points",
+            "20000",
+            "--runs",
+            "3",
+            "--backend",
+            backend,
+            "--json",
+            s(&json),
+        ]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{out}\n{}", stderr(&o));
+        assert!(out.contains("M vertex-lights/s"), "{out}");
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let num = |k: &str| {
+            r[k].as_f64()
+                .unwrap_or_else(|| panic!("{backend}: no {k}: {r}"))
+        };
+        let kernel = |k: &str| r["kernel_seconds"][k].as_f64().unwrap();
+        assert_eq!(r["backend"], backend);
+        assert_eq!(num("points"), 20000.0);
+        assert_eq!(num("lights"), 4.0);
+        assert!(kernel("min") <= kernel("median") && kernel("median") <= kernel("max"));
+        // Throughput is the work over the median kernel time.
+        let expected = num("points") * num("lights") / kernel("median");
+        assert!(
+            (num("vertex_lights_per_second") / expected - 1.0).abs() < 1e-9,
+            "{r}"
+        );
+        assert!(num("max_abs_error") < 1e-4 && num("sampled_points") > 100.0);
+        if backend == "gpu" {
+            for k in [
+                "upload_seconds",
+                "readback_seconds",
+                "first_dispatch_seconds",
+            ] {
+                assert!(num(k) > 0.0, "{k}: {r}");
+            }
+        }
+    }
+    // A bad vertex count is bad input.
+    let o = lightbench(&["bench", "--points", "0", "--backend", "cpu"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

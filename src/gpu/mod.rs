@@ -52,6 +52,27 @@ pub struct Gpu {
     max_chunk_points: usize,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
     loop_budget: std::sync::OnceLock<Option<u32>>,
+    /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
+    timestamps: Option<Timestamps>,
+}
+
+/// A two-entry timestamp query set and the buffers its ticks are read through.
+struct Timestamps {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    /// Nanoseconds per tick.
+    period_ns: f64,
+}
+
+/// How long one timed pass took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassTime {
+    /// Submit → completion on the host.
+    pub wall: Duration,
+    /// Between the pass's begin and end timestamps, when the device has timestamp
+    /// queries (on a CPU device such as llvmpipe they read the host clock too).
+    pub device: Option<Duration>,
 }
 
 impl std::fmt::Debug for Gpu {
@@ -125,6 +146,8 @@ impl Gpu {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("lightbench"),
             required_limits: adapter.limits(),
+            // Timestamp queries where the adapter has them: device-side kernel time.
+            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
             memory_hints: wgpu::MemoryHints::Performance,
             ..Default::default()
         }))
@@ -181,6 +204,29 @@ impl Gpu {
                 one_line(&e.to_string())
             )));
         }
+        let timestamps = device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| Timestamps {
+                set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("pass timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp resolve"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                readback: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp readback"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                period_ns: f64::from(queue.get_timestamp_period()),
+            });
         let gpu = Gpu {
             device,
             queue,
@@ -191,6 +237,7 @@ impl Gpu {
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
             loop_budget: std::sync::OnceLock::new(),
+            timestamps,
         };
         gpu.check_fault()?;
         Ok(gpu)
@@ -432,13 +479,38 @@ impl Gpu {
         pipeline: &wgpu::ComputePipeline,
         dispatches: impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))>,
     ) -> Result<Duration> {
+        Ok(self
+            .run_pass_timed(label, pipeline, dispatches, false)?
+            .wall)
+    }
+
+    /// Whether passes can be timed on the device (`TIMESTAMP_QUERY`).
+    pub fn has_timestamps(&self) -> bool {
+        self.timestamps.is_some()
+    }
+
+    /// As `run_pass`; with `timed` and a device that has timestamp queries, the pass
+    /// also records begin and end timestamps, read back after completion (outside
+    /// the wall time).
+    fn run_pass_timed<'a>(
+        &self,
+        label: &str,
+        pipeline: &wgpu::ComputePipeline,
+        dispatches: impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))>,
+        timed: bool,
+    ) -> Result<PassTime> {
+        let ts = self.timestamps.as_ref().filter(|_| timed);
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(label),
-                timestamp_writes: None,
+                timestamp_writes: ts.map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.set,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: Some(1),
+                }),
             });
             pass.set_pipeline(pipeline);
             for (bind_group, (x, y)) in dispatches {
@@ -446,7 +518,29 @@ impl Gpu {
                 pass.dispatch_workgroups(x, y, 1);
             }
         }
-        self.submit_and_wait(label, encoder.finish())
+        if let Some(t) = ts {
+            encoder.resolve_query_set(&t.set, 0..2, &t.resolve, 0);
+            encoder.copy_buffer_to_buffer(&t.resolve, 0, &t.readback, 0, 16);
+        }
+        let wall = self.submit_and_wait(label, encoder.finish())?;
+        let device = match ts {
+            Some(t) => {
+                let mut ticks = [0u64; 2];
+                self.read_mapped(&t.readback, 16, |b| {
+                    ticks.copy_from_slice(bytemuck::cast_slice(b))
+                })?;
+                let ns = ticks[1].saturating_sub(ticks[0]) as f64 * t.period_ns;
+                Some(Duration::from_secs_f64(ns * 1e-9))
+            }
+            None => None,
+        };
+        Ok(PassTime { wall, device })
+    }
+
+    /// Waits until every submitted operation (including queued buffer writes) is done.
+    pub fn wait_idle(&self) -> Result<()> {
+        self.queue.submit([]);
+        self.wait()
     }
 
     /// Maps `bytes` of a MAP_READ buffer, hands them to `read`, and unmaps.

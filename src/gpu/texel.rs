@@ -369,14 +369,24 @@ impl TexelJob<'_> {
         self.tiles.len()
     }
 
+    /// Every tile's bind group and grid.
+    fn dispatches(&self) -> impl Iterator<Item = (&wgpu::BindGroup, (u32, u32))> {
+        self.tiles
+            .iter()
+            .map(|tile| (&tile.bind_group, tile.groups))
+    }
+
     /// Runs the kernel over every tile and waits; returns submit → completion time.
     pub fn dispatch(&self) -> Result<Duration> {
-        let dispatches = self
-            .tiles
-            .iter()
-            .map(|tile| (&tile.bind_group, tile.groups));
         self.gpu
-            .run_pass("shade_texels", &self.pipeline, dispatches)
+            .run_pass("shade_texels", &self.pipeline, self.dispatches())
+    }
+
+    /// As [`TexelJob::dispatch`], also with the device's own pass time where it has
+    /// timestamp queries.
+    pub fn dispatch_timed(&self) -> Result<super::PassTime> {
+        self.gpu
+            .run_pass_timed("shade_texels", &self.pipeline, self.dispatches(), true)
     }
 
     /// Reads the image of the last dispatch back, row-major over the whole image.

@@ -185,15 +185,25 @@ impl VertexJob<'_> {
         self.chunks.len()
     }
 
+    /// Every chunk's bind group and grid.
+    fn dispatches(&self) -> impl Iterator<Item = (&wgpu::BindGroup, (u32, u32))> {
+        self.chunks
+            .iter()
+            .map(|chunk| (&chunk.bind_group, chunk.grid))
+    }
+
     /// Runs the kernel over every chunk and waits for it; returns the wall time from
     /// submit to completion (data already resident, no readback).
     pub fn dispatch(&self) -> Result<Duration> {
-        let dispatches = self
-            .chunks
-            .iter()
-            .map(|chunk| (&chunk.bind_group, chunk.grid));
         self.gpu
-            .run_pass("shade_vertices", &self.pipeline, dispatches)
+            .run_pass("shade_vertices", &self.pipeline, self.dispatches())
+    }
+
+    /// As [`VertexJob::dispatch`], also with the device's own pass time where it has
+    /// timestamp queries.
+    pub fn dispatch_timed(&self) -> Result<super::PassTime> {
+        self.gpu
+            .run_pass_timed("shade_vertices", &self.pipeline, self.dispatches(), true)
     }
 
     /// Reads the colors of the last dispatch back, in input order.

@@ -1,0 +1,345 @@
+//! `lightbench bench`: one measured configuration (scene, points, backend, kernel),
+//! timed after a warm-up, and checked: every sampled result must lie within the
+//! bound the WGSL accuracy rules give its formulas, or the run fails.
+
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::accuracy::ErrorStats;
+use crate::error::{Error, Result};
+use crate::features::Variant;
+use crate::gpu::{describe_adapter, Gpu};
+use crate::model::PackedScene;
+use crate::points::Points;
+use crate::scene::Scene;
+use crate::{cpu, reference, validate};
+
+/// Which evaluator a bench times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BenchBackend {
+    Cpu,
+    Gpu,
+}
+
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    pub variant: Variant,
+    /// Timed runs after one warm-up run (at least 1).
+    pub runs: usize,
+    /// Every `sample_step`-th point is checked against its bound and the reference.
+    pub sample_step: usize,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions {
+            variant: Variant::default(),
+            runs: 10,
+            sample_step: 128,
+        }
+    }
+}
+
+/// Median, minimum and maximum of a set of runs, in seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spread {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    fn of(mut runs: Vec<Duration>) -> Spread {
+        runs.sort();
+        let s = |d: Duration| d.as_secs_f64();
+        Spread {
+            median: s(runs[runs.len() / 2]),
+            min: s(runs[0]),
+            max: s(runs[runs.len() - 1]),
+        }
+    }
+}
+
+/// One bench run's results. Times are in seconds, throughputs per second.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchResult {
+    /// Where the scene came from.
+    pub scene: String,
+    /// What the scene uses (the specialized kernel's features).
+    pub features: String,
+    pub points: usize,
+    pub lights: usize,
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// The adapter, or the CPU's thread count.
+    pub device: String,
+    /// e.g. `specialized/precise`.
+    pub variant: String,
+    pub runs: usize,
+    /// The kernel's time per run: from timestamp queries where the device has them
+    /// (see `kernel_timer`), else the wall time.
+    pub kernel_seconds: Spread,
+    /// `timestamp-query`, `timestamp-query (host clock)` on a CPU device such as
+    /// llvmpipe, or `wall`.
+    pub kernel_timer: String,
+    /// Submit → completion (gpu) or the whole call (cpu), per run.
+    pub wall_seconds: Spread,
+    /// gpu: writing the scene and points to the device, and the first dispatch
+    /// (which pays the driver's shader compilation), and reading the colors back.
+    pub upload_seconds: Option<f64>,
+    pub first_dispatch_seconds: Option<f64>,
+    pub readback_seconds: Option<f64>,
+    /// gpu: pipeline creation, when this run built the pipeline.
+    pub pipeline_seconds: Option<f64>,
+    /// points × lights / median kernel time.
+    pub vertex_lights_per_second: f64,
+    /// points / median kernel time.
+    pub points_per_second: f64,
+    /// Points checked against their bounds and the reference.
+    pub sampled_points: usize,
+    pub max_abs_error: f64,
+    pub max_rel_error: f64,
+}
+
+/// Times `scene` over `points` on one backend and checks the results.
+pub fn run_bench(
+    scene: &Scene,
+    scene_label: &str,
+    points: &Points,
+    backend: BenchBackend,
+    gpu: Option<&Gpu>,
+    options: &BenchOptions,
+) -> Result<BenchResult> {
+    let runs = options.runs.max(1);
+    let v = options.variant;
+    let packed = PackedScene::new(scene);
+    let mut result = BenchResult {
+        scene: scene_label.to_string(),
+        features: packed.features.describe(),
+        points: points.len(),
+        lights: scene.lights.len(),
+        backend: String::new(),
+        device: String::new(),
+        variant: v.name(),
+        runs,
+        kernel_seconds: Spread {
+            median: 0.0,
+            min: 0.0,
+            max: 0.0,
+        },
+        kernel_timer: "wall".into(),
+        wall_seconds: Spread {
+            median: 0.0,
+            min: 0.0,
+            max: 0.0,
+        },
+        upload_seconds: None,
+        first_dispatch_seconds: None,
+        readback_seconds: None,
+        pipeline_seconds: None,
+        vertex_lights_per_second: 0.0,
+        points_per_second: 0.0,
+        sampled_points: 0,
+        max_abs_error: 0.0,
+        max_rel_error: 0.0,
+    };
+    let colors = match (backend, gpu) {
+        (BenchBackend::Cpu, _) => {
+            result.backend = "cpu".into();
+            result.device = format!("{} rayon threads", rayon::current_num_threads());
+            let _warm = cpu::evaluate_packed(&packed, points, v);
+            let mut times = Vec::with_capacity(runs);
+            let mut out = Vec::new();
+            for _ in 0..runs {
+                let start = Instant::now();
+                out = cpu::evaluate_packed(&packed, points, v);
+                times.push(start.elapsed());
+            }
+            result.wall_seconds = Spread::of(times);
+            result.kernel_seconds = result.wall_seconds;
+            out
+        }
+        (BenchBackend::Gpu, None) => {
+            return Err(Error::NoAdapter {
+                detail: " for the gpu bench".into(),
+            })
+        }
+        (BenchBackend::Gpu, Some(g)) => {
+            result.backend = "gpu".into();
+            result.device = describe_adapter(g.adapter_info());
+            let start = Instant::now();
+            let job = g.upload_with(scene, points, v)?;
+            g.wait_idle()?;
+            let compile = job.compile_time();
+            result.pipeline_seconds = compile.map(|c| c.as_secs_f64());
+            result.upload_seconds =
+                Some((start.elapsed().saturating_sub(compile.unwrap_or_default())).as_secs_f64());
+            result.first_dispatch_seconds = Some(job.dispatch()?.as_secs_f64());
+            let mut wall = Vec::with_capacity(runs);
+            let mut device = Vec::with_capacity(runs);
+            for _ in 0..runs {
+                let t = job.dispatch_timed()?;
+                wall.push(t.wall);
+                device.extend(t.device);
+            }
+            result.wall_seconds = Spread::of(wall);
+            if device.len() == runs {
+                result.kernel_seconds = Spread::of(device);
+                result.kernel_timer = if g.adapter_info().device_type == wgpu::DeviceType::Cpu {
+                    "timestamp-query (host clock)".into()
+                } else {
+                    "timestamp-query".into()
+                };
+            } else {
+                result.kernel_seconds = result.wall_seconds;
+            }
+            let start = Instant::now();
+            let out = job.read()?;
+            result.readback_seconds = Some(start.elapsed().as_secs_f64());
+            out
+        }
+    };
+    let t = result.kernel_seconds.median.max(1e-12);
+    result.points_per_second = points.len() as f64 / t;
+    result.vertex_lights_per_second = (points.len() * scene.lights.len()) as f64 / t;
+    let what = format!("{} {}", result.backend, result.variant);
+    let (sampled, stats) = check_sample(scene, points, &colors, v, options.sample_step, &what)?;
+    result.sampled_points = sampled;
+    result.max_abs_error = stats.max_abs;
+    result.max_rel_error = stats.max_rel;
+    Ok(result)
+}
+
+/// Checks every `step`-th of `colors` (computed by `variant` for `points`) against
+/// its derived bound, failing with the first point outside it (or NaN), and
+/// measures the sample's error against the reference; `what` names the run.
+pub fn check_sample(
+    scene: &Scene,
+    points: &Points,
+    colors: &[[f32; 3]],
+    variant: Variant,
+    step: usize,
+    what: &str,
+) -> Result<(usize, ErrorStats)> {
+    let step = step.max(1);
+    let sample = points.every(step);
+    let values: Vec<[f32; 3]> = colors.iter().step_by(step).copied().collect();
+    let bounds = validate::case_bounds(scene, &sample, variant.numerics);
+    for (i, (b, v)) in bounds.iter().zip(&values).enumerate() {
+        for (c, (iv, &x)) in b.channels.iter().zip(v).enumerate() {
+            if x.is_nan() || (iv.is_bounded() && !iv.contains(x.into())) {
+                let p = &sample.positions[i];
+                return Err(Error::Check(format!(
+                    "{what}: point {} (position {:?}) channel {c}: {x:e} is outside its bound [{:e}, {:e}]",
+                    i * step,
+                    &p[..3],
+                    iv.lo,
+                    iv.hi
+                )));
+            }
+        }
+    }
+    let stats = ErrorStats::compare(&reference::evaluate(scene, &sample), &values);
+    Ok((sample.len(), stats))
+}
+
+impl std::fmt::Display for BenchResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let ms = |s: f64| s * 1e3;
+        writeln!(
+            f,
+            "bench: {} points x {} lights ({}), {} ({}), {}",
+            self.points, self.lights, self.features, self.backend, self.device, self.variant
+        )?;
+        let k = &self.kernel_seconds;
+        writeln!(
+            f,
+            "  kernel      median {:.3} ms (min {:.3}, max {:.3}) over {} runs [{}]",
+            ms(k.median),
+            ms(k.min),
+            ms(k.max),
+            self.runs,
+            self.kernel_timer
+        )?;
+        let w = &self.wall_seconds;
+        writeln!(
+            f,
+            "  wall        median {:.3} ms (min {:.3}, max {:.3})",
+            ms(w.median),
+            ms(w.min),
+            ms(w.max)
+        )?;
+        if let (Some(u), Some(r)) = (self.upload_seconds, self.readback_seconds) {
+            writeln!(
+                f,
+                "  upload {:.2} ms, first dispatch {:.2} ms, readback {:.2} ms, pipeline {}",
+                ms(u),
+                ms(self.first_dispatch_seconds.unwrap_or(0.0)),
+                ms(r),
+                self.pipeline_seconds
+                    .map_or_else(|| "cached".to_string(), |p| format!("{:.2} ms", ms(p)))
+            )?;
+        }
+        writeln!(
+            f,
+            "  throughput  {:.1} M vertex-lights/s ({:.1} M points/s)",
+            self.vertex_lights_per_second * 1e-6,
+            self.points_per_second * 1e-6
+        )?;
+        writeln!(
+            f,
+            "  check       {} sampled points within their derived bounds; max abs error vs f64 {:.3e}, max rel {:.3e}",
+            self.sampled_points, self.max_abs_error, self.max_rel_error
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtin::{default_scene, torus};
+    use crate::features::Kernel;
+
+    #[test]
+    fn a_wrong_result_fails_the_check_loudly() {
+        let scene = default_scene();
+        let points = torus(4096);
+        let v = Variant::from(Kernel::Specialized);
+        let mut colors = cpu::evaluate_packed(&PackedScene::new(&scene), &points, v);
+        assert!(check_sample(&scene, &points, &colors, v, 16, "cpu").is_ok());
+        // 1e-3 relative on one sampled point's red channel.
+        colors[32][0] *= 1.001;
+        let e = check_sample(&scene, &points, &colors, v, 16, "cpu").unwrap_err();
+        assert!(matches!(e, Error::Check(_)), "{e}");
+        assert!(e.to_string().contains("point 32"), "{e}");
+    }
+
+    #[test]
+    fn cpu_bench_throughput_is_work_over_the_median_kernel_time() {
+        let scene = default_scene();
+        let points = torus(2048);
+        let options = BenchOptions {
+            runs: 3,
+            ..BenchOptions::default()
+        };
+        let r = run_bench(
+            &scene,
+            "built-in",
+            &points,
+            BenchBackend::Cpu,
+            None,
+            &options,
+        )
+        .unwrap();
+        let k = r.kernel_seconds;
+        assert!(
+            k.min <= k.median && k.median <= k.max && k.min > 0.0,
+            "{k:?}"
+        );
+        let expected = (2048 * 4) as f64 / k.median;
+        assert!((r.vertex_lights_per_second / expected - 1.0).abs() < 1e-12);
+        assert_eq!(r.sampled_points, 16);
+        assert!(r.max_abs_error < 1e-4);
+    }
+}
