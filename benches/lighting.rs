@@ -1,47 +1,50 @@
-//! `cargo bench`: cost of each light kind × {cpu, gpu} × {uber, specialized} ×
-//! numerics variants.
+//! `cargo bench`: criterion groups, throughput in vertex-lights.
 //!
-//! Throughput is in vertex-lights. Before a variant is timed its output is checked
-//! on a subsample against the bound the WGSL accuracy rules give its formulas
-//! (`bounds`), so a fast wrong kernel cannot win.
-//! `LIGHTBENCH_BENCH_QUICK=1` shrinks the sizes for a smoke run;
-//! `LIGHTBENCH_KERNEL=uber|specialized` benches one kernel only;
-//! `LIGHTBENCH_NUMERICS=precise,lecture,fast,compensated` (or `all`) picks the
-//! numerics variants (default: precise).
+//! - `light_kind`: each light kind × {cpu, gpu} × {uber, specialized} × numerics;
+//! - `light_count`: 1 … 4096 point lights at a fixed vertex count;
+//! - `size`: 1e3 … 1e7 vertices at 8 point lights;
+//! - `domain`: per vertex vs per texel at equal counts (gpu).
+//!
+//! Before a variant is timed its output is checked on a subsample against the bound
+//! the WGSL accuracy rules give its formulas (`bounds`), so a fast wrong kernel
+//! cannot win. GPU times are the kernel's (submit → completion, data resident).
+//! `LIGHTBENCH_BENCH_QUICK=1` shrinks every size for a smoke run (CI runs it in
+//! criterion's test mode, one iteration each); `LIGHTBENCH_KERNEL=uber|specialized`
+//! and `LIGHTBENCH_NUMERICS=precise,lecture,fast,compensated` (or `all`) narrow
+//! `light_kind` (default: both kernels, precise).
 
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
+};
+use lightbench::bench::check_sample;
 use lightbench::builtin::{default_scene, single_kind_scene, torus, Kind};
 use lightbench::features::{Kernel, Numerics, Variant};
+use lightbench::gbuffer::GBuffer;
+use lightbench::gpu::TexelOptions;
 use lightbench::model::PackedScene;
-use lightbench::{cpu, reference, ErrorStats, Gpu, Points, Scene};
+use lightbench::{cpu, Gpu, Points, Scene};
 
 const LIGHTS: usize = 8;
 
+fn quick() -> bool {
+    std::env::var("LIGHTBENCH_BENCH_QUICK").as_deref() == Ok("1")
+}
+
 fn vertices() -> usize {
-    if std::env::var("LIGHTBENCH_BENCH_QUICK").as_deref() == Ok("1") {
+    if quick() {
         1 << 14
     } else {
         1 << 20
     }
 }
 
-/// Panics when `got` is outside its derived bound on every 64th point.
-fn validate(name: &str, scene: &Scene, points: &Points, numerics: Numerics, got: &[[f32; 3]]) {
-    let sample = points.every(64);
-    let expected = reference::evaluate(scene, &sample);
-    let bounds = lightbench::validate::case_bounds(scene, &sample, numerics);
-    let values: Vec<[f32; 3]> = got.iter().step_by(64).copied().collect();
-    for (b, v) in bounds.iter().zip(&values) {
-        for (iv, &x) in b.channels.iter().zip(v) {
-            assert!(
-                iv.contains(x.into()),
-                "{name}: {x} outside its bound {iv:?}"
-            );
-        }
-    }
-    let stats = ErrorStats::compare(&expected, &values);
+/// Panics (the bench fails) when a sampled result is outside its derived bound.
+fn validate(name: &str, scene: &Scene, points: &Points, v: Variant, got: &[[f32; 3]]) {
+    let (_, stats) =
+        check_sample(scene, points, got, v, 64, name).unwrap_or_else(|e| panic!("{e}"));
     eprintln!("{name}: max abs error vs reference {:.3e}", stats.max_abs);
 }
 
@@ -70,54 +73,146 @@ fn numerics() -> Vec<Numerics> {
         .collect()
 }
 
-fn light_kind(c: &mut Criterion) {
-    let n = vertices();
-    let points = torus(n);
-    let base = default_scene();
-    let gpu = match Gpu::new() {
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
         Ok(g) => Some(g),
         Err(e) => {
             eprintln!("*** SKIP gpu benches: {e} ***");
             None
         }
-    };
-    let mut group = c.benchmark_group("light_kind");
+    }
+}
+
+fn group<'a>(c: &'a mut Criterion, name: &str) -> BenchmarkGroup<'a, WallTime> {
+    let mut g = c.benchmark_group(name);
+    g.measurement_time(Duration::from_secs(if quick() { 1 } else { 3 }));
+    g.sample_size(10);
+    g
+}
+
+/// Checks, then benches `scene` over `points` with `v` on the cpu and the gpu.
+fn bench_both(
+    group: &mut BenchmarkGroup<WallTime>,
+    gpu: Option<&Gpu>,
+    id: &str,
+    scene: &Scene,
+    points: &Points,
+    v: Variant,
+) {
+    let packed = PackedScene::new(scene);
+    let out = cpu::evaluate_packed(&packed, points, v);
+    validate(&format!("cpu/{id}"), scene, points, v, &out);
+    group.bench_function(BenchmarkId::new("cpu", id), |b| {
+        b.iter(|| cpu::evaluate_packed(&packed, points, v))
+    });
+    if let Some(gpu) = gpu {
+        let job = gpu.upload_with(scene, points, v).expect("upload");
+        job.dispatch().expect("warm-up dispatch");
+        let out = job.read().expect("read");
+        validate(&format!("gpu/{id}"), scene, points, v, &out);
+        group.bench_function(BenchmarkId::new("gpu", id), |b| {
+            b.iter_custom(|iters| {
+                (0..iters)
+                    .map(|_| job.dispatch().expect("dispatch"))
+                    .sum::<Duration>()
+            })
+        });
+    }
+}
+
+fn light_kind(c: &mut Criterion) {
+    let n = vertices();
+    let points = torus(n);
+    let base = default_scene();
+    let gpu = gpu();
+    let mut group = group(c, "light_kind");
     group.throughput(Throughput::Elements((n * LIGHTS) as u64));
-    group.measurement_time(Duration::from_secs(3));
-    group.sample_size(10);
     for kind in Kind::ALL {
         let scene = single_kind_scene(&base, kind, LIGHTS);
-        let packed = PackedScene::new(&scene);
         let label = kind.name().replace([' ', '(', ')'], "");
-        for (kernel, numerics) in kernels()
-            .into_iter()
-            .flat_map(|k| numerics().into_iter().map(move |n| (k, n)))
-        {
-            let v = Variant::new(kernel, numerics);
-            let variant = format!("{}/{label}", v.name());
-            let out = cpu::evaluate_packed(&packed, &points, v);
-            validate(&format!("cpu/{variant}"), &scene, &points, numerics, &out);
-            group.bench_function(BenchmarkId::new("cpu", &variant), |b| {
-                b.iter(|| cpu::evaluate_packed(&packed, &points, v))
-            });
-            if let Some(gpu) = &gpu {
-                let job = gpu.upload_with(&scene, &points, v).expect("upload");
-                job.dispatch().expect("warm-up dispatch");
-                let out = job.read().expect("read");
-                validate(&format!("gpu/{variant}"), &scene, &points, numerics, &out);
-                // Kernel wall time only (submit to completion, data resident).
-                group.bench_function(BenchmarkId::new("gpu", &variant), |b| {
-                    b.iter_custom(|iters| {
-                        (0..iters)
-                            .map(|_| job.dispatch().expect("dispatch"))
-                            .sum::<Duration>()
-                    })
-                });
+        for kernel in kernels() {
+            for n in numerics() {
+                let v = Variant::new(kernel, n);
+                let id = format!("{}/{label}", v.name());
+                bench_both(&mut group, gpu.as_ref(), &id, &scene, &points, v);
             }
         }
     }
     group.finish();
 }
 
-criterion_group!(benches, light_kind);
+fn light_count(c: &mut Criterion) {
+    // 4096 lights × 64 Ki vertices is 2.7e8 vertex-lights an iteration.
+    let n = if quick() { 1 << 10 } else { 1 << 16 };
+    let points = torus(n);
+    let base = default_scene();
+    let gpu = gpu();
+    let mut group = group(c, "light_count");
+    for lights in [1, 4, 16, 64, 256, 1024, 4096] {
+        let scene = single_kind_scene(&base, Kind::Point, lights);
+        group.throughput(Throughput::Elements((n * lights) as u64));
+        let v = Variant::from(Kernel::Specialized);
+        bench_both(
+            &mut group,
+            gpu.as_ref(),
+            &lights.to_string(),
+            &scene,
+            &points,
+            v,
+        );
+    }
+    group.finish();
+}
+
+fn size(c: &mut Criterion) {
+    let sizes: &[usize] = if quick() {
+        &[1_000, 10_000, 100_000]
+    } else {
+        &[1_000, 10_000, 100_000, 1_000_000, 10_000_000]
+    };
+    let scene = single_kind_scene(&default_scene(), Kind::Point, LIGHTS);
+    let gpu = gpu();
+    let mut group = group(c, "size");
+    for &n in sizes {
+        let points = torus(n);
+        group.throughput(Throughput::Elements((n * LIGHTS) as u64));
+        let v = Variant::from(Kernel::Specialized);
+        bench_both(&mut group, gpu.as_ref(), &n.to_string(), &scene, &points, v);
+    }
+    group.finish();
+}
+
+fn domain(c: &mut Criterion) {
+    let Some(gpu) = gpu() else { return };
+    let n = vertices();
+    let points = torus(n);
+    let scene = single_kind_scene(&default_scene(), Kind::Point, LIGHTS);
+    let mut group = group(c, "domain");
+    group.throughput(Throughput::Elements((n * LIGHTS) as u64));
+    let v = Variant::from(Kernel::Specialized);
+    let job = gpu.upload_with(&scene, &points, v).expect("upload");
+    job.dispatch().expect("warm-up");
+    validate("gpu/vertex", &scene, &points, v, &job.read().expect("read"));
+    group.bench_function("vertex", |b| {
+        b.iter_custom(|iters| (0..iters).map(|_| job.dispatch().expect("dispatch")).sum())
+    });
+    let gbuffer = GBuffer::from_points(&points, 1024);
+    let texels = gpu
+        .upload_texels(&scene, &gbuffer, &TexelOptions::default())
+        .expect("upload texels");
+    texels.dispatch().expect("warm-up");
+    let mut rgb = texels.read().expect("read").rgb().expect("float output");
+    rgb.truncate(n);
+    validate("gpu/texel", &scene, &points, v, &rgb);
+    group.bench_function("texel", |b| {
+        b.iter_custom(|iters| {
+            (0..iters)
+                .map(|_| texels.dispatch().expect("dispatch"))
+                .sum()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, light_kind, light_count, size, domain);
 criterion_main!(benches);
