@@ -3,7 +3,9 @@
 //! - `light_kind`: each light kind × {cpu, gpu} × {uber, specialized} × numerics;
 //! - `light_count`: 1 … 4096 point lights at a fixed vertex count;
 //! - `size`: 1e3 … 1e7 vertices at 8 point lights;
-//! - `domain`: per vertex vs per texel at equal counts (gpu).
+//! - `domain`: per vertex vs per texel at equal counts (gpu);
+//! - `roofline`: a copy kernel with the per-vertex kernel's bytes an item (throughput
+//!   in bytes) and an fma-chain kernel (throughput in flops), on the gpu.
 //!
 //! Before a variant is timed its output is checked on a subsample against the bound
 //! the WGSL accuracy rules give its formulas (`bounds`), so a fast wrong kernel
@@ -214,5 +216,29 @@ fn domain(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, light_kind, light_count, size, domain);
+fn roofline(c: &mut Criterion) {
+    use lightbench::gpu::{RooflineKernel, COPY_BYTES_PER_ITEM, FLOPS_PER_FMA_STEP, FMA_STEPS};
+    let Some(gpu) = gpu() else { return };
+    let n = vertices();
+    let mut group = group(c, "roofline");
+    let copy = gpu
+        .roofline_job(RooflineKernel::Copy, n)
+        .expect("copy kernel");
+    group.throughput(Throughput::Bytes((n as f64 * COPY_BYTES_PER_ITEM) as u64));
+    group.bench_function("copy", |b| {
+        b.iter_custom(|iters| (0..iters).map(|_| copy.dispatch().expect("dispatch")).sum())
+    });
+    let fma_items = n / 4;
+    let fma = gpu
+        .roofline_job(RooflineKernel::Fma, fma_items)
+        .expect("fma kernel");
+    let flops = fma_items as f64 * f64::from(FMA_STEPS) * FLOPS_PER_FMA_STEP;
+    group.throughput(Throughput::Elements(flops as u64));
+    group.bench_function("fma", |b| {
+        b.iter_custom(|iters| (0..iters).map(|_| fma.dispatch().expect("dispatch")).sum())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, light_kind, light_count, size, domain, roofline);
 criterion_main!(benches);

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::accuracy::ErrorStats;
 use crate::error::{Error, Result};
 use crate::features::Variant;
-use crate::gpu::{describe_adapter, Gpu};
+use crate::gpu::{describe_adapter, Gpu, Roofline};
 use crate::model::PackedScene;
 use crate::points::Points;
 use crate::scene::Scene;
@@ -29,6 +29,8 @@ pub struct BenchOptions {
     pub runs: usize,
     /// Every `sample_step`-th point is checked against its bound and the reference.
     pub sample_step: usize,
+    /// gpu: also measure the device's copy and fma roofs.
+    pub roofline: bool,
 }
 
 impl Default for BenchOptions {
@@ -37,6 +39,7 @@ impl Default for BenchOptions {
             variant: Variant::default(),
             runs: 10,
             sample_step: 128,
+            roofline: true,
         }
     }
 }
@@ -100,6 +103,14 @@ pub struct BenchResult {
     pub sampled_points: usize,
     pub max_abs_error: f64,
     pub max_rel_error: f64,
+    /// gpu: the device's roofs (`Gpu::roofline`, as many items as points).
+    pub roofline: Option<Roofline>,
+    /// points/s as a fraction of the copy kernel's items/s (same bytes an item): 1
+    /// would be bandwidth-bound.
+    pub copy_fraction: Option<f64>,
+    /// The fma kernel's flops/s over this kernel's vertex-lights/s: how many flops of
+    /// fma time one vertex-light takes.
+    pub flops_per_vertex_light: Option<f64>,
 }
 
 /// Times `scene` over `points` on one backend and checks the results.
@@ -143,6 +154,9 @@ pub fn run_bench(
         sampled_points: 0,
         max_abs_error: 0.0,
         max_rel_error: 0.0,
+        roofline: None,
+        copy_fraction: None,
+        flops_per_vertex_light: None,
     };
     let colors = match (backend, gpu) {
         (BenchBackend::Cpu, _) => {
@@ -197,12 +211,22 @@ pub fn run_bench(
             let start = Instant::now();
             let out = job.read()?;
             result.readback_seconds = Some(start.elapsed().as_secs_f64());
+            if options.roofline {
+                result.roofline = Some(g.roofline(points.len(), runs)?);
+            }
             out
         }
     };
     let t = result.kernel_seconds.median.max(1e-12);
     result.points_per_second = points.len() as f64 / t;
     result.vertex_lights_per_second = (points.len() * scene.lights.len()) as f64 / t;
+    if let Some(r) = &result.roofline {
+        result.copy_fraction = Some(result.points_per_second / r.copy_items_per_second);
+        if result.vertex_lights_per_second > 0.0 {
+            result.flops_per_vertex_light =
+                Some(r.fma_flops_per_second / result.vertex_lights_per_second);
+        }
+    }
     let what = format!("{} {}", result.backend, result.variant);
     let (sampled, stats) = check_sample(scene, points, &colors, v, options.sample_step, &what)?;
     result.sampled_points = sampled;
@@ -287,6 +311,18 @@ impl std::fmt::Display for BenchResult {
             self.vertex_lights_per_second * 1e-6,
             self.points_per_second * 1e-6
         )?;
+        if let (Some(r), Some(c)) = (&self.roofline, self.copy_fraction) {
+            writeln!(
+                f,
+                "  roofline    copy {:.1} GB/s ({:.1} M items/s of 48 B): this kernel runs at {:.1}% of its item rate; fma {:.1} GFLOP/s: one vertex-light takes the time of {} flops",
+                r.copy_bytes_per_second * 1e-9,
+                r.copy_items_per_second * 1e-6,
+                100.0 * c,
+                r.fma_flops_per_second * 1e-9,
+                self.flops_per_vertex_light
+                    .map_or_else(|| "n/a".to_string(), |x| format!("{x:.0}"))
+            )?;
+        }
         writeln!(
             f,
             "  check       {} sampled points within their derived bounds; max abs error vs f64 {:.3e}, max rel {:.3e}",

@@ -63,8 +63,26 @@ pub const PROBE: &str = concat!(
 );
 pub const PROBE_ENTRY: &str = "probe";
 
+/// The roofline probes (`gpu::roofline`): entry points [`ROOFLINE_COPY_ENTRY`] and
+/// [`ROOFLINE_FMA_ENTRY`].
+pub const ROOFLINE: &str = include_str!("../shaders/roofline.wgsl");
+pub const ROOFLINE_COPY_ENTRY: &str = "copy_items";
+pub const ROOFLINE_FMA_ENTRY: &str = "fma_chain";
+/// The `override` with the fma kernel's steps per item (32 flops each).
+pub const ROOFLINE_FMA_STEPS: &str = "FMA_STEPS";
+
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
+    ("vertex", VERTEX),
+    ("vertex_f16_normals", VERTEX_F16_NORMALS),
+    ("texel_rgba32f", TEXEL_RGBA32F),
+    ("texel_rgba8", TEXEL_RGBA8),
+    ("probe", PROBE),
+    ("roofline", ROOFLINE),
+];
+
+/// The modules built from the lighting sources (they set every feature override).
+pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),

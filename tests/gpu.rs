@@ -131,3 +131,13 @@ fn a_lost_device_is_an_error_not_a_panic() {
         1,
     );
 }
+
+#[test]
+fn roofline_roofs_are_positive_and_consistent() {
+    let Some(gpu) = gpu("roofline") else { return };
+    let r = gpu.roofline(1 << 16, 3).unwrap();
+    assert!(r.copy_seconds > 0.0 && r.fma_seconds > 0.0, "{r:?}");
+    let bytes = r.copy_items as f64 * lightbench::gpu::COPY_BYTES_PER_ITEM;
+    assert!((r.copy_bytes_per_second * r.copy_seconds / bytes - 1.0).abs() < 1e-9);
+    assert!(r.fma_flops_per_second > 1e6, "{r:?}");
+}

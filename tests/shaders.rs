@@ -364,7 +364,7 @@ fn a_scene_with_zero_specular_compiles_no_specular_pow() {
 #[test]
 fn every_override_the_rust_side_sets_exists_in_every_kernel() {
     let f = lightbench::features::Features::of(&lightbench::builtin::default_scene());
-    for (name, source) in shaders::ALL {
+    for (name, source) in shaders::LIGHTING_KERNELS {
         let module = validate(name, source);
         for (o, _) in f.overrides() {
             assert!(
@@ -422,4 +422,25 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
     // Compensated: precise plus the correction's select; the others do not have it.
     let compensated = variant(Numerics::Compensated);
     assert!(compensated.functions.contains("sum_add"));
+}
+
+#[test]
+fn roofline_kernels_share_the_vertex_workgroup_size() {
+    let module = validate("roofline", shaders::ROOFLINE);
+    for entry in [shaders::ROOFLINE_COPY_ENTRY, shaders::ROOFLINE_FMA_ENTRY] {
+        let ep = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == entry)
+            .unwrap();
+        assert_eq!(
+            ep.workgroup_size,
+            [shaders::VERTEX_WORKGROUP, 1, 1],
+            "{entry}"
+        );
+    }
+    assert!(module
+        .overrides
+        .iter()
+        .any(|(_, o)| o.name.as_deref() == Some(shaders::ROOFLINE_FMA_STEPS)));
 }

@@ -9,6 +9,7 @@
 //! grid; images into tiles within `max_texture_dimension_2d`.
 
 mod probe;
+mod roofline;
 mod texel;
 mod vertex;
 
@@ -19,6 +20,9 @@ use std::time::{Duration, Instant};
 
 pub use crate::features::{Kernel, Numerics, Variant};
 pub use probe::{cpu_behaviour, Behaviour, LOOP_BUDGET_TRIES, PROBE_EXACT_SUM};
+pub use roofline::{
+    Roofline, RooflineJob, RooflineKernel, COPY_BYTES_PER_ITEM, FLOPS_PER_FMA_STEP, FMA_STEPS,
+};
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
 pub use vertex::VertexJob;
 
