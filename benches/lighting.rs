@@ -1,6 +1,7 @@
 //! `cargo bench`: criterion groups, throughput in vertex-lights.
 //!
-//! - `light_kind`: each light kind × {cpu, gpu} × {uber, specialized} × numerics;
+//! - `light_kind`: each light kind × {cpu (scalar), cpu-simd, gpu} × {uber,
+//!   specialized} × numerics (cpu-simd: specialized, precise);
 //! - `light_count`: 1 … 4096 point lights at a fixed vertex count;
 //! - `size`: 1e3 … 1e7 vertices at 8 point lights;
 //! - `domain`: per vertex vs per texel at equal counts (gpu);
@@ -107,6 +108,13 @@ fn bench_both(
     group.bench_function(BenchmarkId::new("cpu", id), |b| {
         b.iter(|| cpu::evaluate_packed(&packed, points, v))
     });
+    if v == Variant::new(Kernel::Specialized, Numerics::Precise) {
+        let out = lightbench::cpu_simd::evaluate_packed(&packed, points);
+        validate(&format!("cpu-simd/{id}"), scene, points, v, &out);
+        group.bench_function(BenchmarkId::new("cpu-simd", id), |b| {
+            b.iter(|| lightbench::cpu_simd::evaluate_packed(&packed, points))
+        });
+    }
     if let Some(gpu) = gpu {
         let job = gpu.upload_with(scene, points, v).expect("upload");
         job.dispatch().expect("warm-up dispatch");

@@ -18,7 +18,10 @@ use crate::{cpu, reference, validate};
 /// Which evaluator a bench times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BenchBackend {
+    /// The scalar f32 path (`cpu`), rayon across cores.
     Cpu,
+    /// 8-lane SIMD batches (`cpu_simd`), rayon across cores; precise numerics only.
+    CpuSimd,
     Gpu,
 }
 
@@ -159,15 +162,38 @@ pub fn run_bench(
         flops_per_vertex_light: None,
     };
     let colors = match (backend, gpu) {
-        (BenchBackend::Cpu, _) => {
-            result.backend = "cpu".into();
-            result.device = format!("{} rayon threads", rayon::current_num_threads());
-            let _warm = cpu::evaluate_packed(&packed, points, v);
+        (BenchBackend::Cpu | BenchBackend::CpuSimd, _) => {
+            let simd = backend == BenchBackend::CpuSimd;
+            if simd && v.numerics != crate::features::Numerics::Precise {
+                return Err(Error::input(
+                    "command line",
+                    "--numerics",
+                    "the cpu-simd backend has the precise numerics only",
+                ));
+            }
+            result.backend = if simd { "cpu-simd" } else { "cpu" }.into();
+            result.device = format!(
+                "{} rayon threads{}",
+                rayon::current_num_threads(),
+                if simd {
+                    crate::cpu_simd::describe()
+                } else {
+                    String::new()
+                }
+            );
+            let run = || {
+                if simd {
+                    crate::cpu_simd::evaluate_packed(&packed, points)
+                } else {
+                    cpu::evaluate_packed(&packed, points, v)
+                }
+            };
+            let _warm = run();
             let mut times = Vec::with_capacity(runs);
             let mut out = Vec::new();
             for _ in 0..runs {
                 let start = Instant::now();
-                out = cpu::evaluate_packed(&packed, points, v);
+                out = run();
                 times.push(start.elapsed());
             }
             result.wall_seconds = Spread::of(times);

@@ -31,6 +31,7 @@ pub mod bench;
 pub mod bounds;
 pub mod builtin;
 pub mod cpu;
+pub mod cpu_simd;
 pub mod error;
 pub mod features;
 pub mod gbuffer;

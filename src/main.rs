@@ -76,7 +76,7 @@ struct BenchArgs {
     points: String,
     /// [default: gpu when an adapter exists, else cpu]
     #[arg(long, value_enum)]
-    backend: Option<ValidateBackend>,
+    backend: Option<BenchBackendArg>,
     #[arg(long, value_enum, default_value_t = KernelArg::Specialized)]
     kernel: KernelArg,
     #[arg(long, value_enum, default_value_t = NumericsArg::Precise)]
@@ -122,6 +122,17 @@ struct ValidateArgs {
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum ValidateBackend {
     Cpu,
+    /// The SIMD cpu path (specialized, precise only).
+    CpuSimd,
+    Gpu,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum BenchBackendArg {
+    /// The scalar f32 path, rayon across cores.
+    Cpu,
+    /// 8-lane SIMD batches (wide::f32x8), rayon across cores; precise numerics.
+    CpuSimd,
     Gpu,
 }
 
@@ -464,6 +475,7 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     };
     let mut options = ValidateOptions {
         cpu: want(ValidateBackend::Cpu),
+        cpu_simd: want(ValidateBackend::CpuSimd),
         gpu: gpu.is_some(),
         planted_attenuation_error: args.plant_attenuation_error,
         ..ValidateOptions::default()
@@ -534,14 +546,14 @@ fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         Points::from_csv_file(args.points.as_ref())?
     };
     let gpu = match args.backend {
-        Some(ValidateBackend::Gpu) => Some(Gpu::new()?),
-        Some(ValidateBackend::Cpu) => None,
+        Some(BenchBackendArg::Gpu) => Some(Gpu::new()?),
+        Some(_) => None,
         None => gpu_or_notice(),
     };
-    let backend = if gpu.is_some() {
-        BenchBackend::Gpu
-    } else {
-        BenchBackend::Cpu
+    let backend = match (args.backend, &gpu) {
+        (Some(BenchBackendArg::CpuSimd), _) => BenchBackend::CpuSimd,
+        (_, Some(_)) => BenchBackend::Gpu,
+        _ => BenchBackend::Cpu,
     };
     let options = BenchOptions {
         variant: Variant::new(args.kernel.kernel(), args.numerics.numerics()),

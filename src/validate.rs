@@ -26,6 +26,8 @@ use crate::{cpu, Result};
 #[derive(Debug, Clone)]
 pub struct ValidateOptions {
     pub cpu: bool,
+    /// The SIMD cpu path (`cpu_simd`), which has the specialized precise kernel only.
+    pub cpu_simd: bool,
     pub gpu: bool,
     pub kernels: Vec<Kernel>,
     pub numerics: Vec<Numerics>,
@@ -39,6 +41,7 @@ impl Default for ValidateOptions {
     fn default() -> Self {
         ValidateOptions {
             cpu: true,
+            cpu_simd: true,
             gpu: true,
             kernels: vec![Kernel::Uber, Kernel::Specialized],
             numerics: Numerics::ALL.to_vec(),
@@ -111,6 +114,7 @@ impl Report {
 /// A backend to run: the CPU f32 path or a GPU.
 enum Backend<'a> {
     Cpu,
+    CpuSimd,
     Gpu(&'a Gpu),
 }
 
@@ -118,6 +122,7 @@ impl Backend<'_> {
     fn name(&self) -> String {
         match self {
             Backend::Cpu => "cpu".into(),
+            Backend::CpuSimd => "cpu-simd".into(),
             Backend::Gpu(g) => format!("gpu ({})", g.adapter_info().name),
         }
     }
@@ -125,6 +130,10 @@ impl Backend<'_> {
     fn evaluate(&self, scene: &Scene, points: &Points, v: Variant) -> Result<Vec<[f32; 3]>> {
         match self {
             Backend::Cpu => Ok(cpu::evaluate_packed(&PackedScene::new(scene), points, v)),
+            Backend::CpuSimd => Ok(crate::cpu_simd::evaluate_packed(
+                &PackedScene::new(scene),
+                points,
+            )),
             Backend::Gpu(g) => g.evaluate_with(scene, points, v),
         }
     }
@@ -317,6 +326,9 @@ pub fn run(cases: &[Case], gpu: Option<&Gpu>, options: &ValidateOptions) -> Resu
         backends.push(Backend::Cpu);
         behaviours.push(("cpu".to_string(), cpu_behaviour()));
     }
+    if options.cpu_simd {
+        backends.push(Backend::CpuSimd);
+    }
     if let (true, Some(g)) = (options.gpu, gpu) {
         behaviours.push((Backend::Gpu(g).name(), g.probe()?));
         backends.push(Backend::Gpu(g));
@@ -333,6 +345,11 @@ pub fn run(cases: &[Case], gpu: Option<&Gpu>, options: &ValidateOptions) -> Resu
             for backend in &backends {
                 for &kernel in &options.kernels {
                     let variant = Variant::new(kernel, numerics);
+                    if matches!(backend, Backend::CpuSimd)
+                        && variant != Variant::new(Kernel::Specialized, Numerics::Precise)
+                    {
+                        continue;
+                    }
                     let values = backend.evaluate(&scene, &case.points, variant)?;
                     results.push(judge(
                         case,

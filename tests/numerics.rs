@@ -55,7 +55,9 @@ fn check_case(name: &str) {
     )
     .expect("validate runs");
     let backends = if g.is_some() { 2 } else { 1 };
-    assert_eq!(report.results.len(), backends * 2 * Numerics::ALL.len());
+    // cpu-simd has the specialized precise kernel only.
+    assert_eq!(report.results.len(), backends * 2 * Numerics::ALL.len() + 1);
+    assert!(report.results.iter().any(|r| r.backend == "cpu-simd"));
     for r in &report.results {
         let what = format!("{name} / {} / {}", r.backend, r.variant);
         assert_eq!(r.nan, 0, "{what}: NaN: {:?}", r.failure);
@@ -230,6 +232,12 @@ fn every_variant_stays_within_its_bounds_on_random_scenes_without_nan() {
             let bound = validate::case_bounds(&scene, &points, n);
             let v = Variant::new(Kernel::Specialized, n);
             let mut backends = vec![("cpu", cpu::evaluate_packed(&packed, &points, v))];
+            if n == Numerics::Precise {
+                backends.push((
+                    "cpu-simd",
+                    lightbench::cpu_simd::evaluate_packed(&packed, &points),
+                ));
+            }
             if let Some(g) = g {
                 backends.push(("gpu", g.evaluate_with(&scene, &points, v).unwrap()));
             }

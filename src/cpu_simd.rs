@@ -1,0 +1,439 @@
+//! The CPU peer a user would write to skip the GPU: structure-of-arrays batches of
+//! 8 points in `wide::f32x8` lanes, rayon across cores, the precise numerics of
+//! `cpu.rs` with the same operation order lane by lane. Where a lane needs the
+//! scaled (out-of-range) path of `safe_normalize` or `incidence`, that light's
+//! batch falls back to the scalar functions for every lane, which round exactly as
+//! the fast path does wherever both are valid.
+//!
+//! The vector width is whatever the build targets: `wide` picks AVX/AVX2/FMA only
+//! when they are enabled at compile time (`RUSTFLAGS="-C target-cpu=native"`,
+//! see the README); without them an f32x8 is two SSE2 halves.
+
+use glam::Vec3;
+use rayon::prelude::*;
+use wide::{f32x8, CmpGe, CmpGt, CmpLe};
+
+use crate::cpu;
+use crate::gpu_types::*;
+use crate::model::PackedScene;
+use crate::points::Points;
+use crate::scene::SpecularModel;
+
+const LANES: usize = 8;
+
+/// The instruction set the f32x8 lanes compiled to, for reports.
+pub fn describe() -> String {
+    let avx2 = cfg!(target_feature = "avx2");
+    let fma = cfg!(target_feature = "fma");
+    let avx = cfg!(target_feature = "avx");
+    format!(
+        ", f32x8 as {}",
+        match (avx2 && fma, avx) {
+            (true, _) => "AVX2+FMA",
+            (false, true) => "AVX",
+            _ => "2 x SSE2 (build with RUSTFLAGS=\"-C target-cpu=native\" for AVX2)",
+        }
+    )
+}
+
+#[derive(Clone, Copy)]
+struct V {
+    x: f32x8,
+    y: f32x8,
+    z: f32x8,
+}
+
+impl V {
+    fn splat(v: [f32; 4]) -> V {
+        V {
+            x: f32x8::splat(v[0]),
+            y: f32x8::splat(v[1]),
+            z: f32x8::splat(v[2]),
+        }
+    }
+
+    fn sub(self, o: V) -> V {
+        V {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+
+    fn add(self, o: V) -> V {
+        V {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+
+    fn scale(self, s: f32x8) -> V {
+        V {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+
+    fn mul(self, o: V) -> V {
+        V {
+            x: self.x * o.x,
+            y: self.y * o.y,
+            z: self.z * o.z,
+        }
+    }
+
+    /// x·x + y·y + z·z in that order, as glam's `dot`.
+    fn dot(self, o: V) -> f32x8 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    fn select(mask: f32x8, t: V, f: V) -> V {
+        V {
+            x: mask.blend(t.x, f.x),
+            y: mask.blend(t.y, f.y),
+            z: mask.blend(t.z, f.z),
+        }
+    }
+
+    fn lane(self, i: usize) -> Vec3 {
+        Vec3::new(
+            self.x.to_array()[i],
+            self.y.to_array()[i],
+            self.z.to_array()[i],
+        )
+    }
+
+    fn from_lanes(v: [Vec3; LANES]) -> V {
+        V {
+            x: f32x8::from(v.map(|c| c.x)),
+            y: f32x8::from(v.map(|c| c.y)),
+            z: f32x8::from(v.map(|c| c.z)),
+        }
+    }
+}
+
+fn in_safe_range(len2: f32x8) -> bool {
+    (len2.cmp_ge(f32x8::splat(cpu::SAFE_LEN2_MIN)) & len2.cmp_le(f32x8::splat(cpu::SAFE_LEN2_MAX)))
+        .all()
+}
+
+/// `cpu::safe_normalize` lane by lane: the plain formula when every lane is in
+/// range, else the scalar function per lane.
+fn safe_normalize(x: V) -> V {
+    let len2 = x.dot(x);
+    if in_safe_range(len2) {
+        return x.scale(f32x8::ONE / len2.sqrt());
+    }
+    V::from_lanes(std::array::from_fn(|i| cpu::safe_normalize(x.lane(i))))
+}
+
+/// `cpu::pow0` (precise) per lane: x^0 = 1, x <= 0 gives 0.
+fn pow0(x: f32x8, e: f32) -> f32x8 {
+    if e == 0.0 {
+        return f32x8::ONE;
+    }
+    let positive = x.cmp_gt(f32x8::ZERO);
+    // The argument is kept positive in the masked-off lanes, so pow sees no NaN.
+    let p = positive.blend(x, f32x8::ONE).powf(e);
+    positive.blend(p, f32x8::ZERO)
+}
+
+fn power(x: f32x8, n: u32) -> f32x8 {
+    match n {
+        0 => f32x8::ONE,
+        1 => x,
+        _ => x * x,
+    }
+}
+
+/// `cpu::attenuation`, the near/far choice per lane.
+fn attenuation(k: [f32; 4], orders: [u32; 2], d: f32x8, r: f32x8) -> f32x8 {
+    let [k0, k1, k2] = [k[0], k[1], k[2]].map(f32x8::splat);
+    let near = match orders[0] {
+        0 => k0 + d * (k1 + k2 * d),
+        1 => k1 + d * k2,
+        _ => k2,
+    };
+    let far = match orders[1] {
+        2 => k2 + r * (k1 + r * k0),
+        1 => k1 + r * k0,
+        _ => k0,
+    };
+    let is_near = d.cmp_le(f32x8::ONE);
+    is_near.blend(power(r, orders[0]) / near, power(r, orders[1]) / far)
+}
+
+struct Frame {
+    n: V,
+    v: V,
+}
+
+fn surface_response<const SPECULAR: bool, const BLINN: bool>(
+    s: &SceneParams,
+    f: &Frame,
+    l: V,
+) -> V {
+    let ndl = f.n.dot(l);
+    let diffuse = V::splat(s.diffuse).scale(ndl);
+    let mut r = diffuse;
+    if SPECULAR {
+        let x = if BLINN {
+            f.n.dot(safe_normalize(l.add(f.v)))
+        } else {
+            // reflect(-l, n) = -l - 2 dot(n, -l) n, as cpu::reflect.
+            let neg = V {
+                x: -l.x,
+                y: -l.y,
+                z: -l.z,
+            };
+            let d = f.n.dot(neg);
+            let two_d = f32x8::splat(2.0) * d;
+            neg.sub(f.n.scale(two_d)).dot(f.v)
+        };
+        let spec = pow0(x.max(f32x8::ZERO), s.specular[3]);
+        r = r.add(V::splat(s.specular).scale(spec));
+    }
+    let lit = ndl.cmp_gt(f32x8::ZERO);
+    V::select(lit, r, V::splat([0.0; 4]))
+}
+
+/// `cpu::attenuated`: f · radiance · response, 0 where radiance · response is 0.
+fn attenuated(f: f32x8, radiance: V, response: V) -> V {
+    let rr = radiance.mul(response);
+    let full = radiance.scale(f).mul(response);
+    V {
+        x: rr.x.cmp_gt(f32x8::ZERO).blend(full.x, f32x8::ZERO),
+        y: rr.y.cmp_gt(f32x8::ZERO).blend(full.y, f32x8::ZERO),
+        z: rr.z.cmp_gt(f32x8::ZERO).blend(full.z, f32x8::ZERO),
+    }
+}
+
+/// `cpu::incidence` on 8 lanes, or `None` when a lane needs the scaled path.
+fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32x8)> {
+    let w = V::splat(light.position).sub(p);
+    let d2 = w.dot(w);
+    if !in_safe_range(d2) {
+        return None;
+    }
+    let inv_d = f32x8::ONE / d2.sqrt();
+    let att = if ATTENUATION {
+        attenuation(
+            light.attenuation,
+            [light.kind[2], light.kind[3]],
+            d2 * inv_d,
+            inv_d,
+        )
+    } else {
+        f32x8::ONE
+    };
+    Some((w.scale(inv_d), att))
+}
+
+fn spot_factor(light: &LightData, cos_t: f32x8) -> f32x8 {
+    let co = f32x8::splat(light.cone[0]);
+    let mut f = if light.kind[1] == CONE_SMOOTH {
+        let t = ((cos_t - co) * f32x8::splat(light.cone[1]))
+            .max(f32x8::ZERO)
+            .min(f32x8::ONE);
+        t * t * (f32x8::splat(3.0) - f32x8::splat(2.0) * t)
+    } else {
+        cos_t.cmp_ge(co).blend(f32x8::ONE, f32x8::ZERO)
+    };
+    if light.cone[2] != 0.0 {
+        f *= pow0(cos_t.max(f32x8::ZERO), light.cone[2]);
+    }
+    f
+}
+
+fn gamma(s: &SceneParams, c: f32x8) -> f32x8 {
+    match s.modes[1] {
+        GAMMA_POWER => {
+            let g = s.gamma[0];
+            if g == 1.0 {
+                return f32x8::splat(s.gamma[1]) * c;
+            }
+            f32x8::splat(s.gamma[1]) * pow0(c, g)
+        }
+        GAMMA_SRGB => {
+            let c = c.max(f32x8::ZERO).min(f32x8::ONE);
+            let low = c.cmp_le(f32x8::splat(0.0031308));
+            let high = f32x8::splat(1.055) * pow0(c, 1.0 / 2.4) - f32x8::splat(0.055);
+            low.blend(f32x8::splat(12.92) * c, high)
+        }
+        _ => c,
+    }
+}
+
+/// Shades 8 points; lights packed by kind as in `PackedScene`.
+fn shade_batch<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
+    scene: &PackedScene,
+    p: V,
+    n_raw: V,
+) -> V {
+    let s = &scene.params;
+    let f = Frame {
+        n: safe_normalize(n_raw),
+        v: safe_normalize(V::splat(s.camera).sub(p)),
+    };
+    let mut color = V::splat(s.base);
+    let first_point = s.counts[0] as usize;
+    let first_spot = first_point + s.counts[1] as usize;
+    let model = if BLINN {
+        SPECULAR_BLINN
+    } else {
+        SPECULAR_PHONG
+    };
+    for light in &scene.lights[..first_point] {
+        let r = surface_response::<SPECULAR, BLINN>(s, &f, V::splat(light.direction));
+        color = color.add(V::splat(light.radiance).mul(r));
+    }
+    // A light whose batch needs the scaled path: the scalar functions, lane by lane.
+    let scalar = |light: &LightData, spot: bool| {
+        V::from_lanes(std::array::from_fn(|i| {
+            let (pi, ni, vi) = (p.lane(i), f.n.lane(i), f.v.lane(i));
+            match (spot, SPECULAR, ATTENUATION, model) {
+                (false, true, true, SPECULAR_BLINN) => {
+                    cpu::point_contribution::<true, true, SPECULAR_BLINN, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (false, true, true, _) => {
+                    cpu::point_contribution::<true, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (false, true, false, SPECULAR_BLINN) => {
+                    cpu::point_contribution::<true, false, SPECULAR_BLINN, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (false, true, false, _) => {
+                    cpu::point_contribution::<true, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (false, false, true, _) => {
+                    cpu::point_contribution::<false, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (false, false, false, _) => {
+                    cpu::point_contribution::<false, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (true, true, true, SPECULAR_BLINN) => {
+                    cpu::spot_contribution::<true, true, SPECULAR_BLINN, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (true, true, true, _) => {
+                    cpu::spot_contribution::<true, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (true, true, false, SPECULAR_BLINN) => {
+                    cpu::spot_contribution::<true, false, SPECULAR_BLINN, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (true, true, false, _) => {
+                    cpu::spot_contribution::<true, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (true, false, true, _) => {
+                    cpu::spot_contribution::<false, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+                (true, false, false, _) => {
+                    cpu::spot_contribution::<false, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
+                        s, light, pi, ni, vi,
+                    )
+                }
+            }
+        }))
+    };
+    for light in &scene.lights[first_point..first_spot] {
+        let c = match incidence::<ATTENUATION>(light, p) {
+            Some((l, att)) => attenuated(
+                att,
+                V::splat(light.radiance),
+                surface_response::<SPECULAR, BLINN>(s, &f, l),
+            ),
+            None => scalar(light, false),
+        };
+        color = color.add(c);
+    }
+    for light in &scene.lights[first_spot..] {
+        let c = match incidence::<ATTENUATION>(light, p) {
+            Some((l, att)) => {
+                let axis = V::splat(light.direction);
+                let neg = V {
+                    x: -l.x,
+                    y: -l.y,
+                    z: -l.z,
+                };
+                let fs = att * spot_factor(light, neg.dot(axis));
+                attenuated(
+                    fs,
+                    V::splat(light.radiance),
+                    surface_response::<SPECULAR, BLINN>(s, &f, l),
+                )
+            }
+            None => scalar(light, true),
+        };
+        color = color.add(c);
+    }
+    V {
+        x: gamma(s, color.x),
+        y: gamma(s, color.y),
+        z: gamma(s, color.z),
+    }
+}
+
+type BatchFn = fn(&PackedScene, V, V) -> V;
+
+fn batch_fn(scene: &PackedScene) -> BatchFn {
+    let f = &scene.features;
+    let blinn = f.specular_model == SpecularModel::Blinn;
+    match (f.specular, f.attenuation, blinn) {
+        (true, true, true) => shade_batch::<true, true, true>,
+        (true, true, false) => shade_batch::<true, true, false>,
+        (true, false, true) => shade_batch::<true, false, true>,
+        (true, false, false) => shade_batch::<true, false, false>,
+        (false, true, _) => shade_batch::<false, true, false>,
+        (false, false, _) => shade_batch::<false, false, false>,
+    }
+}
+
+/// Evaluates every point with the SIMD path (the specialized kernel's features,
+/// precise numerics), in parallel over batches of points.
+pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
+    let shade = batch_fn(scene);
+    let mut out = vec![[0.0f32; 3]; points.len()];
+    out.par_chunks_mut(64 * LANES)
+        .enumerate()
+        .for_each(|(chunk, dst)| {
+            let start = chunk * 64 * LANES;
+            for (b, dst) in dst.chunks_mut(LANES).enumerate() {
+                let first = start + b * LANES;
+                // The last batch repeats its last point in the unused lanes.
+                let at = |i: usize| (first + i).min(points.len() - 1);
+                let load = |arr: &[[f32; 4]]| V {
+                    x: f32x8::from(std::array::from_fn::<f32, LANES, _>(|i| arr[at(i)][0])),
+                    y: f32x8::from(std::array::from_fn::<f32, LANES, _>(|i| arr[at(i)][1])),
+                    z: f32x8::from(std::array::from_fn::<f32, LANES, _>(|i| arr[at(i)][2])),
+                };
+                let c = shade(scene, load(&points.positions), load(&points.normals));
+                let (x, y, z) = (c.x.to_array(), c.y.to_array(), c.z.to_array());
+                for (i, d) in dst.iter_mut().enumerate() {
+                    *d = [x[i], y[i], z[i]];
+                }
+            }
+        });
+    out
+}
