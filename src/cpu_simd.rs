@@ -135,8 +135,10 @@ fn pow0(x: f32x8, e: f32) -> f32x8 {
         return f32x8::ONE;
     }
     let positive = x.cmp_gt(f32x8::ZERO);
-    // The argument is kept positive in the masked-off lanes, so pow sees no NaN.
-    let p = positive.blend(x, f32x8::ONE).powf(e);
+    // exp(e·ln x): within WGSL's pow bound (inherited from exp2(e·log2 x)) and
+    // cheaper than `powf`'s full special-case handling; the argument is kept
+    // positive in the masked-off lanes, so ln sees no NaN.
+    let p = (positive.blend(x, f32x8::ONE).ln() * f32x8::splat(e)).exp();
     positive.blend(p, f32x8::ZERO)
 }
 
