@@ -38,10 +38,15 @@ pub struct MainJobOptions {
     pub texel_width: u32,
     /// Size of the rendered view of the default scene.
     pub render_size: (u32, u32),
-    /// Where to write the rendered view (none: not written).
-    pub png: Option<PathBuf>,
-    /// Where to write the error-against-run-time plot (none: not written).
-    pub svg: Option<PathBuf>,
+    /// The folder the report is written to (report.md, report.json, results.csv,
+    /// SVG plots, render.png); none: nothing is written.
+    pub report_dir: Option<PathBuf>,
+    /// Vertices of the light-count profile.
+    pub profile_vertices: usize,
+    /// Point-light counts of the light-count profile.
+    pub profile_lights: Vec<usize>,
+    /// Vertex counts of the size-scaling run (8 point lights).
+    pub sizes: Vec<usize>,
 }
 
 impl Default for MainJobOptions {
@@ -53,8 +58,10 @@ impl Default for MainJobOptions {
             sample_step: 128,
             texel_width: 1024,
             render_size: (1280, 720),
-            png: None,
-            svg: None,
+            report_dir: None,
+            profile_vertices: 1 << 16,
+            profile_lights: vec![1, 4, 16, 64, 256],
+            sizes: vec![10_000, 100_000, 1_000_000, 4_000_000],
         }
     }
 }
@@ -76,6 +83,8 @@ pub struct Measured {
 #[derive(Debug, Clone, Copy)]
 pub struct Pair {
     pub cpu: Measured,
+    /// The SIMD cpu path, for the specialized precise kernel per vertex.
+    pub simd: Option<Measured>,
     pub gpu: Option<Measured>,
 }
 
@@ -88,7 +97,7 @@ pub struct DomainCosts {
 }
 
 /// One backend's measurement of a pair.
-type Pick = fn(&Pair) -> Option<Measured>;
+pub type Pick = fn(&Pair) -> Option<Measured>;
 
 /// The backends of a [`Pair`], by name.
 const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
@@ -136,6 +145,12 @@ pub struct MainJobReport {
     pub accumulation: Vec<crate::validate::AccumulationRow>,
     /// Error at large world offsets, without and with rebasing.
     pub rebase: Vec<crate::rebase::RebaseRow>,
+    /// Point lights × `options.profile_vertices` vertices, specialized.
+    pub light_count: Vec<(usize, Pair)>,
+    /// Vertices × 8 point lights, specialized.
+    pub sizes: Vec<(usize, Pair)>,
+    /// The gpu's copy and fma roofs.
+    pub roofline: Option<crate::gpu::Roofline>,
     pub sample_points: usize,
     pub render: RenderReport,
 }
@@ -207,6 +222,8 @@ impl Domain<'_> {
             .collect();
         let outputs: Vec<std::cell::RefCell<Vec<[f32; 3]>>> =
             scenes.iter().map(|_| Default::default()).collect();
+        let simd_outputs: Vec<std::cell::RefCell<Vec<[f32; 3]>>> =
+            scenes.iter().map(|_| Default::default()).collect();
         let mut runners: Vec<Runner> = packed
             .iter()
             .zip(&outputs)
@@ -224,6 +241,23 @@ impl Domain<'_> {
                 })
             })
             .collect();
+        // The SIMD path runs in the same interleaved set, where it applies.
+        let simd_eligible = |v: &Variant| {
+            self.gbuffer.is_none() && *v == Variant::new(Kernel::Specialized, Numerics::Precise)
+        };
+        let simd_index: Vec<usize> = (0..items.len())
+            .filter(|&i| simd_eligible(&items[i].1))
+            .collect();
+        runners.extend(simd_index.iter().map(|&i| -> Runner {
+            let (p, out) = (&packed[i].0, &simd_outputs[i]);
+            Box::new(move || {
+                let start = Instant::now();
+                let v = crate::cpu_simd::evaluate_packed(p, self.points);
+                let t = start.elapsed();
+                *out.borrow_mut() = v;
+                Ok(t)
+            })
+        }));
         let cpu_times = interleaved(self.runs, &mut runners)?;
         drop(runners);
         let mut pairs: Vec<Pair> = cpu_times
@@ -236,9 +270,19 @@ impl Domain<'_> {
                     first: None,
                     compile: None,
                 },
+                simd: None,
                 gpu: None,
             })
             .collect();
+        for (k, &i) in simd_index.iter().enumerate() {
+            let (_, median) = cpu_times[items.len() + k];
+            pairs[i].simd = Some(Measured {
+                median,
+                error: self.sample.error(scenes[i], &simd_outputs[i].borrow()),
+                first: None,
+                compile: None,
+            });
+        }
         let Some(gpu) = gpu else {
             return Ok(pairs);
         };
@@ -381,9 +425,13 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
             (m, None, Evaluator::Cpu)
         }
     };
-    if let Some(path) = &options.png {
+    let mut png = None;
+    if let Some(dir) = &options.report_dir {
+        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir.display().to_string(), e))?;
+        let path = dir.join("render.png");
         let rgb = shade_texels_8bit(evaluator, &scene, &gbuffer, &TexelOptions::default())?;
-        write_png(path, width, height, &rgb, encoding)?;
+        write_png(&path, width, height, &rgb, encoding)?;
+        png = Some(path);
     }
     Ok(RenderReport {
         width,
@@ -393,7 +441,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
         backend: evaluator.name(),
         measured,
         f16_normals,
-        png: options.png.clone(),
+        png,
     })
 }
 
@@ -463,6 +511,54 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         .costs(gpu, k, &[(&base, Kernel::Specialized.into(), &Kind::ALL)])?
         .remove(0);
     let render = render_view(gpu, &base, &options)?;
+    // The light-count profile and the size scaling, specialized, point lights.
+    let profile_points = builtin::torus(options.profile_vertices.max(1));
+    let profile_sample = Sample {
+        step: 16,
+        points: profile_points.every(16),
+    };
+    let profile = Domain {
+        points: &profile_points,
+        gbuffer: None,
+        sample: &profile_sample,
+        runs: options.runs,
+    };
+    let counted: Vec<(Scene, Variant)> = options
+        .profile_lights
+        .iter()
+        .map(|&l| {
+            let scene = builtin::single_kind_scene(&base, Kind::Point, l.max(1));
+            (scene, Kernel::Specialized.into())
+        })
+        .collect();
+    let light_count: Vec<(usize, Pair)> = options
+        .profile_lights
+        .iter()
+        .copied()
+        .zip(profile.measure_all(gpu, &counted)?)
+        .collect();
+    let size_scene = builtin::single_kind_scene(&base, Kind::Point, k);
+    let mut sizes = Vec::new();
+    for &n in &options.sizes {
+        let points = builtin::torus(n.max(1));
+        let step = (n / 4096).max(1);
+        let sample = Sample {
+            step,
+            points: points.every(step),
+        };
+        let d = Domain {
+            points: &points,
+            gbuffer: None,
+            sample: &sample,
+            runs: options.runs,
+        };
+        let pair = d.measure_all(gpu, &[(size_scene.clone(), Kernel::Specialized.into())])?;
+        sizes.push((n, pair[0]));
+    }
+    let roofline = match gpu {
+        Some(g) => Some(g.roofline(options.vertices, options.runs)?),
+        None => None,
+    };
     let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         cpu_threads: rayon::current_num_threads(),
@@ -474,19 +570,34 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         numerics,
         accumulation,
         rebase,
+        light_count,
+        sizes,
+        roofline,
         sample_points: sample.points.len(),
         render,
         options,
     };
-    if let Some(path) = &report.options.svg {
-        crate::plot::error_time_svg(
-            path,
-            "lightbench: error against run time per numerics variant",
-            &["cpu", "gpu"],
-            &report.trade_offs(),
-        )?;
+    if let Some(dir) = &report.options.report_dir {
+        crate::report::write_report(&report, dir)?;
     }
     Ok(report)
+}
+
+/// Least squares y = a + b·x; returns (a, b).
+pub fn linear_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return None;
+    }
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    if sxx == 0.0 {
+        return None;
+    }
+    let b = sxy / sxx;
+    Some((my - b * mx, b))
 }
 
 impl MainJobReport {
@@ -550,6 +661,11 @@ impl MainJobReport {
         v
     }
 
+    /// Marginal ns per vertex-light of each kind in `d`, for one backend.
+    pub fn cost_of(&self, d: &DomainCosts, pick: Pick) -> Vec<Option<f64>> {
+        self.cost(d, pick)
+    }
+
     fn cost(&self, d: &DomainCosts, pick: impl Fn(&Pair) -> Option<Measured>) -> Vec<Option<f64>> {
         let base = pick(&d.baseline);
         d.kinds
@@ -565,6 +681,177 @@ fn opt(v: Option<f64>, precision: usize) -> String {
 
 fn opt_e(v: Option<f64>) -> String {
     v.map_or_else(|| "n/a".into(), |x| format!("{x:.3e}"))
+}
+
+/// The three backends of a [`Pair`] that time the same scene per vertex.
+const PROFILE_BACKENDS: [(&str, Pick); 3] = [
+    ("cpu", |p| Some(p.cpu)),
+    ("cpu-simd", |p| p.simd),
+    ("gpu", |p| p.gpu),
+];
+
+impl MainJobReport {
+    /// (lights, ns per vertex) per backend of the light-count profile.
+    pub fn light_count_series(&self, pick: Pick) -> Vec<(f64, f64)> {
+        let n = self.options.profile_vertices.max(1) as f64;
+        self.light_count
+            .iter()
+            .filter_map(|(l, p)| Some((*l as f64, pick(p)?.median.as_secs_f64() * 1e9 / n)))
+            .collect()
+    }
+
+    /// (vertices, ns per vertex-light) per backend of the size scaling.
+    pub fn size_series(&self, pick: Pick) -> Vec<(f64, f64)> {
+        let k = self.options.lights_per_kind as f64;
+        self.sizes
+            .iter()
+            .filter_map(|(n, p)| {
+                let t = pick(p)?.median.as_secs_f64();
+                Some((*n as f64, t * 1e9 / (*n as f64 * k)))
+            })
+            .collect()
+    }
+
+    /// The fitted fixed cost (ns per vertex) and per-light cost (ns per vertex-light).
+    pub fn light_count_fit(&self, pick: Pick) -> Option<(f64, f64)> {
+        linear_fit(&self.light_count_series(pick))
+    }
+
+    /// The exponent k of time ∝ vertices^k, fitted from 1e5 vertices up.
+    pub fn size_exponent(&self, pick: Pick) -> Option<f64> {
+        let k = self.options.lights_per_kind as f64;
+        let pts: Vec<(f64, f64)> = self
+            .size_series(pick)
+            .into_iter()
+            .filter(|(n, _)| *n >= 1e5)
+            .map(|(n, ns)| (n.ln(), (ns * n * k).ln()))
+            .collect();
+        linear_fit(&pts).map(|(_, b)| b)
+    }
+
+    /// The specialized per-kind kernels' item rate as a fraction of the copy
+    /// kernel's (same 48 bytes an item).
+    pub fn copy_fractions(&self) -> Option<Vec<(Kind, f64)>> {
+        let r = self.roofline?;
+        Some(
+            self.vertex
+                .kinds
+                .iter()
+                .filter_map(|(kind, p)| {
+                    let t = p.gpu?.median.as_secs_f64();
+                    Some((
+                        *kind,
+                        self.options.vertices as f64 / t / r.copy_items_per_second,
+                    ))
+                })
+                .collect(),
+        )
+    }
+
+    fn fmt_profiles(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "Light-count profile: ns per vertex with L point lights, {} vertices, specialized; fit t = fixed + L·per-light",
+            self.options.profile_vertices
+        )?;
+        writeln!(
+            f,
+            "  {:>6} {:>10} {:>10} {:>10}",
+            "L", "cpu", "cpu-simd", "gpu"
+        )?;
+        for (l, p) in &self.light_count {
+            let n = self.options.profile_vertices.max(1) as f64;
+            let ns = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64() * 1e9 / n);
+            writeln!(
+                f,
+                "  {:>6} {:>10} {:>10} {:>10}",
+                l,
+                opt(ns(Some(p.cpu)), 2),
+                opt(ns(p.simd), 2),
+                opt(ns(p.gpu), 2)
+            )?;
+        }
+        for (name, pick) in PROFILE_BACKENDS {
+            if let Some((a, b)) = self.light_count_fit(pick) {
+                writeln!(
+                    f,
+                    "  fit {name:<8}: fixed {a:.2} ns per vertex + {b:.3} ns per vertex-light"
+                )?;
+            }
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Size scaling: ns per vertex-light with {} point lights, specialized; fitted exponent of time vs vertices from 1e5 up (1 = linear)",
+            self.options.lights_per_kind
+        )?;
+        writeln!(
+            f,
+            "  {:>9} {:>10} {:>10} {:>10}",
+            "vertices", "cpu", "cpu-simd", "gpu"
+        )?;
+        let series: Vec<Vec<(f64, f64)>> = PROFILE_BACKENDS
+            .iter()
+            .map(|(_, p)| self.size_series(*p))
+            .collect();
+        for (i, (n, _)) in self.sizes.iter().enumerate() {
+            let at = |s: &Vec<(f64, f64)>| s.iter().find(|q| q.0 == *n as f64).map(|q| q.1);
+            let _ = i;
+            writeln!(
+                f,
+                "  {:>9} {:>10} {:>10} {:>10}",
+                n,
+                opt(at(&series[0]), 3),
+                opt(at(&series[1]), 3),
+                opt(at(&series[2]), 3)
+            )?;
+        }
+        let exps: Vec<String> = PROFILE_BACKENDS
+            .iter()
+            .map(|(name, p)| format!("{name} {}", opt(self.size_exponent(*p), 3)))
+            .collect();
+        writeln!(f, "  fitted exponent: {}", exps.join(", "))?;
+        writeln!(
+            f,
+            "  (a vertex costs 48 bytes of buffers: 1e5 vertices = 4.8 MB fit in a typical last-level cache, 1e6 and up do not)"
+        )?;
+        if let (Some(r), Some(fr)) = (&self.roofline, self.copy_fractions()) {
+            writeln!(f)?;
+            let kinds: Vec<String> = fr
+                .iter()
+                .map(|(k, x)| format!("{} {:.1}%", k.name(), 100.0 * x))
+                .collect();
+            writeln!(
+                f,
+                "Roofline (gpu): copy kernel {:.1} GB/s ({:.1} M items/s of 48 B), fma kernel {:.1} GFLOP/s; the specialized 8-light kernels run at {} of the copy kernel's item rate",
+                r.copy_bytes_per_second * 1e-9,
+                r.copy_items_per_second * 1e-6,
+                r.fma_flops_per_second * 1e-9,
+                kinds.join(", ")
+            )?;
+            let costs = self.cost(&self.vertex, |p: &Pair| p.gpu);
+            let flops: Vec<String> = self
+                .vertex
+                .kinds
+                .iter()
+                .zip(costs)
+                .filter_map(|((k, _), c)| {
+                    Some(format!(
+                        "{} {:.0}",
+                        k.name(),
+                        c? * 1e-9 * r.fma_flops_per_second
+                    ))
+                })
+                .collect();
+            writeln!(
+                f,
+                "  one vertex-light takes the time of this many flops of fma work: {}",
+                flops.join(", ")
+            )?;
+        }
+        writeln!(f)?;
+        Ok(())
+    }
 }
 
 impl fmt::Display for MainJobReport {
@@ -593,11 +880,20 @@ impl fmt::Display for MainJobReport {
         )?;
         writeln!(
             f,
-            "  {:<16} {:>9} {:>9} {:>8}   {:>9} {:>9} {:>8}   {:>10}",
-            "kind", "cpu uber", "cpu spec", "speedup", "gpu uber", "gpu spec", "speedup", "gpu err"
+            "  {:<16} {:>9} {:>9} {:>8} {:>9}   {:>9} {:>9} {:>8}   {:>10}",
+            "kind",
+            "cpu uber",
+            "cpu spec",
+            "speedup",
+            "cpu simd",
+            "gpu uber",
+            "gpu spec",
+            "speedup",
+            "gpu err"
         )?;
         let cpu = |p: &Pair| Some(p.cpu);
         let gpu = |p: &Pair| p.gpu;
+        let simd = self.cost(&self.vertex, |p: &Pair| p.simd);
         let columns = [
             self.cost(&self.vertex_uber, cpu),
             self.cost(&self.vertex, cpu),
@@ -618,11 +914,12 @@ impl fmt::Display for MainJobReport {
                 .map(|(a, b)| a.max(b));
             writeln!(
                 f,
-                "  {:<16} {:>9} {:>9} {:>8}   {:>9} {:>9} {:>8}   {:>10}",
+                "  {:<16} {:>9} {:>9} {:>8} {:>9}   {:>9} {:>9} {:>8}   {:>10}",
                 kind.name(),
                 opt(columns[0][i], 3),
                 opt(columns[1][i], 3),
                 opt(ratio(total(Some(uber.cpu)), total(Some(spec.cpu))), 2),
+                opt(simd[i], 3),
                 opt(columns[2][i], 3),
                 opt(columns[3][i], 3),
                 opt(ratio(total(uber.gpu), total(spec.gpu)), 2),
@@ -632,11 +929,12 @@ impl fmt::Display for MainJobReport {
         let fixed = |m: Option<Measured>| m.map(|m| self.ns_per_point(&m));
         writeln!(
             f,
-            "  {:<16} {:>9} {:>9} {:>8}   {:>9} {:>9}   (ns per vertex with no lights)",
+            "  {:<16} {:>9} {:>9} {:>8} {:>9}   {:>9} {:>9}   (ns per vertex with no lights)",
             "fixed cost",
             opt(fixed(Some(self.vertex_uber.baseline.cpu)), 3),
             opt(fixed(Some(self.vertex.baseline.cpu)), 3),
             "",
+            opt(fixed(self.vertex.baseline.simd), 3),
             opt(fixed(self.vertex_uber.baseline.gpu), 3),
             opt(fixed(self.vertex.baseline.gpu), 3),
         )?;
@@ -766,10 +1064,8 @@ impl fmt::Display for MainJobReport {
                 )?;
             }
         }
-        if let Some(p) = &o.svg {
-            writeln!(f, "  wrote {} (error against cost, log-log)", p.display())?;
-        }
         writeln!(f)?;
+        self.fmt_profiles(f)?;
         writeln!(
             f,
             "Accumulation over n lights (directional, intensities 1e-3..1, 8 points), max relative error vs f64: naive (precise) and compensated; bound γ(n)·Σ|x|/|Σx| for any order; gpu n/a beyond the device's loop budget"
@@ -840,5 +1136,21 @@ impl fmt::Display for MainJobReport {
             writeln!(f, "  wrote {}", p.display())?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_fit_recovers_a_line_and_refuses_degenerate_input() {
+        let pts: Vec<(f64, f64)> = (0..5)
+            .map(|i| (f64::from(i), 3.0 + 2.0 * f64::from(i)))
+            .collect();
+        let (a, b) = linear_fit(&pts).unwrap();
+        assert!((a - 3.0).abs() < 1e-12 && (b - 2.0).abs() < 1e-12);
+        assert!(linear_fit(&pts[..1]).is_none());
+        assert!(linear_fit(&[(1.0, 1.0), (1.0, 2.0)]).is_none());
     }
 }

@@ -46,6 +46,7 @@ pub mod points;
 pub mod rebase;
 pub mod reference;
 pub mod render;
+pub mod report;
 pub mod scene;
 pub mod shaders;
 pub mod suite;

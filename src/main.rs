@@ -43,12 +43,15 @@ struct MainArgs {
     /// Timed runs per measurement (the median is reported).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
     runs: u64,
-    /// Where the main job writes the rendered default scene.
-    #[arg(long, default_value = "lightbench.png")]
-    png: PathBuf,
-    /// Where the main job writes the error-against-run-time plot (SVG).
-    #[arg(long, default_value = "lightbench-numerics.svg")]
-    svg: PathBuf,
+    /// The report folder: report.md, report.json, results.csv, SVG plots, render.png.
+    #[arg(long, default_value = "lightbench-report")]
+    report: PathBuf,
+    /// Smaller sizes (256 Ki vertices, sizes up to 1e6, 3 runs) for a quick look.
+    #[arg(long, conflicts_with = "full")]
+    quick: bool,
+    /// Larger sizes: sizes up to 1e7 vertices, up to 4096 lights in the profile.
+    #[arg(long)]
+    full: bool,
 }
 
 #[derive(Subcommand)]
@@ -573,18 +576,38 @@ fn bench(args: &BenchArgs) -> anyhow::Result<()> {
 }
 
 fn main_job(args: &MainArgs) -> anyhow::Result<()> {
-    check_writable(&args.png)?;
-    check_writable(&args.svg)?;
+    if args.report.exists() && !args.report.is_dir() {
+        return Err(Error::Input(lightbench::InputError {
+            file: args.report.display().to_string(),
+            location: String::new(),
+            message: "is a file, not a folder (--report)".into(),
+        })
+        .into());
+    }
     let gpu = gpu_or_notice();
-    let options = MainJobOptions {
+    let mut options = MainJobOptions {
         vertices: args.vertices as usize,
         runs: args.runs as usize,
-        png: Some(args.png.clone()),
-        svg: Some(args.svg.clone()),
+        report_dir: Some(args.report.clone()),
         ..MainJobOptions::default()
     };
+    if args.quick {
+        options.vertices = options.vertices.min(1 << 18);
+        options.runs = options.runs.min(3);
+        options.sizes = vec![10_000, 100_000, 1_000_000];
+        options.profile_lights = vec![1, 4, 16, 64];
+    }
+    if args.full {
+        options.sizes = vec![1_000, 10_000, 100_000, 1_000_000, 10_000_000];
+        options.profile_lights = vec![1, 4, 16, 64, 256, 1024, 4096];
+    }
     let report = run_main_job(gpu.as_ref(), &options)?;
     print!("{report}");
+    println!(
+        "report: {}/ ({})",
+        args.report.display(),
+        lightbench::report::REPORT_FILES.join(", ")
+    );
     Ok(())
 }
 

@@ -90,6 +90,125 @@ pub fn error_time_svg(
     crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
 }
 
+/// One named line of a [`series_svg`] plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Axes of a [`series_svg`] plot.
+#[derive(Debug, Clone, Copy)]
+pub struct Axes<'a> {
+    pub x: &'a str,
+    pub y: &'a str,
+    pub log_x: bool,
+    pub log_y: bool,
+    /// Names for x = 1, 2, … (a categorical axis), instead of numbers.
+    pub x_names: Option<&'a [&'a str]>,
+}
+
+/// Writes lines with markers, one per series (points with a non-positive value on
+/// a log axis are left out), to `path`, atomically.
+pub fn series_svg(path: &Path, title: &str, axes: Axes, series: &[Series]) -> Result<()> {
+    let ok = |(x, y): &(f64, f64)| {
+        x.is_finite() && y.is_finite() && (!axes.log_x || *x > 0.0) && (!axes.log_y || *y > 0.0)
+    };
+    let all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.points.iter().copied().filter(ok))
+        .collect();
+    let span = |v: Vec<f64>, log: bool| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        match (v.is_empty(), log) {
+            (true, _) => (0.1, 10.0),
+            (false, true) => (lo / 1.5, hi * 1.5),
+            (false, false) => {
+                let pad = ((hi - lo) * 0.1).max(0.5);
+                ((lo - pad).min(0.0), hi + pad)
+            }
+        }
+    };
+    let (x0, x1) = span(all.iter().map(|p| p.0).collect(), axes.log_x);
+    let (y0, y1) = span(all.iter().map(|p| p.1).collect(), axes.log_y);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
+        let colors = [
+            RGBColor(31, 119, 180),
+            RGBColor(44, 160, 44),
+            RGBColor(214, 39, 40),
+            RGBColor(148, 103, 189),
+        ];
+        let x_fmt = |x: &f64| match axes.x_names {
+            Some(names) => {
+                let i = x.round();
+                if (x - i).abs() < 1e-9 && i >= 1.0 && (i as usize) <= names.len() {
+                    names[i as usize - 1].to_string()
+                } else {
+                    String::new()
+                }
+            }
+            None => format!("{x:.3e}"),
+        };
+        macro_rules! draw {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(axes.x)
+                    .y_desc(axes.y)
+                    .x_label_formatter(&x_fmt)
+                    .y_label_formatter(&|y| format!("{y:.3}"))
+                    .draw()?;
+                for (i, s) in series.iter().enumerate() {
+                    let color = colors[i % colors.len()];
+                    let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(ok).collect();
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
+                        .label(s.name.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                        });
+                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()?;
+            }};
+        }
+        let draw = || -> std::result::Result<(), Box<dyn std::error::Error + '_>> {
+            root.fill(&WHITE)?;
+            let mut builder = ChartBuilder::on(&root);
+            builder
+                .caption(title, ("sans-serif", 18))
+                .margin(16)
+                .x_label_area_size(44)
+                .y_label_area_size(72);
+            match (axes.log_x, axes.log_y) {
+                (true, true) => {
+                    draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?)
+                }
+                (true, false) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?),
+                (false, true) => draw!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?),
+                (false, false) => draw!(builder.build_cartesian_2d(x0..x1, y0..y1)?),
+            }
+            root.present()?;
+            Ok(())
+        };
+        draw().map_err(|e| {
+            Error::io(
+                path.display().to_string(),
+                std::io::Error::other(format!("drawing the plot failed: {e}")),
+            )
+        })?;
+    }
+    crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,5 +245,39 @@ mod tests {
             assert!(svg.contains(label), "{label} missing");
         }
         assert!(!svg.contains(">exact<"));
+    }
+
+    #[test]
+    fn writes_line_plots_on_log_and_categorical_axes() {
+        let dir = tempfile::tempdir().unwrap();
+        let series = [
+            Series {
+                name: "cpu".into(),
+                points: vec![(1.0, 2.0), (2.0, 7.0), (3.0, 8.5)],
+            },
+            Series {
+                name: "gpu".into(),
+                points: vec![(1.0, 3.0), (2.0, 7.5), (3.0, 0.0)],
+            },
+        ];
+        for (log, names) in [(true, None), (false, Some(&["a", "b", "c"][..]))] {
+            let path = dir.path().join(format!("{log}.svg"));
+            let axes = Axes {
+                x: "x",
+                y: "y",
+                log_x: log,
+                log_y: log,
+                x_names: names,
+            };
+            series_svg(&path, "t", axes, &series).unwrap();
+            let svg = std::fs::read_to_string(&path).unwrap();
+            assert!(svg.starts_with("<svg") && svg.contains("cpu") && svg.contains("gpu"));
+            if names.is_some() {
+                assert!(
+                    svg.contains(">\nb\n<") || svg.contains(">b<"),
+                    "category label"
+                );
+            }
+        }
     }
 }

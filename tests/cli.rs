@@ -424,20 +424,51 @@ fn bad_arguments_exit_with_2() {
 #[test]
 fn main_job_reports_costs_and_errors() {
     let f = Files::new();
-    let png = f.path("main.png");
-    let svg = f.path("numerics.svg");
+    let dir = f.path("report");
     let o = lightbench(&[
         "--vertices",
         "20000",
         "--runs",
         "1",
-        "--png",
-        s(&png),
-        "--svg",
-        s(&svg),
+        "--quick",
+        "--report",
+        s(&dir),
     ]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
+    // The report folder holds every listed file; each SVG is well-formed XML and
+    // the JSON parses with the sections the report promises.
+    for name in lightbench::report::REPORT_FILES {
+        assert!(dir.join(name).is_file(), "{name} missing");
+    }
+    for name in ["kinds.svg", "light_count.svg", "size.svg", "numerics.svg"] {
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(doc.root_element().tag_name().name(), "svg", "{name}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    for key in [
+        "light_kind",
+        "profiles",
+        "numerics",
+        "accumulation",
+        "rebase",
+    ] {
+        assert!(!json[key].is_null(), "report.json has no {key}");
+    }
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    assert!(csv.starts_with("section,backend,variant,parameter,value,unit,max_abs_error\n"));
+    assert!(
+        csv.lines().any(|l| l.starts_with("light_count,cpu-simd,")),
+        "{csv}"
+    );
+    assert!(
+        out.contains("Light-count profile") && out.contains("fitted exponent"),
+        "{out}"
+    );
+    let png = dir.join("render.png");
+    let svg = dir.join("numerics.svg");
     // The error-against-run-time table and plot: every variant on the cpu.
     assert!(out.contains("Error against run time"), "{out}");
     let plot = std::fs::read_to_string(&svg).unwrap();
