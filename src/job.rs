@@ -47,6 +47,8 @@ pub struct MainJobOptions {
     pub profile_lights: Vec<usize>,
     /// Vertex counts of the size-scaling run (8 point lights).
     pub sizes: Vec<usize>,
+    /// Show a progress bar on stderr (drawn only when stderr is a terminal).
+    pub progress: bool,
 }
 
 impl Default for MainJobOptions {
@@ -62,6 +64,7 @@ impl Default for MainJobOptions {
             profile_vertices: 1 << 16,
             profile_lights: vec![1, 4, 16, 64, 256],
             sizes: vec![10_000, 100_000, 1_000_000, 4_000_000],
+            progress: false,
         }
     }
 }
@@ -474,7 +477,24 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         .iter()
         .map(|&n| (base.clone(), spec(n)))
         .collect();
+    let steps = 9 + options.sizes.len() as u64;
+    let bar = if options.progress {
+        indicatif::ProgressBar::new(steps)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let step = |msg: &str| {
+        bar.set_message(msg.to_string());
+        bar.inc(1);
+    };
+    step("default scene, every numerics variant");
     let mut default_pairs = vertex.measure_all(gpu, &defaults)?.into_iter();
+    step("light kinds: uber, specialized, diffuse only, numerics variants");
     let default_scene = default_pairs.next().expect("precise first");
     let mut diffuse = base.clone();
     diffuse.material.specular = [0.0; 3];
@@ -500,9 +520,12 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
             default_scene: default_pairs.next().expect("one per variant"),
         })
         .collect();
+    step("accumulation over 1..65536 lights");
     let accumulation =
         crate::validate::accumulation_study(gpu, &crate::validate::ACCUMULATION_LIGHTS)?;
+    step("large world coordinates");
     let rebase = crate::rebase::rebase_study(gpu, &crate::rebase::REBASE_OFFSETS)?;
+    step("per texel");
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
         ..vertex
@@ -510,7 +533,9 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     let texel_costs = texel
         .costs(gpu, k, &[(&base, Kernel::Specialized.into(), &Kind::ALL)])?
         .remove(0);
+    step("rendered view");
     let render = render_view(gpu, &base, &options)?;
+    step("light-count profile");
     // The light-count profile and the size scaling, specialized, point lights.
     let profile_points = builtin::torus(options.profile_vertices.max(1));
     let profile_sample = Sample {
@@ -540,6 +565,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     let size_scene = builtin::single_kind_scene(&base, Kind::Point, k);
     let mut sizes = Vec::new();
     for &n in &options.sizes {
+        step(&format!("size scaling: {n} vertices"));
         let points = builtin::torus(n.max(1));
         let step = (n / 4096).max(1);
         let sample = Sample {
@@ -555,6 +581,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         let pair = d.measure_all(gpu, &[(size_scene.clone(), Kernel::Specialized.into())])?;
         sizes.push((n, pair[0]));
     }
+    step("roofline");
     let roofline = match gpu {
         Some(g) => Some(g.roofline(options.vertices, options.runs)?),
         None => None,
@@ -578,8 +605,10 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         options,
     };
     if let Some(dir) = &report.options.report_dir {
+        step("writing the report");
         crate::report::write_report(&report, dir)?;
     }
+    bar.finish_and_clear();
     Ok(report)
 }
 

@@ -589,6 +589,7 @@ fn main_job(args: &MainArgs) -> anyhow::Result<()> {
         vertices: args.vertices as usize,
         runs: args.runs as usize,
         report_dir: Some(args.report.clone()),
+        progress: true,
         ..MainJobOptions::default()
     };
     if args.quick {
