@@ -612,6 +612,31 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     Ok(report)
 }
 
+/// The largest CPU cache (level, bytes), from Linux's sysfs.
+pub fn last_level_cache() -> Option<(u32, u64)> {
+    let mut best: Option<(u32, u64)> = None;
+    for i in 0..8 {
+        let dir = format!("/sys/devices/system/cpu/cpu0/cache/index{i}");
+        let read = |f: &str| std::fs::read_to_string(format!("{dir}/{f}")).ok();
+        let (Some(level), Some(size)) = (read("level"), read("size")) else {
+            continue;
+        };
+        let level: u32 = level.trim().parse().ok()?;
+        let size = size.trim();
+        let bytes = match size.strip_suffix('K') {
+            Some(k) => k.parse::<u64>().ok()? * 1024,
+            None => match size.strip_suffix('M') {
+                Some(m) => m.parse::<u64>().ok()? * 1024 * 1024,
+                None => size.parse().ok()?,
+            },
+        };
+        if best.is_none_or(|(l, _)| level > l) {
+            best = Some((level, bytes));
+        }
+    }
+    best
+}
+
 /// Least squares y = a + b·x; returns (a, b).
 pub fn linear_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     let n = points.len() as f64;
@@ -840,10 +865,33 @@ impl MainJobReport {
             .map(|(name, p)| format!("{name} {}", opt(self.size_exponent(*p), 3)))
             .collect();
         writeln!(f, "  fitted exponent: {}", exps.join(", "))?;
-        writeln!(
-            f,
-            "  (a vertex costs 48 bytes of buffers: 1e5 vertices = 4.8 MB fit in a typical last-level cache, 1e6 and up do not)"
-        )?;
+        let bytes = |n: usize| n as f64 * 48.0;
+        match last_level_cache() {
+            Some((level, size)) => {
+                let fit: Vec<String> = self
+                    .sizes
+                    .iter()
+                    .map(|(n, _)| {
+                        let verdict = if bytes(*n) <= size as f64 {
+                            "fits"
+                        } else {
+                            "does not fit"
+                        };
+                        format!("{n} ({:.1} MB) {verdict}", bytes(*n) * 1e-6)
+                    })
+                    .collect();
+                writeln!(
+                    f,
+                    "  buffers are 48 bytes a vertex; the last-level cache (L{level}, {:.1} MiB per sysfs) holds: {}",
+                    size as f64 / 1048576.0,
+                    fit.join(", ")
+                )?;
+            }
+            None => writeln!(
+                f,
+                "  buffers are 48 bytes a vertex (the cache size is not known here)"
+            )?,
+        }
         if let (Some(r), Some(fr)) = (&self.roofline, self.copy_fractions()) {
             writeln!(f)?;
             let kinds: Vec<String> = fr
