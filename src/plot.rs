@@ -6,6 +6,17 @@ use plotters::prelude::*;
 
 use crate::error::{Error, Result};
 
+fn draw_failed(path: &Path, e: &dyn std::error::Error) -> Error {
+    Error::io(
+        path.display().to_string(),
+        std::io::Error::other(format!("drawing the plot failed: {e}")),
+    )
+}
+
+fn save(path: &Path, svg: &str) -> Result<()> {
+    crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
+}
+
 /// One point of the plot: a variant on a backend.
 #[derive(Debug, Clone)]
 pub struct TradeOff {
@@ -80,14 +91,9 @@ pub fn error_time_svg(
             root.present()?;
             Ok(())
         };
-        draw().map_err(|e| {
-            Error::io(
-                path.display().to_string(),
-                std::io::Error::other(format!("drawing the plot failed: {e}")),
-            )
-        })?;
+        draw().map_err(|e| draw_failed(path, &*e))?;
     }
-    crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
+    save(path, &svg)
 }
 
 /// One named line of a [`series_svg`] plot.
@@ -199,14 +205,9 @@ pub fn series_svg(path: &Path, title: &str, axes: Axes, series: &[Series]) -> Re
             root.present()?;
             Ok(())
         };
-        draw().map_err(|e| {
-            Error::io(
-                path.display().to_string(),
-                std::io::Error::other(format!("drawing the plot failed: {e}")),
-            )
-        })?;
+        draw().map_err(|e| draw_failed(path, &*e))?;
     }
-    crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
+    save(path, &svg)
 }
 
 #[cfg(test)]

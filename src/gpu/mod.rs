@@ -541,6 +541,35 @@ impl Gpu {
         Ok(PassTime { wall, device })
     }
 
+    /// A pipeline for `entry` of a standalone module (the probes), with its bind
+    /// group layout derived from the shader; call inside an error scope.
+    fn auto_pipeline(
+        &self,
+        label: &str,
+        source: &str,
+        entry: &str,
+        constants: &[(&str, f64)],
+    ) -> wgpu::ComputePipeline {
+        let module = self
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        self.device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    ..Default::default()
+                },
+                cache: None,
+            })
+    }
+
     /// Waits until every submitted operation (including queued buffer writes) is done.
     pub fn wait_idle(&self) -> Result<()> {
         self.queue.submit([]);

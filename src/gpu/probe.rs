@@ -187,26 +187,8 @@ impl Gpu {
     /// Runs one entry point of probe.wgsl on `inputs`; returns its 8 outputs.
     fn run_probe(&self, entry: &str, inputs: &[f32]) -> Result<[f32; 8]> {
         self.scoped("running the device probe", || {
-            let module = self
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("probe.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(shaders::PROBE.into()),
-                });
             let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
-            let pipeline = self
-                .device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("probe"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                });
+            let pipeline = self.auto_pipeline("probe.wgsl", shaders::PROBE, entry, &constants);
             let input = self.filled_buffer(
                 "probe in",
                 bytemuck::cast_slice(inputs),

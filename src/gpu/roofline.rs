@@ -61,26 +61,9 @@ impl Gpu {
         };
         let items = items.clamp(1, self.chunk_points());
         let (pipeline, bind_group, grid) = self.scoped("building the roofline kernels", || {
-            let module = self
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("roofline.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(shaders::ROOFLINE.into()),
-                });
             let constants = [(shaders::ROOFLINE_FMA_STEPS, f64::from(FMA_STEPS))];
-            let pipeline = self
-                .device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                });
+            let pipeline =
+                self.auto_pipeline("roofline.wgsl", shaders::ROOFLINE, entry, &constants);
             let input: Vec<[f32; 4]> = (0..items)
                 .map(|i| {
                     let x = (i % 1024) as f32 / 1024.0;
