@@ -132,6 +132,8 @@ pub struct RenderReport {
 pub struct MainJobReport {
     pub options: MainJobOptions,
     pub device: Option<String>,
+    /// The gpu's limits that shape the kernels, and whether it has timestamps.
+    pub device_limits: Option<String>,
     pub cpu_threads: usize,
     pub vertex_uber: DomainCosts,
     pub vertex: DomainCosts,
@@ -588,6 +590,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     };
     let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
+        device_limits: gpu.map(describe_limits),
         cpu_threads: rayon::current_num_threads(),
         vertex_uber,
         vertex: vertex_costs,
@@ -610,6 +613,21 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     }
     bar.finish_and_clear();
     Ok(report)
+}
+
+/// The limits that shape the kernels (chunking, tiling, the uniform light array).
+pub fn describe_limits(g: &Gpu) -> String {
+    let l = g.device().limits();
+    let mib = |b: u64| b as f64 / 1048576.0;
+    format!(
+        "storage binding {:.0} MiB, buffer {:.0} MiB, uniform binding {} KiB, {} workgroups per dimension, 2-D textures up to {}, timestamp queries {}",
+        mib(l.max_storage_buffer_binding_size),
+        mib(l.max_buffer_size),
+        l.max_uniform_buffer_binding_size / 1024,
+        l.max_compute_workgroups_per_dimension,
+        l.max_texture_dimension_2d,
+        if g.has_timestamps() { "yes" } else { "no" }
+    )
 }
 
 /// The largest CPU cache (level, bytes), from Linux's sysfs.
@@ -940,7 +958,12 @@ impl fmt::Display for MainJobReport {
             o.vertices
         )?;
         match &self.device {
-            Some(d) => writeln!(f, "gpu: {d}")?,
+            Some(d) => {
+                writeln!(f, "gpu: {d}")?;
+                if let Some(l) = &self.device_limits {
+                    writeln!(f, "gpu limits: {l}")?;
+                }
+            }
             None => writeln!(f, "gpu: none (no adapter; CPU only)")?,
         }
         let lp = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset".into());

@@ -189,6 +189,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         .into();
     json!({
         "device": r.device,
+        "device_limits": r.device_limits,
         "cpu_threads": r.cpu_threads,
         "vertices": r.options.vertices,
         "lights_per_kind": r.options.lights_per_kind,
