@@ -657,15 +657,32 @@ pub fn last_level_cache() -> Option<(u32, u64)> {
 
 /// Least squares y = a + b·x; returns (a, b).
 pub fn linear_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
-    let n = points.len() as f64;
+    weighted_linear_fit(points, |_| 1.0)
+}
+
+/// Least squares y = a + b·x with a weight per point.
+pub fn weighted_linear_fit(
+    points: &[(f64, f64)],
+    weight: impl Fn((f64, f64)) -> f64,
+) -> Option<(f64, f64)> {
     if points.len() < 2 {
         return None;
     }
-    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    if sxx == 0.0 {
+    let w: Vec<f64> = points.iter().map(|&p| weight(p)).collect();
+    let sw: f64 = w.iter().sum();
+    let mx = points.iter().zip(&w).map(|(p, w)| w * p.0).sum::<f64>() / sw;
+    let my = points.iter().zip(&w).map(|(p, w)| w * p.1).sum::<f64>() / sw;
+    let sxx: f64 = points
+        .iter()
+        .zip(&w)
+        .map(|(p, w)| w * (p.0 - mx) * (p.0 - mx))
+        .sum();
+    let sxy: f64 = points
+        .iter()
+        .zip(&w)
+        .map(|(p, w)| w * (p.0 - mx) * (p.1 - my))
+        .sum();
+    if sxx == 0.0 || !sxx.is_finite() {
         return None;
     }
     let b = sxy / sxx;
@@ -784,9 +801,11 @@ impl MainJobReport {
             .collect()
     }
 
-    /// The fitted fixed cost (ns per vertex) and per-light cost (ns per vertex-light).
+    /// The fitted fixed cost (ns per vertex) and per-light cost (ns per vertex-light),
+    /// weighted by 1/t² (relative residuals): the times span orders of magnitude,
+    /// and an unweighted fit would be the largest light count's alone.
     pub fn light_count_fit(&self, pick: Pick) -> Option<(f64, f64)> {
-        linear_fit(&self.light_count_series(pick))
+        weighted_linear_fit(&self.light_count_series(pick), |(_, t)| 1.0 / (t * t))
     }
 
     /// The exponent k of time ∝ vertices^k, fitted from 1e5 vertices up.
@@ -823,7 +842,7 @@ impl MainJobReport {
     fn fmt_profiles(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "Light-count profile: ns per vertex with L point lights, {} vertices, specialized; fit t = fixed + L·per-light",
+            "Light-count profile: ns per vertex with L point lights, {} vertices, specialized; fit t = fixed + L·per-light (relative least squares; above 512 lights the kernel reads lights from the storage buffer instead of the uniform array)",
             self.options.profile_vertices
         )?;
         writeln!(

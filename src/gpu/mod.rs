@@ -126,6 +126,15 @@ pub(crate) struct SceneBuffers {
     features: Features,
 }
 
+/// A grid of `groups` workgroups within `per_dim` a dimension, with its rows equally
+/// full: llvmpipe shares a dispatch among its threads by rows, so a second row
+/// holding one workgroup (x = per_dim, y = 2) left one thread all the work and
+/// halved the throughput from 65536 workgroups (4,194,304 points) up.
+pub(crate) fn balanced_grid(groups: u32, per_dim: u32) -> (u32, u32) {
+    let y = groups.div_ceil(per_dim.max(1)).max(1);
+    (groups.div_ceil(y), y)
+}
+
 /// llvmpipe's total loop iterations per invocation (gallivm's loop limiter).
 const LLVMPIPE_LOOP_BUDGET: usize = 65535;
 
@@ -687,5 +696,27 @@ fn whole(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry {
         binding,
         resource: buffer.as_entire_binding(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::balanced_grid;
+
+    #[test]
+    fn balanced_grids_cover_every_group_with_equal_rows() {
+        for (groups, per_dim) in [
+            (1, 65535),
+            (65535, 65535),
+            (65536, 65535),
+            (131071, 65535),
+            (10, 3),
+        ] {
+            let (x, y) = balanced_grid(groups, per_dim);
+            assert!(x <= per_dim && x * y >= groups, "{groups}: {x} x {y}");
+            // Rows are equally full: the last one lacks less than one row's share.
+            assert!(x * y - groups < y, "{groups}: {x} x {y}");
+        }
+        assert_eq!(balanced_grid(65536, 65535), (32768, 2));
     }
 }

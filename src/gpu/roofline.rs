@@ -106,8 +106,8 @@ impl Gpu {
                 entries: &entries,
             });
             let groups = items.div_ceil(shaders::VERTEX_WORKGROUP as usize) as u32;
-            let x = groups.min(self.device.limits().max_compute_workgroups_per_dimension);
-            Ok((pipeline, bind_group, (x, groups.div_ceil(x))))
+            let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
+            Ok((pipeline, bind_group, super::balanced_grid(groups, per_dim)))
         })?;
         Ok(RooflineJob {
             gpu: self,

@@ -108,13 +108,13 @@ impl Gpu {
                     ],
                 });
                 let groups = (end - start).div_ceil(shaders::VERTEX_WORKGROUP as usize) as u32;
-                let x = groups.min(per_dim);
+                let grid = super::balanced_grid(groups, per_dim);
                 chunks.push(Chunk {
                     _inputs: [positions, normals],
                     colors,
                     bind_group,
                     points: end - start,
-                    grid: (x, groups.div_ceil(x)),
+                    grid,
                 });
             }
             let largest = chunks.iter().map(|c| c.points).max().unwrap_or(0) as u64;
