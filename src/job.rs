@@ -768,12 +768,23 @@ fn opt(v: Option<f64>, precision: usize) -> String {
     v.map_or_else(|| "n/a".into(), |x| format!("{x:.precision$}"))
 }
 
+/// Two cpu values and two gpu values (n/a without a gpu), 11 wide each.
+fn cpu_gpu_pair(cpu: [f64; 2], gpu: Option<[f64; 2]>) -> String {
+    format!(
+        "{:>11.2e} {:>11.2e} {:>11} {:>11}",
+        cpu[0],
+        cpu[1],
+        opt_e(gpu.map(|g| g[0])),
+        opt_e(gpu.map(|g| g[1]))
+    )
+}
+
 fn opt_e(v: Option<f64>) -> String {
     v.map_or_else(|| "n/a".into(), |x| format!("{x:.3e}"))
 }
 
 /// The three backends of a [`Pair`] that time the same scene per vertex.
-const PROFILE_BACKENDS: [(&str, Pick); 3] = [
+pub const PROFILE_BACKENDS: [(&str, Pick); 3] = [
     ("cpu", |p| Some(p.cpu)),
     ("cpu-simd", |p| p.simd),
     ("gpu", |p| p.gpu),
@@ -1197,12 +1208,9 @@ impl fmt::Display for MainJobReport {
         for r in &self.accumulation {
             writeln!(
                 f,
-                "  {:>6} {:>11.2e} {:>11.2e} {:>11} {:>11} {:>11.2e}",
+                "  {:>6} {} {:>11.2e}",
                 r.lights,
-                r.cpu[0],
-                r.cpu[1],
-                opt_e(r.gpu.map(|g| g[0])),
-                opt_e(r.gpu.map(|g| g[1])),
+                cpu_gpu_pair(r.cpu, r.gpu),
                 r.naive_bound
             )?;
         }
@@ -1217,15 +1225,7 @@ impl fmt::Display for MainJobReport {
             "offset", "cpu world", "cpu rebased", "gpu world", "gpu rebased"
         )?;
         for r in &self.rebase {
-            writeln!(
-                f,
-                "  {:>8.0e} {:>11.2e} {:>11.2e} {:>11} {:>11}",
-                r.offset,
-                r.cpu[0],
-                r.cpu[1],
-                opt_e(r.gpu.map(|g| g[0])),
-                opt_e(r.gpu.map(|g| g[1])),
-            )?;
+            writeln!(f, "  {:>8.0e} {}", r.offset, cpu_gpu_pair(r.cpu, r.gpu))?;
         }
         let r = &self.render;
         writeln!(f)?;

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use crate::error::{Error, Result};
-use crate::job::{MainJobReport, Measured, Pair};
+use crate::job::{MainJobReport, Measured};
 use crate::output::write_atomically;
 use crate::plot::{error_time_svg, series_svg, Axes, Series};
 
@@ -23,13 +23,7 @@ pub const REPORT_FILES: [&str; 8] = [
     "render.png",
 ];
 
-type Pick = fn(&Pair) -> Option<Measured>;
-
-const BACKENDS: [(&str, Pick); 3] = [
-    ("cpu", |p| Some(p.cpu)),
-    ("cpu-simd", |p| p.simd),
-    ("gpu", |p| p.gpu),
-];
+use crate::job::{Pick, PROFILE_BACKENDS as BACKENDS};
 
 /// Writes the report folder `dir` (created if needed).
 pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
