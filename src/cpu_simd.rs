@@ -1,9 +1,11 @@
 //! The CPU peer a user would write to skip the GPU: structure-of-arrays batches of
-//! 8 points in `wide::f32x8` lanes, rayon across cores, the precise numerics of
-//! `cpu.rs` with the same operation order lane by lane. Where a lane needs the
-//! scaled (out-of-range) path of `safe_normalize` or `incidence`, that light's
-//! batch falls back to the scalar functions for every lane, which round exactly as
-//! the fast path does wherever both are valid.
+//! 8 points in `wide::f32x8` lanes, tiles of `TILE_BATCHES` batches shaded light by
+//! light, rayon across tiles, the precise numerics of `cpu.rs` with the same
+//! operation order lane by lane. Two places round differently from `cpu.rs`, both
+//! inside the WGSL bounds that `tests/numerics.rs` checks: `pow` as exp(e·ln x), and
+//! whole-number exponents by repeated squaring. Where a lane needs the scaled
+//! (out-of-range) path of `safe_normalize` or `incidence`, that light's batch falls
+//! back to the scalar functions for every lane.
 //!
 //! The vector width is whatever the build targets: `wide` picks AVX/AVX2/FMA only
 //! when they are enabled at compile time (`RUSTFLAGS="-C target-cpu=native"`,
@@ -129,12 +131,26 @@ fn safe_normalize(x: V) -> V {
     V::from_lanes(std::array::from_fn(|i| cpu::safe_normalize(x.lane(i))))
 }
 
+/// Exponents up to this that are whole numbers are raised by repeated squaring.
+const MAX_INTEGER_POWER: f32 = 65536.0;
+
 /// `cpu::pow0` (precise) per lane: x^0 = 1, x <= 0 gives 0.
+#[inline(always)]
 fn pow0(x: f32x8, e: f32) -> f32x8 {
     if e == 0.0 {
         return f32x8::ONE;
     }
     let positive = x.cmp_gt(f32x8::ZERO);
+    if e.fract() == 0.0 && e <= MAX_INTEGER_POWER {
+        // Shininess is usually a whole number. Squaring and multiplying rounds at
+        // most 2·log2(e) times, each step at most doubling the relative error, so
+        // the error is below (e − 1)·u for u = 2^-24; WGSL's pow allowance through
+        // exp2(e·log2 x) is at least e·ln 2·2^-21 (log2's absolute allowance on
+        // [0.5, 2], and 3 ULP of |log2 x| >= 1 elsewhere gives more), about 5.5·e·u.
+        // Every partial product lies between 1 and x^e, so none overflows or
+        // underflows unless x^e does.
+        return positive.blend(integer_power(x, e as u32), f32x8::ZERO);
+    }
     // exp(e·ln x): within WGSL's pow bound (inherited from exp2(e·log2 x)) and
     // cheaper than `powf`'s full special-case handling; the argument is kept
     // positive in the masked-off lanes, so ln sees no NaN.
@@ -142,6 +158,27 @@ fn pow0(x: f32x8, e: f32) -> f32x8 {
     positive.blend(p, f32x8::ZERO)
 }
 
+/// x^n for n >= 1 by binary powering.
+#[inline(always)]
+fn integer_power(x: f32x8, mut n: u32) -> f32x8 {
+    let mut base = x;
+    while n & 1 == 0 {
+        base = base * base;
+        n >>= 1;
+    }
+    let mut acc = base;
+    n >>= 1;
+    while n != 0 {
+        base = base * base;
+        if n & 1 == 1 {
+            acc *= base;
+        }
+        n >>= 1;
+    }
+    acc
+}
+
+#[inline(always)]
 fn power(x: f32x8, n: u32) -> f32x8 {
     match n {
         0 => f32x8::ONE,
@@ -151,6 +188,7 @@ fn power(x: f32x8, n: u32) -> f32x8 {
 }
 
 /// `cpu::attenuation`, the near/far choice per lane.
+#[inline(always)]
 fn attenuation(k: [f32; 4], orders: [u32; 2], d: f32x8, r: f32x8) -> f32x8 {
     let [k0, k1, k2] = [k[0], k[1], k[2]].map(f32x8::splat);
     let near = match orders[0] {
@@ -163,8 +201,9 @@ fn attenuation(k: [f32; 4], orders: [u32; 2], d: f32x8, r: f32x8) -> f32x8 {
         1 => k1 + r * k0,
         _ => k0,
     };
+    // Select, then divide once: the same rounding as dividing in each branch.
     let is_near = d.cmp_le(f32x8::ONE);
-    is_near.blend(power(r, orders[0]) / near, power(r, orders[1]) / far)
+    is_near.blend(power(r, orders[0]), power(r, orders[1])) / is_near.blend(near, far)
 }
 
 struct Frame {
@@ -172,6 +211,7 @@ struct Frame {
     v: V,
 }
 
+#[inline(always)]
 fn surface_response<const SPECULAR: bool, const BLINN: bool>(
     s: &SceneParams,
     f: &Frame,
@@ -202,6 +242,7 @@ fn surface_response<const SPECULAR: bool, const BLINN: bool>(
 }
 
 /// `cpu::attenuated`: f · radiance · response, 0 where radiance · response is 0.
+#[inline(always)]
 fn attenuated(f: f32x8, radiance: V, response: V) -> V {
     let rr = radiance.mul(response);
     let full = radiance.scale(f).mul(response);
@@ -213,6 +254,7 @@ fn attenuated(f: f32x8, radiance: V, response: V) -> V {
 }
 
 /// `cpu::incidence` on 8 lanes, or `None` when a lane needs the scaled path.
+#[inline(always)]
 fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32x8)> {
     let w = V::splat(light.position).sub(p);
     let d2 = w.dot(w);
@@ -233,6 +275,7 @@ fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32
     Some((w.scale(inv_d), att))
 }
 
+#[inline(always)]
 fn spot_factor(light: &LightData, cos_t: f32x8) -> f32x8 {
     let co = f32x8::splat(light.cone[0]);
     let mut f = if light.kind[1] == CONE_SMOOTH {
@@ -249,6 +292,7 @@ fn spot_factor(light: &LightData, cos_t: f32x8) -> f32x8 {
     f
 }
 
+#[inline(always)]
 fn gamma(s: &SceneParams, c: f32x8) -> f32x8 {
     match s.modes[1] {
         GAMMA_POWER => {
@@ -268,18 +312,32 @@ fn gamma(s: &SceneParams, c: f32x8) -> f32x8 {
     }
 }
 
-/// Shades 8 points; lights packed by kind as in `PackedScene`.
-fn shade_batch<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
+/// Batches shaded together: each light is applied to every batch of a tile before
+/// the next light, so consecutive iterations are independent (the out-of-order core
+/// overlaps their long sqrt/division/power chains) and the light's constants are
+/// splatted once per tile. A tile's state is about 12 KB, inside L1.
+const TILE_BATCHES: usize = 32;
+
+/// Shades up to `TILE_BATCHES` batches of 8 points (`p`, `n_raw`), writing their
+/// colors to `out`; lights packed by kind as in `PackedScene`.
+#[inline(always)]
+fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
     scene: &PackedScene,
-    p: V,
-    n_raw: V,
-) -> V {
+    p: &[V],
+    n_raw: &[V],
+    out: &mut [V],
+) {
     let s = &scene.params;
-    let f = Frame {
-        n: safe_normalize(n_raw),
-        v: safe_normalize(V::splat(s.camera).sub(p)),
-    };
-    let mut color = V::splat(s.base);
+    let frames: [Frame; TILE_BATCHES] = std::array::from_fn(|b| {
+        let (p, n) = (p[b.min(p.len() - 1)], n_raw[b.min(p.len() - 1)]);
+        Frame {
+            n: safe_normalize(n),
+            v: safe_normalize(V::splat(s.camera).sub(p)),
+        }
+    });
+    let frames = &frames[..p.len()];
+    let color = &mut out[..p.len()];
+    color.fill(V::splat(s.base));
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
     let model = if BLINN {
@@ -288,11 +346,13 @@ fn shade_batch<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>
         SPECULAR_PHONG
     };
     for light in &scene.lights[..first_point] {
-        let r = surface_response::<SPECULAR, BLINN>(s, &f, V::splat(light.direction));
-        color = color.add(V::splat(light.radiance).mul(r));
+        let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
+        for (c, f) in color.iter_mut().zip(frames) {
+            *c = c.add(radiance.mul(surface_response::<SPECULAR, BLINN>(s, f, l)));
+        }
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
-    let scalar = |light: &LightData, spot: bool| {
+    let scalar = |light: &LightData, spot: bool, p: V, f: &Frame| {
         V::from_lanes(std::array::from_fn(|i| {
             let (pi, ni, vi) = (p.lane(i), f.n.lane(i), f.v.lane(i));
             match (spot, SPECULAR, ATTENUATION, model) {
@@ -360,82 +420,92 @@ fn shade_batch<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>
         }))
     };
     for light in &scene.lights[first_point..first_spot] {
-        let c = match incidence::<ATTENUATION>(light, p) {
-            Some((l, att)) => attenuated(
-                att,
-                V::splat(light.radiance),
-                surface_response::<SPECULAR, BLINN>(s, &f, l),
-            ),
-            None => scalar(light, false),
-        };
-        color = color.add(c);
+        let radiance = V::splat(light.radiance);
+        for ((c, f), &p) in color.iter_mut().zip(frames).zip(p) {
+            let d = match incidence::<ATTENUATION>(light, p) {
+                Some((l, att)) => {
+                    attenuated(att, radiance, surface_response::<SPECULAR, BLINN>(s, f, l))
+                }
+                None => scalar(light, false, p, f),
+            };
+            *c = c.add(d);
+        }
     }
     for light in &scene.lights[first_spot..] {
-        let c = match incidence::<ATTENUATION>(light, p) {
-            Some((l, att)) => {
-                let axis = V::splat(light.direction);
-                let neg = V {
-                    x: -l.x,
-                    y: -l.y,
-                    z: -l.z,
-                };
-                let fs = att * spot_factor(light, neg.dot(axis));
-                attenuated(
-                    fs,
-                    V::splat(light.radiance),
-                    surface_response::<SPECULAR, BLINN>(s, &f, l),
-                )
-            }
-            None => scalar(light, true),
-        };
-        color = color.add(c);
+        let (axis, radiance) = (V::splat(light.direction), V::splat(light.radiance));
+        for ((c, f), &p) in color.iter_mut().zip(frames).zip(p) {
+            let d = match incidence::<ATTENUATION>(light, p) {
+                Some((l, att)) => {
+                    let neg = V {
+                        x: -l.x,
+                        y: -l.y,
+                        z: -l.z,
+                    };
+                    let fs = att * spot_factor(light, neg.dot(axis));
+                    attenuated(fs, radiance, surface_response::<SPECULAR, BLINN>(s, f, l))
+                }
+                None => scalar(light, true, p, f),
+            };
+            *c = c.add(d);
+        }
     }
-    V {
-        x: gamma(s, color.x),
-        y: gamma(s, color.y),
-        z: gamma(s, color.z),
+    for c in color.iter_mut() {
+        *c = V {
+            x: gamma(s, c.x),
+            y: gamma(s, c.y),
+            z: gamma(s, c.z),
+        };
     }
 }
 
-type BatchFn = fn(&PackedScene, V, V) -> V;
+type TileFn = fn(&PackedScene, &[V], &[V], &mut [V]);
 
-fn batch_fn(scene: &PackedScene) -> BatchFn {
+fn tile_fn(scene: &PackedScene) -> TileFn {
     let f = &scene.features;
     let blinn = f.specular_model == SpecularModel::Blinn;
     match (f.specular, f.attenuation, blinn) {
-        (true, true, true) => shade_batch::<true, true, true>,
-        (true, true, false) => shade_batch::<true, true, false>,
-        (true, false, true) => shade_batch::<true, false, true>,
-        (true, false, false) => shade_batch::<true, false, false>,
-        (false, true, _) => shade_batch::<false, true, false>,
-        (false, false, _) => shade_batch::<false, false, false>,
+        (true, true, true) => shade_tile::<true, true, true>,
+        (true, true, false) => shade_tile::<true, true, false>,
+        (true, false, true) => shade_tile::<true, false, true>,
+        (true, false, false) => shade_tile::<true, false, false>,
+        (false, true, _) => shade_tile::<false, true, false>,
+        (false, false, _) => shade_tile::<false, false, false>,
     }
 }
 
 /// Evaluates every point with the SIMD path (the specialized kernel's features,
 /// precise numerics), in parallel over batches of points.
 pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
-    let shade = batch_fn(scene);
+    let shade = tile_fn(scene);
+    let tile = TILE_BATCHES * LANES;
     let mut out = vec![[0.0f32; 3]; points.len()];
-    out.par_chunks_mut(64 * LANES)
-        .enumerate()
-        .for_each(|(chunk, dst)| {
-            let start = chunk * 64 * LANES;
-            for (b, dst) in dst.chunks_mut(LANES).enumerate() {
-                let first = start + b * LANES;
-                // The last batch repeats its last point in the unused lanes.
-                let at = |i: usize| (first + i).min(points.len() - 1);
-                let load = |arr: &[[f32; 4]]| V {
-                    x: f32x8::from(std::array::from_fn::<f32, LANES, _>(|i| arr[at(i)][0])),
-                    y: f32x8::from(std::array::from_fn::<f32, LANES, _>(|i| arr[at(i)][1])),
-                    z: f32x8::from(std::array::from_fn::<f32, LANES, _>(|i| arr[at(i)][2])),
-                };
-                let c = shade(scene, load(&points.positions), load(&points.normals));
-                let (x, y, z) = (c.x.to_array(), c.y.to_array(), c.z.to_array());
-                for (i, d) in dst.iter_mut().enumerate() {
-                    *d = [x[i], y[i], z[i]];
-                }
+    out.par_chunks_mut(tile).enumerate().for_each(|(t, dst)| {
+        let start = t * tile;
+        let batches = dst.len().div_ceil(LANES);
+        // The last batch repeats its last point in the unused lanes.
+        let at = |b: usize, i: usize| (start + b * LANES + i).min(points.len() - 1);
+        let load = |arr: &[[f32; 4]], b: usize| {
+            let first = start + b * LANES;
+            let lanes: [[f32; 4]; LANES] = match arr.get(first..first + LANES) {
+                Some(full) => full.try_into().expect("LANES elements"),
+                None => std::array::from_fn(|i| arr[at(b, i)]),
+            };
+            V {
+                x: f32x8::from(lanes.map(|v| v[0])),
+                y: f32x8::from(lanes.map(|v| v[1])),
+                z: f32x8::from(lanes.map(|v| v[2])),
             }
-        });
+        };
+        let p: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
+        let n: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
+        let mut colors = [V::splat([0.0; 4]); TILE_BATCHES];
+        shade(scene, &p[..batches], &n[..batches], &mut colors);
+        for (c, dst) in colors.iter().zip(dst.chunks_mut(LANES)) {
+            let (x, y, z) = (c.x.to_array(), c.y.to_array(), c.z.to_array());
+            for (i, d) in dst.iter_mut().enumerate() {
+                *d = [x[i], y[i], z[i]];
+            }
+        }
+    });
     out
 }

@@ -77,7 +77,7 @@ fn attenuation(rng: &mut ChaCha8Rng) -> Attenuation {
 }
 
 /// A random valid scene: every light kind, both specular models, every gamma mode,
-/// 1–64 lights, shininess 0–256 (0 and 256 themselves included).
+/// 1–64 lights, shininess 0–256 (0, 256 and whole numbers included).
 ///
 /// Power-law gammas are encoding exponents in [0.3, 1] (the lecture's is 1/2.2).
 /// An exponent g > 1 multiplies the relative error of the linear color by g, and a
@@ -139,9 +139,11 @@ pub fn random_scene_with_gamma(
             }
         })
         .collect();
-    let shininess = match rng.random_range(0..5) {
+    let shininess = match rng.random_range(0..6) {
         0 => 0.0,
         1 => 256.0,
+        // Whole exponents take cpu-simd's repeated-squaring path.
+        2 => rng.random_range(1..=64) as f32,
         _ => rng.random_range(0.0..256.0),
     };
     let camera = in_box(rng, 6.0);
