@@ -524,6 +524,56 @@ pub fn shade_point_specialized<
     apply_gamma::<N>(s, color.s)
 }
 
+/// `shade_point_listed` in scene.wgsl: the specialized kernel over every
+/// directional light and only the listed point and spot lights (`list`: ascending
+/// indices into `scene.lights`, the first `n_point` of them point lights), so a
+/// culled sum adds the same terms in the same order as the full one, less the
+/// skipped ones.
+pub fn shade_point_listed<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+    scene: &PackedScene,
+    p: Vec3,
+    n_raw: Vec3,
+    list: &[u32],
+    n_point: usize,
+) -> Vec3 {
+    const N: u32 = NUMERICS_PRECISE;
+    let s = &scene.params;
+    let (n, v, mut color) = frame::<N>(scene, p, n_raw);
+    for light in &scene.lights[..s.counts[0] as usize] {
+        let x = directional_contribution::<SPECULAR, MODEL, N>(s, light, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
+    }
+    for &i in &list[..n_point] {
+        let light = &scene.lights[i as usize];
+        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
+    }
+    for &i in &list[n_point..] {
+        let light = &scene.lights[i as usize];
+        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
+    }
+    apply_gamma::<N>(s, color.s)
+}
+
+/// A listed shading function (see [`shade_point_listed`]).
+pub type ListedFn = fn(&PackedScene, Vec3, Vec3, &[u32], usize) -> Vec3;
+
+/// The instantiation of [`shade_point_listed`] for `scene`'s features.
+pub fn listed_fn(scene: &PackedScene) -> ListedFn {
+    const P: u32 = SPECULAR_PHONG;
+    const B: u32 = SPECULAR_BLINN;
+    let f = &scene.features;
+    match (f.specular, f.attenuation, f.specular_model) {
+        (true, true, SpecularModel::Phong) => shade_point_listed::<true, true, P>,
+        (true, true, SpecularModel::Blinn) => shade_point_listed::<true, true, B>,
+        (true, false, SpecularModel::Phong) => shade_point_listed::<true, false, P>,
+        (true, false, SpecularModel::Blinn) => shade_point_listed::<true, false, B>,
+        (false, true, _) => shade_point_listed::<false, true, P>,
+        (false, false, _) => shade_point_listed::<false, false, P>,
+    }
+}
+
 /// A per-point shading function.
 pub type ShadeFn = fn(&PackedScene, Vec3, Vec3) -> Vec3;
 

@@ -1,0 +1,589 @@
+//! Bounded-error light culling for many lights.
+//!
+//! The lecture's attenuation 1/(k0 + k1·d + k2·d²) never reaches zero, so skipping
+//! a light always changes the result. Culling here skips lights only while the sum
+//! of upper bounds on what the skipped lights could contribute stays within the
+//! user's budget ε (absolute, per channel, in the linear color before the output
+//! transfer), so the total error from culling is provably at most ε:
+//!
+//! 1. A light's *peak* P is the most it can add to any channel at attenuation 1:
+//!    max over channels of radiance · (diffuse + specular) — n·l ≤ 1, a power of a
+//!    cosine ≤ 1, and the spot factor ≤ 1 (see [`light_peak`]).
+//! 2. Points are sorted along a Morton curve and grouped into bins of
+//!    [`BIN_POINTS`] (the order is kept, so outputs come back in input order).
+//!    Over a bin's bounding box a light adds at most
+//!    c = P · attenuation(d_min), d_min the box's distance to the light; a spot
+//!    light whose cone misses the box's bounding sphere adds 0 ([`box_bound`]).
+//! 3. Per bin, a threshold τ is chosen from a ladder τ_k = ε·2^-k
+//!    ([`LADDER_RUNGS`] rungs): the largest τ_k for which the bounds of every light
+//!    with c ≤ τ_k sum to at most ε ([`choose_threshold`]); lights with c > τ are
+//!    kept. The global rule (each light culled beyond the radius where it
+//!    falls to ε/L, L the number of cullable lights, so L skipped lights sum to at
+//!    most ε) is always one of the feasible choices up to a factor 2 in τ, so the
+//!    per-bin ladder keeps at most the lights that rule keeps at τ = ε/(2L).
+//!
+//! Directional lights are never culled. [`influence_radius`] solves
+//! P · attenuation(r) = τ exactly for r (the radius form of the same test).
+
+use std::time::{Duration, Instant};
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use crate::cpu;
+use crate::gpu_types::{LIGHT_DIRECTIONAL, LIGHT_SPOT};
+use crate::model::{ExactLight, PackedScene};
+use crate::points::Points;
+use crate::scene::Scene;
+
+/// Points per bin: one workgroup of the gpu's culled kernels.
+pub const BIN_POINTS: usize = 64;
+/// Thresholds tried per bin, ε·2^0 … ε·2^-23. With L cullable lights the rung
+/// τ ≤ ε/(2L) is always feasible (L bounds of at most τ sum to ≤ ε/2, within the
+/// sum margin), so 24 rungs cover up to 4,194,304 lights.
+pub const LADDER_RUNGS: usize = 24;
+/// The bounds' sum must stay below ε / SUM_MARGIN: covers the rounding of an f32
+/// sum of up to 2^16 non-negative terms (relative error ≤ (n − 1)·2^-24 ≤ 2^-8) on
+/// the gpu, and of the f32 rounding of each bound there (a few ulps); the cpu sums
+/// in f64 and uses the same margin so both choose alike.
+pub const SUM_MARGIN: f64 = 1.0 + 1.0 / 64.0;
+/// A spot's cone test declares a box outside only when the largest cosine any of
+/// its points can have to the axis is below cos(outer) by this much: about 64 f32
+/// ulps of 1, more than the f32 error of the kernels' cos_t (a normalized
+/// difference and a dot product, a few ulps).
+pub const COS_MARGIN: f64 = 4e-6;
+
+/// How to cull.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CullOptions {
+    /// The error budget ε, absolute per channel, in linear color units.
+    pub epsilon: f64,
+    /// 1 in every real use. Tests set it above 1 to compute each bound as if every
+    /// light were that much farther (a loosened radius), and show that the error
+    /// check then fails.
+    #[doc(hidden)]
+    pub distance_scale: f64,
+}
+
+impl CullOptions {
+    pub fn new(epsilon: f64) -> CullOptions {
+        CullOptions {
+            epsilon,
+            distance_scale: 1.0,
+        }
+    }
+}
+
+/// 1 / (k0 + k1·d + k2·d²) in f64 (+inf where the denominator is 0).
+pub fn attenuation_at(k: [f64; 3], d: f64) -> f64 {
+    1.0 / (k[0] + d * (k[1] + d * k[2]))
+}
+
+/// The most light `light` can add to any channel at attenuation 1: radiance ·
+/// (diffuse + specular), channel by channel. A cosine, a power of a clamped cosine
+/// (shininess 0 gives 1) and the spot factor are each at most 1.
+pub fn light_peak(scene: &Scene, features_specular: bool, light: &ExactLight) -> f64 {
+    let m = &scene.material;
+    (0..3)
+        .map(|c| {
+            let specular = if features_specular {
+                f64::from(m.specular[c])
+            } else {
+                0.0
+            };
+            light.radiance[c].abs() * (f64::from(m.diffuse[c]).abs() + specular.abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The distance beyond which a light of peak `peak` and attenuation `k` adds at
+/// most `tau`: the positive root of k2·r² + k1·r + (k0 − peak/τ) = 0, computed as
+/// 2c / (k1 + sqrt(k1² + 4·k2·c)) with c = peak/τ − k0 (no cancellation: every
+/// term is non-negative). 0 when the light never exceeds τ; +inf when it never
+/// falls to τ (constant attenuation).
+pub fn influence_radius(k: [f64; 3], peak: f64, tau: f64) -> f64 {
+    if tau <= 0.0 {
+        return f64::INFINITY;
+    }
+    let c = peak / tau - k[0];
+    if c <= 0.0 {
+        return 0.0;
+    }
+    let disc = k[1] * k[1] + 4.0 * k[2] * c;
+    let denom = k[1] + disc.sqrt();
+    if denom <= 0.0 {
+        return f64::INFINITY;
+    }
+    2.0 * c / denom
+}
+
+/// An axis-aligned box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    pub lo: DVec3,
+    pub hi: DVec3,
+}
+
+impl Aabb {
+    /// The distance from `p` to the nearest point of the box (0 inside).
+    pub fn distance(&self, p: DVec3) -> f64 {
+        (self.lo - p).max(p - self.hi).max(DVec3::ZERO).length()
+    }
+}
+
+/// An upper bound on what `light` (of peak `peak`) adds to any channel at any point
+/// of `b`. `distance_scale`: see [`CullOptions`].
+pub fn box_bound(light: &ExactLight, peak: f64, b: &Aabb, distance_scale: f64) -> f64 {
+    if light.kind[0] == LIGHT_SPOT && cone_misses(light, b) {
+        return 0.0;
+    }
+    peak * attenuation_at(
+        light.attenuation,
+        b.distance(light.position) * distance_scale,
+    )
+}
+
+/// Whether a spot's cone misses the box's bounding sphere: the smallest angle from
+/// the axis to any point of the sphere (seen from the apex) is beyond the outer
+/// angle, with `COS_MARGIN` to spare.
+fn cone_misses(light: &ExactLight, b: &Aabb) -> bool {
+    let cos_outer = light.cone[0];
+    if cos_outer <= -1.0 {
+        return false;
+    }
+    let center = (b.lo + b.hi) * 0.5;
+    let radius = (b.hi - b.lo).length() * 0.5;
+    let v = center - light.position;
+    let dist = v.length();
+    if dist <= radius {
+        return false;
+    }
+    let axis = light.direction;
+    let phi = v.cross(axis).length().atan2(v.dot(axis));
+    let alpha = (radius / dist).asin();
+    let nearest = (phi - alpha).max(0.0);
+    nearest.cos() < cos_outer - COS_MARGIN
+}
+
+/// The largest rung ε·2^-k of the ladder at which the bounds at or below it sum
+/// to at most ε / SUM_MARGIN; 0 (only lights that cannot contribute are skipped)
+/// when no rung qualifies.
+pub fn choose_threshold(bounds: impl Iterator<Item = f64>, epsilon: f64) -> f64 {
+    if epsilon <= 0.0 {
+        return 0.0;
+    }
+    // sums[j]: the bounds in (ε·2^-(j+1), ε·2^-j]; the last rung takes every
+    // bound in (0, ε·2^-(RUNGS-1)].
+    let mut sums = [0.0f64; LADDER_RUNGS];
+    for c in bounds {
+        if let Some(j) = rung_of(c, epsilon) {
+            sums[j] += c;
+        }
+    }
+    let mut below = 0.0;
+    let mut best = 0.0;
+    for j in (0..LADDER_RUNGS).rev() {
+        below += sums[j];
+        if below * SUM_MARGIN <= epsilon {
+            best = rung(epsilon, j);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+fn rung(epsilon: f64, k: usize) -> f64 {
+    epsilon * (-(k as f64)).exp2()
+}
+
+/// The ladder bucket of a bound c: j with ε·2^-(j+1) < c ≤ ε·2^-j (clamped to the
+/// last rung); `None` for c ≤ 0 or c > ε.
+fn rung_of(c: f64, epsilon: f64) -> Option<usize> {
+    if c.is_nan() || c <= 0.0 || c > epsilon {
+        return None;
+    }
+    let mut j = ((epsilon / c).log2().floor().max(0.0) as usize).min(LADDER_RUNGS - 1);
+    // log2 may round across a boundary: step to the exact bucket.
+    while j > 0 && c > rung(epsilon, j) {
+        j -= 1;
+    }
+    while j + 1 < LADDER_RUNGS && c <= rung(epsilon, j + 1) {
+        j += 1;
+    }
+    Some(j)
+}
+
+/// Points sorted along a Morton curve and grouped into bins of `BIN_POINTS`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bins {
+    /// `order[k]`: the input index of the k-th point in bin order.
+    pub order: Vec<u32>,
+    /// One box per bin, over its points' positions.
+    pub boxes: Vec<Aabb>,
+}
+
+impl Bins {
+    pub fn len(&self) -> usize {
+        self.boxes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.boxes.is_empty()
+    }
+
+    /// The input indices of bin `b`'s points.
+    pub fn members(&self, b: usize) -> &[u32] {
+        let end = ((b + 1) * BIN_POINTS).min(self.order.len());
+        &self.order[b * BIN_POINTS..end]
+    }
+}
+
+/// Spreads the low 10 bits of x to every third bit.
+fn spread3(x: u32) -> u32 {
+    let mut x = x & 0x3ff;
+    x = (x | (x << 16)) & 0x0300_00ff;
+    x = (x | (x << 8)) & 0x0300_f00f;
+    x = (x | (x << 4)) & 0x030c_30c3;
+    (x | (x << 2)) & 0x0924_9249
+}
+
+/// Sorts `points` along a 30-bit Morton curve over their bounding box (ties by
+/// index, so the order is deterministic) and bins them.
+pub fn bin_points(points: &Points) -> Bins {
+    let n = points.len();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for p in &points.positions {
+        let p = Vec3::new(p[0], p[1], p[2]);
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let extent = (hi - lo).max(Vec3::splat(f32::MIN_POSITIVE));
+    let scale = Vec3::splat(1023.0) / extent;
+    let mut keyed: Vec<(u32, u32)> = points
+        .positions
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let q = ((Vec3::new(p[0], p[1], p[2]) - lo) * scale)
+                .clamp(Vec3::ZERO, Vec3::splat(1023.0))
+                .as_uvec3();
+            let code = spread3(q.x) | spread3(q.y) << 1 | spread3(q.z) << 2;
+            (code, i as u32)
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+    let boxes = order
+        .par_chunks(BIN_POINTS)
+        .map(|bin| {
+            let mut b = Aabb {
+                lo: DVec3::splat(f64::INFINITY),
+                hi: DVec3::splat(f64::NEG_INFINITY),
+            };
+            for &i in bin {
+                let p = points.positions[i as usize];
+                let p = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+                b.lo = b.lo.min(p);
+                b.hi = b.hi.max(p);
+            }
+            b
+        })
+        .collect();
+    debug_assert_eq!(order.len(), n);
+    Bins { order, boxes }
+}
+
+/// Every bin's kept lights.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightLists {
+    /// Per bin: the threshold τ its list was cut at.
+    pub thresholds: Vec<f64>,
+    /// Per bin: where its list starts in `lights`, and how many point and spot
+    /// lights it holds (points first).
+    pub ranges: Vec<ListRange>,
+    /// Ascending light indices (into `PackedScene::lights`) per bin, concatenated.
+    pub lights: Vec<u32>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ListRange {
+    pub offset: u32,
+    pub points: u32,
+    pub spots: u32,
+}
+
+impl LightLists {
+    /// Bin `b`'s list and how many of its entries are point lights.
+    pub fn list(&self, b: usize) -> (&[u32], usize) {
+        let r = self.ranges[b];
+        let start = r.offset as usize;
+        let end = start + (r.points + r.spots) as usize;
+        (&self.lights[start..end], r.points as usize)
+    }
+
+    /// The mean number of point and spot lights kept per bin.
+    pub fn mean_len(&self) -> f64 {
+        if self.ranges.is_empty() {
+            return 0.0;
+        }
+        self.lights.len() as f64 / self.ranges.len() as f64
+    }
+}
+
+/// The per-light constants culling needs, once per scene.
+#[derive(Debug, Clone)]
+pub struct CullScene {
+    pub packed: PackedScene,
+    /// Per packed light: its peak (0 for directional lights, which are never culled).
+    pub peaks: Vec<f64>,
+    /// Index of the first point light in `packed.lights`.
+    pub first_point: usize,
+}
+
+impl CullScene {
+    pub fn new(scene: &Scene) -> CullScene {
+        let packed = PackedScene::new(scene);
+        let specular = packed.features.specular;
+        let peaks = packed
+            .exact_lights
+            .iter()
+            .map(|l| {
+                if l.kind[0] == LIGHT_DIRECTIONAL {
+                    0.0
+                } else {
+                    light_peak(scene, specular, l)
+                }
+            })
+            .collect();
+        let first_point = packed.params.counts[0] as usize;
+        CullScene {
+            packed,
+            peaks,
+            first_point,
+        }
+    }
+
+    /// Point and spot lights: the ones culling may skip.
+    pub fn cullable(&self) -> usize {
+        self.packed.lights.len() - self.first_point
+    }
+
+    /// The global rule for comparison: each light's radius at ε / L.
+    pub fn mean_global_radius(&self, epsilon: f64) -> f64 {
+        let l = self.cullable();
+        if l == 0 {
+            return 0.0;
+        }
+        let tau = epsilon / l as f64;
+        let sum: f64 = (self.first_point..self.packed.lights.len())
+            .map(|i| influence_radius(self.packed.exact_lights[i].attenuation, self.peaks[i], tau))
+            .sum();
+        sum / l as f64
+    }
+
+    fn bounds<'a>(
+        &'a self,
+        b: &'a Aabb,
+        options: &'a CullOptions,
+    ) -> impl Iterator<Item = (usize, f64)> + 'a {
+        (self.first_point..self.packed.lights.len()).map(move |i| {
+            let bound = box_bound(
+                &self.packed.exact_lights[i],
+                self.peaks[i],
+                b,
+                options.distance_scale,
+            );
+            (i, bound)
+        })
+    }
+}
+
+/// Builds every bin's list on the cpu (bounds in f64).
+pub fn build_lists(scene: &CullScene, bins: &Bins, options: &CullOptions) -> LightLists {
+    let first_spot = scene.first_point + scene.packed.params.counts[1] as usize;
+    let per_bin: Vec<(f64, Vec<u32>, u32)> = bins
+        .boxes
+        .par_iter()
+        .map(|b| {
+            let tau = choose_threshold(scene.bounds(b, options).map(|(_, c)| c), options.epsilon);
+            let kept: Vec<u32> = scene
+                .bounds(b, options)
+                .filter(|&(_, c)| c > tau || c.is_nan())
+                .map(|(i, _)| i as u32)
+                .collect();
+            let points = kept.iter().filter(|&&i| (i as usize) < first_spot).count() as u32;
+            (tau, kept, points)
+        })
+        .collect();
+    let mut lists = LightLists {
+        thresholds: Vec::with_capacity(per_bin.len()),
+        ranges: Vec::with_capacity(per_bin.len()),
+        lights: Vec::new(),
+    };
+    for (tau, kept, points) in per_bin {
+        lists.thresholds.push(tau);
+        lists.ranges.push(ListRange {
+            offset: lists.lights.len() as u32,
+            points,
+            spots: kept.len() as u32 - points,
+        });
+        lists.lights.extend(kept);
+    }
+    lists
+}
+
+/// What a culled evaluation did and how long each step took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CullStats {
+    pub bins: usize,
+    /// Mean point and spot lights evaluated per point (the brute force: all).
+    pub mean_list: f64,
+    pub binning: Duration,
+    pub lists: Duration,
+    pub shading: Duration,
+}
+
+/// The colors of a culled cpu evaluation (input order) and its statistics.
+#[derive(Debug, Clone)]
+pub struct Culled {
+    pub colors: Vec<[f32; 3]>,
+    pub stats: CullStats,
+}
+
+/// Shades every bin's points with its list on the cpu, in parallel over bins;
+/// colors in input order.
+pub fn shade_binned(
+    scene: &CullScene,
+    points: &Points,
+    bins: &Bins,
+    lists: &LightLists,
+) -> Vec<[f32; 3]> {
+    let shade = cpu::listed_fn(&scene.packed);
+    let xyz = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);
+    let sorted: Vec<[f32; 3]> = (0..bins.len())
+        .into_par_iter()
+        .flat_map_iter(|b| {
+            let (list, n_point) = lists.list(b);
+            bins.members(b).iter().map(move |&i| {
+                let i = i as usize;
+                shade(
+                    &scene.packed,
+                    xyz(points.positions[i]),
+                    xyz(points.normals[i]),
+                    list,
+                    n_point,
+                )
+                .to_array()
+            })
+        })
+        .collect();
+    let mut out = vec![[0.0f32; 3]; points.len()];
+    for (&i, c) in bins.order.iter().zip(sorted) {
+        out[i as usize] = c;
+    }
+    out
+}
+
+/// Bins, builds the lists and shades, on the cpu.
+pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) -> Culled {
+    let cull = CullScene::new(scene);
+    let start = Instant::now();
+    let bins = bin_points(points);
+    let binning = start.elapsed();
+    let start = Instant::now();
+    let lists = build_lists(&cull, &bins, options);
+    let list_time = start.elapsed();
+    let start = Instant::now();
+    let colors = shade_binned(&cull, points, &bins, &lists);
+    let shading = start.elapsed();
+    Culled {
+        colors,
+        stats: CullStats {
+            bins: bins.len(),
+            mean_list: mean_per_point(&bins, &lists),
+            binning,
+            lists: list_time,
+            shading,
+        },
+    }
+}
+
+/// The mean list length a point sees (bins weighted by their points).
+pub fn mean_per_point(bins: &Bins, lists: &LightLists) -> f64 {
+    if bins.order.is_empty() {
+        return 0.0;
+    }
+    let total: f64 = (0..bins.len())
+        .map(|b| bins.members(b).len() as f64 * lists.list(b).0.len() as f64)
+        .sum();
+    total / bins.order.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn influence_radius_solves_the_polynomial() {
+        for k in [
+            [1.0, 0.1, 0.01],
+            [1.0, 0.0, 1e4],
+            [0.0, 1.0, 0.0],
+            [2.0, 3.0, 0.5],
+        ] {
+            let r = influence_radius(k, 1.0, 1e-6);
+            let f = attenuation_at(k, r);
+            assert!(
+                (f - 1e-6).abs() <= 1e-12 * 1e-6 * 1e3,
+                "{k:?}: f({r}) = {f}"
+            );
+        }
+        assert_eq!(influence_radius([1.0, 0.0, 1.0], 0.5, 1.0), 0.0);
+        assert_eq!(influence_radius([1.0, 0.0, 0.0], 2.0, 1.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_ladder_keeps_the_skipped_sum_within_epsilon() {
+        let eps = 1e-3;
+        // 1000 bounds of 2e-6 sum to 2e-3 > ε: the rung below 2e-6 is chosen.
+        let tau = choose_threshold(std::iter::repeat_n(2e-6, 1000), eps);
+        assert!(tau < 2e-6 && tau > 0.0, "{tau}");
+        // 100 bounds of 2e-6 sum to 2e-4 <= ε: all are skipped, at the top rung.
+        assert_eq!(choose_threshold(std::iter::repeat_n(2e-6, 100), eps), eps);
+        // A bound above ε is never skipped, and nothing else fits under it here.
+        let tau = choose_threshold([2e-3, 9e-4, 9e-4].into_iter(), eps);
+        assert!(tau < 9e-4, "{tau}");
+    }
+
+    #[test]
+    fn rungs_are_exact_at_their_boundaries() {
+        let eps = 1e-3;
+        for k in 0..LADDER_RUNGS {
+            let t = rung(eps, k);
+            assert_eq!(rung_of(t, eps), Some(k));
+            if k > 0 {
+                assert_eq!(rung_of(t * (1.0 + 1e-12), eps), Some(k - 1));
+            }
+        }
+        assert_eq!(rung_of(0.0, eps), None);
+        assert_eq!(rung_of(2e-3, eps), None);
+    }
+
+    #[test]
+    fn morton_bins_keep_every_point_once() {
+        let points = crate::builtin::torus(1000);
+        let bins = bin_points(&points);
+        let mut seen = bins.order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..1000u32).collect::<Vec<_>>());
+        assert_eq!(bins.len(), 1000usize.div_ceil(BIN_POINTS));
+        for b in 0..bins.len() {
+            for &i in bins.members(b) {
+                let p = points.positions[i as usize];
+                let p = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+                assert_eq!(bins.boxes[b].distance(p), 0.0);
+            }
+        }
+    }
+}

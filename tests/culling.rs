@@ -1,0 +1,188 @@
+//! Bounded-error light culling: the skipped lights' total stays within ε, the
+//! lists hold every light that matters, and binning keeps the output order.
+
+mod common;
+
+use glam::DVec3;
+use lightbench::city::{city, CityOptions};
+use lightbench::cull::{self, CullOptions, CullScene};
+use lightbench::features::Numerics;
+use lightbench::scene::{Attenuation, Gamma, Light, LightSource, Material, Scene};
+use lightbench::{cpu, reference, validate, Points};
+
+use common::{random_points, random_scene, rng};
+
+fn dv(p: [f32; 4]) -> DVec3 {
+    DVec3::new(p[0].into(), p[1].into(), p[2].into())
+}
+
+/// The largest amount by which `colors` fall below (minus ε) or above the interval
+/// every rounding of the unculled f32 evaluation lies in. Culling only removes
+/// non-negative terms, so a culled sum lies in [lo − ε, hi]: its own rounding is
+/// at most the full sum's (fewer and smaller partial sums), and the skipped exact
+/// terms add up to at most ε.
+fn excess(scene: &Scene, points: &Points, colors: &[[f32; 3]], epsilon: f64) -> f64 {
+    let bounds = validate::case_bounds(scene, points, Numerics::Precise);
+    let mut worst = f64::NEG_INFINITY;
+    for (b, c) in bounds.iter().zip(colors) {
+        for (iv, &x) in b.channels.iter().zip(c) {
+            let x = f64::from(x);
+            worst = worst.max((iv.lo - epsilon) - x).max(x - iv.hi);
+        }
+    }
+    worst
+}
+
+fn many_light_cases() -> Vec<(String, Scene, Points)> {
+    let mut cases = Vec::new();
+    for seed in 0..3 {
+        let (scene, points) = city(&CityOptions {
+            lights: 256,
+            points: 4096,
+            seed,
+            spot_fraction: 0.3,
+        });
+        cases.push((format!("city seed {seed}"), scene, points));
+    }
+    for seed in 0..4 {
+        let mut r = rng(900 + seed);
+        let mut scene = random_scene(&mut r);
+        // ε is a linear-color budget.
+        scene.gamma = Gamma::None;
+        let points = random_points(&mut r, &scene, 2000);
+        cases.push((format!("random seed {seed}"), scene, points));
+    }
+    cases
+}
+
+#[test]
+fn culled_output_is_within_epsilon_of_the_unculled_reference() {
+    for (name, scene, points) in many_light_cases() {
+        for epsilon in [1e-2, 1e-3, 1e-5] {
+            let culled = cull::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
+            let e = excess(&scene, &points, &culled.colors, epsilon);
+            assert!(e <= 0.0, "{name} ε {epsilon}: outside by {e:e}");
+        }
+    }
+}
+
+#[test]
+fn culling_skips_lights_in_a_city() {
+    let (scene, points) = city(&CityOptions {
+        lights: 1024,
+        points: 16384,
+        seed: 1,
+        spot_fraction: 0.0,
+    });
+    let culled = cull::evaluate_culled(&scene, &points, &CullOptions::new(1e-3));
+    // Not a speed claim: a check that the bound is tight enough to be useful.
+    assert!(
+        culled.stats.mean_list < 1024.0 / 4.0,
+        "mean list {} of 1024",
+        culled.stats.mean_list
+    );
+}
+
+/// Lights stacked at the origin, points straight below on the axis with normals
+/// up, the camera above: every light adds exactly its peak · attenuation (n·l = 1,
+/// no specular), so the bound is attained and the skipped total is exact.
+fn tight_case() -> (Scene, Points, f64) {
+    let (k2, lights) = (100.0f32, 1000usize);
+    let light = Light {
+        color: [1.0, 1.0, 1.0],
+        intensity: 1.0,
+        source: LightSource::Point {
+            position: [0.0, 0.0, 0.0],
+            attenuation: Attenuation::Polynomial {
+                constant: 1.0,
+                linear: 0.0,
+                quadratic: k2,
+            },
+        },
+    };
+    let scene = Scene {
+        camera: [0.0, 10.0, 0.0],
+        material: Material {
+            ambient: [0.0; 3],
+            diffuse: [1.0; 3],
+            specular: [0.0; 3],
+            emissive: [0.0; 3],
+            shininess: 1.0,
+        },
+        gamma: Gamma::None,
+        lights: vec![light; lights],
+        ..Scene::default()
+    };
+    // ε with 1.1·ε = the stack's total at d = 1: kept at every bin up to there.
+    let epsilon = lights as f64 / (1.0 + f64::from(k2)) / 1.1;
+    let mut points = Points::default();
+    for i in 0..64 * 16 {
+        // Bins of 64 points at distances 0.5 … 1.0 below the stack.
+        let d = 0.5 + 0.5 * (i / 64) as f32 / 15.0;
+        points.push([0.0, -d, 0.0], [0.0, 1.0, 0.0]);
+    }
+    (scene, points, epsilon)
+}
+
+#[test]
+fn the_check_fails_when_the_radius_is_loosened_by_ten_percent() {
+    let (scene, points, epsilon) = tight_case();
+    let exact = cull::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
+    assert!(excess(&scene, &points, &exact.colors, epsilon) <= 0.0);
+    let loose = CullOptions {
+        distance_scale: 1.1,
+        ..CullOptions::new(epsilon)
+    };
+    let culled = cull::evaluate_culled(&scene, &points, &loose);
+    let e = excess(&scene, &points, &culled.colors, epsilon);
+    assert!(e > 0.0, "a 10% looser radius went unnoticed (excess {e:e})");
+}
+
+#[test]
+fn every_light_that_matters_somewhere_in_a_bin_is_in_its_list() {
+    for (name, scene, points) in many_light_cases() {
+        let options = CullOptions::new(1e-3);
+        let cs = CullScene::new(&scene);
+        let bins = cull::bin_points(&points);
+        let lists = cull::build_lists(&cs, &bins, &options);
+        // Packed order: kinds sorted stably, as `PackedScene` does.
+        let mut packed_lights = scene.lights.clone();
+        packed_lights.sort_by_key(|l| match l.source {
+            LightSource::Directional { .. } => 0,
+            LightSource::Point { .. } => 1,
+            LightSource::Spot { .. } => 2,
+        });
+        for b in 0..bins.len() {
+            let (list, _) = lists.list(b);
+            let tau = lists.thresholds[b];
+            for (i, light) in packed_lights.iter().enumerate().skip(cs.first_point) {
+                if list.contains(&(i as u32)) {
+                    continue;
+                }
+                for &p in bins.members(b) {
+                    let p = p as usize;
+                    let pos = dv(points.positions[p]);
+                    let n = reference::safe_normalize(dv(points.normals[p]));
+                    let v =
+                        reference::safe_normalize(DVec3::from(scene.camera.map(f64::from)) - pos);
+                    let c = reference::light_contribution(&scene, light, pos, n, v);
+                    assert!(
+                        c.max_element() <= tau,
+                        "{name}: bin {b} skips light {i}, which adds {c} > τ {tau:e} at point {p}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn binning_keeps_the_output_order() {
+    // ε = 0 skips only lights that add exactly 0, so the culled sum adds the same
+    // terms in the same order as the unculled kernel: equal bit for bit.
+    for (name, scene, points) in many_light_cases() {
+        let culled = cull::evaluate_culled(&scene, &points, &CullOptions::new(0.0));
+        let full = cpu::evaluate(&scene, &points);
+        assert_eq!(culled.colors, full, "{name}");
+    }
+}
