@@ -173,5 +173,7 @@ mod tests {
             .filter(|l| matches!(l.source, LightSource::Spot { .. }))
             .count();
         assert!((4..=28).contains(&spots), "{spots} spots of 64");
+        // The scene file it writes reads back to the same scene.
+        assert_eq!(Scene::from_json(&a.to_json(), "city.json").unwrap(), a);
     }
 }

@@ -6,14 +6,16 @@
 //! user's budget ε (absolute, per channel, in the linear color before the output
 //! transfer), so the total error from culling is provably at most ε:
 //!
-//! 1. A light's *peak* P is the most it can add to any channel at attenuation 1:
-//!    max over channels of radiance · (diffuse + specular) — n·l ≤ 1, a power of a
-//!    cosine ≤ 1, and the spot factor ≤ 1 (see [`light_peak`]).
-//! 2. Points are sorted along a Morton curve and grouped into bins of
-//!    [`BIN_POINTS`] (the order is kept, so outputs come back in input order).
-//!    Over a bin's bounding box a light adds at most
-//!    c = P · attenuation(d_min), d_min the box's distance to the light; a spot
-//!    light whose cone misses the box's bounding sphere adds 0 ([`box_bound`]).
+//! 1. Points are sorted along a Morton curve and grouped into bins of
+//!    [`BIN_POINTS`] (the order is kept, so outputs come back in input order), each
+//!    with a bounding box and a cone holding its unit normals.
+//! 2. Over a bin a light adds at most c = attenuation(d_min) · max over channels
+//!    of radiance · (diffuse · cos_max + specular), d_min the box's distance to the
+//!    light and cos_max a bound on n·l from the angle between the normal cone and
+//!    the directions from the box to the light (a power of a clamped cosine and
+//!    the spot factor are at most 1; nothing is added where n·l <= 0, so c = 0 when
+//!    the bin cannot face the light). A spot light whose cone misses the box's
+//!    bounding sphere adds 0 ([`box_bound`]).
 //! 3. Per bin, a threshold τ is chosen from a ladder τ_k = ε·2^-k
 //!    ([`LADDER_RUNGS`] rungs): the largest τ_k for which the bounds of every light
 //!    with c ≤ τ_k sum to at most ε ([`choose_threshold`]); lights with c > τ are
@@ -131,16 +133,125 @@ impl Aabb {
     }
 }
 
-/// An upper bound on what `light` (of peak `peak`) adds to any channel at any point
-/// of `b`. `distance_scale`: see [`CullOptions`].
-pub fn box_bound(light: &ExactLight, peak: f64, b: &Aabb, distance_scale: f64) -> f64 {
-    if light.kind[0] == LIGHT_SPOT && cone_misses(light, b) {
+/// The directions a bin's unit normals lie within: a cone around `axis` of half
+/// angle `half` (π: any direction); `empty` when every normal is zero (such
+/// points receive no light from point or spot lights).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalCone {
+    pub axis: DVec3,
+    pub half: f64,
+    /// sin and cos of `half`, once per bin.
+    pub sin_cos_half: (f64, f64),
+    pub empty: bool,
+}
+
+impl NormalCone {
+    /// The cone of `normals` (unnormalized; zero ones are left out).
+    pub fn of(normals: impl Iterator<Item = DVec3> + Clone) -> NormalCone {
+        let units = normals.filter_map(|n| n.try_normalize());
+        let sum: DVec3 = units.clone().sum();
+        let Some(axis) = sum.try_normalize() else {
+            let empty = units.clone().next().is_none();
+            return NormalCone {
+                axis: DVec3::Y,
+                half: std::f64::consts::PI,
+                sin_cos_half: (0.0, -1.0),
+                empty,
+            };
+        };
+        let min_dot = units.map(|n| n.dot(axis)).fold(1.0, f64::min);
+        // The margin covers acos's rounding.
+        let half = min_dot.clamp(-1.0, 1.0).acos() + 1e-9;
+        NormalCone {
+            axis,
+            half,
+            sin_cos_half: half.sin_cos(),
+            empty: false,
+        }
+    }
+}
+
+/// A light's peaks per channel: radiance · diffuse and radiance · specular.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peaks {
+    pub diffuse: [f64; 3],
+    pub specular: [f64; 3],
+}
+
+impl Peaks {
+    pub fn new(scene: &Scene, specular: bool, light: &ExactLight) -> Peaks {
+        let m = &scene.material;
+        let r = |c: usize| light.radiance[c].abs();
+        Peaks {
+            diffuse: std::array::from_fn(|c| r(c) * f64::from(m.diffuse[c]).abs()),
+            specular: std::array::from_fn(|c| {
+                if specular {
+                    r(c) * f64::from(m.specular[c]).abs()
+                } else {
+                    0.0
+                }
+            }),
+        }
+    }
+}
+
+/// An upper bound on what `light` adds to any channel at any point of bin box `b`
+/// whose normals lie in `normals`: attenuation at the box's nearest point, times
+/// the largest diffuse·cos + specular, where cos bounds n·l from the angle between
+/// the normal cone and the cone of directions from the box to the light; 0 where
+/// n·l <= 0 throughout (the model adds nothing there) or a spot's cone misses the
+/// box. `distance_scale`: see [`CullOptions`].
+pub fn box_bound(
+    light: &ExactLight,
+    peaks: &Peaks,
+    b: &Aabb,
+    normals: &NormalCone,
+    distance_scale: f64,
+) -> f64 {
+    if normals.empty || (light.kind[0] == LIGHT_SPOT && cone_misses(light, b)) {
         return 0.0;
     }
+    let cos_max = normal_cos_bound(light.position, b, normals);
+    if cos_max <= 0.0 {
+        return 0.0;
+    }
+    let peak = (0..3)
+        .map(|c| peaks.diffuse[c] * cos_max + peaks.specular[c])
+        .fold(0.0, f64::max);
     peak * attenuation_at(
         light.attenuation,
         b.distance(light.position) * distance_scale,
     )
+}
+
+/// An upper bound on n·l for n in the normal cone and l any direction from a
+/// point of the box to `q`: cos(max(0, A − B)), A the angle from the cone's axis
+/// to q seen from the box's center, B the cone's half angle plus the box's angular
+/// radius seen from q (so every n and l are at least A − B apart). Angle sums by
+/// their sines and cosines (no trigonometric calls: this runs for every light and
+/// bin); 1 where B reaches π/2 or q is inside the box's sphere; <= 0 where no
+/// point of the box can face q.
+fn normal_cos_bound(q: DVec3, b: &Aabb, normals: &NormalCone) -> f64 {
+    let center = (b.lo + b.hi) * 0.5;
+    let radius = (b.hi - b.lo).length() * 0.5;
+    let w = q - center;
+    let dist = w.length();
+    if dist <= radius || normals.half >= std::f64::consts::FRAC_PI_2 || dist == 0.0 {
+        return 1.0;
+    }
+    let (sin_h, cos_h) = normals.sin_cos_half;
+    let sin_s = radius / dist;
+    let cos_s = (1.0 - sin_s * sin_s).max(0.0).sqrt();
+    // B = half + spread, both in [0, π/2).
+    let cos_b = cos_h * cos_s - sin_h * sin_s;
+    let sin_b = sin_h * cos_s + cos_h * sin_s;
+    let cos_a = normals.axis.dot(w) / dist;
+    let sin_a = normals.axis.cross(w).length() / dist;
+    if cos_a >= cos_b {
+        return 1.0;
+    }
+    // cos(A − B), with a margin for the rounding of these few operations.
+    (cos_a * cos_b + sin_a * sin_b + 1e-12).min(1.0)
 }
 
 /// Whether a spot's cone misses the box's bounding sphere: the smallest angle from
@@ -203,8 +314,11 @@ fn rung_of(c: f64, epsilon: f64) -> Option<usize> {
     if c.is_nan() || c <= 0.0 || c > epsilon {
         return None;
     }
-    let mut j = ((epsilon / c).log2().floor().max(0.0) as usize).min(LADDER_RUNGS - 1);
-    // log2 may round across a boundary: step to the exact bucket.
+    // floor(log2(ε / c)) from the quotient's exponent bits (no log2 per bound),
+    // then corrected where the division rounded across a rung.
+    let q = epsilon / c;
+    let e = ((q.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    let mut j = e.clamp(0, LADDER_RUNGS as i64 - 1) as usize;
     while j > 0 && c > rung(epsilon, j) {
         j -= 1;
     }
@@ -221,6 +335,8 @@ pub struct Bins {
     pub order: Vec<u32>,
     /// One box per bin, over its points' positions.
     pub boxes: Vec<Aabb>,
+    /// One normal cone per bin.
+    pub normals: Vec<NormalCone>,
 }
 
 impl Bins {
@@ -290,8 +406,21 @@ pub fn bin_points(points: &Points) -> Bins {
             b
         })
         .collect();
+    let normals = order
+        .par_chunks(BIN_POINTS)
+        .map(|bin| {
+            NormalCone::of(bin.iter().map(|&i| {
+                let n = points.normals[i as usize];
+                DVec3::new(n[0].into(), n[1].into(), n[2].into())
+            }))
+        })
+        .collect();
     debug_assert_eq!(order.len(), n);
-    Bins { order, boxes }
+    Bins {
+        order,
+        boxes,
+        normals,
+    }
 }
 
 /// Every bin's kept lights.
@@ -337,6 +466,8 @@ pub struct CullScene {
     pub packed: PackedScene,
     /// Per packed light: its peak (0 for directional lights, which are never culled).
     pub peaks: Vec<f64>,
+    /// Per packed light: its per-channel peaks.
+    pub channel_peaks: Vec<Peaks>,
     /// Index of the first point light in `packed.lights`.
     pub first_point: usize,
 }
@@ -356,10 +487,16 @@ impl CullScene {
                 }
             })
             .collect();
+        let channel_peaks = packed
+            .exact_lights
+            .iter()
+            .map(|l| Peaks::new(scene, specular, l))
+            .collect();
         let first_point = packed.params.counts[0] as usize;
         CullScene {
             packed,
             peaks,
+            channel_peaks,
             first_point,
         }
     }
@@ -382,35 +519,35 @@ impl CullScene {
         sum / l as f64
     }
 
-    fn bounds<'a>(
-        &'a self,
-        b: &'a Aabb,
-        options: &'a CullOptions,
-    ) -> impl Iterator<Item = (usize, f64)> + 'a {
-        (self.first_point..self.packed.lights.len()).map(move |i| {
-            let bound = box_bound(
-                &self.packed.exact_lights[i],
-                self.peaks[i],
-                b,
-                options.distance_scale,
-            );
-            (i, bound)
-        })
+    /// Every cullable light's bound over bin `b` of `bins`.
+    pub fn bounds(&self, bins: &Bins, b: usize, options: &CullOptions) -> Vec<f64> {
+        (self.first_point..self.packed.lights.len())
+            .map(|i| {
+                box_bound(
+                    &self.packed.exact_lights[i],
+                    &self.channel_peaks[i],
+                    &bins.boxes[b],
+                    &bins.normals[b],
+                    options.distance_scale,
+                )
+            })
+            .collect()
     }
 }
 
 /// Builds every bin's list on the cpu (bounds in f64).
 pub fn build_lists(scene: &CullScene, bins: &Bins, options: &CullOptions) -> LightLists {
     let first_spot = scene.first_point + scene.packed.params.counts[1] as usize;
-    let per_bin: Vec<(f64, Vec<u32>, u32)> = bins
-        .boxes
-        .par_iter()
+    let per_bin: Vec<(f64, Vec<u32>, u32)> = (0..bins.len())
+        .into_par_iter()
         .map(|b| {
-            let tau = choose_threshold(scene.bounds(b, options).map(|(_, c)| c), options.epsilon);
-            let kept: Vec<u32> = scene
-                .bounds(b, options)
-                .filter(|&(_, c)| c > tau || c.is_nan())
-                .map(|(i, _)| i as u32)
+            let bounds = scene.bounds(bins, b, options);
+            let tau = choose_threshold(bounds.iter().copied(), options.epsilon);
+            let kept: Vec<u32> = bounds
+                .iter()
+                .enumerate()
+                .filter(|&(_, &c)| c > tau || c.is_nan())
+                .map(|(k, _)| (scene.first_point + k) as u32)
                 .collect();
             let points = kept.iter().filter(|&&i| (i as usize) < first_spot).count() as u32;
             (tau, kept, points)

@@ -52,6 +52,7 @@ pub mod report;
 pub mod scene;
 pub mod shaders;
 pub mod suite;
+pub mod sweep;
 pub mod validate;
 
 pub use accuracy::ErrorStats;

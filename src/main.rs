@@ -67,6 +67,78 @@ enum Command {
     /// Time one configuration (scene, points, backend, kernel): kernel and wall time,
     /// upload and readback, vertex-lights per second, and the error of a checked sample.
     Bench(BenchArgs),
+    /// Cost against light count: brute force against bounded-error culling at each
+    /// --cull-epsilon, with the max error against the unculled f64 reference.
+    Sweep(SweepArgs),
+    /// Write a generated many-light scene (street lamps over a ground mesh) and its
+    /// points, for eval, bench and sweep.
+    City(CityArgs),
+}
+
+#[derive(Args)]
+struct CityArgs {
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 20)))]
+    lights: u64,
+    /// Ground vertices.
+    #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 26)))]
+    points: u64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The share of lamps that are spot lights pointing down, in [0, 1].
+    #[arg(long, default_value_t = 0.0, value_parser = fraction_arg)]
+    spot_fraction: f64,
+    /// Scene file to write (JSON).
+    #[arg(long)]
+    scene_out: PathBuf,
+    /// Points file to write (CSV).
+    #[arg(long)]
+    points_out: PathBuf,
+}
+
+fn fraction_arg(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(f) if (0.0..=1.0).contains(&f) => Ok(f),
+        _ => Err(format!("{s:?} is not a fraction in [0, 1]")),
+    }
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Scene file (JSON) whose first N lights each row uses [default: the city
+    /// generator, N street lamps over a ground of --points vertices].
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// A vertex count (the city's ground, or the torus with --scene) or a points CSV.
+    #[arg(long, default_value = "1048576")]
+    points: String,
+    /// Light counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,4,16,64,256,1024,4096",
+          value_parser = clap::value_parser!(u64).range(1..=(1u64 << 20)))]
+    lights: Vec<u64>,
+    /// Error budgets ε (absolute, per channel, linear color), comma-separated.
+    #[arg(long = "cull-epsilon", value_delimiter = ',', default_value = "1e-2,1e-3,1e-4", value_parser = epsilon_arg)]
+    cull_epsilon: Vec<f64>,
+    /// Seed of the city generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Timed runs per configuration (the median is reported).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    runs: u64,
+    /// Points whose error against the f64 reference is measured, spread evenly.
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 24)))]
+    sample: u64,
+    /// Output folder: sweep.json, sweep.csv, time_vs_lights.svg, error_vs_time.svg.
+    #[arg(long, default_value = "lightbench-sweep")]
+    out: PathBuf,
+}
+
+fn epsilon_arg(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(e) if e.is_finite() && e >= 0.0 => Ok(e),
+        _ => Err(format!(
+            "{s:?} is not an error budget (a finite number >= 0)"
+        )),
+    }
 }
 
 #[derive(Args)]
@@ -190,6 +262,11 @@ struct EvalArgs {
     width: u32,
     #[command(flatten)]
     texel: TexelArgs,
+    /// Skip point and spot lights while the skipped ones provably add at most this
+    /// much per channel (linear color) to any point [default: off]. cpu, per vertex,
+    /// precise numerics.
+    #[arg(long = "cull-epsilon", value_parser = epsilon_arg)]
+    cull_epsilon: Option<f64>,
 }
 
 #[derive(Args)]
@@ -364,6 +441,31 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
             (scene, points)
         }
     };
+    if let Some(epsilon) = args.cull_epsilon {
+        let supported = args.domain == Domain::Vertex
+            && matches!(args.backend, Some(Backend::Cpu))
+            && args.texel.numerics.numerics() == Numerics::Precise;
+        if !supported {
+            return Err(Error::Input(lightbench::InputError {
+                file: "command line".into(),
+                location: "--cull-epsilon".into(),
+                message: "culling runs with --backend cpu --domain vertex --numerics precise"
+                    .into(),
+            })
+            .into());
+        }
+        let culled = lightbench::cull::evaluate_culled(
+            &scene,
+            &points,
+            &lightbench::cull::CullOptions::new(epsilon),
+        );
+        eprintln!(
+            "lightbench: culled at ε = {epsilon:e}: {:.1} of {} point and spot lights per point on average",
+            culled.stats.mean_list,
+            scene.lights.len()
+        );
+        return emit(&args.out, &culled.colors);
+    }
     let gpu = gpu_for(args.backend)?;
     let ev = evaluator(args.backend, gpu.as_ref());
     let colors = match (args.domain, ev) {
@@ -525,6 +627,88 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn city(args: &CityArgs) -> anyhow::Result<()> {
+    check_writable(&args.scene_out)?;
+    check_writable(&args.points_out)?;
+    let (scene, points) = lightbench::city::city(&lightbench::city::CityOptions {
+        lights: args.lights as usize,
+        points: args.points as usize,
+        seed: args.seed,
+        spot_fraction: args.spot_fraction,
+    });
+    let json = scene.to_json();
+    write_atomically(&args.points_out, |w| points.write_csv(w))?;
+    write_atomically(&args.scene_out, |w| w.write_all(json.as_bytes()))?;
+    Ok(())
+}
+
+fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(Error::Input(lightbench::InputError {
+            file: args.out.display().to_string(),
+            location: "--out".into(),
+            message: "exists and is not a folder".into(),
+        })
+        .into());
+    }
+    use lightbench::sweep::{self, SweepInput, SweepOptions};
+    let counts = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let input =
+        match &args.scene {
+            None if counts(&args.points) => SweepInput::City {
+                points: points_count(&args.points)?,
+                seed: args.seed,
+            },
+            None => return Err(Error::Input(lightbench::InputError {
+                file: "command line".into(),
+                location: "--points".into(),
+                message:
+                    "the city generator takes a vertex count; give --scene to sweep your own points"
+                        .into(),
+            })
+            .into()),
+            Some(path) => SweepInput::Scene {
+                scene: Scene::from_file(path)?,
+                points: points_arg(&args.points)?,
+            },
+        };
+    let options = SweepOptions {
+        lights: args.lights.iter().map(|&n| n as usize).collect(),
+        epsilons: args.cull_epsilon.clone(),
+        runs: args.runs as usize,
+        sample: args.sample as usize,
+    };
+    eprintln!(
+        "lightbench sweep: cpu, specialized/precise, output transfer none (errors in linear color)"
+    );
+    let rows = sweep::run(&input, &options, |r| println!("{}", sweep::format_row(r)))?;
+    sweep::write(&args.out, &rows)?;
+    eprintln!("lightbench sweep: wrote {}", args.out.display());
+    Ok(())
+}
+
+/// A `--points` vertex count.
+fn points_count(s: &str) -> anyhow::Result<usize> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=1 << 26).contains(&n) => Ok(n),
+        _ => Err(Error::Input(lightbench::InputError {
+            file: "command line".into(),
+            location: "--points".into(),
+            message: format!("{s} is not a vertex count in 1..=67108864"),
+        })
+        .into()),
+    }
+}
+
+/// `--points`: a vertex count (the torus) or a points CSV.
+fn points_arg(s: &str) -> anyhow::Result<Points> {
+    if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
+        Ok(lightbench::builtin::torus(points_count(s)?))
+    } else {
+        Ok(Points::from_csv_file(s.as_ref())?)
+    }
+}
+
 fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     if let Some(json) = &args.json {
         check_writable(json)?;
@@ -533,21 +717,7 @@ fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         Some(path) => (Scene::from_file(path)?, path.display().to_string()),
         None => (lightbench::builtin::default_scene(), "built-in".to_string()),
     };
-    let points = if !args.points.is_empty() && args.points.bytes().all(|b| b.is_ascii_digit()) {
-        match args.points.parse::<usize>() {
-            Ok(n) if (1..=1 << 26).contains(&n) => lightbench::builtin::torus(n),
-            _ => {
-                return Err(Error::Input(lightbench::InputError {
-                    file: "command line".into(),
-                    location: "--points".into(),
-                    message: format!("{} is not a vertex count in 1..=67108864", args.points),
-                })
-                .into())
-            }
-        }
-    } else {
-        Points::from_csv_file(args.points.as_ref())?
-    };
+    let points = points_arg(&args.points)?;
     let gpu = match args.backend {
         Some(BenchBackendArg::Gpu) => Some(Gpu::new()?),
         Some(_) => None,
@@ -619,6 +789,8 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => render(args),
         Some(Command::Validate(args)) => validate(args),
         Some(Command::Bench(args)) => bench(args),
+        Some(Command::Sweep(args)) => sweep(args),
+        Some(Command::City(args)) => city(args),
         None => main_job(&cli.main),
     };
     match result {

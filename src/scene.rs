@@ -170,6 +170,76 @@ pub struct SpotCone {
 }
 
 impl Scene {
+    /// The scene as scene-file JSON; [`Scene::from_json`] reads it back to an equal
+    /// scene (f32 values print as their shortest round-trip decimals).
+    pub fn to_json(&self) -> String {
+        use serde_json::{json, Value};
+        let v3 = |v: [f32; 3]| json!(v);
+        let attenuation = |a: &Attenuation| {
+            let Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            } = *a;
+            json!({"constant": constant, "linear": linear, "quadratic": quadratic})
+        };
+        let lights: Vec<Value> = self
+            .lights
+            .iter()
+            .map(|l| {
+                let mut o = match &l.source {
+                    LightSource::Directional { direction } => {
+                        json!({"kind": "directional", "direction": v3(*direction)})
+                    }
+                    LightSource::Point {
+                        position,
+                        attenuation: a,
+                    } => json!({"kind": "point", "position": v3(*position), "attenuation": attenuation(a)}),
+                    LightSource::Spot {
+                        position,
+                        direction,
+                        attenuation: a,
+                        cone,
+                    } => {
+                        let mut o = json!({"kind": "spot", "position": v3(*position),
+                            "direction": v3(*direction), "attenuation": attenuation(a),
+                            "outer_deg": cone.outer_deg, "exponent": cone.exponent});
+                        if let Some(inner) = cone.inner_deg {
+                            o["inner_deg"] = json!(inner);
+                        }
+                        o
+                    }
+                };
+                o["color"] = v3(l.color);
+                o["intensity"] = json!(l.intensity);
+                o
+            })
+            .collect();
+        let m = &self.material;
+        let gamma = match self.gamma {
+            Gamma::Power { exponent, scale } => json!({"exponent": exponent, "scale": scale}),
+            Gamma::None => json!("none"),
+            Gamma::Srgb => json!("srgb"),
+        };
+        let mut root = json!({
+            "camera": v3(self.camera),
+            "fov_deg": self.fov_deg,
+            "ambient": v3(self.ambient),
+            "material": {"ambient": v3(m.ambient), "diffuse": v3(m.diffuse),
+                "specular": v3(m.specular), "emissive": v3(m.emissive), "shininess": m.shininess},
+            "specular_model": match self.specular_model {
+                SpecularModel::Phong => "phong",
+                SpecularModel::Blinn => "blinn",
+            },
+            "gamma": gamma,
+            "lights": lights,
+        });
+        if let Some(l) = self.look_at {
+            root["look_at"] = v3(l);
+        }
+        serde_json::to_string_pretty(&root).expect("a JSON value serializes")
+    }
+
     /// The unit view direction of rendered views: toward `look_at`, or −z.
     pub fn view_direction(&self) -> glam::DVec3 {
         let c = glam::DVec3::from_array(self.camera.map(f64::from));

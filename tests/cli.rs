@@ -892,3 +892,123 @@ fn bench_json_fields_are_consistent_on_every_backend() {
     let o = lightbench(&["bench", "--points", "0", "--backend", "cpu"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn sweep_writes_consistent_rows_within_their_budgets() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = lightbench(&[
+        "sweep",
+        "--points",
+        "4096",
+        "--lights",
+        "4,64",
+        "--cull-epsilon",
+        "1e-2,1e-4",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "sweep.json",
+        "sweep.csv",
+        "time_vs_lights.svg",
+        "error_vs_time.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    for svg in ["time_vs_lights.svg", "error_vs_time.svg"] {
+        let text = std::fs::read_to_string(out.join(svg)).unwrap();
+        roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{svg}: {e}"));
+    }
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    // Per light count: brute force and one row per ε.
+    assert_eq!(rows.len(), 2 * 3);
+    for r in rows {
+        let f = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k} in {r}"));
+        let work = f("points") * f("lights");
+        let ns = f("frame_seconds") * 1e9 / work;
+        assert!((ns - f("ns_per_vertex_light")).abs() <= 1e-9 * ns, "{r}");
+        assert!(
+            (f("frame_seconds") - f("list_seconds") - f("shade_seconds")).abs() <= 1e-9,
+            "{r}"
+        );
+        assert!(f("mean_lights_per_point") <= f("lights"), "{r}");
+        if let Some(eps) = r["epsilon"].as_f64() {
+            // Plus f32 rounding: far below these budgets for values below 1.
+            assert!(f("max_abs_error") <= eps + 1e-5, "{r}");
+        } else {
+            assert_eq!(f("mean_lights_per_point"), f("lights"));
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + rows.len());
+}
+
+#[test]
+fn sweep_and_cull_epsilon_reject_bad_values() {
+    for (args, names) in [
+        (&["sweep", "--cull-epsilon=-1"][..], "cull-epsilon"),
+        (&["sweep", "--cull-epsilon", "nan"], "cull-epsilon"),
+        (&["sweep", "--lights", "4,0"], "lights"),
+        (&["sweep", "--points", "pts.csv"], "--points"),
+    ] {
+        let o = lightbench(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let first = stderr(&o).lines().next().unwrap_or_default().to_string();
+        assert!(
+            first.starts_with("error:") && first.contains(names),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn eval_with_cull_epsilon_stays_within_it() {
+    let files = Files::new();
+    let (scene, points) = lightbench::city::city(&lightbench::city::CityOptions {
+        lights: 64,
+        points: 500,
+        seed: 3,
+        spot_fraction: 0.3,
+    });
+    let scene_path = files.dir.path().join("city.json");
+    std::fs::write(&scene_path, scene.to_json()).unwrap();
+    let points_path = files.dir.path().join("city.csv");
+    let mut csv = Vec::new();
+    points.write_csv(&mut csv).unwrap();
+    std::fs::write(&points_path, csv).unwrap();
+    let out = files.dir.path().join("colors.csv");
+    let o = eval(
+        &scene_path,
+        &points_path,
+        &[
+            "--backend",
+            "cpu",
+            "--cull-epsilon",
+            "1e-3",
+            "--out",
+            s(&out),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let colors = read_colors(&std::fs::read_to_string(&out).unwrap());
+    let scene = Scene::from_file(&scene_path).unwrap();
+    let points = Points::from_csv_file(&points_path).unwrap();
+    let exact = reference::evaluate(&scene, &points);
+    for (c, e) in colors.iter().zip(&exact) {
+        for k in 0..3 {
+            // ε plus the f32 rounding of a sum of 64 terms below 1.
+            assert!((c[k] - e[k]).abs() <= 1e-3 + 1e-5, "{c:?} vs {e:?}");
+        }
+    }
+    let o = eval(
+        &scene_path,
+        &points_path,
+        &["--backend", "gpu", "--cull-epsilon", "1e-3"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -1,0 +1,286 @@
+//! `lightbench sweep`: cost against light count, brute force against culled at
+//! several ε, each with its measured error against the unculled f64 reference.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::city::{city, CityOptions};
+use crate::cull::{self, CullOptions, CullScene};
+use crate::error::{Error, Result};
+use crate::features::Kernel;
+use crate::model::PackedScene;
+use crate::plot::{self, Axes, Series};
+use crate::points::Points;
+use crate::reference;
+use crate::scene::{Gamma, Scene};
+
+/// Where the lights come from.
+#[derive(Debug, Clone)]
+pub enum SweepInput {
+    /// The city generator: N lamps over a ground of `points` vertices.
+    City { points: usize, seed: u64 },
+    /// A scene's first N lights over the given points.
+    Scene { scene: Scene, points: Points },
+}
+
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    pub lights: Vec<usize>,
+    pub epsilons: Vec<f64>,
+    /// Timed runs per configuration (the median is kept).
+    pub runs: usize,
+    /// Points whose error is measured (spread evenly over the input).
+    pub sample: usize,
+}
+
+/// One configuration's measurements. Times in seconds.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepRow {
+    pub lights: usize,
+    pub points: usize,
+    /// `None`: brute force.
+    pub epsilon: Option<f64>,
+    /// Building the bins' light lists (0 for brute force).
+    pub list_seconds: f64,
+    /// The lighting pass.
+    pub shade_seconds: f64,
+    /// Both: the cost of a frame.
+    pub frame_seconds: f64,
+    /// Sorting the points into bins, once per point set (not part of a frame).
+    pub binning_seconds: f64,
+    /// Point and spot lights evaluated per point, on average.
+    pub mean_lights_per_point: f64,
+    /// Frame time per vertex-light of the brute force (points × lights), ns.
+    pub ns_per_vertex_light: f64,
+    pub max_abs_error: f64,
+    pub sampled_points: usize,
+}
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Duration) {
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let start = Instant::now();
+        last = Some(f());
+        times.push(start.elapsed());
+    }
+    (last.expect("at least one run"), median(times))
+}
+
+/// The scene and points of one row, with the output transfer set to none: ε and
+/// the measured errors are in linear color units.
+fn input_for(input: &SweepInput, lights: usize) -> Result<(Scene, Points)> {
+    let (mut scene, points) = match input {
+        SweepInput::City { points, seed } => city(&CityOptions {
+            lights,
+            points: *points,
+            seed: *seed,
+            spot_fraction: 0.0,
+        }),
+        SweepInput::Scene { scene, points } => {
+            if scene.lights.len() < lights {
+                return Err(Error::input(
+                    "command line",
+                    "--lights",
+                    format!(
+                        "{lights} lights asked for, but the scene has only {}",
+                        scene.lights.len()
+                    ),
+                ));
+            }
+            let mut s = scene.clone();
+            s.lights.truncate(lights);
+            (s, points.clone())
+        }
+    };
+    scene.gamma = Gamma::None;
+    Ok((scene, points))
+}
+
+/// The max error over the sampled points against the unculled f64 reference.
+fn sampled_error(scene: &Scene, points: &Points, colors: &[[f32; 3]], step: usize) -> (f64, usize) {
+    use rayon::prelude::*;
+    let idx: Vec<usize> = (0..points.len()).step_by(step.max(1)).collect();
+    let worst = idx
+        .par_iter()
+        .map(|&i| {
+            let r = reference::shade_index(scene, points, i);
+            (0..3)
+                .map(|c| (f64::from(colors[i][c]) - r[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .reduce(|| 0.0, f64::max);
+    (worst, idx.len())
+}
+
+/// Runs the sweep on the cpu (the scalar specialized kernel, brute force and
+/// culled alike, so the two differ only in the lights they visit). `progress` is
+/// called after each row.
+pub fn run(
+    input: &SweepInput,
+    options: &SweepOptions,
+    mut progress: impl FnMut(&SweepRow),
+) -> Result<Vec<SweepRow>> {
+    let mut rows = Vec::new();
+    for &n in &options.lights {
+        let (scene, points) = input_for(input, n)?;
+        let step = points.len().div_ceil(options.sample.max(1));
+        let work = (points.len() * n.max(1)) as f64;
+        let packed = PackedScene::new(&scene);
+        let (colors, shade) = timed(options.runs, || {
+            crate::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
+        });
+        let (err, sampled) = sampled_error(&scene, &points, &colors, step);
+        let cullable = n - packed.params.counts[0] as usize;
+        let row = SweepRow {
+            lights: n,
+            points: points.len(),
+            epsilon: None,
+            list_seconds: 0.0,
+            shade_seconds: shade.as_secs_f64(),
+            frame_seconds: shade.as_secs_f64(),
+            binning_seconds: 0.0,
+            mean_lights_per_point: cullable as f64,
+            ns_per_vertex_light: shade.as_secs_f64() * 1e9 / work,
+            max_abs_error: err,
+            sampled_points: sampled,
+        };
+        progress(&row);
+        rows.push(row);
+        let cs = CullScene::new(&scene);
+        let start = Instant::now();
+        let bins = cull::bin_points(&points);
+        let binning = start.elapsed();
+        for &epsilon in &options.epsilons {
+            let opts = CullOptions::new(epsilon);
+            let (lists, list_time) = timed(options.runs, || cull::build_lists(&cs, &bins, &opts));
+            let (colors, shade) = timed(options.runs, || {
+                cull::shade_binned(&cs, &points, &bins, &lists)
+            });
+            let (err, sampled) = sampled_error(&scene, &points, &colors, step);
+            let frame = list_time + shade;
+            let row = SweepRow {
+                lights: n,
+                points: points.len(),
+                epsilon: Some(epsilon),
+                list_seconds: list_time.as_secs_f64(),
+                shade_seconds: shade.as_secs_f64(),
+                frame_seconds: frame.as_secs_f64(),
+                binning_seconds: binning.as_secs_f64(),
+                mean_lights_per_point: cull::mean_per_point(&bins, &lists),
+                ns_per_vertex_light: frame.as_secs_f64() * 1e9 / work,
+                max_abs_error: err,
+                sampled_points: sampled,
+            };
+            progress(&row);
+            rows.push(row);
+        }
+    }
+    Ok(rows)
+}
+
+/// One line per row, for the terminal and the report.
+pub fn format_row(r: &SweepRow) -> String {
+    let what = match r.epsilon {
+        None => "brute force".to_string(),
+        Some(e) => format!("culled ε={e:e}"),
+    };
+    format!(
+        "{:>6} lights  {:<18} frame {:>10.3} ms (lists {:>8.3} ms)  {:>8.1} lights/point  {:>7.3} ns/vertex-light  max error {:.2e}",
+        r.lights,
+        what,
+        r.frame_seconds * 1e3,
+        r.list_seconds * 1e3,
+        r.mean_lights_per_point,
+        r.ns_per_vertex_light,
+        r.max_abs_error
+    )
+}
+
+/// Writes `sweep.json`, `sweep.csv`, `time_vs_lights.svg` and `error_vs_time.svg`
+/// into `dir` (each atomically).
+pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
+    let json = serde_json::to_string_pretty(rows).expect("rows serialize");
+    crate::output::write_atomically(&dir.join("sweep.json"), |w| {
+        std::io::Write::write_all(w, json.as_bytes())
+    })?;
+    crate::output::write_atomically(&dir.join("sweep.csv"), |w| {
+        use std::io::Write;
+        writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,max_abs_error,sampled_points")?;
+        for r in rows {
+            let eps = r.epsilon.map(|e| format!("{e:e}")).unwrap_or_default();
+            writeln!(
+                w,
+                "{},{},{eps},{:e},{:e},{:e},{:e},{},{},{:e},{}",
+                r.lights,
+                r.points,
+                r.list_seconds,
+                r.shade_seconds,
+                r.frame_seconds,
+                r.binning_seconds,
+                r.mean_lights_per_point,
+                r.ns_per_vertex_light,
+                r.max_abs_error,
+                r.sampled_points
+            )?;
+        }
+        Ok(())
+    })?;
+    let mut keys: Vec<Option<f64>> = Vec::new();
+    for r in rows {
+        if !keys.contains(&r.epsilon) {
+            keys.push(r.epsilon);
+        }
+    }
+    let name = |k: &Option<f64>| match k {
+        None => "brute force".to_string(),
+        Some(e) => format!("culled ε={e:e}"),
+    };
+    let series = |f: &dyn Fn(&SweepRow) -> (f64, f64)| -> Vec<Series> {
+        keys.iter()
+            .map(|k| Series {
+                name: name(k),
+                points: rows.iter().filter(|r| r.epsilon == *k).map(f).collect(),
+            })
+            .collect()
+    };
+    plot::series_svg(
+        &dir.join("time_vs_lights.svg"),
+        "frame time against light count",
+        Axes {
+            x: "lights",
+            y: "frame time (s)",
+            log_x: true,
+            log_y: true,
+            x_names: None,
+        },
+        &series(&|r| (r.lights as f64, r.frame_seconds)),
+    )?;
+    // Error against time at the largest light count, one point per ε.
+    let top = rows.iter().map(|r| r.lights).max().unwrap_or(0);
+    let points: Vec<plot::TradeOff> = rows
+        .iter()
+        .filter(|r| r.lights == top)
+        .map(|r| plot::TradeOff {
+            label: name(&r.epsilon),
+            series: usize::from(r.epsilon.is_some()),
+            ns: r.ns_per_vertex_light,
+            // Brute force has only rounding error; a log axis needs it positive.
+            error: r.max_abs_error.max(1e-12),
+        })
+        .collect();
+    plot::error_time_svg(
+        &dir.join("error_vs_time.svg"),
+        &format!("max error against cost, {top} lights"),
+        &["brute force", "culled"],
+        &points,
+    )
+}
