@@ -80,3 +80,40 @@ pub struct SceneParams {
 const _: () = assert!(std::mem::size_of::<LightData>() == 96);
 const _: () = assert!(std::mem::size_of::<SceneParams>() == 112);
 const _: () = assert!(std::mem::align_of::<LightData>() == 4);
+
+/// Culling's constants (`cull_lists.wgsl` `CullParams`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CullParams {
+    /// x: ε, y: 1 / SUM_MARGIN, z: the cosine margin, w: the distance scale.
+    pub budget: [f32; 4],
+    /// x: first point light, y: first spot light, z: end of the lights, w: bins.
+    pub ranges: [u32; 4],
+}
+
+/// One bin's bounds (`cull_lists.wgsl` `BinBounds`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct BinBounds {
+    /// xyz: the box's low corner; w: 1 when no point of the bin has a non-zero normal.
+    pub lo: [f32; 4],
+    pub hi: [f32; 4],
+    /// xyz: the normal cone's axis, w: its half angle.
+    pub cone: [f32; 4],
+    /// x: sin, y: cos of the half angle.
+    pub trig: [f32; 4],
+}
+
+/// A light's per-channel peaks (`cull_lists.wgsl` `LightPeaks`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightPeaks {
+    /// rgb: radiance · diffuse.
+    pub diffuse: [f32; 4],
+    /// rgb: radiance · specular.
+    pub specular: [f32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<CullParams>() == 32);
+const _: () = assert!(std::mem::size_of::<BinBounds>() == 64);
+const _: () = assert!(std::mem::size_of::<LightPeaks>() == 32);

@@ -71,6 +71,26 @@ pub const ROOFLINE_FMA_ENTRY: &str = "fma_chain";
 /// The `override` with the fma kernel's steps per item (32 flops each).
 pub const ROOFLINE_FMA_STEPS: &str = "FMA_STEPS";
 
+/// The culled per-vertex kernel (lights from each bin's list), entry point
+/// [`LISTED_ENTRY`].
+pub const LISTED: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/features.wgsl"),
+    include_str!("../shaders/lighting.wgsl"),
+    include_str!("../shaders/scene.wgsl"),
+    include_str!("../shaders/listed.wgsl"),
+);
+pub const LISTED_ENTRY: &str = "shade_binned";
+
+/// The light-list builder (`cull`): entry points [`CULL_COUNT_ENTRY`] and
+/// [`CULL_WRITE_ENTRY`].
+pub const CULL_LISTS: &str = concat!(
+    include_str!("../shaders/types.wgsl"),
+    include_str!("../shaders/cull_lists.wgsl"),
+);
+pub const CULL_COUNT_ENTRY: &str = "count_lists";
+pub const CULL_WRITE_ENTRY: &str = "write_lists";
+
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
     ("vertex", VERTEX),
@@ -79,6 +99,8 @@ pub const ALL: &[(&str, &str)] = &[
     ("texel_rgba8", TEXEL_RGBA8),
     ("probe", PROBE),
     ("roofline", ROOFLINE),
+    ("listed", LISTED),
+    ("cull_lists", CULL_LISTS),
 ];
 
 /// The modules built from the lighting sources (they set every feature override).
@@ -88,4 +110,5 @@ pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
     ("probe", PROBE),
+    ("listed", LISTED),
 ];

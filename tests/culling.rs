@@ -10,7 +10,7 @@ use lightbench::features::Numerics;
 use lightbench::scene::{Attenuation, Gamma, Light, LightSource, Material, Scene};
 use lightbench::{cpu, reference, validate, Points};
 
-use common::{random_points, random_scene, rng};
+use common::{gpu, random_points, random_scene, rng};
 
 fn dv(p: [f32; 4]) -> DVec3 {
     DVec3::new(p[0].into(), p[1].into(), p[2].into())
@@ -138,42 +138,125 @@ fn the_check_fails_when_the_radius_is_loosened_by_ten_percent() {
     assert!(e > 0.0, "a 10% looser radius went unnoticed (excess {e:e})");
 }
 
-#[test]
-fn every_light_that_matters_somewhere_in_a_bin_is_in_its_list() {
-    for (name, scene, points) in many_light_cases() {
-        let options = CullOptions::new(1e-3);
-        let cs = CullScene::new(&scene);
-        let bins = cull::bin_points(&points);
-        let lists = cull::build_lists(&cs, &bins, &options);
-        // Packed order: kinds sorted stably, as `PackedScene` does.
-        let mut packed_lights = scene.lights.clone();
-        packed_lights.sort_by_key(|l| match l.source {
-            LightSource::Directional { .. } => 0,
-            LightSource::Point { .. } => 1,
-            LightSource::Spot { .. } => 2,
-        });
-        for b in 0..bins.len() {
-            let (list, _) = lists.list(b);
-            let tau = lists.thresholds[b];
-            for (i, light) in packed_lights.iter().enumerate().skip(cs.first_point) {
-                if list.contains(&(i as u32)) {
-                    continue;
-                }
-                for &p in bins.members(b) {
-                    let p = p as usize;
-                    let pos = dv(points.positions[p]);
-                    let n = reference::safe_normalize(dv(points.normals[p]));
-                    let v =
-                        reference::safe_normalize(DVec3::from(scene.camera.map(f64::from)) - pos);
-                    let c = reference::light_contribution(&scene, light, pos, n, v);
-                    assert!(
-                        c.max_element() <= tau,
-                        "{name}: bin {b} skips light {i}, which adds {c} > τ {tau:e} at point {p}"
-                    );
-                }
+/// Panics unless every light left out of a bin's list adds at most the bin's
+/// threshold at each of its points (exact f64 contributions).
+fn assert_lists_complete(
+    name: &str,
+    scene: &Scene,
+    points: &Points,
+    bins: &cull::Bins,
+    lists: &cull::LightLists,
+) {
+    let cs = CullScene::new(scene);
+    // Packed order: kinds sorted stably, as `PackedScene` does.
+    let mut packed_lights = scene.lights.clone();
+    packed_lights.sort_by_key(|l| match l.source {
+        LightSource::Directional { .. } => 0,
+        LightSource::Point { .. } => 1,
+        LightSource::Spot { .. } => 2,
+    });
+    let camera = DVec3::from(scene.camera.map(f64::from));
+    for b in 0..bins.len() {
+        let (list, n_point) = lists.list(b);
+        assert!(
+            list.windows(2).all(|w| w[0] < w[1]),
+            "{name}: bin {b} list not ascending"
+        );
+        assert!(list[..n_point]
+            .iter()
+            .all(|&i| (i as usize) < cs.first_point + scene_points(scene)));
+        let tau = lists.thresholds[b];
+        for (i, light) in packed_lights.iter().enumerate().skip(cs.first_point) {
+            if list.contains(&(i as u32)) {
+                continue;
+            }
+            for &p in bins.members(b) {
+                let p = p as usize;
+                let pos = dv(points.positions[p]);
+                let n = reference::safe_normalize(dv(points.normals[p]));
+                let v = reference::safe_normalize(camera - pos);
+                let c = reference::light_contribution(scene, light, pos, n, v);
+                assert!(
+                    c.max_element() <= tau,
+                    "{name}: bin {b} skips light {i}, which adds {c} > τ {tau:e} at point {p}"
+                );
             }
         }
     }
+}
+
+fn scene_points(scene: &Scene) -> usize {
+    scene
+        .lights
+        .iter()
+        .filter(|l| matches!(l.source, LightSource::Point { .. }))
+        .count()
+}
+
+#[test]
+fn every_light_that_matters_somewhere_in_a_bin_is_in_its_list() {
+    for (name, scene, points) in many_light_cases() {
+        let cs = CullScene::new(&scene);
+        let bins = cull::bin_points(&points);
+        let lists = cull::build_lists(&cs, &bins, &CullOptions::new(1e-3));
+        assert_lists_complete(&name, &scene, &points, &bins, &lists);
+    }
+}
+
+#[test]
+fn gpu_lists_are_complete_and_its_culled_output_within_epsilon() {
+    let Some(gpu) = gpu("gpu culling") else {
+        return;
+    };
+    for (name, scene, points) in many_light_cases() {
+        let bins = cull::bin_points(&points);
+        for epsilon in [1e-2, 1e-3, 1e-5] {
+            let mut job = gpu
+                .upload_culled(&scene, &points, &bins, &CullOptions::new(epsilon))
+                .unwrap();
+            job.build_lists().unwrap();
+            job.dispatch().unwrap();
+            let colors = job.read().unwrap();
+            let e = excess(&scene, &points, &colors, epsilon);
+            assert!(e <= 0.0, "gpu {name} ε {epsilon}: outside by {e:e}");
+            if epsilon == 1e-3 {
+                let lists = job.lists().unwrap();
+                assert_lists_complete(&format!("gpu {name}"), &scene, &points, &bins, &lists);
+                // Rebuilding reuses the list buffer and gives the same lists.
+                job.build_lists().unwrap();
+                assert_eq!(
+                    job.lists().unwrap(),
+                    lists,
+                    "gpu {name}: rebuilt lists differ"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_ten_percent_looser_radius_fails_on_the_gpu_too() {
+    let Some(gpu) = gpu("gpu culling, loosened") else {
+        return;
+    };
+    let (scene, points, epsilon) = tight_case();
+    let bins = cull::bin_points(&points);
+    let run = |scale: f64| {
+        let options = CullOptions {
+            distance_scale: scale,
+            ..CullOptions::new(epsilon)
+        };
+        let mut job = gpu.upload_culled(&scene, &points, &bins, &options).unwrap();
+        job.build_lists().unwrap();
+        job.dispatch().unwrap();
+        excess(&scene, &points, &job.read().unwrap(), epsilon)
+    };
+    assert!(run(1.0) <= 0.0);
+    let e = run(1.1);
+    assert!(
+        e > 0.0,
+        "a 10% looser radius went unnoticed on the gpu (excess {e:e})"
+    );
 }
 
 #[test]

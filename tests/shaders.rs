@@ -3,7 +3,7 @@
 
 use std::mem::{offset_of, size_of};
 
-use lightbench::gpu_types::{self, LightData, SceneParams};
+use lightbench::gpu_types::{self, BinBounds, CullParams, LightData, LightPeaks, SceneParams};
 use lightbench::shaders;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
@@ -131,6 +131,19 @@ fn struct_layouts_match_naga() {
             modes,
             counts
         })
+    );
+    let cull = validate("cull_lists", shaders::CULL_LISTS);
+    assert_eq!(
+        wgsl_layout(&cull, "CullParams"),
+        rust_layout!(CullParams { budget, ranges })
+    );
+    assert_eq!(
+        wgsl_layout(&cull, "BinBounds"),
+        rust_layout!(BinBounds { lo, hi, cone, trig })
+    );
+    assert_eq!(
+        wgsl_layout(&cull, "LightPeaks"),
+        rust_layout!(LightPeaks { diffuse, specular })
     );
 }
 

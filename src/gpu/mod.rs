@@ -8,6 +8,7 @@
 //! chunks within the storage-binding and buffer limits, each dispatched as a 2-D
 //! grid; images into tiles within `max_texture_dimension_2d`.
 
+mod culled;
 mod probe;
 mod roofline;
 mod texel;
@@ -19,6 +20,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 pub use crate::features::{Kernel, Numerics, Variant};
+pub use culled::CulledJob;
 pub use probe::{cpu_behaviour, Behaviour, LOOP_BUDGET_TRIES, PROBE_EXACT_SUM};
 pub use roofline::{
     Roofline, RooflineJob, RooflineKernel, COPY_BYTES_PER_ITEM, FLOPS_PER_FMA_STEP, FMA_STEPS,
@@ -58,6 +60,8 @@ pub struct Gpu {
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
     timestamps: Option<Timestamps>,
+    /// Culled shading's pipelines, per specialization.
+    culled: Mutex<HashMap<Features, Arc<culled::CulledPipelines>>>,
 }
 
 /// A two-entry timestamp query set and the buffers its ticks are read through.
@@ -251,6 +255,7 @@ impl Gpu {
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
+            culled: Mutex::new(HashMap::new()),
         };
         gpu.check_fault()?;
         Ok(gpu)

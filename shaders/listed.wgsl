@@ -1,0 +1,54 @@
+// Per-vertex lighting over each bin's light list (culling, src/cull.rs): the
+// points sorted into bins of CULL_BIN_POINTS, the lists built by cull_lists.wgsl.
+// Mirrored by `cpu::shade_point_listed`.
+
+const CULL_BIN_POINTS: u32 = 64u;
+
+@group(0) @binding(2) var<storage, read> positions: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> normals: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> colors: array<vec4<f32>>;
+// Per bin: x where its list starts in light_list, y point lights, z spot lights
+// (points first), w the threshold's bits.
+@group(0) @binding(6) var<storage, read> bin_lists: array<vec4<u32>>;
+@group(0) @binding(7) var<storage, read> light_list: array<u32>;
+
+// Every directional light, then only the listed point and spot lights: the same
+// terms in the same order as shade_point, less the skipped ones.
+fn shade_point_listed(p: vec3<f32>, n_raw: vec3<f32>, range: vec4<u32>) -> vec3<f32> {
+    let s = params;
+    let n = unit(n_raw);
+    let v = unit(s.camera.xyz - p);
+    var color = Sum(vec3<f32>(0.0), vec3<f32>(0.0));
+    if (BASE) {
+        color.s = s.base.rgb;
+    }
+    if (HAS_DIRECTIONAL) {
+        for (var i = 0u; i < N_DIRECTIONAL; i += 1u) {
+            sum_add(&color, directional_contribution(s, light_at(i), n, v), s.gamma.z);
+        }
+    }
+    let first_spot = range.x + range.y;
+    let end = first_spot + range.z;
+    if (HAS_POINT) {
+        for (var j = range.x; j < first_spot; j += 1u) {
+            sum_add(&color, point_contribution(s, light_at(light_list[j]), p, n, v), s.gamma.z);
+        }
+    }
+    if (HAS_SPOT) {
+        for (var j = first_spot; j < end; j += 1u) {
+            sum_add(&color, spot_contribution(s, light_at(light_list[j]), p, n, v), s.gamma.z);
+        }
+    }
+    return apply_gamma(s, color.s);
+}
+
+@compute @workgroup_size(64)
+fn shade_binned(@builtin(global_invocation_id) gid: vec3<u32>,
+                @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = gid.x + gid.y * groups.x * 64u;
+    if (i >= arrayLength(&colors)) {
+        return;
+    }
+    let range = bin_lists[i / CULL_BIN_POINTS];
+    colors[i] = vec4<f32>(shade_point_listed(positions[i].xyz, normals[i].xyz, range), 1.0);
+}

@@ -1,0 +1,520 @@
+//! Culled per-vertex lighting on the device: the light lists of Morton bins built
+//! by `cull_lists.wgsl`, then `listed.wgsl` shading each point with its bin's list.
+//! Binning (the sort and each bin's bounds) is geometry preprocessing, done once
+//! per point set on the cpu (`cull::bin_points`); everything per light and bin
+//! runs on the device.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::{
+    balanced_grid, build_pipeline, layout_entry, scene_bindings, scene_entries, specialization,
+    storage_entry, whole, Gpu, SceneBuffers, POINT_BYTES,
+};
+use crate::cull::{self, Bins, CullOptions, CullScene, LightLists, ListRange, BIN_POINTS};
+use crate::error::{one_line, Error, Result};
+use crate::features::{Features, Kernel};
+use crate::gpu_types::{BinBounds, CullParams, LightPeaks};
+use crate::points::Points;
+use crate::scene::Scene;
+use crate::shaders;
+
+/// The three pipelines of culled shading for one specialization.
+pub(crate) struct CulledPipelines {
+    lists_layout: wgpu::BindGroupLayout,
+    shade_layout: wgpu::BindGroupLayout,
+    count: wgpu::ComputePipeline,
+    write: wgpu::ComputePipeline,
+    shade: wgpu::ComputePipeline,
+}
+
+/// f32 margin on the normal cone's cosine bound: a few ulps of the handful of
+/// operations in `normal_cos_bound`.
+const GPU_COS_MARGIN: f32 = 4e-6;
+
+impl Gpu {
+    fn culled_pipelines(&self, features: Features) -> Result<Arc<CulledPipelines>> {
+        let mut cache = self.culled.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = cache.get(&features) {
+            return Ok(p.clone());
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let lists_layout = self
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench cull lists"),
+                entries: &[
+                    layout_entry(
+                        0,
+                        wgpu::BufferBindingType::Uniform,
+                        std::mem::size_of::<CullParams>(),
+                    ),
+                    storage_entry(1, true, std::mem::size_of::<crate::gpu_types::LightData>()),
+                    storage_entry(2, true, std::mem::size_of::<LightPeaks>()),
+                    storage_entry(3, true, std::mem::size_of::<BinBounds>()),
+                    storage_entry(4, false, 16),
+                    storage_entry(5, false, 4),
+                ],
+            });
+        let [params, lights, uniform_lights] = scene_entries();
+        let shade_layout = self
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench culled shading"),
+                entries: &[
+                    params,
+                    lights,
+                    uniform_lights,
+                    storage_entry(2, true, POINT_BYTES as usize),
+                    storage_entry(3, true, POINT_BYTES as usize),
+                    storage_entry(4, false, POINT_BYTES as usize),
+                    storage_entry(6, true, 16),
+                    storage_entry(7, true, 4),
+                ],
+            });
+        let list = |entry| {
+            build_pipeline(
+                &self.device,
+                Some(&lists_layout),
+                "cull_lists.wgsl",
+                shaders::CULL_LISTS,
+                entry,
+                &[],
+            )
+        };
+        let (count, write) = (
+            list(shaders::CULL_COUNT_ENTRY),
+            list(shaders::CULL_WRITE_ENTRY),
+        );
+        let mut constants = specialization(Kernel::Specialized, &features)
+            .map(|f| f.overrides())
+            .unwrap_or_default();
+        constants.push(("NUMERICS", 0.0));
+        let shade = build_pipeline(
+            &self.device,
+            Some(&shade_layout),
+            "listed.wgsl",
+            shaders::LISTED,
+            shaders::LISTED_ENTRY,
+            &constants,
+        );
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "building the culling pipelines failed: {}",
+                one_line(&e.to_string())
+            )));
+        }
+        let built = Arc::new(CulledPipelines {
+            lists_layout,
+            shade_layout,
+            count,
+            write,
+            shade,
+        });
+        cache.insert(features, built.clone());
+        Ok(built)
+    }
+
+    /// Uploads a scene and its binned points for culled shading at `options`;
+    /// [`CulledJob::build_lists`] then builds the lists, [`CulledJob::dispatch`]
+    /// shades. Points sorted into bins by [`cull::bin_points`].
+    pub fn upload_culled<'g>(
+        &'g self,
+        scene: &Scene,
+        points: &Points,
+        bins: &Bins,
+        options: &CullOptions,
+    ) -> Result<CulledJob<'g>> {
+        let cs = CullScene::new(scene);
+        let limit = self.chunk_points();
+        if points.len() > limit {
+            return Err(Error::Gpu(format!(
+                "culled gpu shading takes at most {limit} points at once on this device (one chunk); {} given",
+                points.len()
+            )));
+        }
+        let what = format!("uploading {} points for culling", points.len());
+        self.scoped(&what, || {
+            let scene_buffers = self.upload_scene(scene)?;
+            let pipelines = self.culled_pipelines(scene_buffers.features)?;
+            let gather = |arr: &[[f32; 4]]| -> Vec<[f32; 4]> {
+                bins.order.iter().map(|&i| arr[i as usize]).collect()
+            };
+            let storage = |label, data: &[u8], extra| {
+                self.filled_buffer(label, data, wgpu::BufferUsages::STORAGE | extra)
+            };
+            let none = wgpu::BufferUsages::empty();
+            let positions = storage(
+                "sorted positions",
+                bytemuck::cast_slice(&gather(&points.positions)),
+                none,
+            );
+            let normals = storage(
+                "sorted normals",
+                bytemuck::cast_slice(&gather(&points.normals)),
+                none,
+            );
+            let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sorted colors"),
+                size: (points.len().max(1) as u64) * POINT_BYTES,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let bounds: Vec<BinBounds> = bins
+                .boxes
+                .iter()
+                .zip(&bins.normals)
+                .map(|(b, n)| BinBounds {
+                    lo: [
+                        b.lo.x as f32,
+                        b.lo.y as f32,
+                        b.lo.z as f32,
+                        if n.empty { 1.0 } else { 0.0 },
+                    ],
+                    hi: [b.hi.x as f32, b.hi.y as f32, b.hi.z as f32, 0.0],
+                    cone: [
+                        n.axis.x as f32,
+                        n.axis.y as f32,
+                        n.axis.z as f32,
+                        n.half as f32,
+                    ],
+                    trig: [n.sin_cos_half.0 as f32, n.sin_cos_half.1 as f32, 0.0, 0.0],
+                })
+                .collect();
+            let peaks: Vec<LightPeaks> = cs
+                .channel_peaks
+                .iter()
+                .map(|p| LightPeaks {
+                    diffuse: [p.diffuse[0], p.diffuse[1], p.diffuse[2], 0.0].map(|x| x as f32),
+                    specular: [p.specular[0], p.specular[1], p.specular[2], 0.0].map(|x| x as f32),
+                })
+                .collect();
+            let counts = cs.packed.params.counts;
+            let params = CullParams {
+                budget: [
+                    options.epsilon as f32,
+                    (1.0 / cull::SUM_MARGIN) as f32,
+                    GPU_COS_MARGIN,
+                    options.distance_scale as f32,
+                ],
+                ranges: [
+                    counts[0],
+                    counts[0] + counts[1],
+                    cs.packed.lights.len() as u32,
+                    bins.len() as u32,
+                ],
+            };
+            let cull_params = self.filled_buffer(
+                "cull params",
+                bytemuck::bytes_of(&params),
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let peaks = storage("light peaks", bytemuck::cast_slice(&peaks.max_len1()), none);
+            let bounds = storage("bin bounds", bytemuck::cast_slice(&bounds.max_len1()), none);
+            let meta_bytes = (bins.len().max(1) * 16) as u64;
+            let bin_lists = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("bin lists"),
+                size: meta_bytes,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let meta_staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("bin lists readback"),
+                size: meta_bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("colors readback"),
+                size: (points.len().max(1) as u64) * POINT_BYTES,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
+            let bin_grid = balanced_grid(bins.len().max(1) as u32, per_dim);
+            let point_grid = balanced_grid(
+                points
+                    .len()
+                    .div_ceil(shaders::VERTEX_WORKGROUP as usize)
+                    .max(1) as u32,
+                per_dim,
+            );
+            Ok(CulledJob {
+                gpu: self,
+                pipelines,
+                scene: scene_buffers,
+                cull_params,
+                peaks,
+                bounds,
+                bin_lists,
+                meta_staging,
+                positions,
+                normals,
+                colors,
+                staging,
+                list: None,
+                order: bins.order.clone(),
+                bins: bins.len(),
+                bin_grid,
+                point_grid,
+                mean_list: 0.0,
+            })
+        })
+    }
+}
+
+trait AtLeastOne<T> {
+    /// The slice, or one zeroed element when empty (a binding cannot be empty).
+    fn max_len1(&self) -> Vec<T>;
+}
+
+impl<T: Copy + bytemuck::Zeroable> AtLeastOne<T> for Vec<T> {
+    fn max_len1(&self) -> Vec<T> {
+        if self.is_empty() {
+            vec![T::zeroed()]
+        } else {
+            self.clone()
+        }
+    }
+}
+
+/// The light list buffer and the bind groups that read it.
+struct Lists {
+    buffer: wgpu::Buffer,
+    lists_group: wgpu::BindGroup,
+    shade_group: wgpu::BindGroup,
+    ranges: Vec<[u32; 4]>,
+}
+
+/// A scene and binned point set resident on the device for culled shading.
+pub struct CulledJob<'g> {
+    gpu: &'g Gpu,
+    pipelines: Arc<CulledPipelines>,
+    scene: SceneBuffers,
+    cull_params: wgpu::Buffer,
+    peaks: wgpu::Buffer,
+    bounds: wgpu::Buffer,
+    bin_lists: wgpu::Buffer,
+    meta_staging: wgpu::Buffer,
+    positions: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    colors: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    list: Option<Lists>,
+    order: Vec<u32>,
+    bins: usize,
+    bin_grid: (u32, u32),
+    point_grid: (u32, u32),
+    mean_list: f64,
+}
+
+impl CulledJob<'_> {
+    fn lists_group(&self, list: &wgpu::Buffer) -> wgpu::BindGroup {
+        self.gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("lightbench cull lists"),
+                layout: &self.pipelines.lists_layout,
+                entries: &[
+                    whole(0, &self.cull_params),
+                    whole(1, &self.scene.lights),
+                    whole(2, &self.peaks),
+                    whole(3, &self.bounds),
+                    whole(4, &self.bin_lists),
+                    whole(5, list),
+                ],
+            })
+    }
+
+    /// Builds every bin's list on the device: thresholds and counts, the counts
+    /// read back and turned into offsets (the list buffer is sized from their
+    /// total), then the lists. Returns the wall time of all of it.
+    pub fn build_lists(&mut self) -> Result<Duration> {
+        let gpu = self.gpu;
+        let start = Instant::now();
+        // The count pass needs a list binding; an existing (or a one-entry) buffer.
+        let placeholder;
+        let list_buffer = match &self.list {
+            Some(l) => &l.buffer,
+            None => {
+                placeholder = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("light list (empty)"),
+                    size: 4,
+                    usage: wgpu::BufferUsages::STORAGE,
+                    mapped_at_creation: false,
+                });
+                &placeholder
+            }
+        };
+        let group = self.lists_group(list_buffer);
+        gpu.run_pass(
+            "count_lists",
+            &self.pipelines.count,
+            std::iter::once((&group, self.bin_grid)),
+        )?;
+        let bytes = (self.bins.max(1) * 16) as u64;
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&self.bin_lists, 0, &self.meta_staging, 0, bytes);
+        gpu.submit_and_wait("bin lists readback", encoder.finish())?;
+        let mut ranges: Vec<[u32; 4]> = Vec::with_capacity(self.bins);
+        gpu.read_mapped(&self.meta_staging, bytes, |data| {
+            ranges.extend_from_slice(&bytemuck::cast_slice::<u8, [u32; 4]>(data)[..self.bins]);
+        })?;
+        let mut total = 0u64;
+        for r in &mut ranges {
+            r[0] = u32::try_from(total).map_err(|_| {
+                Error::Gpu("the light lists hold more than 2^32 entries".to_string())
+            })?;
+            total += u64::from(r[1]) + u64::from(r[2]);
+        }
+        let list_bytes = (total.max(1)) * 4;
+        let limit = gpu.device.limits().max_storage_buffer_binding_size;
+        if list_bytes > limit {
+            return Err(Error::Gpu(format!(
+                "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
+            )));
+        }
+        gpu.queue
+            .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&ranges.max_len1()));
+        let reuse = self
+            .list
+            .as_ref()
+            .is_some_and(|l| l.buffer.size() >= list_bytes);
+        if !reuse {
+            let buffer = gpu.scoped("allocating the light lists", || {
+                Ok(gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("light list"),
+                    size: list_bytes,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }))
+            })?;
+            let lists_group = self.lists_group(&buffer);
+            let [b0, b1, b5] = scene_bindings(&self.scene);
+            let shade_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("lightbench culled shading"),
+                layout: &self.pipelines.shade_layout,
+                entries: &[
+                    b0,
+                    b1,
+                    b5,
+                    whole(2, &self.positions),
+                    whole(3, &self.normals),
+                    whole(4, &self.colors),
+                    whole(6, &self.bin_lists),
+                    whole(7, &buffer),
+                ],
+            });
+            self.list = Some(Lists {
+                buffer,
+                lists_group,
+                shade_group,
+                ranges: Vec::new(),
+            });
+        }
+        let lists = self.list.as_mut().expect("just set");
+        gpu.run_pass(
+            "write_lists",
+            &self.pipelines.write,
+            std::iter::once((&lists.lists_group, self.bin_grid)),
+        )?;
+        let points = self.order.len();
+        self.mean_list = if points == 0 {
+            0.0
+        } else {
+            (0..self.bins)
+                .map(|b| {
+                    let members = BIN_POINTS.min(points - b * BIN_POINTS) as f64;
+                    members * f64::from(ranges[b][1] + ranges[b][2])
+                })
+                .sum::<f64>()
+                / points as f64
+        };
+        lists.ranges = ranges;
+        Ok(start.elapsed())
+    }
+
+    /// Mean point and spot lights a point is shaded with (after `build_lists`).
+    pub fn mean_list(&self) -> f64 {
+        self.mean_list
+    }
+
+    fn built(&self) -> Result<&Lists> {
+        self.list
+            .as_ref()
+            .filter(|l| !l.ranges.is_empty() || self.bins == 0)
+            .ok_or_else(|| Error::Gpu("culled job: build_lists has not run".to_string()))
+    }
+
+    /// Shades every point with its bin's list and waits; the wall time.
+    pub fn dispatch(&self) -> Result<Duration> {
+        let lists = self.built()?;
+        self.gpu.run_pass(
+            "shade_binned",
+            &self.pipelines.shade,
+            std::iter::once((&lists.shade_group, self.point_grid)),
+        )
+    }
+
+    /// The lists as built on the device (thresholds as f64).
+    pub fn lists(&self) -> Result<LightLists> {
+        let lists = self.built()?;
+        let gpu = self.gpu;
+        let bytes = lists.buffer.size();
+        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("light list readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&lists.buffer, 0, &staging, 0, bytes);
+        gpu.submit_and_wait("light list readback", encoder.finish())?;
+        let total: usize = lists.ranges.iter().map(|r| (r[1] + r[2]) as usize).sum();
+        let mut entries = Vec::with_capacity(total);
+        gpu.read_mapped(&staging, bytes, |data| {
+            entries.extend_from_slice(&bytemuck::cast_slice::<u8, u32>(data)[..total]);
+        })?;
+        Ok(LightLists {
+            thresholds: lists
+                .ranges
+                .iter()
+                .map(|r| f64::from(f32::from_bits(r[3])))
+                .collect(),
+            ranges: lists
+                .ranges
+                .iter()
+                .map(|r| ListRange {
+                    offset: r[0],
+                    points: r[1],
+                    spots: r[2],
+                })
+                .collect(),
+            lights: entries,
+        })
+    }
+
+    /// Reads the colors of the last dispatch back, in input order.
+    pub fn read(&self) -> Result<Vec<[f32; 3]>> {
+        let gpu = self.gpu;
+        let n = self.order.len();
+        let mut out = vec![[0.0f32; 3]; n];
+        if n == 0 {
+            return Ok(out);
+        }
+        let bytes = n as u64 * POINT_BYTES;
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&self.colors, 0, &self.staging, 0, bytes);
+        gpu.submit_and_wait("readback copy", encoder.finish())?;
+        gpu.read_mapped(&self.staging, bytes, |data| {
+            let colors: &[[f32; 4]] = bytemuck::cast_slice(data);
+            for (&i, c) in self.order.iter().zip(colors) {
+                out[i as usize] = [c[0], c[1], c[2]];
+            }
+        })?;
+        gpu.check_fault()?;
+        Ok(out)
+    }
+}
