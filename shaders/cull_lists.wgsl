@@ -1,8 +1,7 @@
 // Builds every bin's light list (src/cull.rs, mirrored function for function):
 // bound what each point and spot light can add over the bin, choose the bin's
-// threshold from the ladder, keep the lights above it in ascending order. One
-// workgroup per bin; thread t takes the t-th contiguous share of the lights, so
-// both passes visit them in the same order and the lists come out sorted.
+// threshold from the ladder, keep the lights above it in ascending order (points
+// come first: the lights are packed by kind). One invocation per bin.
 // count_lists chooses the thresholds and counts; the host turns the counts into
 // offsets; write_lists writes the lists.
 
@@ -39,10 +38,6 @@ struct LightPeaks {
 @group(0) @binding(3) var<storage, read> bins: array<BinBounds>;
 @group(0) @binding(4) var<storage, read_write> bin_lists: array<vec4<u32>>;
 @group(0) @binding(5) var<storage, read_write> light_list: array<u32>;
-
-var<workgroup> partial: array<f32, 1536>; // CULL_THREADS * LADDER_RUNGS
-var<workgroup> kept: array<vec2<u32>, 64>; // CULL_THREADS
-var<workgroup> threshold: f32;
 
 const HALF_PI: f32 = 1.5707963;
 
@@ -115,122 +110,99 @@ fn rung_of(c: f32) -> u32 {
         return LADDER_RUNGS;
     }
     var j = u32(clamp(floor(log2(cull.budget.x / c)), 0.0, f32(LADDER_RUNGS - 1u)));
-    // log2's error may put j one off: step to the exact bucket.
-    for (var k = 0u; k < LADDER_RUNGS && j > 0u && c > rung(j); k += 1u) {
+    // log2's error (2^-21 absolute near 1, 3 ulps elsewhere) and the division's
+    // put j at most one off: step to the exact bucket, without a loop (the loop
+    // iterations of an invocation are budgeted on llvmpipe).
+    if (j > 0u && c > rung(j)) {
         j -= 1u;
-    }
-    for (var k = 0u; k < LADDER_RUNGS && j + 1u < LADDER_RUNGS && c <= rung(j + 1u); k += 1u) {
+    } else if (j + 1u < LADDER_RUNGS && c <= rung(j + 1u)) {
         j += 1u;
     }
     return j;
 }
 
-// Thread t's share of the point and spot lights: [x, y).
-fn share(t: u32) -> vec2<u32> {
-    let first = cull.ranges.x;
-    let n = cull.ranges.z - first;
-    let per = (n + CULL_THREADS - 1u) / CULL_THREADS;
-    let start = min(first + t * per, cull.ranges.z);
-    return vec2<u32>(start, min(start + per, cull.ranges.z));
+// box_bound with NaN (from degenerate inputs) as +max, so every pass keeps it.
+fn bound_of(i: u32, b: BinBounds) -> f32 {
+    let c = box_bound(lights[i], peaks[i], b);
+    if ((bitcast<u32>(c) & 0x7fffffffu) > 0x7f800000u) {
+        return 3.4028235e38;
+    }
+    return c;
 }
 
-// Thread t's kept point and spot lights at threshold tau.
-fn count_kept(r: vec2<u32>, b: BinBounds, tau: f32) -> vec2<u32> {
-    var n = vec2<u32>(0u);
-    for (var i = r.x; i < r.y; i += 1u) {
-        if (box_bound(lights[i], peaks[i], b) > tau) {
-            if (i < cull.ranges.y) {
-                n.x += 1u;
-            } else {
-                n.y += 1u;
-            }
-        }
-    }
-    return n;
+// One invocation per bin, every invocation visiting the lights in the same order:
+// the light loads are uniform across the workgroup (a broadcast on llvmpipe,
+// where a per-lane index makes each load a loop over the lanes).
+fn bin_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
+    return gid.x + gid.y * groups.x * CULL_THREADS;
 }
 
 @compute @workgroup_size(64)
-fn count_lists(@builtin(workgroup_id) wg: vec3<u32>,
-               @builtin(num_workgroups) groups: vec3<u32>,
-               @builtin(local_invocation_index) t: u32) {
-    let bin = wg.x + wg.y * groups.x;
+fn count_lists(@builtin(global_invocation_id) gid: vec3<u32>,
+               @builtin(num_workgroups) groups: vec3<u32>) {
+    let bin = bin_index(gid, groups);
     if (bin >= cull.ranges.w) {
         return;
     }
     let b = bins[bin];
-    let r = share(t);
-    var h: array<f32, LADDER_RUNGS>;
-    for (var i = r.x; i < r.y; i += 1u) {
-        let c = box_bound(lights[i], peaks[i], b);
+    // Per rung: the sum of the bounds in it, and how many point and spot lights.
+    var sums: array<f32, LADDER_RUNGS>;
+    var points: array<u32, LADDER_RUNGS>;
+    var spots: array<u32, LADDER_RUNGS>;
+    // Lights whose bound is <= 0 (always skipped), and every light, per kind.
+    var zero = vec2<u32>(0u);
+    let all = vec2<u32>(cull.ranges.y - cull.ranges.x, cull.ranges.z - cull.ranges.y);
+    for (var i = cull.ranges.x; i < cull.ranges.z; i += 1u) {
+        let c = bound_of(i, b);
         let j = rung_of(c);
+        let is_point = i < cull.ranges.y;
         if (j < LADDER_RUNGS) {
-            h[j] += c;
-        }
-    }
-    for (var j = 0u; j < LADDER_RUNGS; j += 1u) {
-        partial[t * LADDER_RUNGS + j] = h[j];
-    }
-    workgroupBarrier();
-    if (t == 0u) {
-        // Rung by rung from the last: the skipped sum while it fits the budget.
-        var below = 0.0;
-        var tau = 0.0;
-        for (var k = 0u; k < LADDER_RUNGS; k += 1u) {
-            let j = LADDER_RUNGS - 1u - k;
-            var column = 0.0;
-            for (var u = 0u; u < CULL_THREADS; u += 1u) {
-                column += partial[u * LADDER_RUNGS + j];
+            sums[j] += c;
+            if (is_point) {
+                points[j] += 1u;
+            } else {
+                spots[j] += 1u;
             }
-            below += column;
-            if (below > cull.budget.x * cull.budget.y) {
-                break;
+        } else if (!(c > 0.0)) {
+            if (is_point) {
+                zero.x += 1u;
+            } else {
+                zero.y += 1u;
             }
-            tau = rung(j);
         }
-        threshold = tau;
     }
-    workgroupBarrier();
-    let tau = threshold;
-    kept[t] = count_kept(r, b, tau);
-    workgroupBarrier();
-    if (t == 0u) {
-        var total = vec2<u32>(0u);
-        for (var u = 0u; u < CULL_THREADS; u += 1u) {
-            total += kept[u];
+    // From the last rung up, while the skipped bounds fit the budget.
+    var below = 0.0;
+    var tau = 0.0;
+    var skipped = zero;
+    for (var k = 0u; k < LADDER_RUNGS; k += 1u) {
+        let j = LADDER_RUNGS - 1u - k;
+        below += sums[j];
+        if (below > cull.budget.x * cull.budget.y) {
+            break;
         }
-        bin_lists[bin] = vec4<u32>(0u, total.x, total.y, bitcast<u32>(tau));
+        tau = rung(j);
+        skipped += vec2<u32>(points[j], spots[j]);
     }
+    let kept = all - skipped;
+    bin_lists[bin] = vec4<u32>(0u, kept.x, kept.y, bitcast<u32>(tau));
 }
 
 @compute @workgroup_size(64)
-fn write_lists(@builtin(workgroup_id) wg: vec3<u32>,
-               @builtin(num_workgroups) groups: vec3<u32>,
-               @builtin(local_invocation_index) t: u32) {
-    let bin = wg.x + wg.y * groups.x;
+fn write_lists(@builtin(global_invocation_id) gid: vec3<u32>,
+               @builtin(num_workgroups) groups: vec3<u32>) {
+    let bin = bin_index(gid, groups);
     if (bin >= cull.ranges.w) {
         return;
     }
     let b = bins[bin];
     let range = bin_lists[bin];
     let tau = bitcast<f32>(range.w);
-    let r = share(t);
-    kept[t] = count_kept(r, b, tau);
-    workgroupBarrier();
-    var before = vec2<u32>(0u);
-    for (var u = 0u; u < t; u += 1u) {
-        before += kept[u];
-    }
-    var at_point = range.x + before.x;
-    var at_spot = range.x + range.y + before.y;
-    for (var i = r.x; i < r.y; i += 1u) {
-        if (box_bound(lights[i], peaks[i], b) > tau) {
-            if (i < cull.ranges.y) {
-                light_list[at_point] = i;
-                at_point += 1u;
-            } else {
-                light_list[at_spot] = i;
-                at_spot += 1u;
-            }
+    var at = range.x;
+    for (var i = cull.ranges.x; i < cull.ranges.z; i += 1u) {
+        if (bound_of(i, b) > tau) {
+            light_list[at] = i;
+            at += 1u;
         }
     }
 }

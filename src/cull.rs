@@ -38,8 +38,12 @@ use crate::model::{ExactLight, PackedScene};
 use crate::points::Points;
 use crate::scene::Scene;
 
-/// Points per bin: one workgroup of the gpu's culled kernels.
-pub const BIN_POINTS: usize = 64;
+/// Points per bin (`CULL_BIN_POINTS` in listed.wgsl, checked by tests/shaders.rs).
+/// Measured on the city at 4096 lights over 1M points, ε = 1e-3 (cpu, lavapipe):
+/// 64 gives 77 lights a point but lists cost 1.8/2.6 s; 256 gives 160 at 0.3/0.7 s;
+/// 128 (113 lights, 0.5/1.7 s): the lowest frame time on the cpu, within 10% of
+/// 256 on lavapipe.
+pub const BIN_POINTS: usize = 128;
 /// Thresholds tried per bin, ε·2^0 … ε·2^-23. With L cullable lights the rung
 /// τ ≤ ε/(2L) is always feasible (L bounds of at most τ sum to ≤ ε/2, within the
 /// sum margin), so 24 rungs cover up to 4,194,304 lights.

@@ -130,6 +130,15 @@ struct SweepArgs {
     /// Output folder: sweep.json, sweep.csv, time_vs_lights.svg, error_vs_time.svg.
     #[arg(long, default_value = "lightbench-sweep")]
     out: PathBuf,
+    /// [default: gpu when an adapter exists, else cpu]
+    #[arg(long, value_enum)]
+    backend: Option<SweepBackendArg>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SweepBackendArg {
+    Cpu,
+    Gpu,
 }
 
 fn epsilon_arg(s: &str) -> Result<f64, String> {
@@ -678,10 +687,22 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         runs: args.runs as usize,
         sample: args.sample as usize,
     };
-    eprintln!(
-        "lightbench sweep: cpu, specialized/precise, output transfer none (errors in linear color)"
-    );
-    let rows = sweep::run(&input, &options, |r| println!("{}", sweep::format_row(r)))?;
+    let gpu = match args.backend {
+        Some(SweepBackendArg::Gpu) => Some(Gpu::new()?),
+        Some(SweepBackendArg::Cpu) => None,
+        None => gpu_or_notice(),
+    };
+    let (backend, name) = match &gpu {
+        Some(g) => (
+            sweep::SweepBackend::Gpu(g),
+            format!("gpu ({})", describe_adapter(g.adapter_info())),
+        ),
+        None => (sweep::SweepBackend::Cpu, "cpu".to_string()),
+    };
+    eprintln!("lightbench sweep: {name}, specialized/precise, output transfer none (errors in linear color)");
+    let rows = sweep::run(&input, backend, &options, |r| {
+        println!("{}", sweep::format_row(r))
+    })?;
     sweep::write(&args.out, &rows)?;
     eprintln!("lightbench sweep: wrote {}", args.out.display());
     Ok(())

@@ -10,6 +10,7 @@ use crate::city::{city, CityOptions};
 use crate::cull::{self, CullOptions, CullScene};
 use crate::error::{Error, Result};
 use crate::features::Kernel;
+use crate::gpu::Gpu;
 use crate::model::PackedScene;
 use crate::plot::{self, Axes, Series};
 use crate::points::Points;
@@ -23,6 +24,15 @@ pub enum SweepInput {
     City { points: usize, seed: u64 },
     /// A scene's first N lights over the given points.
     Scene { scene: Scene, points: Points },
+}
+
+/// Which evaluator a sweep times.
+#[derive(Debug, Clone, Copy)]
+pub enum SweepBackend<'g> {
+    /// The scalar specialized kernel (`cpu`), brute force and culled alike.
+    Cpu,
+    /// The specialized vertex kernel, and the device-built lists with `listed.wgsl`.
+    Gpu(&'g Gpu),
 }
 
 #[derive(Debug, Clone)]
@@ -120,11 +130,33 @@ fn sampled_error(scene: &Scene, points: &Points, colors: &[[f32; 3]], step: usiz
     (worst, idx.len())
 }
 
-/// Runs the sweep on the cpu (the scalar specialized kernel, brute force and
-/// culled alike, so the two differ only in the lights they visit). `progress` is
-/// called after each row.
+/// Times `f` `runs` times (after one untimed warm-up call when `warm`), keeping
+/// the last result and the median of the times it reports.
+fn timed_with<T>(
+    runs: usize,
+    warm: bool,
+    mut f: impl FnMut() -> Result<(T, Duration)>,
+) -> Result<(T, Duration)> {
+    if warm {
+        f()?;
+    }
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let (v, t) = f()?;
+        last = Some(v);
+        times.push(t);
+    }
+    Ok((last.expect("at least one run"), median(times)))
+}
+
+/// Runs the sweep on `backend`; brute force and culled use the same kernel
+/// family, so the two differ only in the lights they visit. `progress` is called
+/// after each row. On the gpu each pass is warmed up once first (driver
+/// compilation), and times are submit → completion.
 pub fn run(
     input: &SweepInput,
+    backend: SweepBackend,
     options: &SweepOptions,
     mut progress: impl FnMut(&SweepRow),
 ) -> Result<Vec<SweepRow>> {
@@ -134,9 +166,16 @@ pub fn run(
         let step = points.len().div_ceil(options.sample.max(1));
         let work = (points.len() * n.max(1)) as f64;
         let packed = PackedScene::new(&scene);
-        let (colors, shade) = timed(options.runs, || {
-            crate::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
-        });
+        let (colors, shade) = match backend {
+            SweepBackend::Cpu => timed(options.runs, || {
+                crate::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
+            }),
+            SweepBackend::Gpu(gpu) => {
+                let job = gpu.upload(&scene, &points)?;
+                let ((), t) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
+                (job.read()?, t)
+            }
+        };
         let (err, sampled) = sampled_error(&scene, &points, &colors, step);
         let cullable = n - packed.params.counts[0] as usize;
         let row = SweepRow {
@@ -160,10 +199,24 @@ pub fn run(
         let binning = start.elapsed();
         for &epsilon in &options.epsilons {
             let opts = CullOptions::new(epsilon);
-            let (lists, list_time) = timed(options.runs, || cull::build_lists(&cs, &bins, &opts));
-            let (colors, shade) = timed(options.runs, || {
-                cull::shade_binned(&cs, &points, &bins, &lists)
-            });
+            let (colors, list_time, shade, mean) = match backend {
+                SweepBackend::Cpu => {
+                    let (lists, list_time) =
+                        timed(options.runs, || cull::build_lists(&cs, &bins, &opts));
+                    let (colors, shade) = timed(options.runs, || {
+                        cull::shade_binned(&cs, &points, &bins, &lists)
+                    });
+                    let mean = cull::mean_per_point(&bins, &lists);
+                    (colors, list_time, shade, mean)
+                }
+                SweepBackend::Gpu(gpu) => {
+                    let mut job = gpu.upload_culled(&scene, &points, &bins, &opts)?;
+                    let ((), list_time) =
+                        timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
+                    let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
+                    (job.read()?, list_time, shade, job.mean_list())
+                }
+            };
             let (err, sampled) = sampled_error(&scene, &points, &colors, step);
             let frame = list_time + shade;
             let row = SweepRow {
@@ -174,7 +227,7 @@ pub fn run(
                 shade_seconds: shade.as_secs_f64(),
                 frame_seconds: frame.as_secs_f64(),
                 binning_seconds: binning.as_secs_f64(),
-                mean_lights_per_point: cull::mean_per_point(&bins, &lists),
+                mean_lights_per_point: mean,
                 ns_per_vertex_light: frame.as_secs_f64() * 1e9 / work,
                 max_abs_error: err,
                 sampled_points: sampled,

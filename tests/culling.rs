@@ -116,9 +116,10 @@ fn tight_case() -> (Scene, Points, f64) {
     // ε with 1.1·ε = the stack's total at d = 1: kept at every bin up to there.
     let epsilon = lights as f64 / (1.0 + f64::from(k2)) / 1.1;
     let mut points = Points::default();
-    for i in 0..64 * 16 {
-        // Bins of 64 points at distances 0.5 … 1.0 below the stack.
-        let d = 0.5 + 0.5 * (i / 64) as f32 / 15.0;
+    let bin = cull::BIN_POINTS;
+    for i in 0..bin * 16 {
+        // Whole bins of points at distances 0.5 … 1.0 below the stack.
+        let d = 0.5 + 0.5 * (i / bin) as f32 / 15.0;
         points.push([0.0, -d, 0.0], [0.0, 1.0, 0.0]);
     }
     (scene, points, epsilon)

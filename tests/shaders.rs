@@ -160,6 +160,20 @@ fn u32_constant(module: &naga::Module, name: &str) -> u32 {
 }
 
 #[test]
+fn culling_constants_match_rust() {
+    let listed = validate("listed", shaders::LISTED);
+    assert_eq!(
+        u32_constant(&listed, "CULL_BIN_POINTS") as usize,
+        lightbench::cull::BIN_POINTS
+    );
+    let lists = validate("cull_lists", shaders::CULL_LISTS);
+    assert_eq!(
+        u32_constant(&lists, "LADDER_RUNGS") as usize,
+        lightbench::cull::LADDER_RUNGS
+    );
+}
+
+#[test]
 fn shared_constants_match_naga() {
     let module = validate("vertex", shaders::VERTEX);
     for (name, value) in [

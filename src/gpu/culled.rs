@@ -233,7 +233,8 @@ impl Gpu {
                 mapped_at_creation: false,
             });
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
-            let bin_grid = balanced_grid(bins.len().max(1) as u32, per_dim);
+            // One invocation per bin, 64 to a workgroup.
+            let bin_grid = balanced_grid(bins.len().div_ceil(64).max(1) as u32, per_dim);
             let point_grid = balanced_grid(
                 points
                     .len()
