@@ -33,6 +33,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::cpu;
+use crate::gbuffer::GBuffer;
 use crate::gpu_types::{LIGHT_DIRECTIONAL, LIGHT_SPOT};
 use crate::model::{ExactLight, PackedScene};
 use crate::points::Points;
@@ -332,11 +333,15 @@ fn rung_of(c: f64, epsilon: f64) -> Option<usize> {
     Some(j)
 }
 
-/// Points sorted along a Morton curve and grouped into bins of `BIN_POINTS`.
+/// Points grouped into spatially coherent bins: runs of `BIN_POINTS` along a
+/// Morton curve ([`bin_points`], per vertex), or the surface texels of 16×16
+/// G-buffer tiles ([`tile_bins`], per texel).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bins {
     /// `order[k]`: the input index of the k-th point in bin order.
     pub order: Vec<u32>,
+    /// Bin b holds `order[starts[b]..starts[b + 1]]`.
+    pub starts: Vec<u32>,
     /// One box per bin, over its points' positions.
     pub boxes: Vec<Aabb>,
     /// One normal cone per bin.
@@ -354,8 +359,48 @@ impl Bins {
 
     /// The input indices of bin `b`'s points.
     pub fn members(&self, b: usize) -> &[u32] {
-        let end = ((b + 1) * BIN_POINTS).min(self.order.len());
-        &self.order[b * BIN_POINTS..end]
+        &self.order[self.starts[b] as usize..self.starts[b + 1] as usize]
+    }
+
+    /// Whether every bin but the last holds exactly `BIN_POINTS` points (what the
+    /// gpu's per-vertex kernel assumes).
+    pub fn uniform(&self) -> bool {
+        self.starts
+            .iter()
+            .enumerate()
+            .all(|(b, &s)| s as usize == (b * BIN_POINTS).min(self.order.len()))
+    }
+
+    /// Bins over the points of `order` split at `starts`, with their bounds.
+    fn new(points: &Points, order: Vec<u32>, starts: Vec<u32>) -> Bins {
+        let ranges: Vec<(usize, usize)> = starts
+            .windows(2)
+            .map(|w| (w[0] as usize, w[1] as usize))
+            .collect();
+        let dv = |p: [f32; 4]| DVec3::new(p[0].into(), p[1].into(), p[2].into());
+        let (boxes, normals) = ranges
+            .par_iter()
+            .map(|&(a, b)| {
+                let bin = &order[a..b];
+                let mut bx = Aabb {
+                    lo: DVec3::splat(f64::INFINITY),
+                    hi: DVec3::splat(f64::NEG_INFINITY),
+                };
+                for &i in bin {
+                    let p = dv(points.positions[i as usize]);
+                    bx.lo = bx.lo.min(p);
+                    bx.hi = bx.hi.max(p);
+                }
+                let cone = NormalCone::of(bin.iter().map(|&i| dv(points.normals[i as usize])));
+                (bx, cone)
+            })
+            .unzip();
+        Bins {
+            order,
+            starts,
+            boxes,
+            normals,
+        }
     }
 }
 
@@ -369,7 +414,7 @@ fn spread3(x: u32) -> u32 {
 }
 
 /// Sorts `points` along a 30-bit Morton curve over their bounding box (ties by
-/// index, so the order is deterministic) and bins them.
+/// index, so the order is deterministic) and bins them `BIN_POINTS` at a time.
 pub fn bin_points(points: &Points) -> Bins {
     let n = points.len();
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
@@ -394,36 +439,87 @@ pub fn bin_points(points: &Points) -> Bins {
         .collect();
     keyed.par_sort_unstable();
     let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
-    let boxes = order
-        .par_chunks(BIN_POINTS)
-        .map(|bin| {
-            let mut b = Aabb {
-                lo: DVec3::splat(f64::INFINITY),
-                hi: DVec3::splat(f64::NEG_INFINITY),
-            };
-            for &i in bin {
-                let p = points.positions[i as usize];
-                let p = DVec3::new(p[0].into(), p[1].into(), p[2].into());
-                b.lo = b.lo.min(p);
-                b.hi = b.hi.max(p);
+    let starts: Vec<u32> = (0..n.div_ceil(BIN_POINTS))
+        .map(|b| (b * BIN_POINTS) as u32)
+        .chain(std::iter::once(n as u32))
+        .collect();
+    Bins::new(points, order, starts)
+}
+
+/// Side of a per-texel culling tile, in texels.
+pub const TILE_SIDE: u32 = 16;
+
+/// One bin per `TILE_SIDE`² tile of a G-buffer holding its surface texels (tiles
+/// of background only are left out). Indices are into `gbuffer_points(g)`.
+pub fn tile_bins(g: &GBuffer) -> (Points, Bins) {
+    let (points, texels) = gbuffer_points(g);
+    // The k-th surface texel's index in `points`, by texel.
+    let mut slot = vec![u32::MAX; g.positions.len()];
+    for (k, &t) in texels.iter().enumerate() {
+        slot[t as usize] = k as u32;
+    }
+    let mut order = Vec::with_capacity(points.len());
+    let mut starts = vec![0u32];
+    for ty in (0..g.height).step_by(TILE_SIDE as usize) {
+        for tx in (0..g.width).step_by(TILE_SIDE as usize) {
+            for y in ty..(ty + TILE_SIDE).min(g.height) {
+                for x in tx..(tx + TILE_SIDE).min(g.width) {
+                    let s = slot[(y * g.width + x) as usize];
+                    if s != u32::MAX {
+                        order.push(s);
+                    }
+                }
             }
-            b
-        })
-        .collect();
-    let normals = order
-        .par_chunks(BIN_POINTS)
-        .map(|bin| {
-            NormalCone::of(bin.iter().map(|&i| {
-                let n = points.normals[i as usize];
-                DVec3::new(n[0].into(), n[1].into(), n[2].into())
-            }))
-        })
-        .collect();
-    debug_assert_eq!(order.len(), n);
-    Bins {
-        order,
-        boxes,
-        normals,
+            if order.len() as u32 != *starts.last().expect("starts with 0") {
+                starts.push(order.len() as u32);
+            }
+        }
+    }
+    let bins = Bins::new(&points, order, starts);
+    (points, bins)
+}
+
+/// The G-buffer's surface texels as points, and each one's texel index.
+pub fn gbuffer_points(g: &GBuffer) -> (Points, Vec<u32>) {
+    let mut points = Points::default();
+    let mut texels = Vec::new();
+    for (i, (p, n)) in g.positions.iter().zip(&g.normals).enumerate() {
+        if p[3] != 0.0 {
+            points.push([p[0], p[1], p[2]], [n[0], n[1], n[2]]);
+            texels.push(i as u32);
+        }
+    }
+    (points, texels)
+}
+
+/// Per-texel culled lighting on the cpu: tiles as bins, their lists, and each
+/// surface texel shaded with its tile's list; one color per texel (background
+/// black).
+pub fn evaluate_texels_culled(scene: &Scene, g: &GBuffer, options: &CullOptions) -> Culled {
+    let cull = CullScene::new(scene);
+    let start = Instant::now();
+    let (points, bins) = tile_bins(g);
+    let (_, texels) = gbuffer_points(g);
+    let binning = start.elapsed();
+    let start = Instant::now();
+    let lists = build_lists(&cull, &bins, options);
+    let list_time = start.elapsed();
+    let start = Instant::now();
+    let colors = shade_binned(&cull, &points, &bins, &lists);
+    let shading = start.elapsed();
+    let mut out = vec![[0.0f32; 3]; g.positions.len()];
+    for (&t, c) in texels.iter().zip(colors) {
+        out[t as usize] = c;
+    }
+    Culled {
+        colors: out,
+        stats: CullStats {
+            bins: bins.len(),
+            mean_list: mean_per_point(&bins, &lists),
+            binning,
+            lists: list_time,
+            shading,
+        },
     }
 }
 
@@ -719,6 +815,7 @@ mod tests {
         seen.sort_unstable();
         assert_eq!(seen, (0..1000u32).collect::<Vec<_>>());
         assert_eq!(bins.len(), 1000usize.div_ceil(BIN_POINTS));
+        assert!(bins.uniform());
         for b in 0..bins.len() {
             for &i in bins.members(b) {
                 let p = points.positions[i as usize];

@@ -270,3 +270,54 @@ fn binning_keeps_the_output_order() {
         assert_eq!(culled.colors, full, "{name}");
     }
 }
+
+#[test]
+fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
+    let mut cases: Vec<(String, Scene, lightbench::gbuffer::GBuffer)> = Vec::new();
+    // The city's ground grid laid out row-major is a G-buffer of the ground.
+    let (scene, points) = city(&CityOptions {
+        lights: 256,
+        points: 64 * 64,
+        seed: 5,
+        spot_fraction: 0.3,
+    });
+    cases.push((
+        "city".into(),
+        scene,
+        lightbench::gbuffer::GBuffer::from_points(&points, 64),
+    ));
+    for seed in 0..2 {
+        let mut r = rng(950 + seed);
+        let mut scene = random_scene(&mut r);
+        scene.gamma = Gamma::None;
+        let g = lightbench::gbuffer::GBuffer::procedural(&scene, 80, 48);
+        cases.push((format!("random seed {seed}"), scene, g));
+    }
+    for (name, scene, g) in cases {
+        let (points, texels) = cull::gbuffer_points(&g);
+        assert!(!points.is_empty(), "{name}: no surface");
+        for epsilon in [1e-2, 1e-3] {
+            let culled = cull::evaluate_texels_culled(&scene, &g, &CullOptions::new(epsilon));
+            let surface: Vec<[f32; 3]> =
+                texels.iter().map(|&t| culled.colors[t as usize]).collect();
+            let e = excess(&scene, &points, &surface, epsilon);
+            assert!(e <= 0.0, "texel {name} ε {epsilon}: outside by {e:e}");
+            for (i, p) in g.positions.iter().enumerate() {
+                if p[3] == 0.0 {
+                    assert_eq!(
+                        culled.colors[i], [0.0; 3],
+                        "{name}: background texel {i} lit"
+                    );
+                }
+            }
+        }
+        let (points, bins) = cull::tile_bins(&g);
+        assert!(
+            bins.len() >= g.width.div_ceil(16) as usize,
+            "{name}: {} tiles",
+            bins.len()
+        );
+        let lists = cull::build_lists(&CullScene::new(&scene), &bins, &CullOptions::new(1e-3));
+        assert_lists_complete(&format!("texel {name}"), &scene, &points, &bins, &lists);
+    }
+}

@@ -126,6 +126,11 @@ impl Gpu {
         options: &CullOptions,
     ) -> Result<CulledJob<'g>> {
         let cs = CullScene::new(scene);
+        if !bins.uniform() || bins.order.len() != points.len() {
+            return Err(Error::Gpu(
+                "culled gpu shading needs the points binned by cull::bin_points".to_string(),
+            ));
+        }
         let limit = self.chunk_points();
         if points.len() > limit {
             return Err(Error::Gpu(format!(
