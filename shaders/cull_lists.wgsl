@@ -206,3 +206,90 @@ fn write_lists(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
 }
+
+// Per-texel culling's first pass: each 16×16 tile's bounds from the G-buffer, in
+// workgroup memory (cull::tile_bins, cull::NormalCone on the cpu). Bindings of
+// this entry only.
+@group(0) @binding(6) var<storage, read_write> tile_bounds_out: array<BinBounds>;
+@group(0) @binding(7) var<storage, read> tile_positions: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read> tile_normals: array<vec4<f32>>;
+// x: width, y: height of the G-buffer
+@group(0) @binding(9) var<uniform> tile_image: vec4<u32>;
+
+var<workgroup> reduce_a: array<vec4<f32>, 256>;
+var<workgroup> reduce_b: array<vec4<f32>, 256>;
+
+// Tree reductions over the 256 threads: min of a and max of b, or sums (mode 1).
+fn reduce(t: u32, mode: u32) {
+    for (var s = 128u; s > 0u; s >>= 1u) {
+        if (t < s) {
+            if (mode == 0u) {
+                reduce_a[t] = min(reduce_a[t], reduce_a[t + s]);
+                reduce_b[t] = max(reduce_b[t], reduce_b[t + s]);
+            } else {
+                reduce_a[t] = reduce_a[t] + reduce_a[t + s];
+                reduce_b[t] = max(reduce_b[t], reduce_b[t + s]);
+            }
+        }
+        workgroupBarrier();
+    }
+}
+
+@compute @workgroup_size(16, 16)
+fn tile_bounds(@builtin(global_invocation_id) gid: vec3<u32>,
+               @builtin(local_invocation_index) t: u32,
+               @builtin(workgroup_id) wg: vec3<u32>,
+               @builtin(num_workgroups) groups: vec3<u32>) {
+    var p = vec4<f32>(0.0);
+    var n = vec3<f32>(0.0);
+    if (gid.x < tile_image.x && gid.y < tile_image.y) {
+        let i = gid.y * tile_image.x + gid.x;
+        p = tile_positions[i];
+        n = tile_normals[i].xyz;
+    }
+    let surface = p.w != 0.0;
+    let big = 3.4028235e38;
+    reduce_a[t] = select(vec4<f32>(big), vec4<f32>(p.xyz, 0.0), surface);
+    reduce_b[t] = select(vec4<f32>(-big), vec4<f32>(p.xyz, 0.0), surface);
+    workgroupBarrier();
+    reduce(t, 0u);
+    let lo = reduce_a[0].xyz;
+    let hi = reduce_b[0].xyz;
+    workgroupBarrier();
+    // A normal whose length squared underflows has a direction the kernel still
+    // finds (unit() rescales it) but this pass cannot: it makes the cone whole.
+    let len = length(n);
+    let has_dir = surface && len > 1e-18;
+    let wild = surface && !has_dir && any(n != vec3<f32>(0.0));
+    let u = select(vec3<f32>(0.0), n / len, has_dir);
+    reduce_a[t] = vec4<f32>(u, select(0.0, 1.0, has_dir));
+    reduce_b[t] = vec4<f32>(select(0.0, 1.0, wild), 0.0, 0.0, 0.0);
+    workgroupBarrier();
+    reduce(t, 1u);
+    let sum = reduce_a[0];
+    let any_wild = reduce_b[0].x != 0.0;
+    workgroupBarrier();
+    let sum_len = length(sum.xyz);
+    let has_axis = sum_len > 1e-6;
+    let axis = select(vec3<f32>(0.0, 1.0, 0.0), sum.xyz / sum_len, has_axis);
+    reduce_a[t] = vec4<f32>(select(1.0, dot(u, axis), has_dir));
+    reduce_b[t] = vec4<f32>(0.0);
+    workgroupBarrier();
+    reduce(t, 0u);
+    let min_dot = reduce_a[0].x;
+    if (t == 0u) {
+        // 1e-3 rad: acos near 1 turns the f32 rounding of a dot product (~1e-7)
+        // into up to ~5e-4 rad.
+        var half = acos(clamp(min_dot, -1.0, 1.0)) + 1e-3;
+        if (!has_axis || any_wild) {
+            half = 3.1415927;
+        }
+        let empty = sum.w == 0.0 && !any_wild;
+        var b: BinBounds;
+        b.lo = vec4<f32>(lo, select(0.0, 1.0, empty));
+        b.hi = vec4<f32>(hi, 0.0);
+        b.cone = vec4<f32>(axis, half);
+        b.trig = vec4<f32>(sin(half), cos(half), 0.0, 0.0);
+        tile_bounds_out[wg.x + wg.y * groups.x] = b;
+    }
+}

@@ -52,3 +52,28 @@ fn shade_binned(@builtin(global_invocation_id) gid: vec3<u32>,
     let range = bin_lists[i / CULL_BIN_POINTS];
     colors[i] = vec4<f32>(shade_point_listed(positions[i].xyz, normals[i].xyz, range), 1.0);
 }
+
+// Per-texel culling: the G-buffer row-major in `positions` and `normals` (w = 0:
+// background, left black), one workgroup per TILE_SIDE² tile, each texel shaded
+// with its tile's list (`bin_lists` indexed by tile).
+const TILE_SIDE: u32 = 16u;
+
+// x: width, y: height of the G-buffer (per-texel only).
+@group(0) @binding(8) var<uniform> image: vec4<u32>;
+
+@compute @workgroup_size(16, 16)
+fn shade_tiles(@builtin(global_invocation_id) gid: vec3<u32>,
+               @builtin(workgroup_id) wg: vec3<u32>,
+               @builtin(num_workgroups) groups: vec3<u32>) {
+    if (gid.x >= image.x || gid.y >= image.y) {
+        return;
+    }
+    let i = gid.y * image.x + gid.x;
+    let p = positions[i];
+    var color = vec4<f32>(0.0);
+    if (p.w != 0.0) {
+        let range = bin_lists[wg.x + wg.y * groups.x];
+        color = vec4<f32>(shade_point_listed(p.xyz, normals[i].xyz, range), 1.0);
+    }
+    colors[i] = color;
+}

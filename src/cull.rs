@@ -449,8 +449,8 @@ pub fn bin_points(points: &Points) -> Bins {
 /// Side of a per-texel culling tile, in texels.
 pub const TILE_SIDE: u32 = 16;
 
-/// One bin per `TILE_SIDE`² tile of a G-buffer holding its surface texels (tiles
-/// of background only are left out). Indices are into `gbuffer_points(g)`.
+/// One bin per `TILE_SIDE`² tile of a G-buffer (row-major), holding its surface
+/// texels. Indices are into `gbuffer_points(g)`.
 pub fn tile_bins(g: &GBuffer) -> (Points, Bins) {
     let (points, texels) = gbuffer_points(g);
     // The k-th surface texel's index in `points`, by texel.
@@ -470,9 +470,9 @@ pub fn tile_bins(g: &GBuffer) -> (Points, Bins) {
                     }
                 }
             }
-            if order.len() as u32 != *starts.last().expect("starts with 0") {
-                starts.push(order.len() as u32);
-            }
+            // Every tile is a bin (an empty one for background only), so bin b is
+            // tile b in row-major order, as on the gpu.
+            starts.push(order.len() as u32);
         }
     }
     let bins = Bins::new(&points, order, starts);

@@ -81,6 +81,8 @@ pub const LISTED: &str = concat!(
     include_str!("../shaders/listed.wgsl"),
 );
 pub const LISTED_ENTRY: &str = "shade_binned";
+/// The per-texel culled kernel in the same module.
+pub const TILED_ENTRY: &str = "shade_tiles";
 
 /// The light-list builder (`cull`): entry points [`CULL_COUNT_ENTRY`] and
 /// [`CULL_WRITE_ENTRY`].
@@ -90,6 +92,8 @@ pub const CULL_LISTS: &str = concat!(
 );
 pub const CULL_COUNT_ENTRY: &str = "count_lists";
 pub const CULL_WRITE_ENTRY: &str = "write_lists";
+/// Per-texel culling's tile bounds, in the same module.
+pub const CULL_TILE_BOUNDS_ENTRY: &str = "tile_bounds";
 
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[

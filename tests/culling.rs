@@ -312,12 +312,34 @@ fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
             }
         }
         let (points, bins) = cull::tile_bins(&g);
-        assert!(
-            bins.len() >= g.width.div_ceil(16) as usize,
-            "{name}: {} tiles",
-            bins.len()
-        );
+        let tiles = (g.width.div_ceil(16) * g.height.div_ceil(16)) as usize;
+        assert_eq!(bins.len(), tiles, "{name}");
         let lists = cull::build_lists(&CullScene::new(&scene), &bins, &CullOptions::new(1e-3));
         assert_lists_complete(&format!("texel {name}"), &scene, &points, &bins, &lists);
+        let Some(gpu) = gpu("gpu tiled culling") else {
+            continue;
+        };
+        for epsilon in [1e-2, 1e-3] {
+            let mut job = gpu
+                .upload_texels_culled(&scene, &g, &CullOptions::new(epsilon))
+                .unwrap();
+            job.build_lists().unwrap();
+            job.dispatch().unwrap();
+            let colors = job.read().unwrap();
+            let surface: Vec<[f32; 3]> = texels.iter().map(|&t| colors[t as usize]).collect();
+            let e = excess(&scene, &points, &surface, epsilon);
+            assert!(e <= 0.0, "gpu texel {name} ε {epsilon}: outside by {e:e}");
+            for (i, p) in g.positions.iter().enumerate() {
+                if p[3] == 0.0 {
+                    assert_eq!(colors[i], [0.0; 3], "gpu {name}: background texel {i} lit");
+                }
+            }
+            if epsilon == 1e-3 {
+                // The tile bounds found on the gpu give complete lists too.
+                let lists = job.lists().unwrap();
+                assert_eq!(lists.ranges.len(), tiles);
+                assert_lists_complete(&format!("gpu texel {name}"), &scene, &points, &bins, &lists);
+            }
+        }
     }
 }

@@ -11,9 +11,10 @@ use super::{
     balanced_grid, build_pipeline, layout_entry, scene_bindings, scene_entries, specialization,
     storage_entry, whole, Gpu, SceneBuffers, POINT_BYTES,
 };
-use crate::cull::{self, Bins, CullOptions, CullScene, LightLists, ListRange, BIN_POINTS};
+use crate::cull::{self, Bins, CullOptions, CullScene, LightLists, ListRange};
 use crate::error::{one_line, Error, Result};
 use crate::features::{Features, Kernel};
+use crate::gbuffer::GBuffer;
 use crate::gpu_types::{BinBounds, CullParams, LightPeaks};
 use crate::points::Points;
 use crate::scene::Scene;
@@ -23,9 +24,13 @@ use crate::shaders;
 pub(crate) struct CulledPipelines {
     lists_layout: wgpu::BindGroupLayout,
     shade_layout: wgpu::BindGroupLayout,
+    tile_layout: wgpu::BindGroupLayout,
     count: wgpu::ComputePipeline,
     write: wgpu::ComputePipeline,
+    tile_bounds: wgpu::ComputePipeline,
+    /// Per vertex (`shade_binned`) and per texel (`shade_tiles`).
     shade: wgpu::ComputePipeline,
+    shade_tiles: wgpu::ComputePipeline,
 }
 
 /// f32 margin on the normal cone's cosine bound: a few ulps of the handful of
@@ -70,6 +75,18 @@ impl Gpu {
                     storage_entry(4, false, POINT_BYTES as usize),
                     storage_entry(6, true, 16),
                     storage_entry(7, true, 4),
+                    layout_entry(8, wgpu::BufferBindingType::Uniform, 16),
+                ],
+            });
+        let tile_layout = self
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench tile bounds"),
+                entries: &[
+                    storage_entry(6, false, std::mem::size_of::<BinBounds>()),
+                    storage_entry(7, true, POINT_BYTES as usize),
+                    storage_entry(8, true, POINT_BYTES as usize),
+                    layout_entry(9, wgpu::BufferBindingType::Uniform, 16),
                 ],
             });
         let list = |entry| {
@@ -90,13 +107,27 @@ impl Gpu {
             .map(|f| f.overrides())
             .unwrap_or_default();
         constants.push(("NUMERICS", 0.0));
-        let shade = build_pipeline(
+        let shade_entry = |entry| {
+            build_pipeline(
+                &self.device,
+                Some(&shade_layout),
+                "listed.wgsl",
+                shaders::LISTED,
+                entry,
+                &constants,
+            )
+        };
+        let (shade, shade_tiles) = (
+            shade_entry(shaders::LISTED_ENTRY),
+            shade_entry(shaders::TILED_ENTRY),
+        );
+        let tile_bounds = build_pipeline(
             &self.device,
-            Some(&shade_layout),
-            "listed.wgsl",
-            shaders::LISTED,
-            shaders::LISTED_ENTRY,
-            &constants,
+            Some(&tile_layout),
+            "cull_lists.wgsl",
+            shaders::CULL_LISTS,
+            shaders::CULL_TILE_BOUNDS_ENTRY,
+            &[],
         );
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
@@ -107,9 +138,12 @@ impl Gpu {
         let built = Arc::new(CulledPipelines {
             lists_layout,
             shade_layout,
+            tile_layout,
             count,
             write,
+            tile_bounds,
             shade,
+            shade_tiles,
         });
         cache.insert(features, built.clone());
         Ok(built)
@@ -125,67 +159,148 @@ impl Gpu {
         bins: &Bins,
         options: &CullOptions,
     ) -> Result<CulledJob<'g>> {
-        let cs = CullScene::new(scene);
         if !bins.uniform() || bins.order.len() != points.len() {
             return Err(Error::Gpu(
                 "culled gpu shading needs the points binned by cull::bin_points".to_string(),
             ));
         }
-        let limit = self.chunk_points();
-        if points.len() > limit {
+        let gather = |arr: &[[f32; 4]]| -> Vec<[f32; 4]> {
+            bins.order.iter().map(|&i| arr[i as usize]).collect()
+        };
+        let bounds: Vec<BinBounds> = bins
+            .boxes
+            .iter()
+            .zip(&bins.normals)
+            .map(|(b, n)| BinBounds {
+                lo: [
+                    b.lo.x as f32,
+                    b.lo.y as f32,
+                    b.lo.z as f32,
+                    if n.empty { 1.0 } else { 0.0 },
+                ],
+                hi: [b.hi.x as f32, b.hi.y as f32, b.hi.z as f32, 0.0],
+                cone: [
+                    n.axis.x as f32,
+                    n.axis.y as f32,
+                    n.axis.z as f32,
+                    n.half as f32,
+                ],
+                trig: [n.sin_cos_half.0 as f32, n.sin_cos_half.1 as f32, 0.0, 0.0],
+            })
+            .collect();
+        let weights = (0..bins.len())
+            .map(|b| bins.members(b).len() as u32)
+            .collect();
+        let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
+        let point_grid = balanced_grid(
+            points
+                .len()
+                .div_ceil(shaders::VERTEX_WORKGROUP as usize)
+                .max(1) as u32,
+            per_dim,
+        );
+        self.culled_job(
+            scene,
+            options,
+            [&gather(&points.positions), &gather(&points.normals)],
+            Bounds::Uploaded(bounds),
+            weights,
+            Mode::Vertex {
+                order: bins.order.clone(),
+            },
+            point_grid,
+        )
+    }
+
+    /// Uploads a scene and G-buffer for per-texel tiled culling: a first pass finds
+    /// each 16×16 tile's bounds from the G-buffer, the lists are built per tile,
+    /// and each texel is shaded with its tile's list. The G-buffer is read from
+    /// storage buffers (one piece: at most the device's storage binding).
+    pub fn upload_texels_culled<'g>(
+        &'g self,
+        scene: &Scene,
+        gbuffer: &GBuffer,
+        options: &CullOptions,
+    ) -> Result<CulledJob<'g>> {
+        let side = cull::TILE_SIDE;
+        let (tx, ty) = (gbuffer.width.div_ceil(side), gbuffer.height.div_ceil(side));
+        let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
+        if tx > per_dim || ty > per_dim {
             return Err(Error::Gpu(format!(
-                "culled gpu shading takes at most {limit} points at once on this device (one chunk); {} given",
-                points.len()
+                "a {}x{} G-buffer has more tiles a side than this device dispatches ({per_dim})",
+                gbuffer.width, gbuffer.height
             )));
         }
-        let what = format!("uploading {} points for culling", points.len());
+        // Surface texels per tile: each tile's weight in the mean list length.
+        let mut weights = vec![0u32; (tx * ty) as usize];
+        for (i, p) in gbuffer.positions.iter().enumerate() {
+            if p[3] != 0.0 {
+                let (x, y) = (i as u32 % gbuffer.width, i as u32 / gbuffer.width);
+                weights[((y / side) * tx + x / side) as usize] += 1;
+            }
+        }
+        self.culled_job(
+            scene,
+            options,
+            [&gbuffer.positions, &gbuffer.normals],
+            Bounds::Tiles(tx * ty),
+            weights,
+            Mode::Texel {
+                width: gbuffer.width,
+                height: gbuffer.height,
+            },
+            (tx, ty),
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn culled_job<'g>(
+        &'g self,
+        scene: &Scene,
+        options: &CullOptions,
+        inputs: [&[[f32; 4]]; 2],
+        bounds: Bounds,
+        weights: Vec<u32>,
+        mode: Mode,
+        shade_grid: (u32, u32),
+    ) -> Result<CulledJob<'g>> {
+        let cs = CullScene::new(scene);
+        let n = inputs[0].len();
+        let limit = self.chunk_points();
+        if n > limit {
+            return Err(Error::Gpu(format!(
+                "culled gpu shading takes at most {limit} points or texels at once on this device (one chunk); {n} given"
+            )));
+        }
+        let bin_count = weights.len();
+        let what = format!("uploading {n} points for culling");
         self.scoped(&what, || {
             let scene_buffers = self.upload_scene(scene)?;
             let pipelines = self.culled_pipelines(scene_buffers.features)?;
-            let gather = |arr: &[[f32; 4]]| -> Vec<[f32; 4]> {
-                bins.order.iter().map(|&i| arr[i as usize]).collect()
-            };
             let storage = |label, data: &[u8], extra| {
                 self.filled_buffer(label, data, wgpu::BufferUsages::STORAGE | extra)
             };
             let none = wgpu::BufferUsages::empty();
+            let one = [[0.0f32; 4]];
+            let nonempty = |v: &[[f32; 4]]| -> Vec<[f32; 4]> {
+                if v.is_empty() {
+                    one.to_vec()
+                } else {
+                    v.to_vec()
+                }
+            };
             let positions = storage(
-                "sorted positions",
-                bytemuck::cast_slice(&gather(&points.positions)),
+                "positions",
+                bytemuck::cast_slice(&nonempty(inputs[0])),
                 none,
             );
-            let normals = storage(
-                "sorted normals",
-                bytemuck::cast_slice(&gather(&points.normals)),
-                none,
-            );
+            let normals = storage("normals", bytemuck::cast_slice(&nonempty(inputs[1])), none);
             let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("sorted colors"),
-                size: (points.len().max(1) as u64) * POINT_BYTES,
+                label: Some("colors"),
+                size: (n.max(1) as u64) * POINT_BYTES,
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let bounds: Vec<BinBounds> = bins
-                .boxes
-                .iter()
-                .zip(&bins.normals)
-                .map(|(b, n)| BinBounds {
-                    lo: [
-                        b.lo.x as f32,
-                        b.lo.y as f32,
-                        b.lo.z as f32,
-                        if n.empty { 1.0 } else { 0.0 },
-                    ],
-                    hi: [b.hi.x as f32, b.hi.y as f32, b.hi.z as f32, 0.0],
-                    cone: [
-                        n.axis.x as f32,
-                        n.axis.y as f32,
-                        n.axis.z as f32,
-                        n.half as f32,
-                    ],
-                    trig: [n.sin_cos_half.0 as f32, n.sin_cos_half.1 as f32, 0.0, 0.0],
-                })
-                .collect();
             let peaks: Vec<LightPeaks> = cs
                 .channel_peaks
                 .iter()
@@ -206,7 +321,7 @@ impl Gpu {
                     counts[0],
                     counts[0] + counts[1],
                     cs.packed.lights.len() as u32,
-                    bins.len() as u32,
+                    bin_count as u32,
                 ],
             };
             let cull_params = self.filled_buffer(
@@ -214,9 +329,42 @@ impl Gpu {
                 bytemuck::bytes_of(&params),
                 wgpu::BufferUsages::UNIFORM,
             );
+            let image_size = match mode {
+                Mode::Texel { width, height } => [width, height, 0, 0],
+                Mode::Vertex { .. } => [0; 4],
+            };
+            let image = self.filled_buffer(
+                "image size",
+                bytemuck::cast_slice(&image_size),
+                wgpu::BufferUsages::UNIFORM,
+            );
             let peaks = storage("light peaks", bytemuck::cast_slice(&peaks.max_len1()), none);
-            let bounds = storage("bin bounds", bytemuck::cast_slice(&bounds.max_len1()), none);
-            let meta_bytes = (bins.len().max(1) * 16) as u64;
+            let (bounds, prepass) = match bounds {
+                Bounds::Uploaded(b) => (
+                    storage("bin bounds", bytemuck::cast_slice(&b.max_len1()), none),
+                    None,
+                ),
+                Bounds::Tiles(tiles) => {
+                    let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("tile bounds"),
+                        size: u64::from(tiles.max(1)) * std::mem::size_of::<BinBounds>() as u64,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    });
+                    let group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("lightbench tile bounds"),
+                        layout: &pipelines.tile_layout,
+                        entries: &[
+                            whole(6, &buffer),
+                            whole(7, &positions),
+                            whole(8, &normals),
+                            whole(9, &image),
+                        ],
+                    });
+                    (buffer, Some((group, shade_grid)))
+                }
+            };
+            let meta_bytes = (bin_count.max(1) * 16) as u64;
             let bin_lists = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("bin lists"),
                 size: meta_bytes,
@@ -233,20 +381,13 @@ impl Gpu {
             });
             let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("colors readback"),
-                size: (points.len().max(1) as u64) * POINT_BYTES,
+                size: (n.max(1) as u64) * POINT_BYTES,
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
             // One invocation per bin, 64 to a workgroup.
-            let bin_grid = balanced_grid(bins.len().div_ceil(64).max(1) as u32, per_dim);
-            let point_grid = balanced_grid(
-                points
-                    .len()
-                    .div_ceil(shaders::VERTEX_WORKGROUP as usize)
-                    .max(1) as u32,
-                per_dim,
-            );
+            let bin_grid = balanced_grid(bin_count.div_ceil(64).max(1) as u32, per_dim);
             Ok(CulledJob {
                 gpu: self,
                 pipelines,
@@ -260,15 +401,34 @@ impl Gpu {
                 normals,
                 colors,
                 staging,
+                image,
+                prepass,
                 list: None,
-                order: bins.order.clone(),
-                bins: bins.len(),
+                mode,
+                len: n,
+                weights,
                 bin_grid,
-                point_grid,
+                shade_grid,
                 mean_list: 0.0,
             })
         })
     }
+}
+
+/// Where the bins' bounds come from.
+enum Bounds {
+    /// Computed on the cpu with the binning.
+    Uploaded(Vec<BinBounds>),
+    /// This many G-buffer tiles, found by the `tile_bounds` pass.
+    Tiles(u32),
+}
+
+/// What a culled job shades.
+enum Mode {
+    /// Points in bin order; `order[k]` is the k-th one's input index.
+    Vertex { order: Vec<u32> },
+    /// A row-major G-buffer.
+    Texel { width: u32, height: u32 },
 }
 
 trait AtLeastOne<T> {
@@ -308,11 +468,17 @@ pub struct CulledJob<'g> {
     normals: wgpu::Buffer,
     colors: wgpu::Buffer,
     staging: wgpu::Buffer,
+    image: wgpu::Buffer,
+    /// The tile-bounds pass (per texel), run first by `build_lists`.
+    prepass: Option<(wgpu::BindGroup, (u32, u32))>,
     list: Option<Lists>,
-    order: Vec<u32>,
-    bins: usize,
+    mode: Mode,
+    /// Points or texels.
+    len: usize,
+    /// Points per bin.
+    weights: Vec<u32>,
     bin_grid: (u32, u32),
-    point_grid: (u32, u32),
+    shade_grid: (u32, u32),
     mean_list: f64,
 }
 
@@ -354,19 +520,27 @@ impl CulledJob<'_> {
                 &placeholder
             }
         };
+        if let Some((group, grid)) = &self.prepass {
+            gpu.run_pass(
+                "tile_bounds",
+                &self.pipelines.tile_bounds,
+                std::iter::once((group, *grid)),
+            )?;
+        }
+        let bins = self.weights.len();
         let group = self.lists_group(list_buffer);
         gpu.run_pass(
             "count_lists",
             &self.pipelines.count,
             std::iter::once((&group, self.bin_grid)),
         )?;
-        let bytes = (self.bins.max(1) * 16) as u64;
+        let bytes = (bins.max(1) * 16) as u64;
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(&self.bin_lists, 0, &self.meta_staging, 0, bytes);
         gpu.submit_and_wait("bin lists readback", encoder.finish())?;
-        let mut ranges: Vec<[u32; 4]> = Vec::with_capacity(self.bins);
+        let mut ranges: Vec<[u32; 4]> = Vec::with_capacity(bins);
         gpu.read_mapped(&self.meta_staging, bytes, |data| {
-            ranges.extend_from_slice(&bytemuck::cast_slice::<u8, [u32; 4]>(data)[..self.bins]);
+            ranges.extend_from_slice(&bytemuck::cast_slice::<u8, [u32; 4]>(data)[..bins]);
         })?;
         let mut total = 0u64;
         for r in &mut ranges {
@@ -411,6 +585,7 @@ impl CulledJob<'_> {
                     whole(4, &self.colors),
                     whole(6, &self.bin_lists),
                     whole(7, &buffer),
+                    whole(8, &self.image),
                 ],
             });
             self.list = Some(Lists {
@@ -426,17 +601,16 @@ impl CulledJob<'_> {
             &self.pipelines.write,
             std::iter::once((&lists.lists_group, self.bin_grid)),
         )?;
-        let points = self.order.len();
-        self.mean_list = if points == 0 {
+        let points: f64 = self.weights.iter().map(|&w| f64::from(w)).sum();
+        self.mean_list = if points == 0.0 {
             0.0
         } else {
-            (0..self.bins)
-                .map(|b| {
-                    let members = BIN_POINTS.min(points - b * BIN_POINTS) as f64;
-                    members * f64::from(ranges[b][1] + ranges[b][2])
-                })
+            self.weights
+                .iter()
+                .zip(&ranges)
+                .map(|(&w, r)| f64::from(w) * f64::from(r[1] + r[2]))
                 .sum::<f64>()
-                / points as f64
+                / points
         };
         lists.ranges = ranges;
         Ok(start.elapsed())
@@ -450,17 +624,21 @@ impl CulledJob<'_> {
     fn built(&self) -> Result<&Lists> {
         self.list
             .as_ref()
-            .filter(|l| !l.ranges.is_empty() || self.bins == 0)
+            .filter(|l| !l.ranges.is_empty() || self.weights.is_empty())
             .ok_or_else(|| Error::Gpu("culled job: build_lists has not run".to_string()))
     }
 
     /// Shades every point with its bin's list and waits; the wall time.
     pub fn dispatch(&self) -> Result<Duration> {
         let lists = self.built()?;
+        let pipeline = match self.mode {
+            Mode::Vertex { .. } => &self.pipelines.shade,
+            Mode::Texel { .. } => &self.pipelines.shade_tiles,
+        };
         self.gpu.run_pass(
             "shade_binned",
-            &self.pipelines.shade,
-            std::iter::once((&lists.shade_group, self.point_grid)),
+            pipeline,
+            std::iter::once((&lists.shade_group, self.shade_grid)),
         )
     }
 
@@ -502,10 +680,11 @@ impl CulledJob<'_> {
         })
     }
 
-    /// Reads the colors of the last dispatch back, in input order.
+    /// Reads the colors of the last dispatch back: per point in input order, or
+    /// per texel row-major (background black).
     pub fn read(&self) -> Result<Vec<[f32; 3]>> {
         let gpu = self.gpu;
-        let n = self.order.len();
+        let n = self.len;
         let mut out = vec![[0.0f32; 3]; n];
         if n == 0 {
             return Ok(out);
@@ -516,8 +695,17 @@ impl CulledJob<'_> {
         gpu.submit_and_wait("readback copy", encoder.finish())?;
         gpu.read_mapped(&self.staging, bytes, |data| {
             let colors: &[[f32; 4]] = bytemuck::cast_slice(data);
-            for (&i, c) in self.order.iter().zip(colors) {
-                out[i as usize] = [c[0], c[1], c[2]];
+            match &self.mode {
+                Mode::Vertex { order } => {
+                    for (&i, c) in order.iter().zip(colors) {
+                        out[i as usize] = [c[0], c[1], c[2]];
+                    }
+                }
+                Mode::Texel { .. } => {
+                    for (o, c) in out.iter_mut().zip(colors) {
+                        *o = [c[0], c[1], c[2]];
+                    }
+                }
             }
         })?;
         gpu.check_fault()?;
