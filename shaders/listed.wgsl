@@ -2,7 +2,7 @@
 // points sorted into bins of CULL_BIN_POINTS, the lists built by cull_lists.wgsl.
 // Mirrored by `cpu::shade_point_listed`.
 
-const CULL_BIN_POINTS: u32 = 128u;
+const CULL_BIN_POINTS: u32 = 512u;
 
 @group(0) @binding(2) var<storage, read> positions: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> normals: array<vec4<f32>>;
@@ -18,10 +18,7 @@ fn shade_point_listed(p: vec3<f32>, n_raw: vec3<f32>, range: vec4<u32>) -> vec3<
     let s = params;
     let n = unit(n_raw);
     let v = unit(s.camera.xyz - p);
-    var color = Sum(vec3<f32>(0.0), vec3<f32>(0.0));
-    if (BASE) {
-        color.s = s.base.rgb;
-    }
+    var color = base_sum(s);
     if (HAS_DIRECTIONAL) {
         for (var i = 0u; i < N_DIRECTIONAL; i += 1u) {
             sum_add(&color, directional_contribution(s, light_at(i), n, v), s.gamma.z);

@@ -14,15 +14,21 @@ fn light_at(i: u32) -> LightData {
     return lights[i];
 }
 
+// The running sum's start: emissive + ambient where the scene has them.
+fn base_sum(s: SceneParams) -> Sum {
+    var color = Sum(vec3<f32>(0.0), vec3<f32>(0.0));
+    if (BASE) {
+        color.s = s.base.rgb;
+    }
+    return color;
+}
+
 // The lit, gamma-encoded color of point p with (unnormalized) normal n_raw.
 fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
     let s = params;
     let n = unit(n_raw);
     let v = unit(s.camera.xyz - p);
-    var color = Sum(vec3<f32>(0.0), vec3<f32>(0.0));
-    if (BASE) {
-        color.s = s.base.rgb;
-    }
+    var color = base_sum(s);
     if (SPECIALIZED) {
         // A loop per kind (no per-light branch on kind), bounds fixed at compile time.
         let first_point = N_DIRECTIONAL;

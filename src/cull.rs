@@ -40,11 +40,11 @@ use crate::points::Points;
 use crate::scene::Scene;
 
 /// Points per bin (`CULL_BIN_POINTS` in listed.wgsl, checked by tests/shaders.rs).
-/// Measured on the city at 4096 lights over 1M points, ε = 1e-3 (cpu, lavapipe):
-/// 64 gives 77 lights a point but lists cost 1.8/2.6 s; 256 gives 160 at 0.3/0.7 s;
-/// 128 (113 lights, 0.5/1.7 s): the lowest frame time on the cpu, within 10% of
-/// 256 on lavapipe.
-pub const BIN_POINTS: usize = 128;
+/// Measured on the city at 4096 lamps over 1M points, ε = 1e-3 (lavapipe / cpu,
+/// frame time): 128: 6.3 lights a point, 1.77 s (lists 1.65 s) on the gpu; 256:
+/// 9.8, 0.96 / 0.51 s; 512: 15.7, 0.62 / 0.38 s. List building costs bins ×
+/// lights, shading points × list length: 512 balances them here.
+pub const BIN_POINTS: usize = 512;
 /// Thresholds tried per bin, ε·2^0 … ε·2^-23. With L cullable lights the rung
 /// τ ≤ ε/(2L) is always feasible (L bounds of at most τ sum to ≤ ε/2, within the
 /// sum margin), so 24 rungs cover up to 4,194,304 lights.
@@ -413,7 +413,7 @@ fn spread3(x: u32) -> u32 {
     (x | (x << 2)) & 0x0924_9249
 }
 
-/// Sorts `points` along a 30-bit Morton curve over their bounding box (ties by
+/// Sorts `points` along a 30-bit Morton curve over their bounding cube (ties by
 /// index, so the order is deterministic) and bins them `BIN_POINTS` at a time.
 pub fn bin_points(points: &Points) -> Bins {
     let n = points.len();
@@ -423,8 +423,12 @@ pub fn bin_points(points: &Points) -> Bins {
         lo = lo.min(p);
         hi = hi.max(p);
     }
-    let extent = (hi - lo).max(Vec3::splat(f32::MIN_POSITIVE));
-    let scale = Vec3::splat(1023.0) / extent;
+    // One scale for every axis (a cube around the points): scaling each axis to
+    // its own extent would stretch a thin one (a nearly flat ground) to 10 bits,
+    // and the curve would group points by height before position — bins 20× too
+    // large on the city's rippled ground (measured: 112 against 5.6 lights a point).
+    let extent = (hi - lo).max_element().max(f32::MIN_POSITIVE);
+    let scale = Vec3::splat(1023.0 / extent);
     let mut keyed: Vec<(u32, u32)> = points
         .positions
         .par_iter()
@@ -496,23 +500,37 @@ pub fn gbuffer_points(g: &GBuffer) -> (Points, Vec<u32>) {
 /// surface texel shaded with its tile's list; one color per texel (background
 /// black).
 pub fn evaluate_texels_culled(scene: &Scene, g: &GBuffer, options: &CullOptions) -> Culled {
-    let cull = CullScene::new(scene);
     let start = Instant::now();
     let (points, bins) = tile_bins(g);
     let (_, texels) = gbuffer_points(g);
-    let binning = start.elapsed();
-    let start = Instant::now();
-    let lists = build_lists(&cull, &bins, options);
-    let list_time = start.elapsed();
-    let start = Instant::now();
-    let colors = shade_binned(&cull, &points, &bins, &lists);
-    let shading = start.elapsed();
+    let binned = run_binned(scene, &points, bins, start.elapsed(), options);
     let mut out = vec![[0.0f32; 3]; g.positions.len()];
-    for (&t, c) in texels.iter().zip(colors) {
+    for (&t, c) in texels.iter().zip(binned.colors) {
         out[t as usize] = c;
     }
     Culled {
         colors: out,
+        stats: binned.stats,
+    }
+}
+
+/// Builds the lists of `bins` and shades `points` with them, timing each step.
+fn run_binned(
+    scene: &Scene,
+    points: &Points,
+    bins: Bins,
+    binning: Duration,
+    options: &CullOptions,
+) -> Culled {
+    let cull = CullScene::new(scene);
+    let start = Instant::now();
+    let lists = build_lists(&cull, &bins, options);
+    let list_time = start.elapsed();
+    let start = Instant::now();
+    let colors = shade_binned(&cull, points, &bins, &lists);
+    let shading = start.elapsed();
+    Culled {
+        colors,
         stats: CullStats {
             bins: bins.len(),
             mean_list: mean_per_point(&bins, &lists),
@@ -724,26 +742,9 @@ pub fn shade_binned(
 
 /// Bins, builds the lists and shades, on the cpu.
 pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) -> Culled {
-    let cull = CullScene::new(scene);
     let start = Instant::now();
     let bins = bin_points(points);
-    let binning = start.elapsed();
-    let start = Instant::now();
-    let lists = build_lists(&cull, &bins, options);
-    let list_time = start.elapsed();
-    let start = Instant::now();
-    let colors = shade_binned(&cull, points, &bins, &lists);
-    let shading = start.elapsed();
-    Culled {
-        colors,
-        stats: CullStats {
-            bins: bins.len(),
-            mean_list: mean_per_point(&bins, &lists),
-            binning,
-            lists: list_time,
-            shading,
-        },
-    }
+    run_binned(scene, points, bins, start.elapsed(), options)
 }
 
 /// The mean list length a point sees (bins weighted by their points).

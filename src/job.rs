@@ -156,6 +156,11 @@ pub struct MainJobReport {
     pub sizes: Vec<(usize, Pair)>,
     /// The gpu's copy and fma roofs.
     pub roofline: Option<crate::gpu::Roofline>,
+    /// Many lights: the city at `MANY_LIGHTS` lamps, brute force against culled at
+    /// ε = 1e-3 (`lightbench sweep` has the full version).
+    pub many_lights: Vec<crate::sweep::SweepRow>,
+    /// The backend the many-light rows ran on.
+    pub many_lights_backend: String,
     pub sample_points: usize,
     pub render: RenderReport,
 }
@@ -451,6 +456,9 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
 }
 
 /// Runs the main job; `gpu: None` measures the CPU only.
+/// Lamp counts of the main job's many-light rows.
+pub const MANY_LIGHTS: [usize; 2] = [64, 1024];
+
 pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJobReport> {
     let options = MainJobOptions {
         vertices: options.vertices.max(1),
@@ -479,7 +487,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         .iter()
         .map(|&n| (base.clone(), spec(n)))
         .collect();
-    let steps = 9 + options.sizes.len() as u64;
+    let steps = 10 + options.sizes.len() as u64;
     let bar = if options.progress {
         indicatif::ProgressBar::new(steps)
     } else {
@@ -588,6 +596,26 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         Some(g) => Some(g.roofline(options.vertices, options.runs)?),
         None => None,
     };
+    step("many lights: brute force against culled");
+    let sweep_backend = match gpu {
+        Some(g) => crate::sweep::SweepBackend::Gpu(g),
+        None => crate::sweep::SweepBackend::Cpu,
+    };
+    let many_lights = crate::sweep::run(
+        &crate::sweep::SweepInput::City {
+            points: options.profile_vertices.max(1),
+            seed: 1,
+        },
+        sweep_backend,
+        &crate::sweep::SweepOptions {
+            domain: crate::sweep::SweepDomain::Vertex,
+            lights: MANY_LIGHTS.to_vec(),
+            epsilons: vec![1e-3],
+            runs: options.runs.min(3),
+            sample: 1024,
+        },
+        |_| {},
+    )?;
     let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         device_limits: gpu.map(describe_limits),
@@ -603,6 +631,8 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         light_count,
         sizes,
         roofline,
+        many_lights,
+        many_lights_backend: if gpu.is_some() { "gpu" } else { "cpu" }.to_string(),
         sample_points: sample.points.len(),
         render,
         options,
@@ -1226,6 +1256,16 @@ impl fmt::Display for MainJobReport {
         )?;
         for r in &self.rebase {
             writeln!(f, "  {:>8.0e} {}", r.offset, cpu_gpu_pair(r.cpu, r.gpu))?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Many lights ({}; the city: street lamps over {} ground vertices, `lightbench sweep` for more), brute force against culling at ε = 1e-3 (error vs the unculled f64 reference on a sample):",
+            self.many_lights_backend,
+            self.many_lights.first().map_or(0, |r| r.points)
+        )?;
+        for r in &self.many_lights {
+            writeln!(f, "  {}", crate::sweep::format_row(r))?;
         }
         let r = &self.render;
         writeln!(f)?;

@@ -133,6 +133,10 @@ struct SweepArgs {
     /// [default: gpu when an adapter exists, else cpu]
     #[arg(long, value_enum)]
     backend: Option<SweepBackendArg>,
+    /// vertex: Morton bins of points; texel: the points laid out row-major as a
+    /// G-buffer ⌈√N⌉ wide (the city's ground grid), culled by 16×16 tiles.
+    #[arg(long, value_enum, default_value_t = Domain::Vertex)]
+    domain: Domain,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -682,6 +686,10 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             },
         };
     let options = SweepOptions {
+        domain: match args.domain {
+            Domain::Vertex => sweep::SweepDomain::Vertex,
+            Domain::Texel => sweep::SweepDomain::Texel,
+        },
         lights: args.lights.iter().map(|&n| n as usize).collect(),
         epsilons: args.cull_epsilon.clone(),
         runs: args.runs as usize,

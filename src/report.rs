@@ -199,6 +199,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         })).collect::<Vec<_>>(),
         "accumulation": r.accumulation,
         "rebase": r.rebase,
+        "many_lights": {"backend": r.many_lights_backend, "rows": r.many_lights},
         "roofline": r.roofline,
         "last_level_cache": crate::job::last_level_cache().map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
         "copy_fraction": r.copy_fractions().map(|v| v.iter().map(|(k, x)| json!({"kind": k.name(), "fraction": x})).collect::<Vec<_>>()),

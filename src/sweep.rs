@@ -10,7 +10,8 @@ use crate::city::{city, CityOptions};
 use crate::cull::{self, CullOptions, CullScene};
 use crate::error::{Error, Result};
 use crate::features::Kernel;
-use crate::gpu::Gpu;
+use crate::gbuffer::GBuffer;
+use crate::gpu::{Gpu, TexelOptions};
 use crate::model::PackedScene;
 use crate::plot::{self, Axes, Series};
 use crate::points::Points;
@@ -35,8 +36,17 @@ pub enum SweepBackend<'g> {
     Gpu(&'g Gpu),
 }
 
+/// Per vertex (Morton bins) or per texel (the points laid out row-major as a
+/// square-ish G-buffer, 16×16 tiles).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepDomain {
+    Vertex,
+    Texel,
+}
+
 #[derive(Debug, Clone)]
 pub struct SweepOptions {
+    pub domain: SweepDomain,
     pub lights: Vec<usize>,
     pub epsilons: Vec<f64>,
     /// Timed runs per configuration (the median is kept).
@@ -163,19 +173,47 @@ pub fn run(
     let mut rows = Vec::new();
     for &n in &options.lights {
         let (scene, points) = input_for(input, n)?;
+        let texel = options.domain == SweepDomain::Texel;
+        // Per texel: the points as a G-buffer (the city's ground grid is row-major
+        // with this width), evaluated and checked at its surface texels.
+        let width = (points.len() as f64).sqrt().ceil().max(1.0) as u32;
+        let g = GBuffer::from_points(&points, width);
+        let (points, texels) = if texel {
+            cull::gbuffer_points(&g)
+        } else {
+            let all = (0..points.len() as u32).collect();
+            (points, all)
+        };
+        let at_surface = |colors: Vec<[f32; 3]>| -> Vec<[f32; 3]> {
+            if texel {
+                texels.iter().map(|&t| colors[t as usize]).collect()
+            } else {
+                colors
+            }
+        };
         let step = points.len().div_ceil(options.sample.max(1));
         let work = (points.len() * n.max(1)) as f64;
         let packed = PackedScene::new(&scene);
-        let (colors, shade) = match backend {
-            SweepBackend::Cpu => timed(options.runs, || {
+        let (colors, shade) = match (backend, texel) {
+            (SweepBackend::Cpu, false) => timed(options.runs, || {
                 crate::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
             }),
-            SweepBackend::Gpu(gpu) => {
+            (SweepBackend::Cpu, true) => timed(options.runs, || {
+                crate::cpu::evaluate_texels(&packed, &g, Kernel::Specialized)
+            }),
+            (SweepBackend::Gpu(gpu), false) => {
                 let job = gpu.upload(&scene, &points)?;
                 let ((), t) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
                 (job.read()?, t)
             }
+            (SweepBackend::Gpu(gpu), true) => {
+                let job = gpu.upload_texels(&scene, &g, &TexelOptions::default())?;
+                let ((), t) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
+                let rgb = job.read()?.rgb().expect("float output");
+                (rgb, t)
+            }
         };
+        let colors = at_surface(colors);
         let (err, sampled) = sampled_error(&scene, &points, &colors, step);
         let cullable = n - packed.params.counts[0] as usize;
         let row = SweepRow {
@@ -195,7 +233,11 @@ pub fn run(
         rows.push(row);
         let cs = CullScene::new(&scene);
         let start = Instant::now();
-        let bins = cull::bin_points(&points);
+        let bins = if texel {
+            cull::tile_bins(&g).1
+        } else {
+            cull::bin_points(&points)
+        };
         let binning = start.elapsed();
         for &epsilon in &options.epsilons {
             let opts = CullOptions::new(epsilon);
@@ -210,11 +252,15 @@ pub fn run(
                     (colors, list_time, shade, mean)
                 }
                 SweepBackend::Gpu(gpu) => {
-                    let mut job = gpu.upload_culled(&scene, &points, &bins, &opts)?;
+                    let mut job = if texel {
+                        gpu.upload_texels_culled(&scene, &g, &opts)?
+                    } else {
+                        gpu.upload_culled(&scene, &points, &bins, &opts)?
+                    };
                     let ((), list_time) =
                         timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
                     let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
-                    (job.read()?, list_time, shade, job.mean_list())
+                    (at_surface(job.read()?), list_time, shade, job.mean_list())
                 }
             };
             let (err, sampled) = sampled_error(&scene, &points, &colors, step);

@@ -481,6 +481,19 @@ fn main_job_reports_costs_and_errors() {
         assert!(plot.contains(variant), "{variant} missing from the plot");
     }
     assert!(out.contains("Accumulation over n lights"), "{out}");
+    // Many lights: brute force and culled rows per lamp count, each culled row
+    // within its budget (plus f32 rounding of sums below 1).
+    assert!(out.contains("Many lights ("), "{out}");
+    let rows = json["many_lights"]["rows"]
+        .as_array()
+        .expect("many_lights rows");
+    assert_eq!(rows.len(), 2 * lightbench::job::MANY_LIGHTS.len());
+    for r in rows {
+        if r["epsilon"].as_f64().is_some() {
+            assert!(r["max_abs_error"].as_f64().unwrap() <= 1e-3 + 1e-5, "{r}");
+            assert!(r["mean_lights_per_point"].as_f64().unwrap() < r["lights"].as_f64().unwrap());
+        }
+    }
     let (w, h, _) = lightbench::image::read_png(&png).unwrap();
     assert_eq!((w, h), (1280, 720));
     assert!(out.contains("Rendered view 1280x720 per texel"), "{out}");

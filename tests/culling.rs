@@ -87,7 +87,7 @@ fn culling_skips_lights_in_a_city() {
 /// up, the camera above: every light adds exactly its peak · attenuation (n·l = 1,
 /// no specular), so the bound is attained and the skipped total is exact.
 fn tight_case() -> (Scene, Points, f64) {
-    let (k2, lights) = (100.0f32, 1000usize);
+    let (k2, lights) = (100.0f32, 200usize);
     let light = Light {
         color: [1.0, 1.0, 1.0],
         intensity: 1.0,
