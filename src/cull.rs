@@ -65,9 +65,9 @@ pub const COS_MARGIN: f64 = 4e-6;
 pub struct CullOptions {
     /// The error budget ε, absolute per channel, in linear color units.
     pub epsilon: f64,
-    /// 1 in every real use. Tests set it above 1 to compute each bound as if every
-    /// light were that much farther (a loosened radius), and show that the error
-    /// check then fails.
+    /// 1 in every real use. Tests set it to 1/0.9 to compute each bound as if every
+    /// light were that much farther (every radius 10% smaller), and show that the
+    /// error check then fails.
     #[doc(hidden)]
     pub distance_scale: f64,
 }

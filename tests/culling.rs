@@ -131,7 +131,9 @@ fn the_check_fails_when_the_radius_is_loosened_by_ten_percent() {
     let exact = cull::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
     assert!(excess(&scene, &points, &exact.colors, epsilon) <= 0.0);
     let loose = CullOptions {
-        distance_scale: 1.1,
+        // Every distance over 0.9: the radius at which a bound falls to a given
+        // value shrinks by 10%.
+        distance_scale: 1.0 / 0.9,
         ..CullOptions::new(epsilon)
     };
     let culled = cull::evaluate_culled(&scene, &points, &loose);
@@ -253,7 +255,7 @@ fn a_ten_percent_looser_radius_fails_on_the_gpu_too() {
         excess(&scene, &points, &job.read().unwrap(), epsilon)
     };
     assert!(run(1.0) <= 0.0);
-    let e = run(1.1);
+    let e = run(1.0 / 0.9);
     assert!(
         e > 0.0,
         "a 10% looser radius went unnoticed on the gpu (excess {e:e})"
