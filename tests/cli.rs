@@ -1025,3 +1025,48 @@ fn eval_with_cull_epsilon_stays_within_it() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn city_writes_a_scene_and_points_that_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene_path, points_path) = (dir.path().join("city.json"), dir.path().join("city.csv"));
+    let o = lightbench(&[
+        "city",
+        "--lights",
+        "50",
+        "--points",
+        "300",
+        "--seed",
+        "4",
+        "--spot-fraction",
+        "0.5",
+        "--scene-out",
+        s(&scene_path),
+        "--points-out",
+        s(&points_path),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let scene = Scene::from_file(&scene_path).unwrap();
+    let points = Points::from_csv_file(&points_path).unwrap();
+    let (expected, expected_points) = lightbench::city::city(&lightbench::city::CityOptions {
+        lights: 50,
+        points: 300,
+        seed: 4,
+        spot_fraction: 0.5,
+    });
+    assert_eq!(scene, expected);
+    assert_eq!(points, expected_points);
+    // A bad fraction is bad input, and nothing is written.
+    let other = dir.path().join("other.json");
+    let o = lightbench(&[
+        "city",
+        "--spot-fraction",
+        "2",
+        "--scene-out",
+        s(&other),
+        "--points-out",
+        s(&points_path),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!other.exists());
+}
