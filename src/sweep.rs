@@ -120,6 +120,13 @@ fn input_for(input: &SweepInput, lights: usize) -> Result<(Scene, Points)> {
             (s, points.clone())
         }
     };
+    if points.is_empty() {
+        return Err(Error::input(
+            "command line",
+            "--points",
+            "no points to evaluate",
+        ));
+    }
     scene.gamma = Gamma::None;
     Ok((scene, points))
 }

@@ -962,19 +962,34 @@ fn sweep_writes_consistent_rows_within_their_budgets() {
 
 #[test]
 fn sweep_and_cull_epsilon_reject_bad_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty_scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.json");
+    let empty_points = dir.path().join("points.csv");
+    std::fs::write(&empty_points, "x,y,z,nx,ny,nz\n").unwrap();
     for (args, names) in [
         (&["sweep", "--cull-epsilon=-1"][..], "cull-epsilon"),
         (&["sweep", "--cull-epsilon", "nan"], "cull-epsilon"),
         (&["sweep", "--lights", "4,0"], "lights"),
         (&["sweep", "--points", "pts.csv"], "--points"),
+        (
+            &[
+                "sweep",
+                "--scene",
+                s(&empty_scene),
+                "--points",
+                s(&empty_points),
+            ],
+            "--points",
+        ),
     ] {
         let o = lightbench(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        let first = stderr(&o).lines().next().unwrap_or_default().to_string();
+        // One error line naming the argument (a run's header line may precede it).
+        let err = stderr(&o);
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
         assert!(
-            first.starts_with("error:") && first.contains(names),
-            "{args:?}: {}",
-            stderr(&o)
+            errors.len() == 1 && errors[0].contains(names),
+            "{args:?}: {err}"
         );
     }
 }
