@@ -41,7 +41,10 @@ struct LightPeaks {
 
 const HALF_PI: f32 = 1.5707963;
 
-// Whether a spot's cone misses the box's bounding sphere (COS_MARGIN in z).
+// cull::COS_MARGIN: a box is outside a spot's cone only by this much in cosine.
+const CONE_COS_MARGIN: f32 = 4e-6;
+
+// Whether a spot's cone misses the box's bounding sphere (cull::cone_misses).
 fn cone_misses(light: LightData, b: BinBounds) -> bool {
     let cos_outer = light.cone.x;
     if (cos_outer <= -1.0) {
@@ -57,7 +60,7 @@ fn cone_misses(light: LightData, b: BinBounds) -> bool {
     let axis = light.direction.xyz;
     let phi = atan2(length(cross(v, axis)), dot(v, axis));
     let alpha = asin(min(radius / dist, 1.0));
-    return cos(max(phi - alpha, 0.0)) < cos_outer - 4e-6;
+    return cos(max(phi - alpha, 0.0)) < cos_outer - CONE_COS_MARGIN;
 }
 
 // A bound on n·l over the bin (cull::normal_cos_bound); the margin covers f32.

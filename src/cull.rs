@@ -34,7 +34,7 @@ use rayon::prelude::*;
 
 use crate::cpu;
 use crate::gbuffer::GBuffer;
-use crate::gpu_types::{LIGHT_DIRECTIONAL, LIGHT_SPOT};
+use crate::gpu_types::LIGHT_SPOT;
 use crate::model::{ExactLight, PackedScene};
 use crate::points::Points;
 use crate::scene::Scene;
@@ -84,23 +84,6 @@ impl CullOptions {
 /// 1 / (k0 + k1·d + k2·d²) in f64 (+inf where the denominator is 0).
 pub fn attenuation_at(k: [f64; 3], d: f64) -> f64 {
     1.0 / (k[0] + d * (k[1] + d * k[2]))
-}
-
-/// The most light `light` can add to any channel at attenuation 1: radiance ·
-/// (diffuse + specular), channel by channel. A cosine, a power of a clamped cosine
-/// (shininess 0 gives 1) and the spot factor are each at most 1.
-pub fn light_peak(scene: &Scene, features_specular: bool, light: &ExactLight) -> f64 {
-    let m = &scene.material;
-    (0..3)
-        .map(|c| {
-            let specular = if features_specular {
-                f64::from(m.specular[c])
-            } else {
-                0.0
-            };
-            light.radiance[c].abs() * (f64::from(m.diffuse[c]).abs() + specular.abs())
-        })
-        .fold(0.0, f64::max)
 }
 
 /// The distance beyond which a light of peak `peak` and attenuation `k` adds at
@@ -184,6 +167,15 @@ pub struct Peaks {
 }
 
 impl Peaks {
+    /// The most the light can add to any channel at attenuation 1 (n·l, a power
+    /// of a clamped cosine and the spot factor are each at most 1): the peak that
+    /// [`influence_radius`] takes.
+    pub fn max(&self) -> f64 {
+        (0..3)
+            .map(|c| self.diffuse[c] + self.specular[c])
+            .fold(0.0, f64::max)
+    }
+
     pub fn new(scene: &Scene, specular: bool, light: &ExactLight) -> Peaks {
         let m = &scene.material;
         let r = |c: usize| light.radiance[c].abs();
@@ -582,8 +574,6 @@ impl LightLists {
 #[derive(Debug, Clone)]
 pub struct CullScene {
     pub packed: PackedScene,
-    /// Per packed light: its peak (0 for directional lights, which are never culled).
-    pub peaks: Vec<f64>,
     /// Per packed light: its per-channel peaks.
     pub channel_peaks: Vec<Peaks>,
     /// Index of the first point light in `packed.lights`.
@@ -594,17 +584,6 @@ impl CullScene {
     pub fn new(scene: &Scene) -> CullScene {
         let packed = PackedScene::new(scene);
         let specular = packed.features.specular;
-        let peaks = packed
-            .exact_lights
-            .iter()
-            .map(|l| {
-                if l.kind[0] == LIGHT_DIRECTIONAL {
-                    0.0
-                } else {
-                    light_peak(scene, specular, l)
-                }
-            })
-            .collect();
         let channel_peaks = packed
             .exact_lights
             .iter()
@@ -613,7 +592,6 @@ impl CullScene {
         let first_point = packed.params.counts[0] as usize;
         CullScene {
             packed,
-            peaks,
             channel_peaks,
             first_point,
         }
@@ -622,19 +600,6 @@ impl CullScene {
     /// Point and spot lights: the ones culling may skip.
     pub fn cullable(&self) -> usize {
         self.packed.lights.len() - self.first_point
-    }
-
-    /// The global rule for comparison: each light's radius at ε / L.
-    pub fn mean_global_radius(&self, epsilon: f64) -> f64 {
-        let l = self.cullable();
-        if l == 0 {
-            return 0.0;
-        }
-        let tau = epsilon / l as f64;
-        let sum: f64 = (self.first_point..self.packed.lights.len())
-            .map(|i| influence_radius(self.packed.exact_lights[i].attenuation, self.peaks[i], tau))
-            .sum();
-        sum / l as f64
     }
 
     /// Every cullable light's bound over bin `b` of `bins`.

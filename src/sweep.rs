@@ -83,15 +83,14 @@ fn median(mut v: Vec<Duration>) -> Duration {
     v[v.len() / 2]
 }
 
+/// `timed_with` for a call timed here by the wall clock, without a warm-up.
 fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Duration) {
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..runs.max(1) {
+    let clocked = || {
         let start = Instant::now();
-        last = Some(f());
-        times.push(start.elapsed());
-    }
-    (last.expect("at least one run"), median(times))
+        let v = f();
+        Ok((v, start.elapsed()))
+    };
+    timed_with(runs, false, clocked).expect("a clocked call cannot fail")
 }
 
 /// The scene and points of one row, with the output transfer set to none: ε and
