@@ -100,7 +100,41 @@ fn box_bound(light: LightData, pk: LightPeaks, b: BinBounds) -> f32 {
     let q = light.position.xyz;
     let d = length(max(max(b.lo.xyz - q, q - b.hi.xyz), vec3<f32>(0.0))) * cull.budget.w;
     let k = light.attenuation;
+    if (light.kind.z == ATTENUATION_WINDOWED) {
+        return peak * window_bound(k, d);
+    }
     return peak / (k.x + d * (k.y + d * k.z));
+}
+
+// cull::windowed_attenuation_at, evaluated at d shrunk by 2^-16 so that the f32
+// result is at least the exact one: near the range 1 - s^4 loses up to a few ulps
+// to cancellation, while the shrink raises it by about 4·2^-16·s^4, far more; the
+// falloff min(d^-decay, 1/floor) only grows as d shrinks.
+fn window_bound(k: vec4<f32>, d_box: f32) -> f32 {
+    let d = d_box * (1.0 - 1.0 / 65536.0);
+    let s = d * k.x;
+    let s2 = s * s;
+    var w = clamp(1.0 - s2 * s2, 0.0, 1.0);
+    if (k.w == 2.0) {
+        w = w * w;
+    }
+    if (w == 0.0) {
+        return 0.0;
+    }
+    var f: f32;
+    if (k.y == 2.0) {
+        // Two roundings and a division (2.5 ulp): covered by the shrink, which
+        // raises d^-2 by about 2^-15 relatively.
+        f = 1.0 / (d * d);
+    } else {
+        // WGSL's pow is exp2(e·log2 d) within 3 + 2|e·log2 d| ulp; with decay <= 16
+        // (the scene's limit) and |log2 d| <= 128 that is below 4200 ulp = 2^-12
+        // relatively, inside the 2^-8 raise.
+        // pow is undefined at 0: floor d at 1e-30, where d^-decay is >= 1 for
+        // every decay in [0, 16] and the min() below takes over.
+        f = pow(max(d, 1e-30), -k.y) * (1.0 + 1.0 / 256.0);
+    }
+    return w * min(f, k.z);
 }
 
 fn rung(j: u32) -> f32 {

@@ -9,12 +9,12 @@ override SPECIALIZED: bool = false;
 override HAS_DIRECTIONAL: bool = true;
 override HAS_POINT: bool = true;
 override HAS_SPOT: bool = true;
-// Both hard and smooth cones: choose per light at run time.
-override SPOT_MIXED: bool = true;
-// Without SPOT_MIXED: every cone is smooth (true) or hard (false).
-override SPOT_SMOOTH: bool = true;
+// The one edge profile every spot uses (CONE_*), or CONE_RUNTIME: each light's kind.y.
+override SPOT_PROFILE: u32 = 4u; // CONE_RUNTIME
 override SPOT_EXPONENT: bool = true;
-override ATTENUATION: bool = true;
+// The one attenuation model every positioned light uses (ATTENUATION_*),
+// ATTENUATION_SKIP where all are 1, or ATTENUATION_RUNTIME: each light's kind.z.
+override ATTENUATION_MODEL: u32 = 3u; // ATTENUATION_RUNTIME
 override SPECULAR: bool = true;
 // emissive + ambient is non-zero
 override BASE: bool = true;

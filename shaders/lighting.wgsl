@@ -144,11 +144,93 @@ fn attenuation(k: vec4<f32>, orders: vec2<u32>, d: f32, r: f32) -> f32 {
     return num / select(far, near, is_near);
 }
 
+// The polynomial's orders, packed in kind.w as lowest | highest << 2.
+fn orders_of(light: LightData) -> vec2<u32> {
+    return vec2<u32>(light.kind.w & 3u, light.kind.w >> 2u);
+}
+
+// The engines' windowed form (glTF, Filament, Bevy, three.js):
+// clamp(1 - (d/range)^4, 0, 1)^power * min(r^decay, 1/floor), r = 1/d, with
+// k = (1/range or 0, decay, 1/floor or F32_MAX, power). Far away (d/range)^4
+// overflows to inf and the window clamps to 0; near the light min() is the
+// floor, so nothing divides.
+fn windowed_attenuation(k: vec4<f32>, d: f32, r: f32) -> f32 {
+    let s = d * k.x;
+    let s2 = s * s;
+    var w = clamp(1.0 - s2 * s2, 0.0, 1.0);
+    if (k.w == 2.0) {
+        w = w * w;
+    }
+    var f: f32;
+    if (k.y == 2.0) {
+        f = r * r;
+    } else {
+        f = pow0(r, k.y);
+    }
+    return w * min(f, k.z);
+}
+
+// The lecture's polynomial by the variant's formula.
+fn polynomial_attenuation(light: LightData, d: f32, r: f32) -> f32 {
+    let k = light.attenuation;
+    if (NUMERICS == NUMERICS_LECTURE) {
+        return 1.0 / (k.x + k.y * d + k.z * d * d);
+    }
+    if (NUMERICS == NUMERICS_FAST) {
+        return 1.0 / (k.x + d * (k.y + k.z * d));
+    }
+    return attenuation(k, orders_of(light), d, r);
+}
+
+// The light's attenuation at distance d (r = 1/d): by the ATTENUATION_MODEL
+// override, or per light (kind.z) in the uber kernel and mixed scenes.
+fn falloff(light: LightData, d: f32, r: f32) -> f32 {
+    if (ATTENUATION_MODEL == ATTENUATION_SKIP) {
+        return 1.0;
+    }
+    if (ATTENUATION_MODEL == ATTENUATION_WINDOWED) {
+        return windowed_attenuation(light.attenuation, d, r);
+    }
+    if (ATTENUATION_MODEL == ATTENUATION_RUNTIME) {
+        if (light.kind.z == ATTENUATION_WINDOWED) {
+            return windowed_attenuation(light.attenuation, d, r);
+        }
+    }
+    return polynomial_attenuation(light, d, r);
+}
+
+// t = clamp((cos_t - cos(outer)) * scale, 0, 1): the edge's parameter, its scale
+// (1 / (cos(inner) - cos(outer)), or 1/max(min_width, ...) for squared) precomputed in f64.
+fn edge_t(light: LightData, cos_t: f32) -> f32 {
+    return clamp((cos_t - light.cone.x) * light.cone.y, 0.0, 1.0);
+}
+
+// smoothstep(cos(outer), cos(inner), cos_t): the lecture, three.js.
 fn smooth_cone(light: LightData, cos_t: f32) -> f32 {
-    // smoothstep(cos(outer), cos(inner), cos_t) with the edge width's reciprocal
-    // precomputed in f64.
-    let t = clamp((cos_t - light.cone.x) * light.cone.y, 0.0, 1.0);
+    let t = edge_t(light, cos_t);
     return t * t * (3.0 - 2.0 * t);
+}
+
+// LearnOpenGL's clamp ramp.
+fn linear_cone(light: LightData, cos_t: f32) -> f32 {
+    return edge_t(light, cos_t);
+}
+
+// glTF, Filament, Bevy: clamp(cos_t * scale + offset, 0, 1)^2.
+fn squared_cone(light: LightData, cos_t: f32) -> f32 {
+    let t = edge_t(light, cos_t);
+    return t * t;
+}
+
+// A smooth edge by profile (CONE_SMOOTH, CONE_LINEAR or CONE_SQUARED).
+fn edge_cone(light: LightData, profile: u32, cos_t: f32) -> f32 {
+    if (profile == CONE_LINEAR) {
+        return linear_cone(light, cos_t);
+    }
+    if (profile == CONE_SQUARED) {
+        return squared_cone(light, cos_t);
+    }
+    return smooth_cone(light, cos_t);
 }
 
 // `angle`: the lecture variant's angle in degrees.
@@ -173,16 +255,16 @@ fn spot_factor(light: LightData, cos_t: f32) -> f32 {
         c = cos(radians(angle));
     }
     var f: f32;
-    if (SPOT_MIXED) {
-        if (light.kind.y == CONE_SMOOTH) {
-            f = smooth_cone(light, c);
-        } else {
+    if (SPOT_PROFILE == CONE_RUNTIME) {
+        if (light.kind.y == CONE_HARD) {
             f = hard_cone(light, cos_t, angle);
+        } else {
+            f = edge_cone(light, light.kind.y, c);
         }
-    } else if (SPOT_SMOOTH) {
-        f = smooth_cone(light, c);
-    } else {
+    } else if (SPOT_PROFILE == CONE_HARD) {
         f = hard_cone(light, cos_t, angle);
+    } else {
+        f = edge_cone(light, SPOT_PROFILE, c);
     }
     if (SPOT_EXPONENT) {
         if (light.cone.z != 0.0) {
@@ -244,38 +326,24 @@ fn directional_contribution(s: SceneParams, light: LightData, n: vec3<f32>, v: v
 // the two paths agree bit for bit wherever both are valid.
 fn incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
     let w = light.position.xyz - p;
-    let k = light.attenuation;
     if (NUMERICS == NUMERICS_LECTURE) {
         // As written: d = length(w), l = w / d, 1 / (k0 + k1 d + k2 d^2).
         let d = length(w);
         if (d == 0.0) {
             return vec4<f32>(0.0);
         }
-        var att = 1.0;
-        if (ATTENUATION) {
-            att = 1.0 / (k.x + k.y * d + k.z * d * d);
-        }
-        return vec4<f32>(w / d, att);
+        return vec4<f32>(w / d, falloff(light, d, 1.0 / d));
     }
     if (NUMERICS == NUMERICS_FAST) {
         // One inverseSqrt and one division, no range checks.
         let d2 = dot(w, w);
         let inv_d = inverseSqrt(max(d2, FAST_LEN2_MIN));
-        var att = 1.0;
-        if (ATTENUATION) {
-            let d = d2 * inv_d;
-            att = 1.0 / (k.x + d * (k.y + k.z * d));
-        }
-        return vec4<f32>(w * inv_d, att);
+        return vec4<f32>(w * inv_d, falloff(light, d2 * inv_d, inv_d));
     }
     let d2 = dot(w, w);
     if ((d2 >= SAFE_LEN2_MIN) & (d2 <= SAFE_LEN2_MAX)) {
         let inv_d = inverseSqrt(d2);
-        var att = 1.0;
-        if (ATTENUATION) {
-            att = attenuation(light.attenuation, light.kind.zw, d2 * inv_d, inv_d);
-        }
-        return vec4<f32>(w * inv_d, att);
+        return vec4<f32>(w * inv_d, falloff(light, d2 * inv_d, inv_d));
     }
     let half_w = 0.5 * light.position.xyz - 0.5 * p;
     let m = max_abs(half_w);
@@ -287,11 +355,11 @@ fn incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
     let len2 = dot(u, u);
     let inv = inverseSqrt(len2);
     var att = 1.0;
-    if (ATTENUATION) {
+    if (ATTENUATION_MODEL != ATTENUATION_SKIP) {
         // d = |w| = len2 * inv * 2^(e+1) and r = 1/d = inv * 2^-(e+1): no division.
         let d = ldexp(len2 * inv, e + 1);
         let r = ldexp(inv, -(e + 1));
-        att = attenuation(light.attenuation, light.kind.zw, d, r);
+        att = falloff(light, d, r);
     }
     return vec4<f32>(u * inv, att);
 }

@@ -8,6 +8,13 @@ const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const CONE_HARD: u32 = 0u;
 const CONE_SMOOTH: u32 = 1u;
+const CONE_LINEAR: u32 = 2u;
+const CONE_SQUARED: u32 = 3u;
+const CONE_RUNTIME: u32 = 4u;
+const ATTENUATION_POLYNOMIAL: u32 = 0u;
+const ATTENUATION_WINDOWED: u32 = 1u;
+const ATTENUATION_SKIP: u32 = 2u;
+const ATTENUATION_RUNTIME: u32 = 3u;
 const SPECULAR_PHONG: u32 = 0u;
 const SPECULAR_BLINN: u32 = 1u;
 const SPECULAR_RUNTIME: u32 = 2u;
@@ -30,12 +37,13 @@ struct LightData {
     direction: vec4<f32>,
     // rgb: color * intensity
     radiance: vec4<f32>,
-    // constant, linear, quadratic
+    // polynomial: constant, linear, quadratic; windowed: 1/range (0: none), decay,
+    // 1/floor (F32_MAX: none), window power
     attenuation: vec4<f32>,
-    // cos(outer), 1 / (cos(inner) - cos(outer)), spot exponent
+    // cos(outer), edge scale 1 / (cos(inner) - cos(outer)), spot exponent
     cone: vec4<f32>,
-    // x: LIGHT_*, y: CONE_*, z/w: lowest/highest power of d with a non-zero
-    // attenuation coefficient
+    // x: LIGHT_*, y: CONE_*, z: ATTENUATION_*, w: the polynomial's lowest | highest
+    // power of d with a non-zero coefficient << 2
     kind: vec4<u32>,
 }
 

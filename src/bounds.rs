@@ -608,21 +608,92 @@ fn power(x: Iv, n: u32) -> Iv {
     }
 }
 
+/// `polynomial_attenuation`: the variant's formula.
+fn polynomial_attenuation(numerics: Numerics, light: &BoundLight, d: Iv, r: Iv) -> Iv {
+    let k = [
+        light.attenuation[0],
+        light.attenuation[1],
+        light.attenuation[2],
+    ];
+    let one = Iv::point(1.0);
+    match numerics {
+        Numerics::Lecture => div(one, add(add(k[0], mul(k[1], d)), mul(mul(k[2], d), d))),
+        Numerics::Fast => div(one, add(k[0], mul(d, add(k[1], mul(k[2], d))))),
+        _ => attenuation_precise(k, light.orders, d, r),
+    }
+}
+
+/// `windowed_attenuation`: clamp(1 − (d·k0)⁴, 0, 1)^k3 · min(r^k1, k2).
+fn windowed_attenuation(numerics: Numerics, light: &BoundLight, d: Iv, r: Iv) -> Iv {
+    let k = light.attenuation;
+    let window = |s: Iv| {
+        let s2 = mul(s, s);
+        let w = clamp(sub(Iv::point(1.0), mul(s2, s2)), 0.0, 1.0);
+        if light.window_power == 2 {
+            mul(w, w)
+        } else {
+            w
+        }
+    };
+    let s = mul(d, k[0]);
+    // From s >= 2 on, s⁴ >= 16 in any rounding: the window is 0 (in f32 the
+    // product may overflow to inf first, which clamps to 0 as well).
+    let w = if s.lo >= 2.0 {
+        Iv::point(0.0)
+    } else if s.hi > 2.0 {
+        window(Iv { lo: s.lo, hi: 2.0 }).hull(Iv::point(0.0))
+    } else {
+        window(s)
+    };
+    let f = if light.decay == 2.0 {
+        let exact = exact_mul(r, r);
+        if exact.hi > F32_MAX {
+            // r·r may overflow to inf, which min() then caps at k2.
+            let lo = if exact.lo > F32_MAX {
+                f64::INFINITY
+            } else {
+                next_down(exact.lo)
+            };
+            Iv {
+                lo,
+                hi: f64::INFINITY,
+            }
+        } else {
+            mul(r, r)
+        }
+    } else {
+        pow0(numerics, r, light.decay, false)
+    };
+    // min() is exact.
+    let capped = Iv {
+        lo: f.lo.min(k[2].lo),
+        hi: f.hi.min(k[2].hi),
+    };
+    mul(w, capped)
+}
+
+/// `falloff`: the light's model.
+fn falloff(numerics: Numerics, light: &BoundLight, d: Iv, r: Iv) -> Iv {
+    if light.model == ATTENUATION_WINDOWED {
+        windowed_attenuation(numerics, light, d, r)
+    } else {
+        polynomial_attenuation(numerics, light, d, r)
+    }
+}
+
 /// `incidence`: (unit vector toward the light, attenuation).
 pub fn incidence(numerics: Numerics, light: &BoundLight, p: V3, attenuate: bool) -> (V3, Iv) {
     let w = light.position.zip(p, sub);
     if w.is_zero() {
         return (V3::ZERO, Iv::point(0.0));
     }
-    let k = light.attenuation;
     let one = Iv::point(1.0);
     match numerics {
         Numerics::Lecture => {
             let d = sqrt(dot(w, w));
             let lit = || {
                 let att = if attenuate {
-                    let den = add(add(k[0], mul(k[1], d)), mul(mul(k[2], d), d));
-                    div(one, den)
+                    falloff(numerics, light, d, div(one, d))
                 } else {
                     one
                 };
@@ -636,8 +707,7 @@ pub fn incidence(numerics: Numerics, light: &BoundLight, p: V3, attenuate: bool)
                 return (V3([UNBOUNDED; 3]), UNBOUNDED);
             };
             let att = if attenuate {
-                let d = mul(d2, inv);
-                div(one, add(k[0], mul(d, add(k[1], mul(k[2], d)))))
+                falloff(numerics, light, mul(d2, inv), inv)
             } else {
                 one
             };
@@ -666,9 +736,9 @@ pub fn incidence(numerics: Numerics, light: &BoundLight, p: V3, attenuate: bool)
                 if d.hi > F32_MAX || r.lo < MIN_NORMAL && r.hi > 0.0 && d.lo > 1.0 {
                     // r underflowing only happens beyond 2^126, where the far form
                     // still gives 0 within the flush allowance.
-                    attenuation_precise(k, light.orders, d, Iv { lo: 0.0, ..r })
+                    falloff(numerics, light, d, Iv { lo: 0.0, ..r })
                 } else {
-                    attenuation_precise(k, light.orders, d, r)
+                    falloff(numerics, light, d, r)
                 }
             } else {
                 one
@@ -683,13 +753,19 @@ pub fn incidence(numerics: Numerics, light: &BoundLight, p: V3, attenuate: bool)
 #[derive(Debug, Clone, Copy)]
 pub struct BoundLight {
     pub kind: u32,
-    pub smooth: bool,
+    /// `CONE_*`.
+    pub profile: u32,
+    /// `ATTENUATION_*`.
+    pub model: u32,
     pub orders: [u32; 2],
+    /// Windowed: the window's power and the decay (exact f32 values).
+    pub window_power: u32,
+    pub decay: f64,
     pub position: V3,
     pub outer_deg: f64,
     pub direction: V3,
     pub radiance: V3,
-    pub attenuation: [Iv; 3],
+    pub attenuation: [Iv; 4],
     pub cos_outer: Iv,
     pub inv_width: Iv,
     pub exponent: f64,
@@ -699,13 +775,19 @@ impl BoundLight {
     fn new(packed: &LightData, exact: &ExactLight) -> BoundLight {
         BoundLight {
             kind: packed.kind[0],
-            smooth: packed.kind[1] == CONE_SMOOTH,
-            orders: [packed.kind[2], packed.kind[3]],
+            profile: packed.kind[1],
+            model: packed.kind[2],
+            orders: crate::model::unpack_orders(packed.kind[3]),
+            window_power: packed.attenuation[3] as u32,
+            decay: packed.attenuation[1].into(),
             position: V3::hull_of(packed.position, exact.position),
             outer_deg: packed.position[3].into(),
             direction: V3::hull_of(packed.direction, exact.direction),
             radiance: V3::hull_of(packed.radiance, exact.radiance),
-            attenuation: [0, 1, 2].map(|i| Iv::point(packed.attenuation[i].into())),
+            // Polynomial coefficients are the file's f32 values; the windowed
+            // constants (1/range, 1/floor) were computed in f64 and rounded.
+            attenuation: [0, 1, 2, 3]
+                .map(|i| Iv::hull_of(packed.attenuation[i].into(), exact.attenuation[i])),
             cos_outer: Iv::hull_of(packed.cone[0].into(), exact.cone[0]),
             inv_width: Iv::hull_of(packed.cone[1].into(), exact.cone[1]),
             exponent: packed.cone[2].into(),
@@ -713,9 +795,25 @@ impl BoundLight {
     }
 }
 
+fn edge_t(light: &BoundLight, cos_t: Iv) -> Iv {
+    clamp(mul(sub(cos_t, light.cos_outer), light.inv_width), 0.0, 1.0)
+}
+
 fn smooth_cone(light: &BoundLight, cos_t: Iv) -> Iv {
-    let t = clamp(mul(sub(cos_t, light.cos_outer), light.inv_width), 0.0, 1.0);
+    let t = edge_t(light, cos_t);
     mul(mul(t, t), sub(Iv::point(3.0), mul(Iv::point(2.0), t)))
+}
+
+/// `edge_cone`: smoothstep, linear or squared.
+fn edge_cone(light: &BoundLight, cos_t: Iv) -> Iv {
+    match light.profile {
+        CONE_LINEAR => edge_t(light, cos_t),
+        CONE_SQUARED => {
+            let t = edge_t(light, cos_t);
+            mul(t, t)
+        }
+        _ => smooth_cone(light, cos_t),
+    }
 }
 
 fn spot_factor(numerics: Numerics, light: &BoundLight, cos_t: Iv) -> Iv {
@@ -723,9 +821,9 @@ fn spot_factor(numerics: Numerics, light: &BoundLight, cos_t: Iv) -> Iv {
         let angle = mul(acos(clamp(cos_t, -1.0, 1.0)), Iv::point(57.295_78));
         // degrees: the f32 constant differs from 180/π by 0.5 ULP at most.
         let angle = f32_result(angle, 0.5);
-        if light.smooth {
+        if light.profile != CONE_HARD {
             let radians = f32_result(mul(angle, Iv::point(0.017_453_292)), 0.5);
-            smooth_cone(light, cos(radians))
+            edge_cone(light, cos(radians))
         } else {
             branch(
                 le(angle, Iv::point(light.outer_deg)),
@@ -733,8 +831,8 @@ fn spot_factor(numerics: Numerics, light: &BoundLight, cos_t: Iv) -> Iv {
                 || Iv::point(0.0),
             )
         }
-    } else if light.smooth {
-        smooth_cone(light, cos_t)
+    } else if light.profile != CONE_HARD {
+        edge_cone(light, cos_t)
     } else {
         branch(
             le(light.cos_outer, cos_t),
@@ -784,7 +882,7 @@ impl BoundScene {
                 .zip(&packed.exact_lights)
                 .map(|(l, e)| BoundLight::new(l, e))
                 .collect(),
-            attenuation: packed.features.attenuation,
+            attenuation: packed.features.attenuation_model() != ATTENUATION_SKIP,
             specular_on: packed.features.specular,
         }
     }

@@ -95,11 +95,7 @@ pub fn city(options: &CityOptions) -> (Scene, Points) {
                     position,
                     direction: [0.0, -1.0, 0.0],
                     attenuation,
-                    cone: SpotCone {
-                        outer_deg: 60.0,
-                        inner_deg: None,
-                        exponent: 0.0,
-                    },
+                    cone: SpotCone::new(60.0, None),
                 }
             } else {
                 LightSource::Point {

@@ -180,9 +180,68 @@ pub fn attenuation(k: Vec4, orders: [u32; 2], d: f32, r: f32) -> f32 {
     }
 }
 
+/// The polynomial's orders from `kind.w`.
+pub fn orders_of(light: &LightData) -> [u32; 2] {
+    crate::model::unpack_orders(light.kind[3])
+}
+
+/// clamp(1 − (d·k0)⁴, 0, 1)^k3 · min(r^k1, k2): the engines' windowed form.
+pub fn windowed_attenuation<const N: u32>(k: Vec4, d: f32, r: f32) -> f32 {
+    let s = d * k.x;
+    let s2 = s * s;
+    let mut w = (1.0 - s2 * s2).clamp(0.0, 1.0);
+    if k.w == 2.0 {
+        w *= w;
+    }
+    let f = if k.y == 2.0 { r * r } else { pow0::<N>(r, k.y) };
+    w * f.min(k.z)
+}
+
+/// The lecture's polynomial by the variant's formula.
+pub fn polynomial_attenuation<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
+    let k = Vec4::from_array(light.attenuation);
+    if N == NUMERICS_LECTURE {
+        return 1.0 / (k.x + k.y * d + k.z * d * d);
+    }
+    if N == NUMERICS_FAST {
+        return 1.0 / (k.x + d * (k.y + k.z * d));
+    }
+    attenuation(k, orders_of(light), d, r)
+}
+
+/// The light's attenuation at distance d (r = 1/d), by its model (`kind.z`).
+pub fn falloff<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
+    if light.kind[2] == ATTENUATION_WINDOWED {
+        return windowed_attenuation::<N>(Vec4::from_array(light.attenuation), d, r);
+    }
+    polynomial_attenuation::<N>(light, d, r)
+}
+
+/// clamp((cos_t − cos_outer)·scale, 0, 1).
+pub fn edge_t(light: &LightData, cos_t: f32) -> f32 {
+    ((cos_t - light.cone[0]) * light.cone[1]).clamp(0.0, 1.0)
+}
+
 pub fn smooth_cone(light: &LightData, cos_t: f32) -> f32 {
-    let t = ((cos_t - light.cone[0]) * light.cone[1]).clamp(0.0, 1.0);
+    let t = edge_t(light, cos_t);
     t * t * (3.0 - 2.0 * t)
+}
+
+pub fn linear_cone(light: &LightData, cos_t: f32) -> f32 {
+    edge_t(light, cos_t)
+}
+
+pub fn squared_cone(light: &LightData, cos_t: f32) -> f32 {
+    let t = edge_t(light, cos_t);
+    t * t
+}
+
+pub fn edge_cone(light: &LightData, profile: u32, cos_t: f32) -> f32 {
+    match profile {
+        CONE_LINEAR => linear_cone(light, cos_t),
+        CONE_SQUARED => squared_cone(light, cos_t),
+        _ => smooth_cone(light, cos_t),
+    }
 }
 
 /// WGSL's `degrees` and `radians`: one multiplication each.
@@ -213,10 +272,10 @@ pub fn spot_factor<const N: u32>(light: &LightData, cos_t: f32) -> f32 {
         angle = degrees(cos_t.clamp(-1.0, 1.0).acos());
         c = radians(angle).cos();
     }
-    let mut f = if light.kind[1] == CONE_SMOOTH {
-        smooth_cone(light, c)
-    } else {
+    let mut f = if light.kind[1] == CONE_HARD {
         hard_cone::<N>(light, cos_t, angle)
+    } else {
+        edge_cone(light, light.kind[1], c)
     };
     if light.cone[2] != 0.0 {
         f *= pow0::<N>(cos_t.max(0.0), light.cone[2]);
@@ -287,7 +346,6 @@ pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32, const N:
 /// two (both exact), so nothing overflows for any finite inputs.
 pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Vec3) -> Vec4 {
     let w = xyz(light.position) - p;
-    let k = Vec4::from_array(light.attenuation);
     if N == NUMERICS_LECTURE {
         let d = w.dot(w).sqrt();
         if d == 0.0 {
@@ -295,7 +353,7 @@ pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Ve
         }
         let mut att = 1.0;
         if ATTENUATION {
-            att = 1.0 / (k.x + k.y * d + k.z * d * d);
+            att = falloff::<N>(light, d, 1.0 / d);
         }
         return (w / d).extend(att);
     }
@@ -304,8 +362,7 @@ pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Ve
         let inv_d = 1.0 / d2.max(FAST_LEN2_MIN).sqrt();
         let mut att = 1.0;
         if ATTENUATION {
-            let d = d2 * inv_d;
-            att = 1.0 / (k.x + d * (k.y + k.z * d));
+            att = falloff::<N>(light, d2 * inv_d, inv_d);
         }
         return (w * inv_d).extend(att);
     }
@@ -314,8 +371,7 @@ pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Ve
         let inv_d = 1.0 / d2.sqrt();
         let mut att = 1.0;
         if ATTENUATION {
-            let orders = [light.kind[2], light.kind[3]];
-            att = attenuation(k, orders, d2 * inv_d, inv_d);
+            att = falloff::<N>(light, d2 * inv_d, inv_d);
         }
         return (w * inv_d).extend(att);
     }
@@ -332,8 +388,7 @@ pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Ve
     if ATTENUATION {
         let d = ldexp(len2 * inv, e + 1);
         let r = ldexp(inv, -(e + 1));
-        let orders = [light.kind[2], light.kind[3]];
-        att = attenuation(k, orders, d, r);
+        att = falloff::<N>(light, d, r);
     }
     (u * inv).extend(att)
 }
@@ -564,7 +619,11 @@ pub fn listed_fn(scene: &PackedScene) -> ListedFn {
     const P: u32 = SPECULAR_PHONG;
     const B: u32 = SPECULAR_BLINN;
     let f = &scene.features;
-    match (f.specular, f.attenuation, f.specular_model) {
+    match (
+        f.specular,
+        f.attenuation_model() != ATTENUATION_SKIP,
+        f.specular_model,
+    ) {
         (true, true, SpecularModel::Phong) => shade_point_listed::<true, true, P>,
         (true, true, SpecularModel::Blinn) => shade_point_listed::<true, true, B>,
         (true, false, SpecularModel::Phong) => shade_point_listed::<true, false, P>,
@@ -596,7 +655,11 @@ fn shade_fn_n<const N: u32>(scene: &PackedScene, kernel: Kernel) -> ShadeFn {
     }
     const P: u32 = SPECULAR_PHONG;
     const B: u32 = SPECULAR_BLINN;
-    match (f.specular, f.attenuation, f.specular_model) {
+    match (
+        f.specular,
+        f.attenuation_model() != ATTENUATION_SKIP,
+        f.specular_model,
+    ) {
         (true, true, SpecularModel::Phong) => shade_point_specialized::<true, true, P, N>,
         (true, true, SpecularModel::Blinn) => shade_point_specialized::<true, true, B, N>,
         (true, false, SpecularModel::Phong) => shade_point_specialized::<true, false, P, N>,

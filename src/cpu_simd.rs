@@ -206,6 +206,19 @@ fn attenuation(k: [f32; 4], orders: [u32; 2], d: f32x8, r: f32x8) -> f32x8 {
     is_near.blend(power(r, orders[0]), power(r, orders[1])) / is_near.blend(near, far)
 }
 
+/// `cpu::windowed_attenuation` per lane.
+#[inline(always)]
+fn windowed_attenuation(k: [f32; 4], d: f32x8, r: f32x8) -> f32x8 {
+    let s = d * f32x8::splat(k[0]);
+    let s2 = s * s;
+    let mut w = (f32x8::ONE - s2 * s2).max(f32x8::ZERO).min(f32x8::ONE);
+    if k[3] == 2.0 {
+        w *= w;
+    }
+    let f = if k[1] == 2.0 { r * r } else { pow0(r, k[1]) };
+    w * f.min(f32x8::splat(k[2]))
+}
+
 struct Frame {
     n: V,
     v: V,
@@ -262,15 +275,17 @@ fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32
         return None;
     }
     let inv_d = f32x8::ONE / d2.sqrt();
-    let att = if ATTENUATION {
+    let att = if !ATTENUATION {
+        f32x8::ONE
+    } else if light.kind[2] == ATTENUATION_WINDOWED {
+        windowed_attenuation(light.attenuation, d2 * inv_d, inv_d)
+    } else {
         attenuation(
             light.attenuation,
-            [light.kind[2], light.kind[3]],
+            crate::model::unpack_orders(light.kind[3]),
             d2 * inv_d,
             inv_d,
         )
-    } else {
-        f32x8::ONE
     };
     Some((w.scale(inv_d), att))
 }
@@ -278,13 +293,22 @@ fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32
 #[inline(always)]
 fn spot_factor(light: &LightData, cos_t: f32x8) -> f32x8 {
     let co = f32x8::splat(light.cone[0]);
-    let mut f = if light.kind[1] == CONE_SMOOTH {
-        let t = ((cos_t - co) * f32x8::splat(light.cone[1]))
+    let edge = || {
+        ((cos_t - co) * f32x8::splat(light.cone[1]))
             .max(f32x8::ZERO)
-            .min(f32x8::ONE);
-        t * t * (f32x8::splat(3.0) - f32x8::splat(2.0) * t)
-    } else {
-        cos_t.cmp_ge(co).blend(f32x8::ONE, f32x8::ZERO)
+            .min(f32x8::ONE)
+    };
+    let mut f = match light.kind[1] {
+        CONE_SMOOTH => {
+            let t = edge();
+            t * t * (f32x8::splat(3.0) - f32x8::splat(2.0) * t)
+        }
+        CONE_LINEAR => edge(),
+        CONE_SQUARED => {
+            let t = edge();
+            t * t
+        }
+        _ => cos_t.cmp_ge(co).blend(f32x8::ONE, f32x8::ZERO),
     };
     if light.cone[2] != 0.0 {
         f *= pow0(cos_t.max(f32x8::ZERO), light.cone[2]);
@@ -463,7 +487,7 @@ type TileFn = fn(&PackedScene, &[V], &[V], &mut [V]);
 fn tile_fn(scene: &PackedScene) -> TileFn {
     let f = &scene.features;
     let blinn = f.specular_model == SpecularModel::Blinn;
-    match (f.specular, f.attenuation, blinn) {
+    match (f.specular, f.attenuation_model() != ATTENUATION_SKIP, blinn) {
         (true, true, true) => shade_tile::<true, true, true>,
         (true, true, false) => shade_tile::<true, true, false>,
         (true, false, true) => shade_tile::<true, false, true>,

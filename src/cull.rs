@@ -34,7 +34,7 @@ use rayon::prelude::*;
 
 use crate::cpu;
 use crate::gbuffer::GBuffer;
-use crate::gpu_types::LIGHT_SPOT;
+use crate::gpu_types::{ATTENUATION_WINDOWED, LIGHT_SPOT};
 use crate::model::{ExactLight, PackedScene};
 use crate::points::Points;
 use crate::scene::Scene;
@@ -84,6 +84,28 @@ impl CullOptions {
 /// 1 / (k0 + k1·d + k2·d²) in f64 (+inf where the denominator is 0).
 pub fn attenuation_at(k: [f64; 3], d: f64) -> f64 {
     1.0 / (k[0] + d * (k[1] + d * k[2]))
+}
+
+/// The windowed form in f64 for the packed constants `k` (`LightData::attenuation`):
+/// clamp(1 − (d·k0)⁴, 0, 1)^k3 · min(d^−k1, k2). Non-increasing in d, exactly 0 at
+/// and beyond the range, +inf at d = 0 without a floor.
+pub fn windowed_attenuation_at(k: [f64; 4], d: f64) -> f64 {
+    let s = d * k[0];
+    let w = (1.0 - (s * s) * (s * s)).clamp(0.0, 1.0).powi(k[3] as i32);
+    if w == 0.0 {
+        return 0.0;
+    }
+    w * d.powf(-k[1]).min(k[2])
+}
+
+/// A positioned light's attenuation at distance d, by its model.
+pub fn light_attenuation_at(light: &ExactLight, d: f64) -> f64 {
+    let k = light.attenuation;
+    if light.kind[2] == ATTENUATION_WINDOWED {
+        windowed_attenuation_at(k, d)
+    } else {
+        attenuation_at([k[0], k[1], k[2]], d)
+    }
 }
 
 /// The distance beyond which a light of peak `peak` and attenuation `k` adds at
@@ -215,10 +237,7 @@ pub fn box_bound(
     let peak = (0..3)
         .map(|c| peaks.diffuse[c] * cos_max + peaks.specular[c])
         .fold(0.0, f64::max);
-    peak * attenuation_at(
-        light.attenuation,
-        b.distance(light.position) * distance_scale,
-    )
+    peak * light_attenuation_at(light, b.distance(light.position) * distance_scale)
 }
 
 /// An upper bound on n·l for n in the normal cone and l any direction from a
@@ -726,6 +745,27 @@ pub fn mean_per_point(bins: &Bins, lists: &LightLists) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn windowed_attenuation_ends_at_the_range() {
+        // Filament's form with range 4: k = (1/4, 2, 1e4, 2).
+        let k = [0.25, 2.0, 1e4, 2.0];
+        assert_eq!(windowed_attenuation_at(k, 4.0), 0.0);
+        assert_eq!(windowed_attenuation_at(k, 5.0), 0.0);
+        // d = 2: (1 − (1/2)⁴)² / 4 = (15/16)² / 4.
+        assert!((windowed_attenuation_at(k, 2.0) - (15.0f64 / 16.0).powi(2) / 4.0).abs() < 1e-15);
+        // The near-field floor: 1e4 below 1 cm.
+        assert_eq!(
+            windowed_attenuation_at(k, 1e-3),
+            (1.0 - (2.5e-4f64).powi(4)).powi(2) * 1e4
+        );
+        let mut last = f64::INFINITY;
+        for i in 0..1000 {
+            let a = windowed_attenuation_at(k, f64::from(i) * 0.005);
+            assert!(a <= last, "not monotone at {i}");
+            last = a;
+        }
+    }
 
     #[test]
     fn influence_radius_solves_the_polynomial() {

@@ -119,14 +119,17 @@ pub struct Features {
     pub directional: bool,
     pub point: bool,
     pub spot: bool,
-    /// Some spot light has a hard cone.
-    pub spot_hard: bool,
-    /// Some spot light has a smooth cone.
-    pub spot_smooth: bool,
+    /// The spot edge profiles in use, indexed by `CONE_*` (hard, smoothstep,
+    /// linear, squared).
+    pub spot_profiles: [bool; 4],
     /// Some spot light has a non-zero GL_SPOT_EXPONENT.
     pub spot_exponent: bool,
-    /// Some point or spot light's attenuation is not (1, 0, 0).
+    /// Some point or spot light has a polynomial attenuation other than (1, 0, 0).
     pub attenuation: bool,
+    /// Some point or spot light has a polynomial attenuation of (1, 0, 0): 1 everywhere.
+    pub unit_attenuation: bool,
+    /// Some point or spot light has a windowed model (glTF, Filament, Bevy, three.js).
+    pub windowed: bool,
     /// The material's specular color is non-zero (else no specular term, no pow).
     pub specular: bool,
     pub specular_model: SpecularModel,
@@ -152,10 +155,11 @@ impl Features {
             directional: false,
             point: false,
             spot: false,
-            spot_hard: false,
-            spot_smooth: false,
+            spot_profiles: [false; 4],
             spot_exponent: false,
             attenuation: false,
+            unit_attenuation: false,
+            windowed: false,
             specular: scene.material.specular.iter().any(|&c| c != 0.0),
             specular_model: scene.specular_model,
             gamma: match scene.gamma {
@@ -169,36 +173,63 @@ impl Features {
             counts: [params.counts[0], params.counts[1], params.counts[2]],
             uniform_lights: scene.lights.len() <= UNIFORM_LIGHT_CAPACITY,
         };
-        let nontrivial = |a: &Attenuation| {
-            let Attenuation::Polynomial {
+        let mut note = |a: &Attenuation| match *a {
+            Attenuation::Polynomial {
                 constant,
                 linear,
                 quadratic,
-            } = *a;
-            (constant, linear, quadratic) != (1.0, 0.0, 0.0)
+            } if (constant, linear, quadratic) == (1.0, 0.0, 0.0) => f.unit_attenuation = true,
+            Attenuation::Polynomial { .. } => f.attenuation = true,
+            _ => f.windowed = true,
         };
+        let mut profiles = [false; 4];
+        let mut exponent = false;
+        let (mut directional, mut point, mut spot) = (false, false, false);
         for light in &scene.lights {
             match &light.source {
-                LightSource::Directional { .. } => f.directional = true,
+                LightSource::Directional { .. } => directional = true,
                 LightSource::Point { attenuation, .. } => {
-                    f.point = true;
-                    f.attenuation |= nontrivial(attenuation);
+                    point = true;
+                    note(attenuation);
                 }
                 LightSource::Spot {
                     attenuation, cone, ..
                 } => {
-                    f.spot = true;
-                    f.attenuation |= nontrivial(attenuation);
-                    if spot_edges(cone).cos_inner.is_some() {
-                        f.spot_smooth = true;
-                    } else {
-                        f.spot_hard = true;
-                    }
-                    f.spot_exponent |= cone.exponent != 0.0;
+                    spot = true;
+                    note(attenuation);
+                    profiles[spot_edges(cone).profile as usize] = true;
+                    exponent |= cone.exponent != 0.0;
                 }
             }
         }
+        f.directional = directional;
+        f.point = point;
+        f.spot = spot;
+        f.spot_profiles = profiles;
+        f.spot_exponent = exponent;
         f
+    }
+
+    /// The `ATTENUATION_MODEL` override: the one model every positioned light
+    /// uses, `ATTENUATION_SKIP` where all are 1, else `ATTENUATION_RUNTIME`.
+    pub fn attenuation_model(&self) -> u32 {
+        match (self.attenuation, self.windowed, self.unit_attenuation) {
+            (false, false, _) => ATTENUATION_SKIP,
+            (true, false, _) => ATTENUATION_POLYNOMIAL,
+            (false, true, false) => ATTENUATION_WINDOWED,
+            _ => ATTENUATION_RUNTIME,
+        }
+    }
+
+    /// The `SPOT_PROFILE` override: the one profile every spot uses, else
+    /// `CONE_RUNTIME`.
+    pub fn spot_profile(&self) -> u32 {
+        let used: Vec<u32> = (0..4).filter(|&i| self.spot_profiles[i as usize]).collect();
+        match used[..] {
+            [one] => one,
+            [] => CONE_HARD,
+            _ => CONE_RUNTIME,
+        }
     }
 
     /// The `override` values (name, value) that compile this scene's kernel.
@@ -209,10 +240,9 @@ impl Features {
             ("HAS_DIRECTIONAL", b(self.directional)),
             ("HAS_POINT", b(self.point)),
             ("HAS_SPOT", b(self.spot)),
-            ("SPOT_MIXED", b(self.spot_hard && self.spot_smooth)),
-            ("SPOT_SMOOTH", b(self.spot_smooth)),
+            ("SPOT_PROFILE", f64::from(self.spot_profile())),
             ("SPOT_EXPONENT", b(self.spot_exponent)),
-            ("ATTENUATION", b(self.attenuation)),
+            ("ATTENUATION_MODEL", f64::from(self.attenuation_model())),
             ("SPECULAR", b(self.specular)),
             ("BASE", b(self.base)),
             (
@@ -240,13 +270,11 @@ impl Features {
             kinds.push("point".into());
         }
         if self.spot {
-            let mut profiles = Vec::new();
-            if self.spot_hard {
-                profiles.push("hard");
-            }
-            if self.spot_smooth {
-                profiles.push("smooth");
-            }
+            let mut profiles: Vec<&str> = ["hard", "smooth", "linear", "squared"]
+                .into_iter()
+                .zip(self.spot_profiles)
+                .filter_map(|(name, used)| used.then_some(name))
+                .collect();
             if self.spot_exponent {
                 profiles.push("exponent");
             }
@@ -259,6 +287,9 @@ impl Features {
         };
         if self.attenuation {
             s.push_str(" attenuation");
+        }
+        if self.windowed {
+            s.push_str(" windowed");
         }
         if self.specular {
             s.push_str(match self.specular_model {
@@ -291,7 +322,9 @@ mod tests {
     #[test]
     fn default_scene_uses_everything_but_the_exponent() {
         let f = Features::of(&default_scene());
-        assert!(f.directional && f.point && f.spot && f.spot_hard && f.spot_smooth);
+        assert!(f.directional && f.point && f.spot);
+        assert_eq!(f.spot_profiles, [true, true, false, false]);
+        assert_eq!(f.spot_profile(), CONE_RUNTIME);
         assert!(!f.spot_exponent && f.attenuation && f.specular && f.base);
         assert_eq!(f.gamma, GAMMA_POWER);
     }
@@ -306,7 +339,8 @@ mod tests {
         .unwrap();
         let f = Features::of(&s);
         assert!(f.point && !f.directional && !f.spot);
-        assert!(!f.attenuation && !f.specular && !f.base);
+        assert!(!f.attenuation && !f.windowed && !f.specular && !f.base);
+        assert_eq!(f.attenuation_model(), ATTENUATION_SKIP);
         assert_eq!(f.gamma, GAMMA_SKIP);
         assert_eq!(
             f.describe(),

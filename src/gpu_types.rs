@@ -17,6 +17,18 @@ pub const LIGHT_SPOT: u32 = 2;
 /// `LightData.kind.y` values (mirrors `CONE_*`).
 pub const CONE_HARD: u32 = 0;
 pub const CONE_SMOOTH: u32 = 1;
+pub const CONE_LINEAR: u32 = 2;
+pub const CONE_SQUARED: u32 = 3;
+/// The `SPOT_PROFILE` override's uber default: read each light's `kind.y`.
+pub const CONE_RUNTIME: u32 = 4;
+/// `LightData.kind.z` values (mirrors `ATTENUATION_*`): the polynomial, or the
+/// windowed form every engine model shares (`scene::WindowForm`). `SKIP` (every
+/// light's attenuation is 1) and `RUNTIME` (read `kind.z`) are values of the
+/// `ATTENUATION_MODEL` override only.
+pub const ATTENUATION_POLYNOMIAL: u32 = 0;
+pub const ATTENUATION_WINDOWED: u32 = 1;
+pub const ATTENUATION_SKIP: u32 = 2;
+pub const ATTENUATION_RUNTIME: u32 = 3;
 /// `SceneParams.modes.x` values (mirrors `SPECULAR_*`); `SPECULAR_RUNTIME` is the
 /// `SPECULAR_MODEL` override's uber default: read the model from `modes.x`.
 pub const SPECULAR_PHONG: u32 = 0;
@@ -47,12 +59,15 @@ pub struct LightData {
     pub direction: [f32; 4],
     /// rgb: `color * intensity`. w: unused.
     pub radiance: [f32; 4],
-    /// constant, linear, quadratic, unused.
+    /// Polynomial: constant, linear, quadratic, unused. Windowed: 1/range (0: no
+    /// window), decay, 1/floor (f32::MAX for none), window power (1 or 2).
     pub attenuation: [f32; 4],
-    /// cos(outer), 1 / (cos(inner) - cos(outer)) for a smooth edge, spot exponent, unused.
+    /// cos(outer), the edge's scale 1 / (cos(inner) - cos(outer)) (or 1/min_width),
+    /// spot exponent, unused.
     pub cone: [f32; 4],
-    /// x: `LIGHT_*`, y: `CONE_*`, z and w: the lowest and highest power of d with a
-    /// non-zero attenuation coefficient (`model::attenuation_orders`).
+    /// x: `LIGHT_*`, y: `CONE_*`, z: `ATTENUATION_*`, w: the polynomial's lowest
+    /// and highest power of d with a non-zero coefficient, `lowest | highest << 2`
+    /// (`model::attenuation_orders`).
     pub kind: [u32; 4],
 }
 

@@ -45,6 +45,7 @@ pub mod model;
 pub mod output;
 pub mod plot;
 pub mod points;
+pub mod preset;
 pub mod rebase;
 pub mod reference;
 pub mod render;

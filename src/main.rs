@@ -681,7 +681,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             })
             .into()),
             Some(path) => SweepInput::Scene {
-                scene: Scene::from_file(path)?,
+                scene: Box::new(Scene::from_file(path)?),
                 points: points_arg(&args.points)?,
             },
         };

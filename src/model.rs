@@ -6,32 +6,71 @@ use glam::DVec3;
 
 use crate::features::Features;
 use crate::gpu_types::*;
-use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone};
+use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone, SpotProfile};
 
-/// A spot cone's edges as cosines.
+/// A spot cone's edges as cosines, and the profile the evaluators use.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpotEdges {
     /// cos(outer): a point with cos_t >= this is inside a hard cone.
     pub cos_outer: f64,
-    /// cos(inner) for a smooth edge, `None` for a hard one.
+    /// cos(inner) of a smooth edge (`None` for a hard one, and for a `squared`
+    /// edge without an inner angle below the outer).
     pub cos_inner: Option<f64>,
+    /// `CONE_*`: the edge as evaluated.
+    pub profile: u32,
+    /// The edge's scale, t = clamp((cos_t − cos_outer)·scale, 0, 1): 1/(cos_inner −
+    /// cos_outer), or for `squared` 1/max(min_width, cos_inner − cos_outer); 0 for hard.
+    pub scale: f64,
 }
 
-/// The cone's edges. The edge is smooth when `inner_deg < outer_deg`, unless the
-/// two cosines are so close that `1 / (cos_inner - cos_outer)` does not fit in f32
-/// (only angles within about 1e-17 rad of 0° or 180°): such an edge is sharper than
-/// f32 can resolve, and every evaluator treats it as hard, so none divides by a
-/// degenerate width.
+/// The cone's edges. A smooth edge (smoothstep or linear) needs `inner_deg <
+/// outer_deg`, and cosines far enough apart that `1 / (cos_inner - cos_outer)`
+/// fits in f32 (only angles within about 1e-17 rad of 0° or 180° fail): such an
+/// edge is sharper than f32 can resolve, and every evaluator treats it as hard,
+/// so none divides by a degenerate width. A `squared` edge floors its width at
+/// `min_width` as glTF, Filament and Bevy do, and is hard only when both are 0.
 pub fn spot_edges(cone: &SpotCone) -> SpotEdges {
     let cos_outer = f64::from(cone.outer_deg).to_radians().cos();
     let cos_inner = cone
         .inner_deg
         .filter(|&inner| inner < cone.outer_deg)
         .map(|inner| f64::from(inner).to_radians().cos())
-        .filter(|&ci| ci > cos_outer && 1.0 / (ci - cos_outer) <= f64::from(f32::MAX));
-    SpotEdges {
+        .filter(|&ci| ci > cos_outer);
+    let fits = |scale: f64| scale.is_finite() && scale <= f64::from(f32::MAX);
+    let hard = SpotEdges {
         cos_outer,
-        cos_inner,
+        cos_inner: None,
+        profile: CONE_HARD,
+        scale: 0.0,
+    };
+    let smooth = |profile| match cos_inner {
+        Some(ci) if fits(1.0 / (ci - cos_outer)) => SpotEdges {
+            cos_outer,
+            cos_inner: Some(ci),
+            profile,
+            scale: 1.0 / (ci - cos_outer),
+        },
+        _ => hard,
+    };
+    match cone.profile {
+        SpotProfile::Hard | SpotProfile::Exponent => hard,
+        SpotProfile::Smoothstep => smooth(CONE_SMOOTH),
+        SpotProfile::Linear => smooth(CONE_LINEAR),
+        SpotProfile::Squared => {
+            let width = cos_inner
+                .map_or(0.0, |ci| ci - cos_outer)
+                .max(cone.min_width.into());
+            if width > 0.0 && fits(1.0 / width) {
+                SpotEdges {
+                    cos_outer,
+                    cos_inner,
+                    profile: CONE_SQUARED,
+                    scale: 1.0 / width,
+                }
+            } else {
+                hard
+            }
+        }
     }
 }
 
@@ -52,11 +91,46 @@ pub fn attenuation_orders(a: &Attenuation) -> (u32, u32) {
         constant,
         linear,
         quadratic,
-    } = *a;
+    } = *a
+    else {
+        return (0, 0);
+    };
     let k = [constant, linear, quadratic];
     let lowest = k.iter().position(|&c| c != 0.0).unwrap_or(0) as u32;
     let highest = k.iter().rposition(|&c| c != 0.0).unwrap_or(0) as u32;
     (lowest, highest)
+}
+
+/// The packed attenuation constants in f64 (see `LightData::attenuation`) and the
+/// `ATTENUATION_*` model.
+pub fn attenuation_constants(a: &Attenuation) -> ([f64; 4], u32) {
+    match (*a, a.window_form()) {
+        (
+            Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            },
+            _,
+        ) => (
+            [constant.into(), linear.into(), quadratic.into(), 0.0],
+            ATTENUATION_POLYNOMIAL,
+        ),
+        (_, Some(w)) => (
+            [
+                w.range.map_or(0.0, |r| 1.0 / r),
+                w.decay,
+                if w.floor > 0.0 {
+                    1.0 / w.floor
+                } else {
+                    f64::from(f32::MAX)
+                },
+                w.window_power.into(),
+            ],
+            ATTENUATION_WINDOWED,
+        ),
+        (_, None) => unreachable!("every model but the polynomial has a window form"),
+    }
 }
 
 /// One light's constants in f64, before rounding to [`LightData`]: what the
@@ -68,9 +142,9 @@ pub struct ExactLight {
     pub outer_deg: f64,
     pub direction: DVec3,
     pub radiance: DVec3,
-    /// constant, linear, quadratic
-    pub attenuation: [f64; 3],
-    /// cos(outer), 1 / (cos(inner) - cos(outer)) or 0, exponent
+    /// As `LightData::attenuation`.
+    pub attenuation: [f64; 4],
+    /// cos(outer), the edge scale (`SpotEdges::scale`), exponent
     pub cone: [f64; 3],
     pub kind: [u32; 4],
 }
@@ -83,9 +157,9 @@ impl ExactLight {
             outer_deg: 0.0,
             direction: DVec3::ZERO,
             radiance,
-            attenuation: [0.0; 3],
+            attenuation: [0.0; 4],
             cone: [0.0; 3],
-            kind: [LIGHT_DIRECTIONAL, CONE_HARD, 0, 0],
+            kind: [LIGHT_DIRECTIONAL, CONE_HARD, ATTENUATION_POLYNOMIAL, 0],
         };
         match &light.source {
             LightSource::Directional { direction } => ExactLight {
@@ -96,11 +170,11 @@ impl ExactLight {
                 position,
                 attenuation,
             } => {
-                let (lo, hi) = attenuation_orders(attenuation);
+                let (k, model) = attenuation_constants(attenuation);
                 ExactLight {
                     position: dvec3(*position),
-                    attenuation: attenuation3(attenuation),
-                    kind: [LIGHT_POINT, CONE_HARD, lo, hi],
+                    attenuation: k,
+                    kind: [LIGHT_POINT, CONE_HARD, model, packed_orders(attenuation)],
                     ..none
                 }
             }
@@ -111,19 +185,15 @@ impl ExactLight {
                 cone,
             } => {
                 let edges = spot_edges(cone);
-                let (inv_width, profile) = match edges.cos_inner {
-                    Some(ci) => (1.0 / (ci - edges.cos_outer), CONE_SMOOTH),
-                    None => (0.0, CONE_HARD),
-                };
-                let (lo, hi) = attenuation_orders(attenuation);
+                let (k, model) = attenuation_constants(attenuation);
                 ExactLight {
                     position: dvec3(*position),
                     outer_deg: cone.outer_deg.into(),
                     direction: dvec3(*direction).normalize(),
                     radiance,
-                    attenuation: attenuation3(attenuation),
-                    cone: [edges.cos_outer, inv_width, cone.exponent.into()],
-                    kind: [LIGHT_SPOT, profile, lo, hi],
+                    attenuation: k,
+                    cone: [edges.cos_outer, edges.scale, cone.exponent.into()],
+                    kind: [LIGHT_SPOT, edges.profile, model, packed_orders(attenuation)],
                 }
             }
         }
@@ -137,20 +207,22 @@ impl ExactLight {
             position: vec4(self.position, self.outer_deg),
             direction: vec4(self.direction, 0.0),
             radiance: vec4(self.radiance, 0.0),
-            attenuation: [a[0] as f32, a[1] as f32, a[2] as f32, 0.0],
+            attenuation: a.map(|x| x as f32),
             cone: [c[0] as f32, c[1] as f32, c[2] as f32, 0.0],
             kind: self.kind,
         }
     }
 }
 
-fn attenuation3(a: &Attenuation) -> [f64; 3] {
-    let Attenuation::Polynomial {
-        constant,
-        linear,
-        quadratic,
-    } = *a;
-    [constant.into(), linear.into(), quadratic.into()]
+/// `LightData.kind.w`: the polynomial's orders, `lowest | highest << 2`.
+fn packed_orders(a: &Attenuation) -> u32 {
+    let (lo, hi) = attenuation_orders(a);
+    lo | hi << 2
+}
+
+/// The orders packed in `kind.w`: (lowest, highest).
+pub fn unpack_orders(w: u32) -> [u32; 2] {
+    [w & 3, w >> 2]
 }
 
 /// The scene as the f32 evaluators (cpu and gpu) see it: the same bytes for both.
@@ -235,11 +307,7 @@ mod tests {
 
     #[test]
     fn cone_edges_follow_inner_and_outer() {
-        let cone = |outer_deg, inner_deg| SpotCone {
-            outer_deg,
-            inner_deg,
-            exponent: 0.0,
-        };
+        let cone = SpotCone::new;
         let hard = spot_edges(&cone(30.0, None));
         assert_eq!(hard.cos_outer, 30f64.to_radians().cos());
         assert_eq!(hard.cos_inner, None);

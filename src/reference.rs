@@ -9,6 +9,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::gbuffer::GBuffer;
+use crate::gpu_types::{CONE_LINEAR, CONE_SMOOTH, CONE_SQUARED};
 use crate::model::spot_edges;
 use crate::points::Points;
 use crate::scene::{Attenuation, Gamma, Light, LightSource, Scene, SpecularModel, SpotCone};
@@ -38,15 +39,36 @@ pub fn pow0(x: f64, e: f64) -> f64 {
     }
 }
 
-/// 1 / (k_c + k_l·d + k_q·d²).
+/// The light's attenuation at distance d > 0, straight from each system's formula.
 pub fn attenuation(a: &Attenuation, d: f64) -> f64 {
-    let Attenuation::Polynomial {
-        constant,
-        linear,
-        quadratic,
-    } = *a;
-    let (kc, kl, kq) = (f64::from(constant), f64::from(linear), f64::from(quadratic));
-    1.0 / (kc + kl * d + kq * d * d)
+    // The range window clamp(1 − (d/range)⁴, 0, 1), 1 without a range.
+    let window =
+        |range: Option<f64>| range.map_or(1.0, |r| (1.0 - (d / r).powi(4)).clamp(0.0, 1.0));
+    let positive = |r: f32| (r > 0.0).then_some(f64::from(r));
+    match *a {
+        // 1 / (k_c + k_l·d + k_q·d²): the lecture, OpenGL, LearnOpenGL.
+        Attenuation::Polynomial {
+            constant,
+            linear,
+            quadratic,
+        } => {
+            let (kc, kl, kq) = (f64::from(constant), f64::from(linear), f64::from(quadratic));
+            1.0 / (kc + kl * d + kq * d * d)
+        }
+        // glTF KHR_lights_punctual: clamp(1 − (d/range)⁴, 0, 1) / d².
+        Attenuation::InverseSquare { range } => window(range.and_then(positive)) / (d * d),
+        // Filament/Bevy: clamp(1 − (d²/r²)², 0, 1)² / max(d², 1e-4).
+        Attenuation::Windowed { range } => {
+            let r2 = f64::from(range).powi(2);
+            let w = (1.0 - (d * d / r2).powi(2)).clamp(0.0, 1.0);
+            w * w / (d * d).max(1e-4)
+        }
+        // three.js: 1/max(d^decay, 0.01) · clamp(1 − (d/distance)⁴, 0, 1)² (distance > 0).
+        Attenuation::ThreeJs { distance, decay } => {
+            let w = window(positive(distance));
+            w * w / d.powf(decay.into()).max(0.01)
+        }
+    }
 }
 
 /// GLSL/WGSL smoothstep: t²(3 − 2t), t = clamp((x − e0)/(e1 − e0), 0, 1).
@@ -55,14 +77,25 @@ pub fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// The cone factor for cos_t = cos(angle between the cone axis and the ray to the point).
+/// The cone factor for cos_t = cos(angle between the cone axis and the ray to the
+/// point). Which edges are degenerate (hard) comes from `spot_edges`, shared by all
+/// evaluators; the formulas are each system's.
 pub fn spot_factor(cone: &SpotCone, cos_t: f64) -> f64 {
     let edges = spot_edges(cone);
-    let f = match edges.cos_inner {
-        Some(cos_inner) => smoothstep(edges.cos_outer, cos_inner, cos_t),
+    let co = edges.cos_outer;
+    let f = match (edges.profile, edges.cos_inner) {
+        (CONE_SMOOTH, Some(ci)) => smoothstep(co, ci, cos_t),
+        // LearnOpenGL: clamp((θ − γ)/ε, 0, 1), ε = cos_inner − cos_outer.
+        (CONE_LINEAR, Some(ci)) => ((cos_t - co) / (ci - co)).clamp(0.0, 1.0),
+        // glTF: clamp(cd·scale + offset, 0, 1)², scale = 1/max(ε, ci − co), offset = −co·scale.
+        (CONE_SQUARED, ci) => {
+            let scale = 1.0 / (ci.unwrap_or(co) - co).max(cone.min_width.into());
+            let t = (cos_t * scale - co * scale).clamp(0.0, 1.0);
+            t * t
+        }
         // On the cone itself the point is lit.
-        None if cos_t >= edges.cos_outer => 1.0,
-        None => 0.0,
+        _ if cos_t >= co => 1.0,
+        _ => 0.0,
     };
     let e = f64::from(cone.exponent);
     if e != 0.0 {

@@ -11,6 +11,7 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use crate::error::{clip, Error, Result};
+use crate::preset::{Preset, PresetModels, DEFAULT_RANGE};
 
 /// Default vertical field of view, degrees.
 pub const DEFAULT_FOV_DEG: f32 = 60.0;
@@ -31,6 +32,12 @@ pub struct Scene {
     pub specular_model: SpecularModel,
     pub gamma: Gamma,
     pub lights: Vec<Light>,
+    /// The system whose models filled what the file left out (informational once
+    /// parsed: every light carries its resolved models).
+    pub preset: Preset,
+    /// The `model` matrix, column-major: positions by M, normals by the
+    /// inverse-transpose of its upper 3×3. `None` is the identity.
+    pub model: Option<[f32; 16]>,
 }
 
 /// The defaults of an empty scene file (`{}`).
@@ -45,6 +52,8 @@ impl Default for Scene {
             specular_model: SpecularModel::default(),
             gamma: Gamma::default(),
             lights: Vec::new(),
+            preset: Preset::default(),
+            model: None,
         }
     }
 }
@@ -136,16 +145,28 @@ impl LightSource {
     }
 }
 
-/// Distance attenuation. A tagged value (`"model"`, default `polynomial`) so that
-/// other models can be added without breaking existing files.
+/// Distance attenuation. A tagged value (`"model"`, default `polynomial`, or the
+/// preset's) so that other models can be added without breaking existing files.
+/// The engine models (README, "Light models") all share one form,
+/// `window(d)^p / max(d^decay, floor)` with `window = clamp(1 − (d/range)⁴, 0, 1)`;
+/// [`Attenuation::window_form`] gives its constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Attenuation {
-    /// `1 / (constant + linear·d + quadratic·d²)`.
+    /// `1 / (constant + linear·d + quadratic·d²)`: the lecture, OpenGL 1.x, LearnOpenGL.
     Polynomial {
         constant: f32,
         linear: f32,
         quadratic: f32,
     },
+    /// glTF KHR_lights_punctual: `1/d²`, times the recommended window
+    /// `clamp(1 − (d/range)⁴, 0, 1)` when `range` is given. Infinite at d = 0.
+    InverseSquare { range: Option<f32> },
+    /// Filament and Bevy: `clamp(1 − (d²/range²)², 0, 1)² / max(d², 1e-4)` (the
+    /// near-field clamp: "a punctual light occupies 1 cm").
+    Windowed { range: f32 },
+    /// three.js r155+: `clamp(1 − (d/distance)⁴, 0, 1)² / max(d^decay, 0.01)`, the
+    /// window only for `distance > 0`.
+    ThreeJs { distance: f32, decay: f32 },
 }
 
 impl Default for Attenuation {
@@ -158,30 +179,151 @@ impl Default for Attenuation {
     }
 }
 
+/// The shared form of the windowed models:
+/// `clamp(1 − (d/range)⁴, 0, 1)^window_power / max(d^decay, floor)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowForm {
+    /// `None`: no window (the factor is 1).
+    pub range: Option<f64>,
+    /// 1 (glTF) or 2 (Filament, Bevy, three.js).
+    pub window_power: u32,
+    pub decay: f64,
+    /// The near-field floor under `d^decay` (0: none).
+    pub floor: f64,
+}
+
+impl Attenuation {
+    /// The scene-file name of the model.
+    pub fn model_name(&self) -> &'static str {
+        match self {
+            Attenuation::Polynomial { .. } => "polynomial",
+            Attenuation::InverseSquare { .. } => "inverse_square",
+            Attenuation::Windowed { .. } => "windowed",
+            Attenuation::ThreeJs { .. } => "threejs",
+        }
+    }
+
+    /// The windowed models' constants; `None` for the polynomial.
+    pub fn window_form(&self) -> Option<WindowForm> {
+        let positive = |r: f32| (r > 0.0).then_some(f64::from(r));
+        match *self {
+            Attenuation::Polynomial { .. } => None,
+            Attenuation::InverseSquare { range } => Some(WindowForm {
+                range: range.and_then(positive),
+                window_power: 1,
+                decay: 2.0,
+                floor: 0.0,
+            }),
+            Attenuation::Windowed { range } => Some(WindowForm {
+                range: positive(range),
+                window_power: 2,
+                decay: 2.0,
+                floor: 1e-4,
+            }),
+            Attenuation::ThreeJs { distance, decay } => Some(WindowForm {
+                range: positive(distance),
+                window_power: 2,
+                decay: decay.into(),
+                floor: 0.01,
+            }),
+        }
+    }
+}
+
+/// How a spot light's factor falls from 1 inside the inner cone to 0 outside the
+/// outer one (peers.md, "Spot cone"). Every profile is 0 outside the outer cone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SpotProfile {
+    /// The lecture's hard cutoff at the outer angle.
+    Hard,
+    /// The lecture's smooth spotlight and three.js: smoothstep between the cosines;
+    /// hard when `inner_deg` is absent or not below `outer_deg`. The default.
+    #[default]
+    Smoothstep,
+    /// LearnOpenGL: `clamp((cos − cos_outer)/(cos_inner − cos_outer), 0, 1)`; hard
+    /// where LearnOpenGL would divide by 0 (inner == outer).
+    Linear,
+    /// glTF, Filament, Bevy: `clamp(cos·scale + offset, 0, 1)²` with
+    /// `scale = 1/max(min_width, cos_inner − cos_outer)`.
+    Squared,
+    /// OpenGL's GL_SPOT_EXPONENT: a hard cutoff, times `max(cos, 0)^exponent`.
+    Exponent,
+}
+
+impl SpotProfile {
+    pub const ALL: [SpotProfile; 5] = [
+        SpotProfile::Hard,
+        SpotProfile::Smoothstep,
+        SpotProfile::Linear,
+        SpotProfile::Squared,
+        SpotProfile::Exponent,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SpotProfile::Hard => "hard",
+            SpotProfile::Smoothstep => "smoothstep",
+            SpotProfile::Linear => "linear",
+            SpotProfile::Squared => "squared",
+            SpotProfile::Exponent => "exponent",
+        }
+    }
+}
+
 /// A spot light's cone, in degrees from the axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpotCone {
     pub outer_deg: f32,
-    /// With `inner_deg < outer_deg` the edge is smooth (smoothstep between the cosines);
-    /// absent, or `>= outer_deg`, the cone is hard.
+    /// The inner edge of a smooth profile; absent (or `>= outer_deg`), the edge is
+    /// hard, except for `squared`, whose width is floored at `min_width`.
     pub inner_deg: Option<f32>,
-    /// OpenGL's GL_SPOT_EXPONENT: `spot *= max(cos_t, 0)^exponent` when non-zero.
+    /// OpenGL's GL_SPOT_EXPONENT: `spot *= max(cos_t, 0)^exponent` when non-zero
+    /// (any profile; the `exponent` profile is the hard cone with it).
     pub exponent: f32,
+    pub profile: SpotProfile,
+    /// `squared`: the floor under `cos_inner − cos_outer` (glTF 0.001, Filament
+    /// 1/1024, Bevy 1e-4); 0 elsewhere.
+    pub min_width: f32,
+}
+
+impl SpotCone {
+    /// A cone with the lecture's defaults: smooth when `inner_deg < outer_deg`.
+    pub fn new(outer_deg: f32, inner_deg: Option<f32>) -> SpotCone {
+        SpotCone {
+            outer_deg,
+            inner_deg,
+            exponent: 0.0,
+            profile: SpotProfile::default(),
+            min_width: 0.0,
+        }
+    }
 }
 
 impl Scene {
     /// The scene as scene-file JSON; [`Scene::from_json`] reads it back to an equal
-    /// scene (f32 values print as their shortest round-trip decimals).
+    /// scene (f32 values print as their shortest round-trip decimals). Every model
+    /// is written out, so the JSON names no preset and reads back as `lecture`'s
+    /// with the same lights.
     pub fn to_json(&self) -> String {
         use serde_json::{json, Value};
         let v3 = |v: [f32; 3]| json!(v);
-        let attenuation = |a: &Attenuation| {
-            let Attenuation::Polynomial {
+        let attenuation = |a: &Attenuation| match *a {
+            Attenuation::Polynomial {
                 constant,
                 linear,
                 quadratic,
-            } = *a;
-            json!({"constant": constant, "linear": linear, "quadratic": quadratic})
+            } => {
+                json!({"model": "polynomial", "constant": constant, "linear": linear, "quadratic": quadratic})
+            }
+            Attenuation::InverseSquare { range } => match range {
+                Some(r) => json!({"model": "inverse_square", "range": r}),
+                None => json!({"model": "inverse_square"}),
+            },
+            Attenuation::Windowed { range } => json!({"model": "windowed", "range": range}),
+            Attenuation::ThreeJs { distance, decay } if distance > 0.0 => {
+                json!({"model": "threejs", "range": distance, "decay": decay})
+            }
+            Attenuation::ThreeJs { decay, .. } => json!({"model": "threejs", "decay": decay}),
         };
         let lights: Vec<Value> = self
             .lights
@@ -203,7 +345,8 @@ impl Scene {
                     } => {
                         let mut o = json!({"kind": "spot", "position": v3(*position),
                             "direction": v3(*direction), "attenuation": attenuation(a),
-                            "outer_deg": cone.outer_deg, "exponent": cone.exponent});
+                            "outer_deg": cone.outer_deg, "exponent": cone.exponent,
+                            "profile": cone.profile.name(), "min_width": cone.min_width});
                         if let Some(inner) = cone.inner_deg {
                             o["inner_deg"] = json!(inner);
                         }
@@ -237,6 +380,9 @@ impl Scene {
         if let Some(l) = self.look_at {
             root["look_at"] = v3(l);
         }
+        if let Some(m) = self.model {
+            root["model"] = json!(m);
+        }
         serde_json::to_string_pretty(&root).expect("a JSON value serializes")
     }
 
@@ -261,9 +407,24 @@ impl Scene {
 
     /// Parses and validates scene JSON; `file` is the name used in error messages.
     pub fn from_json(text: &str, file: &str) -> Result<Scene> {
+        Scene::from_json_with_preset(text, file, None)
+    }
+
+    /// As [`Scene::from_json`], with `preset` (when given) in place of the file's
+    /// `preset` field: the same scene the way another system would evaluate it.
+    pub fn from_json_with_preset(text: &str, file: &str, preset: Option<Preset>) -> Result<Scene> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let value: Value = serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
-        parse_scene(&value).map_err(|e| Error::input(file, e.path, e.message))
+        parse_scene(&value, preset).map_err(|e| Error::input(file, e.path, e.message))
+    }
+
+    /// As [`Scene::from_file`], with `preset` in place of the file's.
+    pub fn from_file_with_preset(path: &Path, preset: Option<Preset>) -> Result<Scene> {
+        let label = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| Error::input(&label, "", format!("not valid UTF-8 ({e})")))?;
+        Scene::from_json_with_preset(&text, &label, preset)
     }
 }
 
@@ -276,7 +437,7 @@ impl Scene {
         let mut value: Value =
             serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
         shift_positions(&mut value, origin);
-        parse_scene(&value).map_err(|e| Error::input(file, e.path, e.message))
+        parse_scene(&value, None).map_err(|e| Error::input(file, e.path, e.message))
     }
 
     /// The camera position as written, in f64 (the origin of camera-relative
@@ -534,11 +695,13 @@ fn position(value: &Value, path: &str, kind: &str) -> FieldResult<[f32; 3]> {
     Ok([v[0], v[1], v[2]])
 }
 
-fn parse_scene(value: &Value) -> FieldResult<Scene> {
+fn parse_scene(value: &Value, preset_override: Option<Preset>) -> FieldResult<Scene> {
     let root = Obj::new(
         value,
         "",
         &[
+            "preset",
+            "model",
             "camera",
             "look_at",
             "fov_deg",
@@ -560,6 +723,30 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
         }
     })?;
 
+    let file_preset = match root.get("preset") {
+        None => Preset::default(),
+        Some(Value::String(name)) => match Preset::parse(name) {
+            Some(p) => p,
+            None => {
+                return fail(
+                    "preset",
+                    format!("unknown preset \"{name}\" (expected {})", Preset::names()),
+                )
+            }
+        },
+        Some(v) => {
+            return fail(
+                "preset",
+                format!("expected one of {}, found {}", Preset::names(), show(v)),
+            )
+        }
+    };
+    let preset = preset_override.unwrap_or(file_preset);
+    let models = preset.models();
+    let model = match root.get("model") {
+        None => None,
+        Some(v) => parse_model_matrix(v, "model")?,
+    };
     let camera = root.vec3("camera", [0.0; 3], Check::Finite)?;
     let look_at = match root.get("look_at") {
         None => None,
@@ -581,7 +768,7 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
         Some(v) => parse_material(v, "material")?,
     };
     let specular_model = match root.get("specular_model") {
-        None => SpecularModel::default(),
+        None => models.specular_model,
         Some(Value::String(s)) if s == "phong" => SpecularModel::Phong,
         Some(Value::String(s)) if s == "blinn" => SpecularModel::Blinn,
         Some(v) => {
@@ -592,7 +779,7 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
         }
     };
     let gamma = match root.get("gamma") {
-        None => Gamma::default(),
+        None => models.gamma,
         Some(v) => parse_gamma(v, "gamma")?,
     };
     let lights = match root.get("lights") {
@@ -600,7 +787,7 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
         Some(Value::Array(items)) => items
             .iter()
             .enumerate()
-            .map(|(i, v)| parse_light(v, &format!("lights[{i}]")))
+            .map(|(i, v)| parse_light(v, &format!("lights[{i}]"), preset, &models))
             .collect::<FieldResult<Vec<_>>>()?,
         Some(v) => {
             return fail(
@@ -609,6 +796,13 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
             )
         }
     };
+    if preset == Preset::OpenGl && material.shininess > 128.0 {
+        // glMaterial GL_SHININESS accepts [0, 128].
+        return fail(
+            "material.shininess",
+            "the opengl preset allows [0, 128] (glMaterial GL_SHININESS)",
+        );
+    }
     Ok(Scene {
         camera,
         look_at,
@@ -618,7 +812,54 @@ fn parse_scene(value: &Value) -> FieldResult<Scene> {
         specular_model,
         gamma,
         lights,
+        preset,
+        model,
     })
+}
+
+/// A column-major 4×4 affine matrix; `None` for the identity (left out of the
+/// kernels). The upper 3×3 must be invertible (normals use its inverse-transpose).
+fn parse_model_matrix(value: &Value, path: &str) -> FieldResult<Option<[f32; 16]>> {
+    let v = array(value, path, &[16], Check::Finite)?;
+    let m: [f32; 16] = std::array::from_fn(|i| v[i]);
+    // Column-major: element (row r, column c) is m[4c + r]; the last row is m[3], m[7], m[11], m[15].
+    for (i, want) in [(3, 0.0), (7, 0.0), (11, 0.0), (15, 1.0)] {
+        if m[i] != want {
+            return fail(
+                format!("{path}[{i}]"),
+                format!("must be {want} (an affine transform: the last row is 0 0 0 1; column-major order)"),
+            );
+        }
+    }
+    let identity: [f32; 16] = std::array::from_fn(|i| if i % 5 == 0 { 1.0 } else { 0.0 });
+    if m == identity {
+        return Ok(None);
+    }
+    let upper = glam::DMat3::from_cols_array(&[
+        m[0].into(),
+        m[1].into(),
+        m[2].into(),
+        m[4].into(),
+        m[5].into(),
+        m[6].into(),
+        m[8].into(),
+        m[9].into(),
+        m[10].into(),
+    ]);
+    let det = upper.determinant();
+    let normal = upper.inverse().transpose();
+    if det == 0.0
+        || !normal
+            .to_cols_array()
+            .iter()
+            .all(|x| (*x as f32).is_finite())
+    {
+        return fail(
+            path,
+            format!("singular matrix (the upper 3x3 has determinant {det:e}): normals cannot be transformed"),
+        );
+    }
+    Ok(Some(m))
 }
 
 /// A short rendering of a JSON value for messages.
@@ -666,49 +907,117 @@ fn parse_gamma(value: &Value, path: &str) -> FieldResult<Gamma> {
     }
 }
 
-fn parse_attenuation(obj: &Obj, key: &str) -> FieldResult<Attenuation> {
-    let Some(value) = obj.get(key) else {
-        return Ok(Attenuation::default());
-    };
+const ATTENUATION_MODELS: &str = "\"polynomial\", \"inverse_square\", \"windowed\" or \"threejs\"";
+
+/// A light's attenuation. Without `model` the preset's model is used, and the
+/// object may hold the parameters of every model (so one scene serves every
+/// preset); with `model`, only that model's parameters are allowed.
+fn parse_attenuation(obj: &Obj, key: &str, models: &PresetModels) -> FieldResult<Attenuation> {
+    const ALL: [&str; 6] = ["model", "constant", "linear", "quadratic", "range", "decay"];
+    let empty = Value::Object(Map::new());
+    let value = obj.get(key).unwrap_or(&empty);
     let path = obj.child(key);
-    let a = Obj::new(value, &path, &["model", "constant", "linear", "quadratic"])?;
-    match a.get("model") {
-        None => {}
-        Some(Value::String(s)) if s == "polynomial" => {}
+    let a = Obj::new(value, &path, &ALL)?;
+    let (model, explicit) = match a.get("model") {
+        None => (models.attenuation, false),
+        Some(Value::String(s)) => match s.as_str() {
+            m @ ("polynomial" | "inverse_square" | "windowed" | "threejs") => (m, true),
+            _ => {
+                return fail(
+                    a.child("model"),
+                    format!(
+                        "unknown attenuation model {} (expected {ATTENUATION_MODELS})",
+                        show(value.get("model").unwrap_or(&Value::Null))
+                    ),
+                )
+            }
+        },
         Some(v) => {
             return fail(
                 a.child("model"),
-                format!(
-                    "unknown attenuation model {} (expected \"polynomial\")",
-                    show(v)
-                ),
+                format!("expected {ATTENUATION_MODELS}, found {}", show(v)),
             )
         }
+    };
+    if explicit {
+        let used: &[&str] = match model {
+            "polynomial" => &["model", "constant", "linear", "quadratic"],
+            "threejs" => &["model", "range", "decay"],
+            _ => &["model", "range"],
+        };
+        Obj::new(value, &path, used)?;
     }
-    let Attenuation::Polynomial {
-        constant,
-        linear,
-        quadratic,
-    } = Attenuation::default();
-    let constant = a.number("constant", constant, Check::NonNegative)?;
-    let linear = a.number("linear", linear, Check::NonNegative)?;
-    let quadratic = a.number("quadratic", quadratic, Check::NonNegative)?;
-    if constant == 0.0 && linear == 0.0 && quadratic == 0.0 {
-        return fail(
-            path,
-            "constant, linear and quadratic are all 0 (the light would be infinitely bright)",
-        );
+    let range = match a.get("range") {
+        None => None,
+        Some(v) => Some(number(v, &a.child("range"), Check::Positive)?),
+    };
+    match model {
+        "polynomial" => {
+            let Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            } = Attenuation::default()
+            else {
+                unreachable!("the default attenuation is polynomial")
+            };
+            let constant = a.number("constant", constant, Check::NonNegative)?;
+            let linear = a.number("linear", linear, Check::NonNegative)?;
+            let quadratic = a.number("quadratic", quadratic, Check::NonNegative)?;
+            if constant == 0.0 && linear == 0.0 && quadratic == 0.0 {
+                return fail(
+                    path,
+                    "constant, linear and quadratic are all 0 (the light would be infinitely bright)",
+                );
+            }
+            Ok(Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            })
+        }
+        "inverse_square" => Ok(Attenuation::InverseSquare { range }),
+        "windowed" => Ok(Attenuation::Windowed {
+            range: range.unwrap_or(DEFAULT_RANGE),
+        }),
+        _ => Ok(Attenuation::ThreeJs {
+            distance: range.unwrap_or(0.0),
+            decay: a.number("decay", 2.0, Check::Range(0.0, 16.0))?,
+        }),
     }
-    Ok(Attenuation::Polynomial {
-        constant,
-        linear,
-        quadratic,
-    })
+}
+
+/// A spot's edge profile: the light's `profile`, or the preset's.
+fn parse_profile(obj: &Obj, models: &PresetModels) -> FieldResult<SpotProfile> {
+    match obj.get("profile") {
+        None => Ok(models.profile),
+        Some(Value::String(name)) => SpotProfile::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .map_or_else(
+                || {
+                    fail(
+                        obj.child("profile"),
+                        format!("unknown spot profile \"{name}\" (expected \"hard\", \"smoothstep\", \"linear\", \"squared\" or \"exponent\")"),
+                    )
+                },
+                Ok,
+            ),
+        Some(v) => fail(
+            obj.child("profile"),
+            format!("expected a profile name, found {}", show(v)),
+        ),
+    }
 }
 
 const KINDS: &str = "\"directional\", \"point\" or \"spot\"";
 
-fn parse_light(value: &Value, path: &str) -> FieldResult<Light> {
+fn parse_light(
+    value: &Value,
+    path: &str,
+    preset: Preset,
+    models: &PresetModels,
+) -> FieldResult<Light> {
     let Value::Object(map) = value else {
         return fail(
             path,
@@ -743,6 +1052,8 @@ fn parse_light(value: &Value, path: &str) -> FieldResult<Light> {
                 "outer_deg",
                 "inner_deg",
                 "exponent",
+                "profile",
+                "min_width",
             ],
         ]
         .concat(),
@@ -798,15 +1109,15 @@ fn parse_light(value: &Value, path: &str) -> FieldResult<Light> {
         }
         "point" => LightSource::Point {
             position: position(obj.required("position")?, &obj.child("position"), kind)?,
-            attenuation: parse_attenuation(&obj, "attenuation")?,
+            attenuation: parse_attenuation(&obj, "attenuation", models)?,
         },
         _ => {
-            let outer_deg = number(
+            let mut outer_deg = number(
                 obj.required("outer_deg")?,
                 &obj.child("outer_deg"),
                 Check::Range(0.0, 180.0),
             )?;
-            let inner_deg = match obj.get("inner_deg") {
+            let mut inner_deg = match obj.get("inner_deg") {
                 None => None,
                 Some(v) => Some(number(
                     v,
@@ -814,17 +1125,49 @@ fn parse_light(value: &Value, path: &str) -> FieldResult<Light> {
                     Check::Range(0.0, 180.0),
                 )?),
             };
+            let mut exponent = obj.number("exponent", 0.0, Check::NonNegative)?;
+            if preset == Preset::OpenGl {
+                // glLight: GL_SPOT_CUTOFF in [0, 90] or 180, GL_SPOT_EXPONENT in [0, 128].
+                if !(outer_deg <= 90.0 || outer_deg == 180.0) {
+                    return fail(
+                        obj.child("outer_deg"),
+                        "the opengl preset allows [0, 90] or 180 (glLight GL_SPOT_CUTOFF)",
+                    );
+                }
+                if exponent > 128.0 {
+                    return fail(
+                        obj.child("exponent"),
+                        "the opengl preset allows [0, 128] (glLight GL_SPOT_EXPONENT)",
+                    );
+                }
+                if outer_deg == 180.0 {
+                    // OpenGL 2.1 §2.14.1: a cutoff of 180 makes the spot factor 1.
+                    exponent = 0.0;
+                }
+            }
+            if models.clamp_cones {
+                // glTF, Filament, Bevy and three.js clamp the cone to at most π/2
+                // with inner <= outer before precomputing.
+                outer_deg = outer_deg.min(90.0);
+                inner_deg = inner_deg.map(|i| i.min(outer_deg));
+            }
             LightSource::Spot {
                 position: position(obj.required("position")?, &obj.child("position"), kind)?,
                 direction: nonzero_direction(obj.required("direction")?, &obj.child("direction"))?,
-                attenuation: parse_attenuation(&obj, "attenuation")?,
+                attenuation: parse_attenuation(&obj, "attenuation", models)?,
                 cone: SpotCone {
                     outer_deg,
                     inner_deg,
-                    exponent: obj.number("exponent", 0.0, Check::NonNegative)?,
+                    exponent,
+                    profile: parse_profile(&obj, models)?,
+                    min_width: obj.number("min_width", models.min_width, Check::Range(0.0, 2.0))?,
                 },
             }
         }
+    };
+    let intensity = match source {
+        LightSource::Directional { .. } => intensity,
+        _ => intensity * models.positioned_intensity_scale,
     };
     Ok(Light {
         color,
@@ -888,7 +1231,7 @@ mod tests {
     fn messages_name_the_field_path() {
         assert_eq!(
             err(r#"{"lights":[{"kind":"point","position":[0,0,0],"attenuation":{"quadradic":1}}]}"#),
-            "s.json: lights[0].attenuation.quadradic: unknown field (expected one of: model, constant, linear, quadratic)"
+            "s.json: lights[0].attenuation.quadradic: unknown field (expected one of: model, constant, linear, quadratic, range, decay)"
         );
         assert_eq!(
             err(r#"{"camera":[0,"x",0]}"#),

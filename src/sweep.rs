@@ -24,7 +24,7 @@ pub enum SweepInput {
     /// The city generator: N lamps over a ground of `points` vertices.
     City { points: usize, seed: u64 },
     /// A scene's first N lights over the given points.
-    Scene { scene: Scene, points: Points },
+    Scene { scene: Box<Scene>, points: Points },
 }
 
 /// Which evaluator a sweep times.
@@ -114,7 +114,7 @@ fn input_for(input: &SweepInput, lights: usize) -> Result<(Scene, Points)> {
                     ),
                 ));
             }
-            let mut s = scene.clone();
+            let mut s = Scene::clone(scene);
             s.lights.truncate(lights);
             (s, points.clone())
         }

@@ -139,20 +139,25 @@ impl Backend<'_> {
     }
 }
 
-/// Divides every attenuation coefficient by 1 + e: attenuation comes out (1 + e) times too large.
+/// Divides every polynomial attenuation coefficient by 1 + e (for the windowed
+/// models, multiplies the intensity): attenuation comes out (1 + e) times too large.
 fn planted(scene: &Scene, e: f32) -> Scene {
     let mut s = scene.clone();
     for light in &mut s.lights {
         if let LightSource::Point { attenuation, .. } | LightSource::Spot { attenuation, .. } =
             &mut light.source
         {
-            let Attenuation::Polynomial {
+            if let Attenuation::Polynomial {
                 constant,
                 linear,
                 quadratic,
-            } = attenuation;
-            for k in [constant, linear, quadratic] {
-                *k = (f64::from(*k) / (1.0 + f64::from(e))) as f32;
+            } = attenuation
+            {
+                for k in [constant, linear, quadratic] {
+                    *k = (f64::from(*k) / (1.0 + f64::from(e))) as f32;
+                }
+            } else {
+                light.intensity = (f64::from(light.intensity) * (1.0 + f64::from(e))) as f32;
             }
         }
     }

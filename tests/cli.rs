@@ -87,11 +87,11 @@ const POINT_LIGHT: &str = r#"{"kind":"point","position":[0,0,1]"#;
 fn unknown_fields_are_rejected_by_name() {
     assert_scene_rejected(
         &format!(r#"{{"lights":[{POINT_LIGHT},"attenuation":{{"quadradic":0.1}}}}]}}"#),
-        "lights[0].attenuation.quadradic: unknown field (expected one of: model, constant, linear, quadratic)",
+        "lights[0].attenuation.quadradic: unknown field (expected one of: model, constant, linear, quadratic, range, decay)",
     );
     assert_scene_rejected(
         r#"{"camra":[0,0,0]}"#,
-        "camra: unknown field (expected one of: camera, look_at, fov_deg, ambient, material, specular_model, gamma, lights)",
+        "camra: unknown field (expected one of: preset, model, camera, look_at, fov_deg, ambient, material, specular_model, gamma, lights)",
     );
     assert_scene_rejected(
         r#"{"lights":[{"kind":"directional","direction":[0,0,-1],"attenuation":{}}]}"#,

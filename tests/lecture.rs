@@ -143,11 +143,7 @@ fn hard_spot_cone_lights_inside_and_not_outside() {
 
 #[test]
 fn a_point_exactly_on_a_hard_cone_is_lit() {
-    let cone = SpotCone {
-        outer_deg: 30.0,
-        inner_deg: None,
-        exponent: 0.0,
-    };
+    let cone = SpotCone::new(30.0, None);
     let c = spot_edges(&cone).cos_outer;
     assert_eq!(reference::spot_factor(&cone, c), 1.0);
     assert_eq!(reference::spot_factor(&cone, c - 1e-15), 0.0);

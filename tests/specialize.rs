@@ -6,7 +6,7 @@ mod common;
 use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance};
 use lightbench::features::{Features, Kernel};
 use lightbench::model::PackedScene;
-use lightbench::scene::{Attenuation, Gamma, LightSource, Scene};
+use lightbench::scene::{Attenuation, Gamma, LightSource, Scene, SpotProfile};
 use lightbench::{cpu, reference, Points};
 use rand::Rng;
 
@@ -23,12 +23,23 @@ fn feature_scene(seed: u64) -> Scene {
         LightSource::Spot { .. } => keep[2],
     });
     let trivial = r.random_bool(0.4);
-    let profile = r.random_range(0..3); // 0 as drawn (mixed), 1 all hard, 2 all smooth
+    // Every positioned light windowed (the specialized ATTENUATION_WINDOWED kernel).
+    let windowed = !trivial && r.random_bool(0.3);
+    // 0 as drawn (mixed), 1 all hard, 2 all one smooth edge profile
+    let profile = r.random_range(0..3);
+    let smooth = [
+        SpotProfile::Smoothstep,
+        SpotProfile::Linear,
+        SpotProfile::Squared,
+    ][r.random_range(0..3)];
     let no_exponent = r.random_bool(0.5);
     for light in &mut scene.lights {
         match &mut light.source {
             LightSource::Point { attenuation, .. } if trivial => {
                 *attenuation = Attenuation::default();
+            }
+            LightSource::Point { attenuation, .. } if windowed => {
+                *attenuation = Attenuation::Windowed { range: 5.0 };
             }
             LightSource::Spot {
                 attenuation, cone, ..
@@ -36,9 +47,15 @@ fn feature_scene(seed: u64) -> Scene {
                 if trivial {
                     *attenuation = Attenuation::default();
                 }
+                if windowed {
+                    *attenuation = Attenuation::InverseSquare { range: Some(6.0) };
+                }
                 match profile {
-                    1 => cone.inner_deg = None,
-                    2 => cone.inner_deg = Some(cone.outer_deg * 0.6),
+                    1 => cone.profile = SpotProfile::Hard,
+                    2 => {
+                        cone.profile = smooth;
+                        cone.inner_deg = Some(cone.outer_deg * 0.6);
+                    }
                     _ => {}
                 }
                 if no_exponent {
@@ -127,16 +144,20 @@ fn combinations() -> Vec<(Scene, Points)> {
             f.directional,
             f.point,
             f.spot,
-            f.spot_hard,
-            f.spot_smooth,
+            f.spot_profiles[0],
+            f.spot_profiles[1],
+            f.spot_profiles[2],
+            f.spot_profiles[3],
             f.spot_exponent,
             f.attenuation,
+            f.windowed,
+            f.attenuation_model() == lightbench::gpu_types::ATTENUATION_WINDOWED,
             f.specular,
             f.base,
             f.gamma == lightbench::gpu_types::GAMMA_SKIP,
         ]
     };
-    for k in 0..10 {
+    for k in 0..flags(&features[0]).len() {
         assert!(features.iter().any(|f| flags(f)[k]), "feature {k} never on");
         assert!(
             features.iter().any(|f| !flags(f)[k]),

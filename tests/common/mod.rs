@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use lightbench::model::spot_edges;
 use lightbench::scene::{
-    Attenuation, Gamma, Light, LightSource, Material, Scene, SpecularModel, SpotCone,
+    Attenuation, Gamma, Light, LightSource, Material, Scene, SpecularModel, SpotCone, SpotProfile,
 };
 use lightbench::{Gpu, Points};
 use rand::{Rng, SeedableRng};
@@ -58,6 +58,25 @@ fn direction(rng: &mut ChaCha8Rng) -> [f32; 3] {
 }
 
 fn attenuation(rng: &mut ChaCha8Rng) -> Attenuation {
+    // A third of the lights use the engines' windowed models (glTF, Filament/Bevy,
+    // three.js with whole and fractional decays), ranges inside and beyond the box.
+    if rng.random_bool(0.33) {
+        let range = rng.random_range(0.5..12.0f32);
+        return match rng.random_range(0..4) {
+            0 => Attenuation::InverseSquare {
+                range: rng.random_bool(0.7).then_some(range),
+            },
+            1 => Attenuation::Windowed { range },
+            _ => Attenuation::ThreeJs {
+                distance: if rng.random_bool(0.3) { 0.0 } else { range },
+                decay: [2.0, 1.0, 1.5, 0.0][rng.random_range(0..4)],
+            },
+        };
+    }
+    polynomial_attenuation(rng)
+}
+
+fn polynomial_attenuation(rng: &mut ChaCha8Rng) -> Attenuation {
     // Half the lights use the lecture's 1/(1 + k d²) or 1/(1 + k0 d + k1 d²); the rest
     // any non-negative, not-all-zero coefficients (constant >= 0.1 keeps a light
     // that sits right next to a point from dominating every scene).
@@ -110,10 +129,17 @@ pub fn random_scene_with_gamma(
                 },
                 _ => {
                     let outer_deg = rng.random_range(10.0..80.0f32);
+                    let profile = SpotProfile::ALL[rng.random_range(0..SpotProfile::ALL.len())];
                     let inner_deg = match rng.random_range(0..3) {
-                        0 => None,
+                        // A squared edge without an inner angle is as steep as
+                        // its width floor (1e-3 in cosine): nearly hard, but not
+                        // where near_hard_cone_edge excludes points, so such cones
+                        // are tested by hand (tests/presets.rs) instead.
+                        0 if profile != SpotProfile::Squared => None,
                         // inner >= outer: a hard cone written with both angles
-                        1 => Some(outer_deg + rng.random_range(0.0..10.0)),
+                        1 if profile != SpotProfile::Squared => {
+                            Some(outer_deg + rng.random_range(0.0..10.0))
+                        }
                         _ => Some(outer_deg - rng.random_range(5.0..outer_deg.min(30.0))),
                     };
                     LightSource::Spot {
@@ -127,6 +153,12 @@ pub fn random_scene_with_gamma(
                                 0.0
                             } else {
                                 rng.random_range(0.0..16.0)
+                            },
+                            profile,
+                            min_width: if profile == SpotProfile::Squared {
+                                0.001
+                            } else {
+                                0.0
                             },
                         },
                     }
@@ -174,6 +206,7 @@ pub fn random_scene_with_gamma(
             _ => Gamma::Srgb,
         },
         lights,
+        ..Scene::default()
     }
 }
 
