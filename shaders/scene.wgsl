@@ -14,6 +14,17 @@ fn light_at(i: u32) -> LightData {
     return lights[i];
 }
 
+// The model matrix (HAS_MODEL): an object-space vertex to world space. Per-vertex
+// kernels only; G-buffer texels are already in world space.
+fn model_point(s: SceneParams, p: vec3<f32>) -> vec3<f32> {
+    return s.model_x.xyz * p.x + s.model_y.xyz * p.y + s.model_z.xyz * p.z + s.model_w.xyz;
+}
+
+// The normal by the inverse-transpose of the model's upper 3x3 (precomputed).
+fn model_normal(s: SceneParams, n: vec3<f32>) -> vec3<f32> {
+    return s.normal_x.xyz * n.x + s.normal_y.xyz * n.y + s.normal_z.xyz * n.z;
+}
+
 // The running sum's start: emissive + ambient where the scene has them.
 fn base_sum(s: SceneParams) -> Sum {
     var color = Sum(vec3<f32>(0.0), vec3<f32>(0.0));

@@ -60,4 +60,13 @@ struct SceneParams {
     modes: vec4<u32>,
     // lights packed by kind: x directional, then y point, then z spot
     counts: vec4<u32>,
+    // the model matrix's columns (the identity without one)
+    model_x: vec4<f32>,
+    model_y: vec4<f32>,
+    model_z: vec4<f32>,
+    model_w: vec4<f32>,
+    // the columns of the inverse-transpose of its upper 3x3 (f64 on the CPU)
+    normal_x: vec4<f32>,
+    normal_y: vec4<f32>,
+    normal_z: vec4<f32>,
 }

@@ -16,5 +16,11 @@ fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= arrayLength(&colors)) {
         return;
     }
-    colors[i] = vec4<f32>(shade_point(positions[i].xyz, vertex_normal(i)), 1.0);
+    var p = positions[i].xyz;
+    var n = vertex_normal(i);
+    if (HAS_MODEL) {
+        p = model_point(params, p);
+        n = model_normal(params, n);
+    }
+    colors[i] = vec4<f32>(shade_point(p, n), 1.0);
 }

@@ -434,6 +434,52 @@ pub fn dot(a: V3, b: V3) -> Iv {
     f32_result(abs_widen(exact, gamma(3) * magnitude), 0.0)
 }
 
+/// Σ a_i·b_i (+ c) in f32, any order, fused or not: the exact sum widened by
+/// γ_n Σ|terms| (the `dot` rule, for the model matrix's column sums).
+fn lincomb(pairs: &[(Iv, Iv)], c: Option<Iv>) -> Iv {
+    let mut p: Vec<Iv> = pairs.iter().map(|&(a, b)| exact_mul(a, b)).collect();
+    p.extend(c);
+    if p.iter().any(|x| !x.is_bounded()) {
+        return UNBOUNDED;
+    }
+    let exact = Iv {
+        lo: p.iter().map(|x| x.lo).sum(),
+        hi: p.iter().map(|x| x.hi).sum(),
+    };
+    let magnitude: f64 = p.iter().map(|x| x.mag()).sum();
+    if magnitude > F32_MAX {
+        return UNBOUNDED;
+    }
+    f32_result(abs_widen(exact, gamma(p.len()) * magnitude), 0.0)
+}
+
+/// The model matrix as intervals: its f32 columns, and the normal matrix as the
+/// hull of its f32 and f64 values.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelIv {
+    pub columns: [V3; 4],
+    pub normal: [V3; 3],
+}
+
+impl ModelIv {
+    fn apply(cols: &[V3], v: V3, translation: Option<V3>) -> V3 {
+        V3([0, 1, 2].map(|c| {
+            let pairs: Vec<(Iv, Iv)> = (0..3).map(|j| (cols[j].0[c], v.0[j])).collect();
+            lincomb(&pairs, translation.map(|t| t.0[c]))
+        }))
+    }
+
+    /// `model_point`.
+    pub fn point(&self, p: V3) -> V3 {
+        ModelIv::apply(&self.columns[..3], p, Some(self.columns[3]))
+    }
+
+    /// `model_normal`.
+    pub fn normal(&self, n: V3) -> V3 {
+        ModelIv::apply(&self.normal, n, None)
+    }
+}
+
 /// γ_n = n u / (1 − n u).
 pub fn gamma(n: usize) -> f64 {
     let nu = n as f64 * U;
@@ -861,6 +907,8 @@ pub struct BoundScene {
     /// Any light has a non-trivial attenuation (else the kernels skip it).
     pub attenuation: bool,
     pub specular_on: bool,
+    /// The per-vertex transform, with a model matrix.
+    pub model: Option<ModelIv>,
 }
 
 impl BoundScene {
@@ -884,6 +932,14 @@ impl BoundScene {
                 .collect(),
             attenuation: packed.features.attenuation_model() != ATTENUATION_SKIP,
             specular_on: packed.features.specular,
+            model: packed.exact_normal_matrix.map(|n| ModelIv {
+                columns: [s.model_x, s.model_y, s.model_z, s.model_w].map(xyz),
+                normal: [
+                    V3::hull_of(s.normal_x, n.x_axis),
+                    V3::hull_of(s.normal_y, n.y_axis),
+                    V3::hull_of(s.normal_z, n.z_axis),
+                ],
+            }),
         }
     }
 }
@@ -1022,14 +1078,52 @@ fn shade_point_channels(
     r.0
 }
 
-fn shade_exact_inputs(numerics: Numerics, s: &BoundScene, p: [f32; 3], n_raw: [f32; 3]) -> V3 {
-    let p = V3::exact(p);
-    let n_in = if numerics.f16_vertex_normals() {
+/// The bound of a vertex: as [`shade_point`], after the model matrix (when the
+/// scene has one) moved it and its normal to world space.
+pub fn shade_vertex(
+    numerics: Numerics,
+    s: &BoundScene,
+    p: [f32; 3],
+    n_raw: [f32; 3],
+) -> PointBound {
+    let Some(model) = &s.model else {
+        return shade_point(numerics, s, p, n_raw);
+    };
+    UNDECIDED.with(|u| u.set(false));
+    // A subnormal input may be flushed: both readings, as in shade_point_channels.
+    let flushed = |v: [f32; 3]| v.map(|c| if c.abs() < f32::MIN_POSITIVE { 0.0 } else { c });
+    let once = |p: [f32; 3], n: [f32; 3]| {
+        let n_in = normal_input(numerics, n);
+        shade_inputs(numerics, s, model.point(V3::exact(p)), model.normal(n_in))
+    };
+    let mut r = once(p, n_raw);
+    if flushed(p) != p || flushed(n_raw) != n_raw {
+        let f = once(flushed(p), flushed(n_raw));
+        if r.differs(&f) {
+            UNDECIDED.with(|u| u.set(true));
+        }
+        r = r.hull_with(f);
+    }
+    PointBound {
+        channels: r.0,
+        undecided: UNDECIDED.with(|u| u.get()),
+    }
+}
+
+fn normal_input(numerics: Numerics, n_raw: [f32; 3]) -> V3 {
+    if numerics.f16_vertex_normals() {
         // Stored as f16: the hull of the f32 normal the model uses and its rounding.
         V3(n_raw.map(|c| Iv::hull_of(c.into(), half::f16::from_f32(c).to_f64())))
     } else {
         V3::exact(n_raw)
-    };
+    }
+}
+
+fn shade_exact_inputs(numerics: Numerics, s: &BoundScene, p: [f32; 3], n_raw: [f32; 3]) -> V3 {
+    shade_inputs(numerics, s, V3::exact(p), normal_input(numerics, n_raw))
+}
+
+fn shade_inputs(numerics: Numerics, s: &BoundScene, p: V3, n_in: V3) -> V3 {
     let n = unit(numerics, n_in);
     let v = unit(numerics, s.camera.zip(p, sub));
     let terms: Vec<V3> = s

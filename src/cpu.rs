@@ -684,6 +684,8 @@ pub fn evaluate_packed(
     let variant = variant.into();
     let shade = shade_fn(scene, variant);
     let f16 = variant.numerics.f16_vertex_normals();
+    // The uber kernel transforms by the identity when there is no model, exactly.
+    let model = scene.features.model;
     points
         .positions
         .par_iter()
@@ -692,9 +694,27 @@ pub fn evaluate_packed(
         .map(|(p, n)| {
             // The fast variant's vertex normals are stored as f16, as on the gpu.
             let n = if f16 { f16_rounded(xyz(*n)) } else { xyz(*n) };
-            shade(scene, xyz(*p), n).to_array()
+            let (p, n) = if model {
+                (
+                    model_point(&scene.params, xyz(*p)),
+                    model_normal(&scene.params, n),
+                )
+            } else {
+                (xyz(*p), n)
+            };
+            shade(scene, p, n).to_array()
         })
         .collect()
+}
+
+/// `model_point` in scene.wgsl: c_x·x + c_y·y + c_z·z + c_w, in that order.
+pub fn model_point(s: &SceneParams, p: Vec3) -> Vec3 {
+    xyz(s.model_x) * p.x + xyz(s.model_y) * p.y + xyz(s.model_z) * p.z + xyz(s.model_w)
+}
+
+/// `model_normal` in scene.wgsl.
+pub fn model_normal(s: &SceneParams, n: Vec3) -> Vec3 {
+    xyz(s.normal_x) * n.x + xyz(s.normal_y) * n.y + xyz(s.normal_z) * n.z
 }
 
 /// x with each component rounded to f16 and back.

@@ -497,6 +497,19 @@ fn tile_fn(scene: &PackedScene) -> TileFn {
     }
 }
 
+/// `cpu::model_point` / `cpu::model_normal` per lane: c0·x + c1·y + c2·z (+ c3).
+#[inline(always)]
+fn columns(v: &V, c: [[f32; 4]; 3], translation: Option<[f32; 4]>) -> V {
+    let mut r = V::splat(c[0])
+        .scale(v.x)
+        .add(V::splat(c[1]).scale(v.y))
+        .add(V::splat(c[2]).scale(v.z));
+    if let Some(t) = translation {
+        r = r.add(V::splat(t));
+    }
+    r
+}
+
 /// Evaluates every point with the SIMD path (the specialized kernel's features,
 /// precise numerics), in parallel over batches of points.
 pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
@@ -520,8 +533,15 @@ pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
                 z: f32x8::from(lanes.map(|v| v[2])),
             }
         };
-        let p: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
-        let n: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
+        let mut p: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
+        let mut n: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
+        if scene.features.model {
+            let s = &scene.params;
+            for (p, n) in p.iter_mut().zip(n.iter_mut()) {
+                *p = columns(p, [s.model_x, s.model_y, s.model_z], Some(s.model_w));
+                *n = columns(n, [s.normal_x, s.normal_y, s.normal_z], None);
+            }
+        }
         let mut colors = [V::splat([0.0; 4]); TILE_BATCHES];
         shade(scene, &p[..batches], &n[..batches], &mut colors);
         for (c, dst) in colors.iter().zip(dst.chunks_mut(LANES)) {

@@ -726,6 +726,11 @@ pub fn shade_binned(
 
 /// Bins, builds the lists and shades, on the cpu.
 pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) -> Culled {
+    if scene.model.is_some() {
+        // Bins bound world-space points: move the vertices first (in f64).
+        let (scene, points) = crate::model::to_world(scene, points);
+        return evaluate_culled(&scene, &points, options);
+    }
     let start = Instant::now();
     let bins = bin_points(points);
     run_binned(scene, points, bins, start.elapsed(), options)

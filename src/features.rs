@@ -141,6 +141,8 @@ pub struct Features {
     pub counts: [u32; 3],
     /// At most `UNIFORM_LIGHT_CAPACITY` lights: read them from the uniform array.
     pub uniform_lights: bool,
+    /// The scene has a model matrix (per-vertex kernels transform their inputs).
+    pub model: bool,
 }
 
 impl Features {
@@ -172,6 +174,7 @@ impl Features {
             base: params.base[..3].iter().any(|&c| c != 0.0),
             counts: [params.counts[0], params.counts[1], params.counts[2]],
             uniform_lights: scene.lights.len() <= UNIFORM_LIGHT_CAPACITY,
+            model: scene.model.is_some(),
         };
         let mut note = |a: &Attenuation| match *a {
             Attenuation::Polynomial {
@@ -254,6 +257,7 @@ impl Features {
             ),
             ("GAMMA_MODE", f64::from(self.gamma)),
             ("UNIFORM_LIGHTS", b(self.uniform_lights)),
+            ("HAS_MODEL", b(self.model)),
             ("N_DIRECTIONAL", f64::from(self.counts[0])),
             ("N_POINT", f64::from(self.counts[1])),
             ("N_SPOT", f64::from(self.counts[2])),
@@ -309,6 +313,9 @@ impl Features {
         s.push_str(&format!(" lights:{d}/{p}/{sp}"));
         if self.uniform_lights {
             s.push_str(" uniform");
+        }
+        if self.model {
+            s.push_str(" model");
         }
         s
     }

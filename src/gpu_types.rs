@@ -90,10 +90,21 @@ pub struct SceneParams {
     pub modes: [u32; 4],
     /// Lights are packed by kind: x directional, then y point, then z spot. w: unused.
     pub counts: [u32; 4],
+    /// The model matrix's columns (xyz; w unused, the last row is 0 0 0 1):
+    /// world = model_x·x + model_y·y + model_z·z + model_w. The identity without one.
+    pub model_x: [f32; 4],
+    pub model_y: [f32; 4],
+    pub model_z: [f32; 4],
+    pub model_w: [f32; 4],
+    /// The columns of the inverse-transpose of the model's upper 3×3, computed once
+    /// in f64 on the CPU: world normal = normal_x·nx + normal_y·ny + normal_z·nz.
+    pub normal_x: [f32; 4],
+    pub normal_y: [f32; 4],
+    pub normal_z: [f32; 4],
 }
 
 const _: () = assert!(std::mem::size_of::<LightData>() == 96);
-const _: () = assert!(std::mem::size_of::<SceneParams>() == 112);
+const _: () = assert!(std::mem::size_of::<SceneParams>() == 224);
 const _: () = assert!(std::mem::align_of::<LightData>() == 4);
 
 /// Culling's constants (`cull_lists.wgsl` `CullParams`).

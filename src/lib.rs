@@ -41,6 +41,7 @@ pub mod gpu;
 pub mod gpu_types;
 pub mod image;
 pub mod job;
+pub mod mesh;
 pub mod model;
 pub mod output;
 pub mod plot;

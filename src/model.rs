@@ -2,10 +2,11 @@
 //! cone edges (shared by every evaluator, so all agree on which cones are hard) and
 //! the packed per-light constants the f32 paths consume.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 use crate::features::Features;
 use crate::gpu_types::*;
+use crate::points::Points;
 use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone, SpotProfile};
 
 /// A spot cone's edges as cosines, and the profile the evaluators use.
@@ -238,6 +239,47 @@ pub struct PackedScene {
     pub exact_lights: Vec<ExactLight>,
     /// `params.base` before rounding.
     pub exact_base: DVec3,
+    /// The normal matrix before rounding (with a model matrix).
+    pub exact_normal_matrix: Option<DMat3>,
+}
+
+/// The upper 3×3 of a column-major 4×4 in f64.
+pub fn upper3(m: &[f32; 16]) -> DMat3 {
+    let c = |i: usize| DVec3::new(m[i].into(), m[i + 1].into(), m[i + 2].into());
+    DMat3::from_cols(c(0), c(4), c(8))
+}
+
+/// The inverse-transpose of the model's upper 3×3, in f64 from its f32 entries
+/// (the scene rejects a singular one).
+pub fn normal_matrix(m: &[f32; 16]) -> DMat3 {
+    upper3(m).inverse().transpose()
+}
+
+/// The scene without its model matrix and the points moved to world space by it
+/// (in f64, rounded to f32): for culling, whose bins bound world-space points.
+pub fn to_world(scene: &Scene, points: &Points) -> (Scene, Points) {
+    let Some(m) = scene.model else {
+        return (scene.clone(), points.clone());
+    };
+    let nm = normal_matrix(&m);
+    let mut out = Points::with_capacity(points.len());
+    for (p, n) in points.positions.iter().zip(&points.normals) {
+        let d = |v: &[f32; 4]| DVec3::new(v[0].into(), v[1].into(), v[2].into());
+        let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        out.push(f(model_point(&m, d(p))), f(nm * d(n)));
+    }
+    (
+        Scene {
+            model: None,
+            ..scene.clone()
+        },
+        out,
+    )
+}
+
+/// A point by the model matrix, in f64.
+pub fn model_point(m: &[f32; 16], p: DVec3) -> DVec3 {
+    upper3(m) * p + DVec3::new(m[12].into(), m[13].into(), m[14].into())
 }
 
 impl PackedScene {
@@ -266,7 +308,25 @@ impl PackedScene {
                 0,
             ],
             counts: [0; 4],
+            model_x: [1.0, 0.0, 0.0, 0.0],
+            model_y: [0.0, 1.0, 0.0, 0.0],
+            model_z: [0.0, 0.0, 1.0, 0.0],
+            model_w: [0.0, 0.0, 0.0, 1.0],
+            normal_x: [1.0, 0.0, 0.0, 0.0],
+            normal_y: [0.0, 1.0, 0.0, 0.0],
+            normal_z: [0.0, 0.0, 1.0, 0.0],
         };
+        let exact_normal_matrix = scene.model.map(|m| {
+            let n = normal_matrix(&m);
+            params.model_x = [m[0], m[1], m[2], 0.0];
+            params.model_y = [m[4], m[5], m[6], 0.0];
+            params.model_z = [m[8], m[9], m[10], 0.0];
+            params.model_w = [m[12], m[13], m[14], 1.0];
+            params.normal_x = vec4(n.x_axis, 0.0);
+            params.normal_y = vec4(n.y_axis, 0.0);
+            params.normal_z = vec4(n.z_axis, 0.0);
+            n
+        });
         let mut exact_lights: Vec<ExactLight> = scene.lights.iter().map(ExactLight::new).collect();
         // Packed by kind (stable): the specialized kernels loop over each kind's
         // range, and the uber kernel walks the same order, so both sum alike.
@@ -283,6 +343,7 @@ impl PackedScene {
             lights,
             exact_lights,
             exact_base: base,
+            exact_normal_matrix,
         }
     }
 }

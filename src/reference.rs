@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use crate::gbuffer::GBuffer;
 use crate::gpu_types::{CONE_LINEAR, CONE_SMOOTH, CONE_SQUARED};
-use crate::model::spot_edges;
+use crate::model::{model_point, normal_matrix, spot_edges};
 use crate::points::Points;
 use crate::scene::{Attenuation, Gamma, Light, LightSource, Scene, SpecularModel, SpotCone};
 
@@ -197,9 +197,19 @@ fn xyz(v: [f32; 4]) -> DVec3 {
     DVec3::new(v[0].into(), v[1].into(), v[2].into())
 }
 
-/// The reference color of point `i`.
+/// A vertex and its normal in world space: by the scene's model matrix M and the
+/// inverse-transpose of its upper 3×3, in f64.
+pub fn world_vertex(scene: &Scene, p: DVec3, n: DVec3) -> (DVec3, DVec3) {
+    match &scene.model {
+        Some(m) => (model_point(m, p), normal_matrix(m) * n),
+        None => (p, n),
+    }
+}
+
+/// The reference color of vertex `i` (transformed by the model matrix).
 pub fn shade_index(scene: &Scene, points: &Points, i: usize) -> [f64; 3] {
-    shade_point(scene, xyz(points.positions[i]), xyz(points.normals[i])).to_array()
+    let (p, n) = world_vertex(scene, xyz(points.positions[i]), xyz(points.normals[i]));
+    shade_point(scene, p, n).to_array()
 }
 
 /// Evaluates every point (in parallel over points; each point is scalar f64).

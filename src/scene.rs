@@ -418,6 +418,21 @@ impl Scene {
         parse_scene(&value, preset).map_err(|e| Error::input(file, e.path, e.message))
     }
 
+    /// A scene file's JSON, before validation (to merge imported lights into it).
+    pub fn json_of_file(path: &Path) -> Result<Value> {
+        let label = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| Error::input(&label, "", format!("not valid UTF-8 ({e})")))?;
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+        serde_json::from_str(text).map_err(|e| json_syntax_error(&label, &e))
+    }
+
+    /// Validates scene JSON already parsed; `file` names it in errors.
+    pub fn from_value(value: &Value, file: &str, preset: Option<Preset>) -> Result<Scene> {
+        parse_scene(value, preset).map_err(|e| Error::input(file, e.path, e.message))
+    }
+
     /// As [`Scene::from_file`], with `preset` in place of the file's.
     pub fn from_file_with_preset(path: &Path, preset: Option<Preset>) -> Result<Scene> {
         let label = path.display().to_string();

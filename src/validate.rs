@@ -318,7 +318,7 @@ pub fn case_bounds(scene: &Scene, points: &Points, numerics: Numerics) -> Vec<Po
         .map(|i| {
             let p = &points.positions[i];
             let n = &points.normals[i];
-            bounds::shade_point(numerics, &bs, [p[0], p[1], p[2]], [n[0], n[1], n[2]])
+            bounds::shade_vertex(numerics, &bs, [p[0], p[1], p[2]], [n[0], n[1], n[2]])
         })
         .collect()
 }

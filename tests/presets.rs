@@ -8,7 +8,6 @@ use common::{gpu, near_hard_cone_edge, rng, within_tolerance};
 use glam::DVec3;
 use lightbench::features::{Kernel, Numerics, Variant};
 use lightbench::model::PackedScene;
-use lightbench::preset::Preset;
 use lightbench::scene::{LightSource, Scene};
 use lightbench::{cpu, cpu_simd, reference, Points};
 use rand::Rng;

@@ -129,7 +129,14 @@ fn struct_layouts_match_naga() {
             specular,
             gamma,
             modes,
-            counts
+            counts,
+            model_x,
+            model_y,
+            model_z,
+            model_w,
+            normal_x,
+            normal_y,
+            normal_z
         })
     );
     let cull = validate("cull_lists", shaders::CULL_LISTS);

@@ -164,6 +164,12 @@ impl Gpu {
                 "culled gpu shading needs the points binned by cull::bin_points".to_string(),
             ));
         }
+        if scene.model.is_some() {
+            // Bins bound world-space points: move the vertices first.
+            return Err(Error::Gpu(
+                "culled gpu shading needs world-space points: apply the model matrix with model::to_world first".to_string(),
+            ));
+        }
         let gather = |arr: &[[f32; 4]]| -> Vec<[f32; 4]> {
             bins.order.iter().map(|&i| arr[i as usize]).collect()
         };
