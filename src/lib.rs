@@ -31,6 +31,7 @@ pub mod bench;
 pub mod bounds;
 pub mod builtin;
 pub mod city;
+pub mod compare;
 pub mod cpu;
 pub mod cpu_simd;
 pub mod cull;

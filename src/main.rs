@@ -13,8 +13,10 @@ use lightbench::gbuffer::{check_size, GBuffer};
 use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
 use lightbench::image::{write_png, ErrorMap};
 use lightbench::job::{run_main_job, MainJobOptions};
+use lightbench::mesh::{self, Mesh};
 use lightbench::model::PackedScene;
 use lightbench::output::{check_writable, write_atomically, write_colors_csv, CsvFloat};
+use lightbench::preset::Preset;
 use lightbench::rebase::{load_rebased, Origin};
 use lightbench::render::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
 use lightbench::validate::ValidateOptions;
@@ -73,6 +75,135 @@ enum Command {
     /// Write a generated many-light scene (street lamps over a ground mesh) and its
     /// points, for eval, bench and sweep.
     City(CityArgs),
+    /// How far the presets' light models differ on one scene: max and mean
+    /// difference per pair (f64 reference), and with --render an image per preset.
+    Compare(CompareArgs),
+}
+
+/// Real inputs: a mesh's vertices as the points, and the system whose models apply.
+#[derive(Args)]
+struct MeshArgs {
+    /// An OBJ mesh: its vertices are the points (positions and normals; vertices
+    /// without normals get area-weighted ones from the faces).
+    #[arg(long, conflicts_with = "gltf")]
+    mesh: Option<PathBuf>,
+    /// A glTF 2.0 file (.gltf or .glb): its meshes (node transforms applied) are
+    /// the points, its KHR_lights_punctual lights join the scene's, its first
+    /// camera replaces the scene's, and the gltf preset applies unless the scene
+    /// or --preset names another. --scene is optional with it.
+    #[arg(long)]
+    gltf: Option<PathBuf>,
+    /// Evaluate with this system's light models in place of the scene's `preset`
+    /// (lecture, opengl, learnopengl, gltf, filament, bevy, threejs).
+    #[arg(long, value_parser = preset_arg)]
+    preset: Option<Preset>,
+}
+
+fn preset_arg(s: &str) -> Result<Preset, String> {
+    Preset::parse(s).ok_or_else(|| format!("unknown preset {s:?} (expected {})", Preset::names()))
+}
+
+impl MeshArgs {
+    fn given(&self) -> bool {
+        self.mesh.is_some() || self.gltf.is_some()
+    }
+}
+
+fn no_scene() -> Error {
+    Error::Input(lightbench::InputError {
+        file: "command line".into(),
+        location: "--scene".into(),
+        message: "a scene file is required (optional only with --gltf, whose lights it brings)"
+            .into(),
+    })
+}
+
+/// The scene (read with `--preset` when given) and, with --mesh or --gltf, the
+/// mesh whose vertices are the points.
+fn load_scene_mesh(scene: Option<&Path>, m: &MeshArgs) -> anyhow::Result<(Scene, Option<Mesh>)> {
+    if let Some(path) = &m.gltf {
+        let import = mesh::load_gltf(path)?;
+        let scene = mesh::scene_with_gltf(scene, &import, path, m.preset)?;
+        if import.mesh.points.is_empty() {
+            return Err(Error::Input(lightbench::InputError {
+                file: path.display().to_string(),
+                location: String::new(),
+                message: "the file has lights but no mesh vertices to light".into(),
+            })
+            .into());
+        }
+        return Ok((scene, Some(import.mesh)));
+    }
+    let scene = Scene::from_file_with_preset(scene.ok_or_else(no_scene)?, m.preset)?;
+    let mesh = match &m.mesh {
+        Some(path) => Some(Mesh::from_obj(path)?),
+        None => None,
+    };
+    Ok((scene, mesh))
+}
+
+/// 8-bit displayed colors of per-vertex results, for a lit mesh.
+fn displayed_8bit(colors: &[[f64; 3]]) -> Vec<[u8; 3]> {
+    colors
+        .iter()
+        .map(|c| c.map(lightbench::image::quantize))
+        .collect()
+}
+
+/// Writes a lit mesh as PLY or glTF by the file's extension.
+fn write_lit_mesh(path: &Path, mesh: &Mesh, colors: &[[u8; 3]]) -> anyhow::Result<()> {
+    match lit_mesh_format(path)? {
+        LitMesh::Ply => mesh::write_ply(path, mesh, colors)?,
+        LitMesh::Gltf => mesh::write_gltf(path, mesh, colors)?,
+    }
+    println!(
+        "wrote {} ({} lit vertices)",
+        path.display(),
+        mesh.points.len()
+    );
+    Ok(())
+}
+
+enum LitMesh {
+    Ply,
+    Gltf,
+}
+
+fn lit_mesh_format(path: &Path) -> anyhow::Result<LitMesh> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("ply") => Ok(LitMesh::Ply),
+        Some(e) if e.eq_ignore_ascii_case("gltf") => Ok(LitMesh::Gltf),
+        _ => Err(Error::Input(lightbench::InputError {
+            file: path.display().to_string(),
+            location: String::new(),
+            message: "a lit mesh is written as .ply or .gltf".into(),
+        })
+        .into()),
+    }
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// Scene file (JSON); re-read under each preset (optional with --gltf).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Presets to compare, comma-separated [default: all seven].
+    #[arg(long, value_delimiter = ',', value_parser = preset_arg)]
+    presets: Vec<Preset>,
+    /// Points CSV [default: the texels of the built-in view, 320x180, or the mesh].
+    #[arg(long, conflicts_with_all = ["mesh", "gltf"])]
+    points: Option<PathBuf>,
+    #[arg(long, conflicts_with = "gltf")]
+    mesh: Option<PathBuf>,
+    #[arg(long)]
+    gltf: Option<PathBuf>,
+    /// Folder for an image per preset (the built-in view, 640x360, PNG) and, with
+    /// a mesh, the lit mesh per preset (PLY).
+    #[arg(long)]
+    render: Option<PathBuf>,
+    /// Also write the comparison as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -159,9 +290,12 @@ struct BenchArgs {
     /// Scene file (JSON) [default: the built-in scene].
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// A vertex count (points of the procedural torus) or a points CSV file.
-    #[arg(long, default_value = "1048576")]
-    points: String,
+    /// A vertex count (points of the procedural torus) or a points CSV file
+    /// [default: 1048576].
+    #[arg(long, conflicts_with_all = ["mesh", "gltf"])]
+    points: Option<String>,
+    #[command(flatten)]
+    inputs: MeshArgs,
     /// [default: gpu when an adapter exists, else cpu]
     #[arg(long, value_enum)]
     backend: Option<BenchBackendArg>,
@@ -186,6 +320,9 @@ struct ValidateArgs {
     /// Random points sampled for --scene.
     #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 22)))]
     samples: u64,
+    /// With --mesh or --gltf, the scene is also validated at the mesh's vertices.
+    #[command(flatten)]
+    inputs: MeshArgs,
     /// Skip the built-in suite (only with --scene).
     #[arg(long, requires = "scene")]
     no_suite: bool,
@@ -251,10 +388,16 @@ impl NumericsArg {
 struct EvalArgs {
     /// Scene file (JSON).
     #[arg(long)]
-    scene: PathBuf,
-    /// Points file: CSV with header x,y,z,nx,ny,nz.
+    scene: Option<PathBuf>,
+    /// Points file: CSV with header x,y,z,nx,ny,nz (or --mesh / --gltf).
+    #[arg(long, conflicts_with_all = ["mesh", "gltf"])]
+    points: Option<PathBuf>,
+    #[command(flatten)]
+    inputs: MeshArgs,
+    /// With --mesh or --gltf: also write the lit mesh (.ply or .gltf, vertex colors
+    /// as displayed) for a viewer.
     #[arg(long)]
-    points: PathBuf,
+    lit_mesh: Option<PathBuf>,
     /// Evaluator [default: gpu when an adapter exists, else cpu].
     #[arg(long, value_enum)]
     backend: Option<Backend>,
@@ -303,14 +446,19 @@ struct TexelArgs {
 struct RenderArgs {
     /// Scene file (JSON); its camera, look_at and fov_deg frame the view.
     #[arg(long)]
-    scene: PathBuf,
+    scene: Option<PathBuf>,
+    /// With --mesh or --gltf the mesh is lit per vertex and written as --out
+    /// (.ply or .gltf with vertex colors) instead of the built-in view's PNG.
+    #[command(flatten)]
+    inputs: MeshArgs,
     #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..))]
     width: u32,
     #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..))]
     height: u32,
-    /// Output PNG (8-bit, encoded with the scene's gamma, or sRGB for a linear scene).
-    #[arg(long, default_value = "render.png")]
-    out: PathBuf,
+    /// Output PNG (8-bit, encoded with the scene's gamma, or sRGB for a linear
+    /// scene); with a mesh, .ply or .gltf [default: render.png, or lit.ply with a mesh].
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Evaluator [default: gpu when an adapter exists, else cpu].
     #[arg(long, value_enum)]
     backend: Option<Backend>,
@@ -443,17 +591,68 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         RebaseArg::Camera => Some(Origin::Camera),
         RebaseArg::Centroid => Some(Origin::Centroid),
     };
-    let (scene, points) = match origin {
-        None => (
-            Scene::from_file(&args.scene)?,
-            Points::from_csv_file(&args.points)?,
-        ),
-        Some(origin) => {
-            let (scene, points, o) = load_rebased(&args.scene, &args.points, origin)?;
-            eprintln!("lightbench: positions rebased to the origin {o:?}");
-            (scene, points)
-        }
+    let missing_points = || {
+        Error::Input(lightbench::InputError {
+            file: "command line".into(),
+            location: "--points".into(),
+            message: "give --points, --mesh or --gltf".into(),
+        })
     };
+    if args.lit_mesh.is_some() && !args.inputs.given() {
+        return Err(Error::Input(lightbench::InputError {
+            file: "command line".into(),
+            location: "--lit-mesh".into(),
+            message: "needs --mesh or --gltf".into(),
+        })
+        .into());
+    }
+    if let Some(path) = &args.lit_mesh {
+        lit_mesh_format(path)?;
+        check_writable(path)?;
+    }
+    let (scene, points, mesh) =
+        match (origin, args.inputs.given()) {
+            (Some(_), true) => return Err(Error::Input(lightbench::InputError {
+                file: "command line".into(),
+                location: "--rebase".into(),
+                message:
+                    "takes a points CSV (a mesh far from the origin: use the scene's model matrix)"
+                        .into(),
+            })
+            .into()),
+            (None, true) => {
+                let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+                let mesh = mesh.expect("a mesh with --mesh or --gltf");
+                (scene, mesh.points.clone(), Some(mesh))
+            }
+            (None, false) => (
+                Scene::from_file_with_preset(
+                    args.scene.as_deref().ok_or_else(no_scene)?,
+                    args.inputs.preset,
+                )?,
+                Points::from_csv_file(args.points.as_deref().ok_or_else(missing_points)?)?,
+                None,
+            ),
+            (Some(origin), false) => {
+                let scene_path = args.scene.as_deref().ok_or_else(no_scene)?;
+                let points_path = args.points.as_deref().ok_or_else(missing_points)?;
+                let (scene, points, o) = load_rebased(scene_path, points_path, origin)?;
+                eprintln!("lightbench: positions rebased to the origin {o:?}");
+                (scene, points, None)
+            }
+        };
+    let gpu = gpu_for(args.backend)?;
+    let ev = evaluator(args.backend, gpu.as_ref());
+    if let (Some(path), Some(mesh)) = (&args.lit_mesh, &mesh) {
+        // What a viewer shows: the scene's transfer, or sRGB for a linear scene.
+        let (shown, _) = image_scene(&scene);
+        let colors = vertex_colors(ev, &shown, &points, args.texel.variant())?;
+        let world = Mesh {
+            points: lightbench::model::to_world(&scene, &mesh.points).1,
+            triangles: mesh.triangles.clone(),
+        };
+        write_lit_mesh(path, &world, &displayed_8bit(&colors))?;
+    }
     if let Some(epsilon) = args.cull_epsilon {
         let supported = args.domain == Domain::Vertex
             && matches!(args.backend, Some(Backend::Cpu))
@@ -479,8 +678,6 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         );
         return emit(&args.out, &culled.colors);
     }
-    let gpu = gpu_for(args.backend)?;
-    let ev = evaluator(args.backend, gpu.as_ref());
     let colors = match (args.domain, ev) {
         (Domain::Vertex, Evaluator::Reference) => Colors::F64(reference::evaluate(&scene, &points)),
         (Domain::Vertex, Evaluator::Cpu) => Colors::F32(cpu::evaluate_packed(
@@ -504,14 +701,74 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
     }
 }
 
+/// `render --mesh/--gltf`: the mesh lit per vertex, written with its colors.
+fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("lit.ply"));
+    lit_mesh_format(&out)?;
+    check_writable(&out)?;
+    if args.error_map.is_some() {
+        return Err(Error::Input(lightbench::InputError {
+            file: "command line".into(),
+            location: "--error-map".into(),
+            message: "maps the built-in view's texels; not with a mesh".into(),
+        })
+        .into());
+    }
+    let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+    let mesh = mesh.expect("a mesh with --mesh or --gltf");
+    let gpu = gpu_for(args.backend)?;
+    let ev = evaluator(args.backend, gpu.as_ref());
+    let (shown, encoding) = image_scene(&scene);
+    let colors = vertex_colors(ev, &shown, &mesh.points, args.texel.variant())?;
+    println!(
+        "render: {} vertices per vertex, backend {}, {encoding:?}-encoded colors",
+        mesh.points.len(),
+        ev.name()
+    );
+    let world = Mesh {
+        points: lightbench::model::to_world(&scene, &mesh.points).1,
+        triangles: mesh.triangles.clone(),
+    };
+    write_lit_mesh(&out, &world, &displayed_8bit(&colors))
+}
+
+/// Per-vertex colors by one evaluator, widened to f64.
+fn vertex_colors(
+    ev: Evaluator,
+    scene: &Scene,
+    points: &Points,
+    variant: Variant,
+) -> anyhow::Result<Vec<[f64; 3]>> {
+    let widen = |c: Vec<[f32; 3]>| c.into_iter().map(|x| x.map(f64::from)).collect();
+    Ok(match ev {
+        Evaluator::Reference => reference::evaluate(scene, points),
+        Evaluator::Cpu => widen(cpu::evaluate_packed(
+            &PackedScene::new(scene),
+            points,
+            variant,
+        )),
+        Evaluator::Gpu(gpu) => widen(gpu.evaluate_with(scene, points, variant)?),
+    })
+}
+
 fn render(args: &RenderArgs) -> anyhow::Result<()> {
-    check_writable(&args.out)?;
+    if args.inputs.given() {
+        return render_mesh(args);
+    }
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("render.png"));
+    check_writable(&out)?;
     if let Some(map) = &args.error_map {
         check_writable(map)?;
     }
     check_size(args.width, args.height, "command line")?;
     let options = args.texel.options();
-    let scene = Scene::from_file(&args.scene)?;
+    let scene = Scene::from_file_with_preset(
+        args.scene.as_deref().ok_or_else(no_scene)?,
+        args.inputs.preset,
+    )?;
     let gpu = gpu_for(args.backend)?;
     let ev = evaluator(args.backend, gpu.as_ref());
     let (scene, encoding) = image_scene(&scene);
@@ -529,11 +786,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<()> {
         ev.name()
     );
     let rgb = shade_texels_8bit(ev, &scene, &gbuffer, &options)?;
-    write_png(&args.out, args.width, args.height, &rgb, encoding)?;
-    println!(
-        "wrote {} ({encoding:?}-encoded 8-bit RGB)",
-        args.out.display()
-    );
+    write_png(&out, args.width, args.height, &rgb, encoding)?;
+    println!("wrote {} ({encoding:?}-encoded 8-bit RGB)", out.display());
     if let Some(path) = &args.error_map {
         write_error_map(path, ev, &scene, &gbuffer, &options)?;
     }
@@ -579,9 +833,17 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     if let Some(json) = &args.json {
         check_writable(json)?;
     }
-    let user = match &args.scene {
-        Some(path) => Some(Scene::from_file(path)?),
-        None => None,
+    let (user, user_mesh) = if args.inputs.given() {
+        let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+        (Some(scene), mesh)
+    } else {
+        match &args.scene {
+            Some(path) => (
+                Some(Scene::from_file_with_preset(path, args.inputs.preset)?),
+                None,
+            ),
+            None => (None, None),
+        }
     };
     let want = |b: ValidateBackend| args.backend.is_empty() || args.backend.contains(&b);
     let gpu = if !want(ValidateBackend::Gpu) {
@@ -616,6 +878,15 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
             scene,
             args.samples as usize,
         ));
+        if let Some(mesh) = user_mesh {
+            cases.push(lightbench::suite::Case {
+                name: "mesh",
+                what: "the user's scene at the mesh's vertices",
+                scene: scene.clone(),
+                points: mesh.points,
+                exact: None,
+            });
+        }
     }
     if let Some(g) = &gpu {
         println!("validate: gpu {}", describe_adapter(g.adapter_info()));
@@ -636,6 +907,111 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
             total: report.results.len(),
         }
         .into());
+    }
+    Ok(())
+}
+
+fn compare(args: &CompareArgs) -> anyhow::Result<()> {
+    use lightbench::compare;
+    if let Some(json) = &args.json {
+        check_writable(json)?;
+    }
+    if let Some(dir) = &args.render {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Error::Input(lightbench::InputError {
+                file: dir.display().to_string(),
+                location: "--render".into(),
+                message: "exists and is not a folder".into(),
+            })
+            .into());
+        }
+    }
+    let presets = if args.presets.is_empty() {
+        Preset::ALL.to_vec()
+    } else {
+        args.presets.clone()
+    };
+    let inputs = MeshArgs {
+        mesh: args.mesh.clone(),
+        gltf: args.gltf.clone(),
+        preset: None,
+    };
+    let import = match &args.gltf {
+        Some(path) => Some(mesh::load_gltf(path)?),
+        None => None,
+    };
+    let scene_for = |preset: Preset| -> lightbench::Result<Scene> {
+        match (&import, &args.gltf) {
+            (Some(import), Some(path)) => {
+                mesh::scene_with_gltf(args.scene.as_deref(), import, path, Some(preset))
+            }
+            _ => Scene::from_file_with_preset(
+                args.scene.as_deref().ok_or_else(no_scene)?,
+                Some(preset),
+            ),
+        }
+    };
+    // Fail on a bad scene before anything else.
+    let first = scene_for(presets[0])?;
+    let mesh = match (&import, &args.mesh) {
+        (Some(i), _) => Some(i.mesh.clone()),
+        (None, Some(_)) => load_scene_mesh(args.scene.as_deref(), &inputs)?.1,
+        _ => None,
+    };
+    let points = match (&mesh, &args.points) {
+        (Some(m), _) => m.points.clone(),
+        (None, Some(p)) => Points::from_csv_file(p)?,
+        (None, None) => {
+            let (view, _) = image_scene(&first);
+            let g = GBuffer::procedural(&view, 320, 180);
+            lightbench::cull::gbuffer_points(&g).0
+        }
+    };
+    if points.is_empty() {
+        return Err(Error::Input(lightbench::InputError {
+            file: "command line".into(),
+            location: "--points".into(),
+            message: "no points to compare".into(),
+        })
+        .into());
+    }
+    let colors = compare::evaluate_presets(&presets, &points, scene_for)?;
+    let report = compare::compare(&colors);
+    print!("{report}");
+    if let Some(dir) = &args.render {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            file: dir.display().to_string(),
+            source,
+        })?;
+        let (w, h) = (640, 360);
+        for c in &colors {
+            let (view, encoding) = image_scene(&c.scene);
+            let g = GBuffer::procedural(&view, w, h);
+            let rgb = shade_texels_8bit(Evaluator::Reference, &view, &g, &TexelOptions::default())?;
+            let png = dir.join(format!("{}.png", c.preset.name()));
+            write_png(&png, w, h, &rgb, encoding)?;
+            println!("wrote {}", png.display());
+            if let Some(m) = &mesh {
+                let shown =
+                    vertex_colors(Evaluator::Reference, &view, &m.points, Variant::default())?;
+                let world = Mesh {
+                    points: lightbench::model::to_world(&c.scene, &m.points).1,
+                    triangles: m.triangles.clone(),
+                };
+                write_lit_mesh(
+                    &dir.join(format!("{}.ply", c.preset.name())),
+                    &world,
+                    &displayed_8bit(&shown),
+                )?;
+            }
+        }
+    }
+    if let Some(json) = &args.json {
+        write_atomically(json, |w| {
+            serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
+            w.write_all(b"\n")
+        })?;
+        println!("wrote {}", json.display());
     }
     Ok(())
 }
@@ -742,11 +1118,25 @@ fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     if let Some(json) = &args.json {
         check_writable(json)?;
     }
-    let (scene, label) = match &args.scene {
-        Some(path) => (Scene::from_file(path)?, path.display().to_string()),
-        None => (lightbench::builtin::default_scene(), "built-in".to_string()),
+    let (scene, label, points) = if args.inputs.given() {
+        let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+        let source = args.inputs.mesh.as_ref().or(args.inputs.gltf.as_ref());
+        let label = format!("{}", source.expect("a mesh").display());
+        (scene, label, mesh.expect("a mesh").points)
+    } else {
+        let (scene, label) = match &args.scene {
+            Some(path) => (
+                Scene::from_file_with_preset(path, args.inputs.preset)?,
+                path.display().to_string(),
+            ),
+            None => (lightbench::builtin::default_scene(), "built-in".to_string()),
+        };
+        (
+            scene,
+            label,
+            points_arg(args.points.as_deref().unwrap_or("1048576"))?,
+        )
     };
-    let points = points_arg(&args.points)?;
     let gpu = match args.backend {
         Some(BenchBackendArg::Gpu) => Some(Gpu::new()?),
         Some(_) => None,
@@ -820,6 +1210,7 @@ fn main() -> ExitCode {
         Some(Command::Bench(args)) => bench(args),
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::City(args)) => city(args),
+        Some(Command::Compare(args)) => compare(args),
         None => main_job(&cli.main),
     };
     match result {

@@ -1085,3 +1085,228 @@ fn city_writes_a_scene_and_points_that_read_back() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!other.exists());
 }
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+#[test]
+fn compare_reports_every_pair_and_renders_each_preset() {
+    let f = Files::new();
+    let json = f.path("cmp.json");
+    let dir = f.path("images");
+    let o = lightbench(&[
+        "compare",
+        "--scene",
+        s(&repo("scenes/engines.json")),
+        "--presets",
+        "lecture,gltf,filament,opengl",
+        "--json",
+        s(&json),
+        "--render",
+        s(&dir),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let pairs = report["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 6, "4 presets, 6 pairs");
+    for p in pairs {
+        let (max, mean) = (
+            p["displayed_max"].as_f64().unwrap(),
+            p["displayed_mean"].as_f64().unwrap(),
+        );
+        assert!(mean <= max && max <= 1.0, "{p}");
+        assert!(out.contains(&format!(
+            "{:<12} {:<12}",
+            p["a"].as_str().unwrap(),
+            p["b"].as_str().unwrap()
+        )));
+    }
+    // glTF (1/d² with the range window) and Filament (the same window squared,
+    // 1/max(d², 1e-4)) differ in linear light only through the window's power, so
+    // far less than the lecture's polynomial does from either.
+    let linear = |a: &str, b: &str| {
+        pairs.iter().find(|p| p["a"] == a && p["b"] == b).unwrap()["linear_max"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(linear("gltf", "filament") < linear("lecture", "gltf"));
+    for name in ["lecture", "gltf", "filament", "opengl"] {
+        let png = dir.join(format!("{name}.png"));
+        assert!(std::fs::metadata(&png).unwrap().len() > 1000, "{name}.png");
+    }
+    // A preset that does not exist, and a scene the opengl preset cannot read.
+    let o = lightbench(&[
+        "compare",
+        "--scene",
+        s(&repo("scenes/engines.json")),
+        "--presets",
+        "unreal",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("unknown preset \"unreal\""),
+        "{}",
+        stderr(&o)
+    );
+    let wide = f.write(
+        "wide.json",
+        r#"{"lights":[{"kind":"spot","position":[0,0,1],"direction":[0,0,-1],"outer_deg":120}]}"#,
+    );
+    let o = lightbench(&[
+        "compare",
+        "--scene",
+        s(&wide),
+        "--presets",
+        "lecture,opengl",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("lights[0].outer_deg: the opengl preset allows [0, 90] or 180"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_mesh_is_evaluated_and_written_back_lit() {
+    let f = Files::new();
+    let csv = f.path("bunny.csv");
+    let ply = f.path("bunny.ply");
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&repo("scenes/default.json")),
+        "--mesh",
+        s(&repo("data/bunny.obj")),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&csv),
+        "--lit-mesh",
+        s(&ply),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 1 + 13_934);
+    let head = std::fs::read(&ply).unwrap();
+    assert!(head.starts_with(b"ply\nformat binary_little_endian 1.0\n"));
+    // The same mesh as glTF through render, then read back as a glTF input whose
+    // scene (no preset of its own) is evaluated with the gltf preset.
+    let gltf = f.path("lit.gltf");
+    let o = lightbench(&[
+        "render",
+        "--scene",
+        s(&repo("scenes/default.json")),
+        "--mesh",
+        s(&repo("data/bunny.obj")),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&gltf),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let from_gltf = f.path("from_gltf.csv");
+    let o = lightbench(&[
+        "eval",
+        "--scene",
+        s(&repo("scenes/engines.json")),
+        "--gltf",
+        s(&gltf),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&from_gltf),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(&from_gltf).unwrap().lines().count(),
+        1 + 13_934
+    );
+    // Bad combinations: exit 2, one line, nothing written.
+    let nothing = f.path("nothing.ply");
+    for (args, needle) in [
+        (
+            vec![
+                "eval",
+                "--scene",
+                s(&repo("scenes/default.json")),
+                "--points",
+                "p.csv",
+                "--lit-mesh",
+                s(&nothing),
+            ],
+            "--lit-mesh: needs --mesh or --gltf",
+        ),
+        (
+            vec![
+                "eval",
+                "--scene",
+                s(&repo("scenes/default.json")),
+                "--mesh",
+                s(&repo("data/bunny.obj")),
+                "--lit-mesh",
+                "x.obj",
+            ],
+            "a lit mesh is written as .ply or .gltf",
+        ),
+        (
+            vec!["eval", "--mesh", s(&repo("data/bunny.obj"))],
+            "--scene: a scene file is required",
+        ),
+        (
+            vec![
+                "eval",
+                "--scene",
+                s(&repo("scenes/default.json")),
+                "--mesh",
+                s(&repo("scenes/default.json")),
+            ],
+            // tobj reads unknown lines as nothing: a JSON file is an OBJ without faces.
+            "the file has no vertices that a face uses",
+        ),
+    ] {
+        let o = lightbench(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+        assert!(
+            errors.len() == 1 && errors[0].contains(needle),
+            "{args:?}: {err}"
+        );
+        assert!(!nothing.exists());
+    }
+}
+
+#[test]
+fn the_preset_flag_overrides_the_scene_file() {
+    let f = Files::new();
+    let points = f.write("p.csv", POINTS);
+    let scene = f.write(
+        "s.json",
+        r#"{"gamma": "none", "lights":[{"kind":"point","position":[0,0,2],"attenuation":{"range":4}}]}"#,
+    );
+    let read = |extra: &[&str]| {
+        let out = f.path("c.csv");
+        let o = eval(
+            &scene,
+            &points,
+            &[&["--backend", "reference", "--out", s(&out)][..], extra].concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&out).unwrap();
+        text.lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+    };
+    // The first point is at the origin with normal +z, the light 2 above it.
+    // lecture: attenuation (1, 0, 0) → 1; gltf: (1 − (2/4)⁴)/2² = 0.234375.
+    assert_eq!(read(&[]), 1.0);
+    assert_eq!(read(&["--preset", "gltf"]), (1.0 - 0.5f64.powi(4)) / 4.0);
+}
