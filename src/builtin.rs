@@ -13,6 +13,16 @@ pub fn default_scene() -> Scene {
         .expect("the embedded default scene is valid (checked by a unit test)")
 }
 
+/// A scene written once for every preset (`scenes/engines.json`): no models of
+/// its own, light ranges for the windowed ones.
+pub const ENGINES_SCENE_JSON: &str = include_str!("../scenes/engines.json");
+
+/// The engines scene as `preset` reads it.
+pub fn engines_scene(preset: crate::preset::Preset) -> Scene {
+    Scene::from_json_with_preset(ENGINES_SCENE_JSON, "scenes/engines.json", Some(preset))
+        .expect("the embedded engines scene is valid under every preset (checked by a unit test)")
+}
+
 /// A tilted torus (major radius 1.5, minor radius 0.6) sampled on a grid of about
 /// `vertices` points, with exact analytic normals, so every normal direction and a
 /// range of light distances occur.
@@ -114,6 +124,15 @@ mod tests {
         let s = default_scene();
         let kinds: Vec<_> = s.lights.iter().map(|l| l.source.kind_name()).collect();
         assert_eq!(kinds, ["directional", "point", "spot", "spot"]);
+    }
+
+    #[test]
+    fn the_engines_scene_reads_under_every_preset() {
+        for p in crate::preset::Preset::ALL {
+            let s = engines_scene(p);
+            assert_eq!(s.lights.len(), 4, "{}", p.name());
+            assert_eq!(s.preset, p);
+        }
     }
 
     #[test]

@@ -161,8 +161,25 @@ pub struct MainJobReport {
     pub many_lights: Vec<crate::sweep::SweepRow>,
     /// The backend the many-light rows ran on.
     pub many_lights_backend: String,
+    /// The engines scene under each preset: per-vertex cost on the profile's
+    /// torus, and how far its displayed image differs from the lecture's.
+    pub presets: Vec<PresetRow>,
     pub sample_points: usize,
     pub render: RenderReport,
+}
+
+/// One preset's row of the main job.
+#[derive(Debug, Clone)]
+pub struct PresetRow {
+    pub preset: &'static str,
+    /// `Features::describe` of its scene.
+    pub models: String,
+    pub lights: usize,
+    pub pair: Pair,
+    /// Against the lecture preset on the built-in view's texels (320×180), f64:
+    /// max and mean |difference| of the displayed values.
+    pub vs_lecture_max: f64,
+    pub vs_lecture_mean: f64,
 }
 
 fn median(mut runs: Vec<Duration>) -> Duration {
@@ -455,6 +472,41 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
     })
 }
 
+/// The engines scene under every preset: costs on `profile` (interleaved, each
+/// checked against the reference on its sample) and the displayed difference from
+/// the lecture's on the built-in view.
+fn preset_rows(gpu: Option<&Gpu>, profile: &Domain) -> Result<Vec<PresetRow>> {
+    use crate::preset::Preset;
+    let scenes: Vec<(Scene, Variant)> = Preset::ALL
+        .iter()
+        .map(|&p| (builtin::engines_scene(p), Kernel::Specialized.into()))
+        .collect();
+    let pairs = profile.measure_all(gpu, &scenes)?;
+    let (view, _) = crate::render::image_scene(&scenes[0].0);
+    let texels = crate::cull::gbuffer_points(&GBuffer::procedural(&view, 320, 180)).0;
+    let colors =
+        crate::compare::evaluate_presets(&Preset::ALL, &texels, |p| Ok(builtin::engines_scene(p)))?;
+    let report = crate::compare::compare(&colors);
+    Ok(Preset::ALL
+        .iter()
+        .zip(scenes.iter().zip(pairs))
+        .map(|(p, ((scene, _), pair))| {
+            let vs = report
+                .pairs
+                .iter()
+                .find(|d| d.a == Preset::Lecture.name() && d.b == p.name());
+            PresetRow {
+                preset: p.name(),
+                models: crate::features::Features::of(scene).describe(),
+                lights: scene.lights.len(),
+                pair,
+                vs_lecture_max: vs.map_or(0.0, |d| d.displayed_max),
+                vs_lecture_mean: vs.map_or(0.0, |d| d.displayed_mean),
+            }
+        })
+        .collect())
+}
+
 /// Runs the main job; `gpu: None` measures the CPU only.
 /// Lamp counts of the main job's many-light rows.
 pub const MANY_LIGHTS: [usize; 2] = [64, 1024];
@@ -616,6 +668,8 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         },
         |_| {},
     )?;
+    step("light models of other systems");
+    let presets = preset_rows(gpu, &profile)?;
     let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         device_limits: gpu.map(describe_limits),
@@ -633,6 +687,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         roofline,
         many_lights,
         many_lights_backend: if gpu.is_some() { "gpu" } else { "cpu" }.to_string(),
+        presets,
         sample_points: sample.points.len(),
         render,
         options,
@@ -1266,6 +1321,38 @@ impl fmt::Display for MainJobReport {
         )?;
         for r in &self.many_lights {
             writeln!(f, "  {}", crate::sweep::format_row(r))?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Light models of other systems (scenes/engines.json under each preset, {} torus vertices, specialized precise; `lightbench compare` for every pair): ns per vertex-light, max error vs f64, and the displayed difference from the lecture preset on the built-in view",
+            self.options.profile_vertices
+        )?;
+        writeln!(
+            f,
+            "  {:<12} {:>8} {:>8} {:>8} {:>10} {:>10} {:>10}  models",
+            "preset", "cpu", "cpu-simd", "gpu", "max error", "vs lecture", "mean"
+        )?;
+        for r in &self.presets {
+            let n = self.options.profile_vertices.max(1) as f64 * r.lights.max(1) as f64;
+            let ns = |m: Option<Measured>| opt(m.map(|m| m.median.as_secs_f64() * 1e9 / n), 2);
+            let worst = [Some(r.pair.cpu), r.pair.simd, r.pair.gpu]
+                .iter()
+                .flatten()
+                .map(|m| m.error.max_abs)
+                .fold(0.0, f64::max);
+            writeln!(
+                f,
+                "  {:<12} {:>8} {:>8} {:>8} {:>10.2e} {:>10.3} {:>10.4}  {}",
+                r.preset,
+                ns(Some(r.pair.cpu)),
+                ns(r.pair.simd),
+                ns(r.pair.gpu),
+                worst,
+                r.vs_lecture_max,
+                r.vs_lecture_mean,
+                r.models
+            )?;
         }
         let r = &self.render;
         writeln!(f)?;

@@ -200,6 +200,17 @@ pub fn report_json(r: &MainJobReport) -> Value {
         "accumulation": r.accumulation,
         "rebase": r.rebase,
         "many_lights": {"backend": r.many_lights_backend, "rows": r.many_lights},
+        "presets": r.presets.iter().map(|p| {
+            let n = r.options.profile_vertices.max(1) as f64 * p.lights.max(1) as f64;
+            let ns = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64() * 1e9 / n);
+            json!({
+                "preset": p.preset,
+                "models": p.models,
+                "ns_per_vertex_light": {"cpu": ns(Some(p.pair.cpu)), "cpu_simd": ns(p.pair.simd), "gpu": ns(p.pair.gpu)},
+                "max_abs_error": {"cpu": p.pair.cpu.error.max_abs, "cpu_simd": p.pair.simd.map(|m| m.error.max_abs), "gpu": p.pair.gpu.map(|m| m.error.max_abs)},
+                "displayed_difference_from_lecture": {"max": p.vs_lecture_max, "mean": p.vs_lecture_mean},
+            })
+        }).collect::<Vec<_>>(),
         "roofline": r.roofline,
         "last_level_cache": crate::job::last_level_cache().map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
         "copy_fraction": r.copy_fractions().map(|v| v.iter().map(|(k, x)| json!({"kind": k.name(), "fraction": x})).collect::<Vec<_>>()),
