@@ -151,7 +151,7 @@ fn orders_of(light: LightData) -> vec2<u32> {
 
 // The engines' windowed form (glTF, Filament, Bevy, three.js):
 // clamp(1 - (d/range)^4, 0, 1)^power * min(r^decay, 1/floor), r = 1/d, with
-// k = (1/range or 0, decay, 1/floor or F32_MAX, power). Far away (d/range)^4
+// k = (1/range or 0, decay, 1/floor or +inf, power). Far away (d/range)^4
 // overflows to inf and the window clamps to 0; near the light min() is the
 // floor, so nothing divides.
 fn windowed_attenuation(k: vec4<f32>, d: f32, r: f32) -> f32 {

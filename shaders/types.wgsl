@@ -38,7 +38,7 @@ struct LightData {
     // rgb: color * intensity
     radiance: vec4<f32>,
     // polynomial: constant, linear, quadratic; windowed: 1/range (0: none), decay,
-    // 1/floor (F32_MAX: none), window power
+    // 1/floor (+inf: none), window power
     attenuation: vec4<f32>,
     // cos(outer), edge scale 1 / (cos(inner) - cos(outer)), spot exponent
     cone: vec4<f32>,

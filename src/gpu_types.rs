@@ -60,7 +60,7 @@ pub struct LightData {
     /// rgb: `color * intensity`. w: unused.
     pub radiance: [f32; 4],
     /// Polynomial: constant, linear, quadratic, unused. Windowed: 1/range (0: no
-    /// window), decay, 1/floor (f32::MAX for none), window power (1 or 2).
+    /// window), decay, 1/floor (+inf for none), window power (1 or 2).
     pub attenuation: [f32; 4],
     /// cos(outer), the edge's scale 1 / (cos(inner) - cos(outer)) (or 1/min_width),
     /// spot exponent, unused.

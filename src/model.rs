@@ -124,7 +124,8 @@ pub fn attenuation_constants(a: &Attenuation) -> ([f64; 4], u32) {
                 if w.floor > 0.0 {
                     1.0 / w.floor
                 } else {
-                    f64::from(f32::MAX)
+                    // +inf: min() leaves 1/d² as it is, overflow included.
+                    f64::INFINITY
                 },
                 w.window_power.into(),
             ],

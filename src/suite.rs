@@ -415,6 +415,51 @@ pub fn cases() -> Vec<Case> {
             exact: None,
         },
         bright_and_dim_case(),
+        Case {
+            name: "windowed far",
+            what: "Filament's window (range 10) with the light 1e30 away: (d/r)⁴ overflows, the window is exactly 0",
+            scene: scene(
+                "windowed far",
+                "",
+                r#"{"kind": "point", "position": [0, 0, 1e30], "attenuation": {"model": "windowed", "range": 10}}"#,
+            ),
+            points: points(&[(ORIGIN, UP)]),
+            exact: base_only(1),
+        },
+        Case {
+            name: "windowed near",
+            what: "Filament's near clamp: the light 1e-20 above, 1/max(d², 1e-4) = 1e4 while d² is subnormal",
+            scene: scene(
+                "windowed near",
+                "",
+                r#"{"kind": "point", "position": [0, 0, 1e-20], "attenuation": {"model": "windowed", "range": 10}}"#,
+            ),
+            points: points(&[(ORIGIN, UP)]),
+            // window (1 − (1e-21)⁴)² = 1 in f64 too; 1e4 · 0.5 diffuse.
+            exact: Some(vec![[BASE[0] + 5000.0, BASE[1] + 5000.0, BASE[2] + 5000.0]]),
+        },
+        Case {
+            name: "inverse-square overflow",
+            what: "glTF's 1/d² with the light 1e-20 above: 1e40 exceeds f32, so the result is +inf, not NaN",
+            scene: scene(
+                "inverse-square overflow",
+                "",
+                r#"{"kind": "point", "position": [0, 0, 1e-20], "attenuation": {"model": "inverse_square"}}"#,
+            ),
+            points: points(&[(ORIGIN, UP)]),
+            exact: Some(vec![[f64::INFINITY; 3]]),
+        },
+        Case {
+            name: "three.js decay 0",
+            what: "three.js with decay 0 and no distance: attenuation 1/max(d⁰, 0.01) = 1 at d = 1e19",
+            scene: scene(
+                "three.js decay 0",
+                "",
+                r#"{"kind": "point", "position": [0, 0, 1e19], "attenuation": {"model": "threejs", "decay": 0}}"#,
+            ),
+            points: points(&[(ORIGIN, UP)]),
+            exact: Some(vec![LIT]),
+        },
     ];
     v.shrink_to_fit();
     v

@@ -235,7 +235,15 @@ fn judge(
                 r.inf += 1;
             }
             if let Some(e) = exact.filter(|e| e.is_infinite()) {
-                if f64::from(x) != e {
+                // A variant that claims only part of the range (fast: its floor on
+                // squared lengths) and has no bound here makes no claim, as below.
+                let unclaimed = !variant.numerics.full_range() && !b.is_bounded();
+                if unclaimed && f64::from(x) != e {
+                    r.unbounded += 1;
+                    if r.verdict == Verdict::Pass {
+                        r.verdict = Verdict::Range;
+                    }
+                } else if f64::from(x) != e {
                     fail(&mut r, i, c, format!("{x:e}, expected {e}"));
                 }
                 continue;

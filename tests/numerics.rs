@@ -126,6 +126,10 @@ suite_tests! {
     case_position_1e6 => "position 1e6",
     case_position_1e7 => "position 1e7",
     case_bright_and_dim => "1 bright + 4095 dim",
+    case_windowed_far => "windowed far",
+    case_windowed_near => "windowed near",
+    case_inverse_square_overflow => "inverse-square overflow",
+    case_threejs_decay_0 => "three.js decay 0",
 }
 
 #[test]
