@@ -261,10 +261,16 @@ fn spot_factor(light: LightData, cos_t: f32) -> f32 {
         } else {
             f = edge_cone(light, light.kind.y, c);
         }
-    } else if (SPOT_PROFILE == CONE_HARD) {
-        f = hard_cone(light, cos_t, angle);
+    } else if (SPOT_PROFILE == CONE_SMOOTH) {
+        // Each profile tested on the override itself, so the others fold away
+        // (a profile passed as an argument would keep all three in the IR).
+        f = smooth_cone(light, c);
+    } else if (SPOT_PROFILE == CONE_LINEAR) {
+        f = linear_cone(light, c);
+    } else if (SPOT_PROFILE == CONE_SQUARED) {
+        f = squared_cone(light, c);
     } else {
-        f = edge_cone(light, SPOT_PROFILE, c);
+        f = hard_cone(light, cos_t, angle);
     }
     if (SPOT_EXPONENT) {
         if (light.cone.z != 0.0) {

@@ -189,6 +189,13 @@ fn shared_constants_match_naga() {
         ("LIGHT_SPOT", gpu_types::LIGHT_SPOT),
         ("CONE_HARD", gpu_types::CONE_HARD),
         ("CONE_SMOOTH", gpu_types::CONE_SMOOTH),
+        ("CONE_LINEAR", gpu_types::CONE_LINEAR),
+        ("CONE_SQUARED", gpu_types::CONE_SQUARED),
+        ("CONE_RUNTIME", gpu_types::CONE_RUNTIME),
+        ("ATTENUATION_POLYNOMIAL", gpu_types::ATTENUATION_POLYNOMIAL),
+        ("ATTENUATION_WINDOWED", gpu_types::ATTENUATION_WINDOWED),
+        ("ATTENUATION_SKIP", gpu_types::ATTENUATION_SKIP),
+        ("ATTENUATION_RUNTIME", gpu_types::ATTENUATION_RUNTIME),
         ("SPECULAR_PHONG", gpu_types::SPECULAR_PHONG),
         ("SPECULAR_BLINN", gpu_types::SPECULAR_BLINN),
         ("GAMMA_POWER", gpu_types::GAMMA_POWER),
@@ -371,6 +378,67 @@ fn a_scene_without_spot_lights_compiles_no_cone_code() {
         !spot.functions.contains("smooth_cone"),
         "{:?}",
         spot.functions
+    );
+}
+
+#[test]
+fn a_scene_compiles_only_the_attenuation_models_and_edges_it_uses() {
+    let windowed = specialized(
+        r#"{"lights":[{"kind":"point","position":[0,1,0],"attenuation":{"model":"windowed","range":5}},
+                      {"kind":"spot","position":[0,1,0],"direction":[0,-1,0],"outer_deg":30,"inner_deg":20,
+                       "profile":"squared","attenuation":{"model":"inverse_square"}}]}"#,
+    );
+    assert!(
+        windowed.functions.contains("windowed_attenuation"),
+        "{:?}",
+        windowed.functions
+    );
+    assert!(windowed.functions.contains("squared_cone"));
+    for absent in [
+        "polynomial_attenuation",
+        "attenuation",
+        "smooth_cone",
+        "linear_cone",
+        "hard_cone",
+    ] {
+        assert!(
+            !windowed.functions.contains(absent),
+            "{absent}: {:?}",
+            windowed.functions
+        );
+    }
+    let polynomial = specialized(
+        r#"{"lights":[{"kind":"spot","position":[0,1,0],"direction":[0,-1,0],"outer_deg":30,"inner_deg":20,
+                       "profile":"linear","attenuation":{"constant":1,"quadratic":0.1}}]}"#,
+    );
+    assert!(polynomial.functions.contains("polynomial_attenuation"));
+    assert!(polynomial.functions.contains("linear_cone"));
+    for absent in ["windowed_attenuation", "squared_cone", "smooth_cone"] {
+        assert!(
+            !polynomial.functions.contains(absent),
+            "{absent}: {:?}",
+            polynomial.functions
+        );
+    }
+    // Both models in one scene: the per-light branch keeps both.
+    let mixed = specialized(
+        r#"{"lights":[{"kind":"point","position":[0,1,0],"attenuation":{"model":"windowed","range":5}},
+                      {"kind":"point","position":[1,1,0],"attenuation":{"constant":1,"linear":1}}]}"#,
+    );
+    assert!(
+        mixed.functions.contains("windowed_attenuation")
+            && mixed.functions.contains("polynomial_attenuation")
+    );
+    // The model matrix: transformed only when the scene has one.
+    let moved = specialized(
+        r#"{"model":[2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1],"lights":[{"kind":"directional","direction":[0,-1,0]}]}"#,
+    );
+    assert!(moved.functions.contains("model_point") && moved.functions.contains("model_normal"));
+    let unmoved = specialized(r#"{"lights":[{"kind":"directional","direction":[0,-1,0]}]}"#);
+    assert!(
+        !unmoved.functions.contains("model_point"),
+        "{:?}",
+        unmoved.functions
     );
 }
 
