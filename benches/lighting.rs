@@ -6,7 +6,9 @@
 //! - `size`: 1e3 … 1e7 vertices at 8 point lights;
 //! - `domain`: per vertex vs per texel at equal counts (gpu);
 //! - `roofline`: a copy kernel with the per-vertex kernel's bytes an item (throughput
-//!   in bytes) and an fma-chain kernel (throughput in flops), on the gpu.
+//!   in bytes) and an fma-chain kernel (throughput in flops), on the gpu;
+//! - `light_model`: the engines scene under each preset (attenuation, cone edge,
+//!   specular and transfer of each system).
 //!
 //! Before a variant is timed its output is checked on a subsample against the bound
 //! the WGSL accuracy rules give its formulas (`bounds`), so a fast wrong kernel
@@ -248,5 +250,31 @@ fn roofline(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, light_kind, light_count, size, domain, roofline);
+/// The engines scene (`scenes/engines.json`) under each preset: what a system's
+/// attenuation, cone edge, specular and transfer cost per vertex-light.
+fn light_model(c: &mut Criterion) {
+    use lightbench::builtin::engines_scene;
+    use lightbench::preset::Preset;
+    let n = vertices();
+    let points = torus(n);
+    let gpu = gpu();
+    let mut group = group(c, "light_model");
+    for preset in Preset::ALL {
+        let scene = engines_scene(preset);
+        group.throughput(Throughput::Elements((n * scene.lights.len()) as u64));
+        let v = Variant::from(Kernel::Specialized);
+        bench_both(&mut group, gpu.as_ref(), preset.name(), &scene, &points, v);
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    light_kind,
+    light_count,
+    size,
+    domain,
+    roofline,
+    light_model
+);
 criterion_main!(benches);
