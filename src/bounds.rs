@@ -419,19 +419,7 @@ impl V3 {
 /// A dot product in any order, fused or not: the exact interval widened by
 /// γ_3 Σ|a_i b_i|.
 pub fn dot(a: V3, b: V3) -> Iv {
-    let p = [0, 1, 2].map(|i| exact_mul(a.0[i], b.0[i]));
-    if p.iter().any(|x| !x.is_bounded()) {
-        return UNBOUNDED;
-    }
-    let exact = Iv {
-        lo: p.iter().map(|x| x.lo).sum(),
-        hi: p.iter().map(|x| x.hi).sum(),
-    };
-    let magnitude: f64 = p.iter().map(|x| x.mag()).sum();
-    if magnitude > F32_MAX {
-        return UNBOUNDED;
-    }
-    f32_result(abs_widen(exact, gamma(3) * magnitude), 0.0)
+    lincomb(&[0, 1, 2].map(|i| (a.0[i], b.0[i])), None)
 }
 
 /// Σ a_i·b_i (+ c) in f32, any order, fused or not: the exact sum widened by
@@ -1064,9 +1052,19 @@ fn shade_point_channels(
     p: [f32; 3],
     n_raw: [f32; 3],
 ) -> [Iv; 3] {
-    // A subnormal input may be flushed: the result is the hull of both readings.
+    with_flushed_inputs(p, n_raw, |p, n_raw| {
+        shade_exact_inputs(numerics, s, p, n_raw)
+    })
+}
+
+/// `once` on the inputs, hulled with `once` on them flushed where a subnormal
+/// input may be flushed to zero (marking the point undecided when the two differ).
+fn with_flushed_inputs(
+    p: [f32; 3],
+    n_raw: [f32; 3],
+    once: impl Fn([f32; 3], [f32; 3]) -> V3,
+) -> [Iv; 3] {
     let flushed = |v: [f32; 3]| v.map(|c| if c.abs() < f32::MIN_POSITIVE { 0.0 } else { c });
-    let once = |p: [f32; 3], n_raw: [f32; 3]| shade_exact_inputs(numerics, s, p, n_raw);
     let r = once(p, n_raw);
     if flushed(p) != p || flushed(n_raw) != n_raw {
         let f = once(flushed(p), flushed(n_raw));
@@ -1090,22 +1088,12 @@ pub fn shade_vertex(
         return shade_point(numerics, s, p, n_raw);
     };
     UNDECIDED.with(|u| u.set(false));
-    // A subnormal input may be flushed: both readings, as in shade_point_channels.
-    let flushed = |v: [f32; 3]| v.map(|c| if c.abs() < f32::MIN_POSITIVE { 0.0 } else { c });
-    let once = |p: [f32; 3], n: [f32; 3]| {
+    let channels = with_flushed_inputs(p, n_raw, |p, n| {
         let n_in = normal_input(numerics, n);
         shade_inputs(numerics, s, model.point(V3::exact(p)), model.normal(n_in))
-    };
-    let mut r = once(p, n_raw);
-    if flushed(p) != p || flushed(n_raw) != n_raw {
-        let f = once(flushed(p), flushed(n_raw));
-        if r.differs(&f) {
-            UNDECIDED.with(|u| u.set(true));
-        }
-        r = r.hull_with(f);
-    }
+    });
     PointBound {
-        channels: r.0,
+        channels,
         undecided: UNDECIDED.with(|u| u.get()),
     }
 }

@@ -109,13 +109,30 @@ impl MeshArgs {
     }
 }
 
-fn no_scene() -> Error {
+/// A bad command-line value: `command line: LOCATION: MESSAGE`, exit status 2.
+fn cli_error(location: &str, message: &str) -> Error {
     Error::Input(lightbench::InputError {
         file: "command line".into(),
-        location: "--scene".into(),
-        message: "a scene file is required (optional only with --gltf, whose lights it brings)"
-            .into(),
+        location: location.into(),
+        message: message.into(),
     })
+}
+
+/// Writes `value` as pretty JSON through a temporary file, and says so.
+fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    write_atomically(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, value).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn no_scene() -> Error {
+    cli_error(
+        "--scene",
+        "a scene file is required (optional only with --gltf, whose lights it brings)",
+    )
 }
 
 /// The scene (read with `--preset` when given) and, with --mesh or --gltf, the
@@ -591,20 +608,9 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         RebaseArg::Camera => Some(Origin::Camera),
         RebaseArg::Centroid => Some(Origin::Centroid),
     };
-    let missing_points = || {
-        Error::Input(lightbench::InputError {
-            file: "command line".into(),
-            location: "--points".into(),
-            message: "give --points, --mesh or --gltf".into(),
-        })
-    };
+    let missing_points = || cli_error("--points", "give --points, --mesh or --gltf");
     if args.lit_mesh.is_some() && !args.inputs.given() {
-        return Err(Error::Input(lightbench::InputError {
-            file: "command line".into(),
-            location: "--lit-mesh".into(),
-            message: "needs --mesh or --gltf".into(),
-        })
-        .into());
+        return Err(cli_error("--lit-mesh", "needs --mesh or --gltf").into());
     }
     if let Some(path) = &args.lit_mesh {
         lit_mesh_format(path)?;
@@ -647,10 +653,7 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         // What a viewer shows: the scene's transfer, or sRGB for a linear scene.
         let (shown, _) = image_scene(&scene);
         let colors = vertex_colors(ev, &shown, &points, args.texel.variant())?;
-        let world = Mesh {
-            points: lightbench::model::to_world(&scene, &mesh.points).1,
-            triangles: mesh.triangles.clone(),
-        };
+        let world = mesh.in_world(&scene);
         write_lit_mesh(path, &world, &displayed_8bit(&colors))?;
     }
     if let Some(epsilon) = args.cull_epsilon {
@@ -658,12 +661,10 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
             && matches!(args.backend, Some(Backend::Cpu))
             && args.texel.numerics.numerics() == Numerics::Precise;
         if !supported {
-            return Err(Error::Input(lightbench::InputError {
-                file: "command line".into(),
-                location: "--cull-epsilon".into(),
-                message: "culling runs with --backend cpu --domain vertex --numerics precise"
-                    .into(),
-            })
+            return Err(cli_error(
+                "--cull-epsilon",
+                "culling runs with --backend cpu --domain vertex --numerics precise",
+            )
             .into());
         }
         let culled = lightbench::cull::evaluate_culled(
@@ -707,11 +708,10 @@ fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
     lit_mesh_format(&out)?;
     check_writable(&out)?;
     if args.error_map.is_some() {
-        return Err(Error::Input(lightbench::InputError {
-            file: "command line".into(),
-            location: "--error-map".into(),
-            message: "maps the built-in view's texels; not with a mesh".into(),
-        })
+        return Err(cli_error(
+            "--error-map",
+            "maps the built-in view's texels; not with a mesh",
+        )
         .into());
     }
     let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
@@ -725,10 +725,7 @@ fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
         mesh.points.len(),
         ev.name()
     );
-    let world = Mesh {
-        points: lightbench::model::to_world(&scene, &mesh.points).1,
-        triangles: mesh.triangles.clone(),
-    };
+    let world = mesh.in_world(&scene);
     write_lit_mesh(&out, &world, &displayed_8bit(&colors))
 }
 
@@ -894,11 +891,7 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     let report = lightbench::validate::run(&cases, gpu.as_ref(), &options)?;
     print!("{report}");
     if let Some(json) = &args.json {
-        write_atomically(json, |w| {
-            serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
-            w.write_all(b"\n")
-        })?;
-        println!("wrote {}", json.display());
+        write_json(json, &report)?;
     }
     let failed = report.failed();
     if failed > 0 {
@@ -968,12 +961,7 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         }
     };
     if points.is_empty() {
-        return Err(Error::Input(lightbench::InputError {
-            file: "command line".into(),
-            location: "--points".into(),
-            message: "no points to compare".into(),
-        })
-        .into());
+        return Err(cli_error("--points", "no points to compare").into());
     }
     let colors = compare::evaluate_presets(&presets, &points, scene_for)?;
     let report = compare::compare(&colors);
@@ -994,10 +982,7 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
             if let Some(m) = &mesh {
                 let shown =
                     vertex_colors(Evaluator::Reference, &view, &m.points, Variant::default())?;
-                let world = Mesh {
-                    points: lightbench::model::to_world(&c.scene, &m.points).1,
-                    triangles: m.triangles.clone(),
-                };
+                let world = m.in_world(&c.scene);
                 write_lit_mesh(
                     &dir.join(format!("{}.ply", c.preset.name())),
                     &world,
@@ -1007,11 +992,7 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(json) = &args.json {
-        write_atomically(json, |w| {
-            serde_json::to_writer_pretty(&mut *w, &report).map_err(std::io::Error::other)?;
-            w.write_all(b"\n")
-        })?;
-        println!("wrote {}", json.display());
+        write_json(json, &report)?;
     }
     Ok(())
 }
@@ -1155,11 +1136,7 @@ fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let result = run_bench(&scene, &label, &points, backend, gpu.as_ref(), &options)?;
     print!("{result}");
     if let Some(json) = &args.json {
-        write_atomically(json, |w| {
-            serde_json::to_writer_pretty(&mut *w, &result).map_err(std::io::Error::other)?;
-            w.write_all(b"\n")
-        })?;
-        println!("wrote {}", json.display());
+        write_json(json, &result)?;
     }
     Ok(())
 }

@@ -163,17 +163,10 @@ impl Mesh {
         Mesh::from_parts(path, positions, Some(normals), triangles)
     }
 
-    /// Vertices moved by a column-major model matrix (normals by the
-    /// inverse-transpose of its upper 3×3), in f64.
-    pub fn transformed(&self, m: &DMat4) -> Mesh {
-        let nm = DMat3::from_mat4(*m).inverse().transpose();
-        let mut points = Points::with_capacity(self.points.len());
-        for (p, n) in self.points.positions.iter().zip(&self.points.normals) {
-            let d = |v: &[f32; 4]| DVec3::new(v[0].into(), v[1].into(), v[2].into());
-            points.push(to_f32(m.transform_point3(d(p))), to_f32(nm * d(n)));
-        }
+    /// The mesh as a scene's model matrix places it (for lit-mesh output).
+    pub fn in_world(&self, scene: &crate::scene::Scene) -> Mesh {
         Mesh {
-            points,
+            points: crate::model::to_world(scene, &self.points).1,
             triangles: self.triangles.clone(),
         }
     }

@@ -1266,6 +1266,32 @@ mod tests {
     }
 
     #[test]
+    fn every_model_round_trips_through_to_json() {
+        let text = r#"{"model": [2,0,0,0, 0,1,0,0, 0,0,1,0, 1,2,3,1], "gamma": "srgb",
+            "specular_model": "blinn", "lights": [
+            {"kind": "point", "position": [0,1,0], "attenuation": {"model": "inverse_square"}},
+            {"kind": "point", "position": [0,1,0], "attenuation": {"model": "inverse_square", "range": 3}},
+            {"kind": "point", "position": [0,1,0], "attenuation": {"model": "windowed", "range": 4}},
+            {"kind": "point", "position": [0,1,0], "attenuation": {"model": "threejs", "range": 5, "decay": 1.5}},
+            {"kind": "point", "position": [0,1,0], "attenuation": {"model": "threejs", "decay": 2}},
+            {"kind": "spot", "position": [0,1,0], "direction": [0,-1,0], "outer_deg": 30, "inner_deg": 20,
+             "profile": "squared", "min_width": 0.001},
+            {"kind": "spot", "position": [0,1,0], "direction": [0,-1,0], "outer_deg": 30, "profile": "exponent", "exponent": 4},
+            {"kind": "spot", "position": [0,1,0], "direction": [0,-1,0], "outer_deg": 30, "inner_deg": 10, "profile": "linear"}
+        ]}"#;
+        let a = Scene::from_json(text, "a.json").unwrap();
+        assert_eq!(Scene::from_json(&a.to_json(), "b.json").unwrap(), a);
+        // A preset's scene reads back as the lecture's with the same lights.
+        let bevy = Scene::from_json_with_preset(text, "a.json", Some(Preset::Bevy)).unwrap();
+        let back = Scene::from_json(&bevy.to_json(), "b.json").unwrap();
+        assert_eq!(back.lights, bevy.lights);
+        assert_eq!(
+            (back.gamma, back.specular_model),
+            (bevy.gamma, bevy.specular_model)
+        );
+    }
+
+    #[test]
     fn f32_overflow_is_rejected_after_rounding() {
         // 1e39 is a finite f64 but rounds to +inf in f32.
         assert!(err(r#"{"camera":[1e39,0,0]}"#)
