@@ -10,7 +10,7 @@ pub enum Error {
     #[error("{0}")]
     Input(InputError),
     /// Reading or writing a file failed.
-    #[error("{file}: {source}")]
+    #[error("{}: {source}", printable(file))]
     Io {
         file: String,
         #[source]
@@ -70,12 +70,37 @@ pub struct InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.location.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
+        // Field names and quoted values come from the user's file: control
+        // characters in them are escaped, so an error is always one line.
+        let (file, location, message) = (
+            printable(&self.file),
+            printable(&self.location),
+            printable(&self.message),
+        );
+        if location.is_empty() {
+            write!(f, "{file}: {message}")
         } else {
-            write!(f, "{}: {}: {}", self.file, self.location, self.message)
+            write!(f, "{file}: {location}: {message}")
         }
     }
+}
+
+/// `text` with every control character (newline, carriage return, NUL, …) written
+/// as its escape (`\n`, `\u{0}`).
+pub(crate) fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return text.into();
+    }
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>()
+        .into()
 }
 
 /// `text` cut to at most `max` characters, with an ellipsis when cut (for quoting

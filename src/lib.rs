@@ -27,6 +27,7 @@
 //! ```
 
 pub mod accuracy;
+pub mod args;
 pub mod bench;
 pub mod bounds;
 pub mod builtin;

@@ -95,12 +95,8 @@ struct MeshArgs {
     gltf: Option<PathBuf>,
     /// Evaluate with this system's light models in place of the scene's `preset`
     /// (lecture, opengl, learnopengl, gltf, filament, bevy, threejs).
-    #[arg(long, value_parser = preset_arg)]
+    #[arg(long, value_parser = lightbench::args::preset)]
     preset: Option<Preset>,
-}
-
-fn preset_arg(s: &str) -> Result<Preset, String> {
-    Preset::parse(s).ok_or_else(|| format!("unknown preset {s:?} (expected {})", Preset::names()))
 }
 
 impl MeshArgs {
@@ -205,7 +201,7 @@ struct CompareArgs {
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Presets to compare, comma-separated [default: all seven].
-    #[arg(long, value_delimiter = ',', value_parser = preset_arg)]
+    #[arg(long, value_delimiter = ',', value_parser = lightbench::args::preset)]
     presets: Vec<Preset>,
     /// Points CSV [default: the texels of the built-in view, 320x180, or the mesh].
     #[arg(long, conflicts_with_all = ["mesh", "gltf"])]
@@ -233,7 +229,7 @@ struct CityArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// The share of lamps that are spot lights pointing down, in [0, 1].
-    #[arg(long, default_value_t = 0.0, value_parser = fraction_arg)]
+    #[arg(long, default_value_t = 0.0, value_parser = lightbench::args::fraction)]
     spot_fraction: f64,
     /// Scene file to write (JSON).
     #[arg(long)]
@@ -241,13 +237,6 @@ struct CityArgs {
     /// Points file to write (CSV).
     #[arg(long)]
     points_out: PathBuf,
-}
-
-fn fraction_arg(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(f) if (0.0..=1.0).contains(&f) => Ok(f),
-        _ => Err(format!("{s:?} is not a fraction in [0, 1]")),
-    }
 }
 
 #[derive(Args)]
@@ -264,7 +253,7 @@ struct SweepArgs {
           value_parser = clap::value_parser!(u64).range(1..=(1u64 << 20)))]
     lights: Vec<u64>,
     /// Error budgets ε (absolute, per channel, linear color), comma-separated.
-    #[arg(long = "cull-epsilon", value_delimiter = ',', default_value = "1e-2,1e-3,1e-4", value_parser = epsilon_arg)]
+    #[arg(long = "cull-epsilon", value_delimiter = ',', default_value = "1e-2,1e-3,1e-4", value_parser = lightbench::args::epsilon)]
     cull_epsilon: Vec<f64>,
     /// Seed of the city generator.
     #[arg(long, default_value_t = 1)]
@@ -291,15 +280,6 @@ struct SweepArgs {
 enum SweepBackendArg {
     Cpu,
     Gpu,
-}
-
-fn epsilon_arg(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(e) if e.is_finite() && e >= 0.0 => Ok(e),
-        _ => Err(format!(
-            "{s:?} is not an error budget (a finite number >= 0)"
-        )),
-    }
 }
 
 #[derive(Args)]
@@ -438,7 +418,7 @@ struct EvalArgs {
     /// Skip point and spot lights while the skipped ones provably add at most this
     /// much per channel (linear color) to any point [default: off]. cpu, per vertex,
     /// precise numerics.
-    #[arg(long = "cull-epsilon", value_parser = epsilon_arg)]
+    #[arg(long = "cull-epsilon", value_parser = lightbench::args::epsilon)]
     cull_epsilon: Option<f64>,
 }
 
@@ -1022,7 +1002,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         .into());
     }
     use lightbench::sweep::{self, SweepInput, SweepOptions};
-    let counts = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let counts = lightbench::args::is_count;
     let input =
         match &args.scene {
             None if counts(&args.points) => SweepInput::City {
@@ -1075,20 +1055,12 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
 
 /// A `--points` vertex count.
 fn points_count(s: &str) -> anyhow::Result<usize> {
-    match s.parse::<usize>() {
-        Ok(n) if (1..=1 << 26).contains(&n) => Ok(n),
-        _ => Err(Error::Input(lightbench::InputError {
-            file: "command line".into(),
-            location: "--points".into(),
-            message: format!("{s} is not a vertex count in 1..=67108864"),
-        })
-        .into()),
-    }
+    lightbench::args::vertex_count(s).map_err(|m| cli_error("--points", &m).into())
 }
 
 /// `--points`: a vertex count (the torus) or a points CSV.
 fn points_arg(s: &str) -> anyhow::Result<Points> {
-    if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
+    if lightbench::args::is_count(s) {
         Ok(lightbench::builtin::torus(points_count(s)?))
     } else {
         Ok(Points::from_csv_file(s.as_ref())?)

@@ -103,6 +103,18 @@ impl Mesh {
     pub fn from_obj(path: &Path) -> Result<Mesh> {
         let label = path.display().to_string();
         let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
+        Mesh::from_obj_reader(&mut std::io::BufReader::new(file), path)
+    }
+
+    /// As [`Mesh::from_obj`], from a reader; `path` names it in errors.
+    pub fn from_obj_reader(reader: &mut impl std::io::BufRead, path: &Path) -> Result<Mesh> {
+        let mut bytes = Vec::new();
+        reader
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::io(path.display().to_string(), e))?;
+        check_obj_indices(&bytes)
+            .map_err(|(line, message)| bad(path, format!("line {line}"), message))?;
+        let reader = &mut std::io::Cursor::new(bytes);
         let options = tobj::LoadOptions {
             single_index: false,
             triangulate: true,
@@ -110,10 +122,9 @@ impl Mesh {
             ignore_lines: true,
         };
         // Materials do not matter to lighting here: an unreadable .mtl is skipped.
-        let (models, _) = tobj::load_obj_buf(&mut std::io::BufReader::new(file), &options, |_| {
-            Err(tobj::LoadError::OpenFileFailed)
-        })
-        .map_err(|e| bad(path, "", format!("not a readable OBJ file ({e})")))?;
+        let (models, _) =
+            tobj::load_obj_buf(reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
+                .map_err(|e| bad(path, "", format!("not a readable OBJ file ({e})")))?;
         let (mut positions, mut normals, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
         let mut missing = Vec::new();
         for model in &models {
@@ -170,6 +181,45 @@ impl Mesh {
             triangles: self.triangles.clone(),
         }
     }
+}
+
+/// Element indices an OBJ face, line or point may use: tobj 4.0 resolves them
+/// with unchecked arithmetic (`index * 3 + 2` overflows, a panic in debug builds
+/// and a misread in release, for indices near the integer limits), so each is
+/// checked first: non-zero, a relative one within the elements read so far, an
+/// absolute one at most u32::MAX. Returns the line and the reason.
+fn check_obj_indices(bytes: &[u8]) -> std::result::Result<(), (usize, String)> {
+    let mut counts = [0i64; 3]; // v, vt, vn read so far
+    for (n, line) in String::from_utf8_lossy(bytes).lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => counts[0] += 1,
+            Some("vt") => counts[1] += 1,
+            Some("vn") => counts[2] += 1,
+            Some("f" | "l" | "p") => {
+                for word in words {
+                    for (k, part) in word.split('/').enumerate().take(3) {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        let Ok(x) = part.parse::<i64>() else {
+                            return Err((n + 1, format!("{part:?} is not an element index")));
+                        };
+                        let ok = match x {
+                            0 => false,
+                            x if x < 0 => counts[k] + x >= 0,
+                            x => x <= i64::from(u32::MAX),
+                        };
+                        if !ok {
+                            return Err((n + 1, format!("index {x} is out of range")));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// The data of every buffer of a glTF document: the GLB binary chunk, a base64
@@ -260,8 +310,14 @@ fn check_accessor(
             format!("stride {stride} is smaller than its element ({size} bytes)"),
         ));
     }
-    let end = a.offset() + stride * (a.count() - 1) + size;
-    if end > view.length() || view.offset() + view.length() > view.buffer().length() {
+    // Checked: a count claimed by a small file may be anything (10^12 elements).
+    let end = stride
+        .checked_mul(a.count() - 1)
+        .and_then(|x| x.checked_add(a.offset()))
+        .and_then(|x| x.checked_add(size));
+    let view_end = view.offset().checked_add(view.length());
+    if end.is_none_or(|e| e > view.length()) || view_end.is_none_or(|e| e > view.buffer().length())
+    {
         return Err(bad(
             path,
             name,
@@ -282,11 +338,32 @@ fn node_matrix(node: &gltf::Node) -> DMat4 {
 pub fn load_gltf(path: &Path) -> Result<GltfImport> {
     let label = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
+    load_gltf_bytes(&bytes, path)
+}
+
+/// As [`load_gltf`], from the file's bytes; `path` names it in errors and locates
+/// external buffers.
+pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<GltfImport> {
+    // gltf 1.4 subtracts the 12-byte header from the GLB's declared length
+    // unchecked (an overflow panic for a length below 12): refuse that first.
+    if let Some(length) = bytes
+        .strip_prefix(b"glTF")
+        .and_then(|rest| rest.get(4..8))
+        .map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]))
+    {
+        if length < 12 {
+            return Err(bad(
+                path,
+                "GLB header",
+                format!("declares {length} bytes, less than the header itself"),
+            ));
+        }
+    }
     let invalid = |e: gltf::Error| bad(path, "", format!("not a valid glTF 2.0 file ({e})"));
     // Parsed without validation first: gltf-json 1.4's validation indexes a
     // primitive's POSITION accessor without a bounds check (a panic on a bad
     // index), so that index is checked here before the crate validates the rest.
-    let raw = gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
     let root = raw.document.into_json();
     for (mi, m) in root.meshes.iter().enumerate() {
         for (pi, prim) in m.primitives.iter().enumerate() {

@@ -1292,6 +1292,15 @@ mod tests {
     }
 
     #[test]
+    fn control_characters_in_a_file_stay_out_of_the_message() {
+        // Found by tests/fuzz.rs: a field name with a newline made a two-line error.
+        assert_eq!(
+            err("{\"lights\":[{\"kind\":\"point\",\"position\":[0,0,0],\"atten\\nuation\":1}]}"),
+            "s.json: lights[0].atten\\nuation: unknown field (expected one of: kind, color, intensity, position, attenuation)"
+        );
+    }
+
+    #[test]
     fn f32_overflow_is_rejected_after_rounding() {
         // 1e39 is a finite f64 but rounds to +inf in f32.
         assert!(err(r#"{"camera":[1e39,0,0]}"#)

@@ -1,0 +1,43 @@
+//! The command line's value parsers, in the library so they can be fuzzed in
+//! process (`tests/fuzz.rs`). Each returns the one-line reason it refused a value.
+
+use crate::preset::Preset;
+
+/// The most vertices a generated mesh may have (the torus, the city's ground).
+pub const MAX_VERTICES: usize = 1 << 26;
+
+/// A fraction in [0, 1] (`--spot-fraction`).
+pub fn fraction(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(f) if (0.0..=1.0).contains(&f) => Ok(f),
+        _ => Err(format!("{s:?} is not a fraction in [0, 1]")),
+    }
+}
+
+/// An error budget ε: finite and >= 0 (`--cull-epsilon`).
+pub fn epsilon(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(e) if e.is_finite() && e >= 0.0 => Ok(e),
+        _ => Err(format!(
+            "{s:?} is not an error budget (a finite number >= 0)"
+        )),
+    }
+}
+
+/// A preset's name (`--preset`, `--presets`).
+pub fn preset(s: &str) -> Result<Preset, String> {
+    Preset::parse(s).ok_or_else(|| format!("unknown preset {s:?} (expected {})", Preset::names()))
+}
+
+/// A vertex count in 1..=[`MAX_VERTICES`] (`--points N`).
+pub fn vertex_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=MAX_VERTICES).contains(&n) => Ok(n),
+        _ => Err(format!("{s} is not a vertex count in 1..={MAX_VERTICES}")),
+    }
+}
+
+/// Whether `--points` names a count (all digits) rather than a file.
+pub fn is_count(s: &str) -> bool {
+    !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
+}
