@@ -3,6 +3,16 @@
 
 use std::fmt;
 
+/// Exit status of a command that validated something and found it wrong (a result
+/// outside its bound), and of any failure not listed below.
+pub const EXIT_FAILED: u8 = 1;
+/// Exit status for bad input: a scene field, a points row, a command-line value,
+/// a file that cannot be read or written.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit status when no usable device was found or the device failed (lost,
+/// out of memory, a pipeline that does not compile).
+pub const EXIT_DEVICE: u8 = 3;
+
 /// Every failure the library reports.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -32,6 +42,17 @@ pub enum Error {
 }
 
 impl Error {
+    /// The command's exit status for this error: 2 for bad input (what the user
+    /// typed or put in a file, or a file named that cannot be read or written),
+    /// 3 for no usable device or a device fault, 1 for a failed check.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Input(_) | Error::Io { .. } => EXIT_BAD_INPUT,
+            Error::NoAdapter { .. } | Error::Gpu(_) => EXIT_DEVICE,
+            Error::Check(_) => EXIT_FAILED,
+        }
+    }
+
     /// True for errors caused by what the user typed or put in a file
     /// (the binary exits with status 2 for these).
     pub fn is_input(&self) -> bool {

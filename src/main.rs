@@ -1166,8 +1166,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            let input = e.downcast_ref::<Error>().is_some_and(Error::is_input);
-            ExitCode::from(if input { 2 } else { 1 })
+            let code = e
+                .downcast_ref::<Error>()
+                .map_or(lightbench::error::EXIT_FAILED, Error::exit_code);
+            ExitCode::from(code)
         }
     }
 }

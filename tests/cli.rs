@@ -274,7 +274,8 @@ fn a_missing_file_is_a_clear_error() {
     let points = f.write("p.csv", POINTS);
     let missing = f.path("nope.json");
     let o = eval(&missing, &points, &[]);
-    assert_eq!(o.status.code(), Some(1));
+    // A file the user named that cannot be read is bad input.
+    assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     assert!(
         err.starts_with(&format!("error: {}: ", missing.display())),
@@ -395,7 +396,7 @@ fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
     ]))
     .output()
     .unwrap();
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(3), "no usable device");
     let err = stderr(&o);
     assert!(err.contains("no GPU adapter found"), "{err}");
     assert!(err.contains("apt-get install mesa-vulkan-drivers"), "{err}");
@@ -1309,4 +1310,318 @@ fn the_preset_flag_overrides_the_scene_file() {
     // lecture: attenuation (1, 0, 0) → 1; gltf: (1 − (2/4)⁴)/2² = 0.234375.
     assert_eq!(read(&[]), 1.0);
     assert_eq!(read(&["--preset", "gltf"]), (1.0 - 0.5f64.powi(4)) / 4.0);
+}
+
+/// Every subcommand's exit status by outcome: 0 success, 1 a result failed its
+/// check, 2 bad input, 3 no usable device (README, "Exit status").
+#[test]
+#[cfg(target_os = "linux")]
+fn exit_codes_are_consistent_across_subcommands() {
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let bad = f.write("bad.json", r#"{"camera": [0, 0]}"#);
+    let points = f.write("p.csv", POINTS);
+    let (scene, bad, points) = (
+        s(&scene).to_string(),
+        s(&bad).to_string(),
+        s(&points).to_string(),
+    );
+    let out = |name: &str| f.path(name).to_str().unwrap().to_string();
+    let run = |args: &[&str], no_device: bool| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_lightbench"));
+        cmd.args(args);
+        if no_device {
+            no_adapter(&mut cmd);
+        }
+        let o = cmd.output().unwrap();
+        (o.status.code(), stderr(&o))
+    };
+    let (png, csv, dir, json) = (out("r.png"), out("c.csv"), out("sweep"), out("b.json"));
+    let (city_s, city_p) = (out("city.json"), out("city.csv"));
+    let cases: Vec<(Vec<&str>, bool, i32)> = vec![
+        (
+            vec![
+                "eval",
+                "--scene",
+                &scene,
+                "--points",
+                &points,
+                "--backend",
+                "cpu",
+                "--out",
+                &csv,
+            ],
+            false,
+            0,
+        ),
+        (
+            vec![
+                "eval",
+                "--scene",
+                &bad,
+                "--points",
+                &points,
+                "--backend",
+                "cpu",
+            ],
+            false,
+            2,
+        ),
+        (
+            vec![
+                "eval",
+                "--scene",
+                &scene,
+                "--points",
+                &points,
+                "--backend",
+                "gpu",
+            ],
+            true,
+            3,
+        ),
+        (
+            vec![
+                "render",
+                "--scene",
+                &scene,
+                "--width",
+                "16",
+                "--height",
+                "9",
+                "--backend",
+                "cpu",
+                "--out",
+                &png,
+            ],
+            false,
+            0,
+        ),
+        (
+            vec!["render", "--scene", &scene, "--width", "0", "--out", &png],
+            false,
+            2,
+        ),
+        (
+            vec![
+                "render",
+                "--scene",
+                &scene,
+                "--width",
+                "16",
+                "--height",
+                "9",
+                "--backend",
+                "gpu",
+                "--out",
+                &png,
+            ],
+            true,
+            3,
+        ),
+        (
+            vec![
+                "bench",
+                "--points",
+                "1000",
+                "--backend",
+                "cpu",
+                "--runs",
+                "1",
+                "--json",
+                &json,
+            ],
+            false,
+            0,
+        ),
+        (vec!["bench", "--points", "0", "--backend", "cpu"], false, 2),
+        (
+            vec![
+                "bench",
+                "--points",
+                "1000",
+                "--backend",
+                "gpu",
+                "--runs",
+                "1",
+            ],
+            true,
+            3,
+        ),
+        (
+            vec![
+                "validate",
+                "--backend",
+                "cpu",
+                "--numerics",
+                "precise",
+                "--kernel",
+                "specialized",
+            ],
+            false,
+            0,
+        ),
+        (vec!["validate", "--scene", &bad], false, 2),
+        (vec!["validate", "--backend", "gpu"], true, 3),
+        (
+            vec![
+                "validate",
+                "--backend",
+                "cpu",
+                "--numerics",
+                "precise",
+                "--kernel",
+                "specialized",
+                "--plant-attenuation-error",
+                "1e-2",
+            ],
+            false,
+            1,
+        ),
+        (
+            vec![
+                "sweep",
+                "--points",
+                "1024",
+                "--lights",
+                "4",
+                "--cull-epsilon",
+                "1e-3",
+                "--backend",
+                "cpu",
+                "--out",
+                &dir,
+            ],
+            false,
+            0,
+        ),
+        (vec!["sweep", "--lights", "0", "--backend", "cpu"], false, 2),
+        (
+            vec![
+                "sweep",
+                "--points",
+                "1024",
+                "--lights",
+                "4",
+                "--backend",
+                "gpu",
+                "--out",
+                &dir,
+            ],
+            true,
+            3,
+        ),
+        (
+            vec![
+                "city",
+                "--lights",
+                "4",
+                "--points",
+                "64",
+                "--scene-out",
+                &city_s,
+                "--points-out",
+                &city_p,
+            ],
+            false,
+            0,
+        ),
+        (
+            vec![
+                "city",
+                "--lights",
+                "4",
+                "--points",
+                "64",
+                "--spot-fraction",
+                "2",
+                "--scene-out",
+                &city_s,
+                "--points-out",
+                &city_p,
+            ],
+            false,
+            2,
+        ),
+        (
+            vec!["compare", "--scene", &scene, "--points", &points],
+            false,
+            0,
+        ),
+        (
+            vec!["compare", "--scene", &bad, "--points", &points],
+            false,
+            2,
+        ),
+        (vec!["--vertices", "0"], false, 2),
+    ];
+    for (args, no_device, want) in cases {
+        let (code, err) = run(&args, no_device);
+        assert_eq!(code, Some(want), "{args:?}: {err}");
+        if want != 0 {
+            // One error line (a run's header may precede it).
+            let errors = err.lines().filter(|l| l.starts_with("error")).count();
+            assert!(errors >= 1, "{args:?}: no error line: {err}");
+        }
+    }
+}
+
+/// A run killed at any moment leaves the old output file or the complete new
+/// one, never a partial file (outputs are written beside the target and renamed).
+#[test]
+fn a_killed_run_leaves_the_old_file_or_the_whole_new_one() {
+    let f = Files::new();
+    let (scene, points) = (f.path("s.json"), f.path("p.csv"));
+    let o = lightbench(&[
+        "city",
+        "--lights",
+        "16",
+        "--points",
+        "1048576",
+        "--scene-out",
+        s(&scene),
+        "--points-out",
+        s(&points),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = f.path("out.csv");
+    let mut outcomes = Vec::new();
+    for delay_ms in [50u64, 300, 700, 850, 1000, 1200, 2000] {
+        std::fs::write(&out, "old\n").unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_lightbench"))
+            .args([
+                "eval",
+                "--scene",
+                s(&scene),
+                "--points",
+                s(&points),
+                "--backend",
+                "cpu",
+                "--out",
+                s(&out),
+            ])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let status = child.wait().unwrap();
+        let text = std::fs::read_to_string(&out).unwrap();
+        let outcome = if text == "old\n" {
+            "old"
+        } else {
+            // The whole new file: the header and one row per point.
+            assert_eq!(
+                text.lines().count(),
+                1 + 1_048_576,
+                "killed at {delay_ms} ms: a partial file"
+            );
+            assert!(text.starts_with("r,g,b\n"));
+            "new"
+        };
+        outcomes.push((delay_ms, outcome, status.success()));
+    }
+    eprintln!("kill outcomes (delay, file, finished): {outcomes:?}");
+    // The early kills must have hit the run before it finished.
+    assert!(outcomes.iter().any(|(_, o, _)| *o == "old"), "{outcomes:?}");
 }

@@ -451,6 +451,19 @@ impl Gpu {
         })
     }
 
+    /// A storage buffer of `size` bytes, or [`Error::Gpu`] when the device refuses it
+    /// (larger than its limits, or out of memory), caught by wgpu's error scopes.
+    pub fn try_create_buffer(&self, size: u64, label: &str) -> Result<wgpu::Buffer> {
+        self.scoped(&format!("creating {label} ({size} bytes)"), || {
+            Ok(self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            }))
+        })
+    }
+
     /// Runs `build` between out-of-memory and validation scopes; errors from either
     /// come back as [`Error::Gpu`] with `what` as context.
     fn scoped<T>(&self, what: &str, build: impl FnOnce() -> Result<T>) -> Result<T> {

@@ -1,0 +1,102 @@
+//! Faults and concurrency: one device context used from several threads at once,
+//! a lost device, an allocation the device refuses.
+
+mod common;
+
+use common::{gpu, random_points, random_scene, rng, within_tolerance};
+use lightbench::{reference, Gpu};
+
+/// Four threads evaluate different scenes on one `Gpu` (its device, queue and
+/// pipeline cache) at the same time; every result is checked against the f64
+/// reference.
+#[test]
+fn four_threads_share_one_device_context() {
+    let Some(g) = gpu("four threads") else {
+        return;
+    };
+    let work: Vec<_> = (0..4u64)
+        .map(|t| {
+            let mut r = rng(5000 + t);
+            let mut scene = random_scene(&mut r);
+            scene.gamma = lightbench::scene::Gamma::None;
+            let points = random_points(&mut r, &scene, 3000);
+            (scene, points)
+        })
+        .collect();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = work
+            .iter()
+            .enumerate()
+            .map(|(t, (scene, points))| {
+                s.spawn(move || {
+                    // Several rounds each, so the threads' uploads, dispatches
+                    // and pipeline builds interleave.
+                    for round in 0..3 {
+                        let got = g.evaluate(scene, points).expect("evaluate");
+                        let want = reference::evaluate(scene, points);
+                        for (i, (a, b)) in got.iter().zip(&want).enumerate() {
+                            if common::near_hard_cone_edge(scene, points.positions[i], 1e-4) {
+                                continue;
+                            }
+                            for c in 0..3 {
+                                assert!(
+                                    within_tolerance(a[c], b[c]),
+                                    "thread {t} round {round} point {i} channel {c}: {} vs {}",
+                                    a[c],
+                                    b[c]
+                                );
+                            }
+                        }
+                    }
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().expect("a thread panicked");
+        }
+    });
+}
+
+/// A destroyed device makes every call return an error (never a panic), and a
+/// new context works afterwards.
+#[test]
+fn a_lost_device_is_an_error_and_a_new_context_works() {
+    if gpu("lost device").is_none() {
+        return;
+    }
+    let own = Gpu::new().expect("a second context");
+    let mut r = rng(77);
+    let scene = random_scene(&mut r);
+    let points = random_points(&mut r, &scene, 500);
+    own.evaluate(&scene, &points).expect("works before");
+    own.device().destroy();
+    let e = own
+        .evaluate(&scene, &points)
+        .expect_err("a destroyed device fails");
+    assert!(matches!(e, lightbench::Error::Gpu(_)), "{e}");
+    assert_eq!(e.exit_code(), lightbench::error::EXIT_DEVICE);
+    assert!(!e.to_string().contains('\n'), "{e}");
+    let again = Gpu::new().expect("a new context after the loss");
+    let got = again.evaluate(&scene, &points).expect("works again");
+    assert_eq!(got.len(), points.len());
+}
+
+/// A buffer larger than the device allows is refused with an error the caller
+/// can handle (wgpu's error scope), not an abort.
+#[test]
+fn an_oversized_buffer_is_an_error() {
+    let Some(g) = gpu("oversized buffer") else {
+        return;
+    };
+    let limit = g.device().limits().max_buffer_size;
+    let e = g
+        .try_create_buffer(limit.saturating_add(1), "too large")
+        .expect_err("more than max_buffer_size");
+    assert!(matches!(e, lightbench::Error::Gpu(_)), "{e}");
+    // The context still works.
+    let mut r = rng(78);
+    let scene = random_scene(&mut r);
+    let points = random_points(&mut r, &scene, 100);
+    g.evaluate(&scene, &points)
+        .expect("works after the refusal");
+}
