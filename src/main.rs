@@ -420,6 +420,10 @@ struct EvalArgs {
     /// precise numerics.
     #[arg(long = "cull-epsilon", value_parser = lightbench::args::epsilon)]
     cull_epsilon: Option<f64>,
+    /// Points read, evaluated and written per step when streaming (per vertex from
+    /// a points CSV): memory is bounded by this, not by the file's length.
+    #[arg(long, hide = true, default_value_t = 1 << 22, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 26)))]
+    chunk_points: u64,
 }
 
 #[derive(Args)]
@@ -596,37 +600,49 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
         lit_mesh_format(path)?;
         check_writable(path)?;
     }
-    let (scene, points, mesh) =
-        match (origin, args.inputs.given()) {
-            (Some(_), true) => return Err(Error::Input(lightbench::InputError {
-                file: "command line".into(),
-                location: "--rebase".into(),
-                message:
-                    "takes a points CSV (a mesh far from the origin: use the scene's model matrix)"
-                        .into(),
-            })
-            .into()),
-            (None, true) => {
-                let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
-                let mesh = mesh.expect("a mesh with --mesh or --gltf");
-                (scene, mesh.points.clone(), Some(mesh))
-            }
-            (None, false) => (
-                Scene::from_file_with_preset(
-                    args.scene.as_deref().ok_or_else(no_scene)?,
-                    args.inputs.preset,
-                )?,
-                Points::from_csv_file(args.points.as_deref().ok_or_else(missing_points)?)?,
-                None,
-            ),
-            (Some(origin), false) => {
-                let scene_path = args.scene.as_deref().ok_or_else(no_scene)?;
-                let points_path = args.points.as_deref().ok_or_else(missing_points)?;
-                let (scene, points, o) = load_rebased(scene_path, points_path, origin)?;
-                eprintln!("lightbench: positions rebased to the origin {o:?}");
-                (scene, points, None)
-            }
-        };
+    let streamed = args.domain == Domain::Vertex
+        && origin.is_none()
+        && !args.inputs.given()
+        && args.cull_epsilon.is_none();
+    if streamed {
+        let scene = Scene::from_file_with_preset(
+            args.scene.as_deref().ok_or_else(no_scene)?,
+            args.inputs.preset,
+        )?;
+        let points = args.points.as_deref().ok_or_else(missing_points)?;
+        let gpu = gpu_for(args.backend)?;
+        let ev = evaluator(args.backend, gpu.as_ref());
+        return eval_streamed(args, &scene, points, ev);
+    }
+    let (scene, points, mesh) = match (origin, args.inputs.given()) {
+        (Some(_), true) => {
+            return Err(cli_error(
+                "--rebase",
+                "takes a points CSV (a mesh far from the origin: use the scene's model matrix)",
+            )
+            .into())
+        }
+        (None, true) => {
+            let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+            let mesh = mesh.expect("a mesh with --mesh or --gltf");
+            (scene, mesh.points.clone(), Some(mesh))
+        }
+        (None, false) => (
+            Scene::from_file_with_preset(
+                args.scene.as_deref().ok_or_else(no_scene)?,
+                args.inputs.preset,
+            )?,
+            Points::from_csv_file(args.points.as_deref().ok_or_else(missing_points)?)?,
+            None,
+        ),
+        (Some(origin), false) => {
+            let scene_path = args.scene.as_deref().ok_or_else(no_scene)?;
+            let points_path = args.points.as_deref().ok_or_else(missing_points)?;
+            let (scene, points, o) = load_rebased(scene_path, points_path, origin)?;
+            eprintln!("lightbench: positions rebased to the origin {o:?}");
+            (scene, points, None)
+        }
+    };
     let gpu = gpu_for(args.backend)?;
     let ev = evaluator(args.backend, gpu.as_ref());
     if let (Some(path), Some(mesh)) = (&args.lit_mesh, &mesh) {
@@ -707,6 +723,91 @@ fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
     );
     let world = mesh.in_world(&scene);
     write_lit_mesh(&out, &world, &displayed_8bit(&colors))
+}
+
+/// `eval` per vertex from a points CSV, a chunk at a time: read `--chunk-points`
+/// points, evaluate them, append their rows to the output, repeat. Memory is
+/// bounded by the chunk (about 80 bytes a point: positions and normals, colors,
+/// the device's copies), not by the file. The output appears whole (written
+/// beside the target and renamed) or not at all: an error at any line, or an
+/// interrupted run, leaves no partial file.
+fn eval_streamed(args: &EvalArgs, scene: &Scene, path: &Path, ev: Evaluator) -> anyhow::Result<()> {
+    use lightbench::output::{write_color_rows, COLORS_HEADER};
+    let label = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        file: label.clone(),
+        source,
+    })?;
+    let total = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut stream = lightbench::points::PointsStream::new(
+        std::io::BufReader::with_capacity(1 << 20, file),
+        &label,
+    );
+    // A bar for long runs (it draws only when stderr is a terminal).
+    let bar = if total > 1 << 26 {
+        indicatif::ProgressBar::new(total)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed:>4} [{bar:30}] {bytes}/{total_bytes} of {msg}, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(label.clone());
+    let packed = PackedScene::new(scene);
+    let variant = args.texel.variant();
+    let chunk = args.chunk_points as usize;
+    let mut rows = |w: &mut dyn Write| -> anyhow::Result<()> {
+        w.write_all(COLORS_HEADER)?;
+        while let Some(points) = stream.next_chunk(chunk)? {
+            match ev {
+                Evaluator::Reference => write_color_rows(w, &reference::evaluate(scene, &points))?,
+                Evaluator::Cpu => {
+                    write_color_rows(w, &cpu::evaluate_packed(&packed, &points, variant))?
+                }
+                Evaluator::Gpu(gpu) => {
+                    write_color_rows(w, &gpu.evaluate_with(scene, &points, variant)?)?
+                }
+            }
+            bar.set_position(stream.bytes_read());
+        }
+        Ok(())
+    };
+    match &args.out {
+        Some(out) => {
+            let mut failure = None;
+            let written = write_atomically(out, |w| {
+                rows(w).map_err(|e| {
+                    let io = std::io::Error::other(e.to_string());
+                    failure = Some(e);
+                    io
+                })
+            });
+            bar.finish_and_clear();
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            written?;
+        }
+        None => {
+            let stdout = std::io::stdout();
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
+            let written = rows(&mut w).and_then(|_| Ok(w.flush()?));
+            bar.finish_and_clear();
+            if let Err(e) = written {
+                // A closed pipe (`| head`) is the reader's choice, not a failure.
+                let pipe = e
+                    .downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe);
+                if !pipe {
+                    return Err(e);
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Per-vertex colors by one evaluator, widened to f64.

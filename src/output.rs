@@ -24,13 +24,24 @@ impl CsvFloat for f64 {
     }
 }
 
+/// The colors CSV's header line.
+pub const COLORS_HEADER: &[u8] = b"r,g,b\n";
+
 /// Writes `r,g,b` and one row per color, in order.
 pub fn write_colors_csv<T: CsvFloat>(
     out: &mut impl Write,
     colors: &[[T; 3]],
 ) -> std::io::Result<()> {
+    out.write_all(COLORS_HEADER)?;
+    write_color_rows(out, colors)
+}
+
+/// One row per color, without the header (for output written chunk by chunk).
+pub fn write_color_rows<T: CsvFloat>(
+    out: &mut (impl Write + ?Sized),
+    colors: &[[T; 3]],
+) -> std::io::Result<()> {
     let mut buf = ryu::Buffer::new();
-    out.write_all(b"r,g,b\n")?;
     for [r, g, b] in colors {
         out.write_all(r.write_to(&mut buf).as_bytes())?;
         out.write_all(b",")?;

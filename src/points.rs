@@ -78,11 +78,8 @@ impl Points {
     /// the source in errors. Blank lines are skipped; values are rounded to f32 and
     /// must be finite.
     pub fn from_csv(reader: impl BufRead, file: &str) -> Result<Points> {
-        let mut points = Points::default();
-        read_rows::<f32>(reader, file, |row| {
-            points.push([row[0], row[1], row[2]], [row[3], row[4], row[5]]);
-        })?;
-        Ok(points)
+        let mut stream = PointsStream::new(reader, file);
+        Ok(stream.next_chunk(usize::MAX)?.unwrap_or_default())
     }
 
     /// Reads a points CSV file keeping the positions in f64 (for rebasing before
@@ -90,8 +87,11 @@ impl Points {
     pub fn world_rows_from_csv_file(path: &Path) -> Result<Vec<[f64; 6]>> {
         let label = path.display().to_string();
         let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
+        let mut stream = PointsStream::new(std::io::BufReader::new(file), &label);
         let mut rows = Vec::new();
-        read_rows::<f64>(std::io::BufReader::new(file), &label, |r| rows.push(r))?;
+        while let Some(r) = stream.next_row::<f64>()? {
+            rows.push(r);
+        }
         Ok(rows)
     }
 
@@ -114,67 +114,105 @@ impl Points {
     }
 }
 
-/// Reads the CSV's rows as `T` (f32: rounded once from the decimal; f64 for world
-/// positions), handing each to `row`.
-fn read_rows<T: CsvValue>(
-    mut reader: impl BufRead,
-    file: &str,
-    mut row: impl FnMut([T; 6]),
-) -> Result<()> {
-    let mut line = String::new();
-    let mut number = 0usize;
-    let mut seen_header = false;
-    loop {
-        line.clear();
-        number += 1;
-        let read = reader.read_line(&mut line).map_err(|e| {
-            if e.kind() == std::io::ErrorKind::InvalidData {
-                Error::input(file, format!("line {number}"), "not valid UTF-8")
-            } else {
-                Error::io(file, e)
-            }
-        })?;
-        if read == 0 {
-            break;
+/// A points CSV read a chunk at a time, so a file of any length is evaluated in
+/// bounded memory (`eval` streams its input and output this way).
+pub struct PointsStream<R> {
+    reader: R,
+    file: String,
+    line: String,
+    number: usize,
+    seen_header: bool,
+    bytes: u64,
+}
+
+impl<R: BufRead> PointsStream<R> {
+    /// `file` names the source in errors.
+    pub fn new(reader: R, file: &str) -> PointsStream<R> {
+        PointsStream {
+            reader,
+            file: file.to_string(),
+            line: String::new(),
+            number: 0,
+            seen_header: false,
+            bytes: 0,
         }
-        let mut text = line.trim_end_matches(['\n', '\r']);
-        if number == 1 {
-            text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        }
-        if text.trim().is_empty() {
-            continue;
-        }
-        if !seen_header {
-            let fields: Vec<&str> = text.split(',').map(str::trim).collect();
-            if fields != FIELDS {
-                return Err(Error::input(
-                    file,
-                    format!("line {number}"),
-                    format!(
-                        "expected the header `{POINTS_HEADER}`, found `{}`",
-                        clip(text, 60)
-                    ),
-                ));
-            }
-            seen_header = true;
-            continue;
-        }
-        let values = parse_row::<T>(text)
-            .map_err(|message| Error::input(file, format!("line {number}"), message))?;
-        row(values);
     }
-    if !seen_header {
-        return Err(Error::input(
-            file,
-            "",
-            format!("empty file (expected the header `{POINTS_HEADER}`)"),
-        ));
+
+    /// Bytes read so far (for progress).
+    pub fn bytes_read(&self) -> u64 {
+        self.bytes
     }
-    Ok(())
+
+    /// Up to `max` more points, or `None` when none are left. The header is
+    /// required before the first row; errors name the line.
+    pub fn next_chunk(&mut self, max: usize) -> Result<Option<Points>> {
+        let mut points = Points::default();
+        while points.len() < max {
+            let Some(row) = self.next_row::<f32>()? else {
+                break;
+            };
+            points.push([row[0], row[1], row[2]], [row[3], row[4], row[5]]);
+        }
+        Ok((!points.is_empty()).then_some(points))
+    }
+
+    /// The next row as `T` (f32: rounded once from the decimal; f64 for world
+    /// positions), or `None` at the end of the file.
+    pub fn next_row<T: CsvValue>(&mut self) -> Result<Option<[T; 6]>> {
+        let file = self.file.as_str();
+        loop {
+            self.line.clear();
+            self.number += 1;
+            let number = self.number;
+            let read = self.reader.read_line(&mut self.line).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::InvalidData {
+                    Error::input(file, format!("line {number}"), "not valid UTF-8")
+                } else {
+                    Error::io(file, e)
+                }
+            })?;
+            self.bytes += read as u64;
+            if read == 0 {
+                if !self.seen_header {
+                    return Err(Error::input(
+                        file,
+                        "",
+                        format!("empty file (expected the header `{POINTS_HEADER}`)"),
+                    ));
+                }
+                return Ok(None);
+            }
+            let mut text = self.line.trim_end_matches(['\n', '\r']);
+            if number == 1 {
+                text = text.strip_prefix('\u{feff}').unwrap_or(text);
+            }
+            if text.trim().is_empty() {
+                continue;
+            }
+            if !self.seen_header {
+                let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+                if fields != FIELDS {
+                    return Err(Error::input(
+                        file,
+                        format!("line {number}"),
+                        format!(
+                            "expected the header `{POINTS_HEADER}`, found `{}`",
+                            clip(text, 60)
+                        ),
+                    ));
+                }
+                self.seen_header = true;
+                continue;
+            }
+            return parse_row::<T>(text)
+                .map(Some)
+                .map_err(|message| Error::input(file, format!("line {number}"), message));
+        }
+    }
 }
 
 /// A CSV number type: parsed straight from the decimal text.
-trait CsvValue: std::str::FromStr + Copy + Default {
+pub trait CsvValue: std::str::FromStr + Copy + Default {
     fn is_finite(self) -> bool;
     /// What "finite" means, for the error message.
     const RANGE: &'static str;

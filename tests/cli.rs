@@ -1625,3 +1625,137 @@ fn a_killed_run_leaves_the_old_file_or_the_whole_new_one() {
     // The early kills must have hit the run before it finished.
     assert!(outcomes.iter().any(|(_, o, _)| *o == "old"), "{outcomes:?}");
 }
+
+/// `eval` streams a points CSV in chunks: any chunk size gives the same bytes,
+/// and a bad row far into the file fails naming its line with no output file.
+#[test]
+fn streamed_eval_matches_one_chunk_and_fails_cleanly_midway() {
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let mut text = String::from("x,y,z,nx,ny,nz\n");
+    for i in 0..5000 {
+        let t = i as f32 * 0.001;
+        text.push_str(&format!(
+            "{},{},{},0,1,{}\n",
+            t.sin(),
+            t.cos() - 0.5,
+            t,
+            0.5 - t
+        ));
+    }
+    let points = f.write("p.csv", &text);
+    for backend in ["cpu", "reference", "gpu"] {
+        let whole = f.path(&format!("whole-{backend}.csv"));
+        let chunked = f.path(&format!("chunked-{backend}.csv"));
+        let o = eval(&scene, &points, &["--backend", backend, "--out", s(&whole)]);
+        if backend == "gpu"
+            && !o.status.success()
+            && std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() != Ok("1")
+        {
+            eprintln!("*** SKIP streamed gpu eval: {} ***", stderr(&o));
+            continue;
+        }
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = eval(
+            &scene,
+            &points,
+            &[
+                "--backend",
+                backend,
+                "--out",
+                s(&chunked),
+                "--chunk-points",
+                "777",
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (a, b) = (
+            std::fs::read(&whole).unwrap(),
+            std::fs::read(&chunked).unwrap(),
+        );
+        assert_eq!(a, b, "{backend}: chunks of 777 differ from one chunk");
+        assert_eq!(String::from_utf8(a).unwrap().lines().count(), 5001);
+    }
+    // A bad value on line 4001, after several chunks were written to the
+    // temporary file: exit 2, the line named, no output and no temporary left.
+    let mut bad = text.clone();
+    let at = bad.match_indices('\n').nth(4000).unwrap().0 + 1;
+    bad.insert_str(at, "1,2,oops,0,0,1\n");
+    let bad_points = f.write("bad.csv", &bad);
+    let out = f.path("out.csv");
+    let o = eval(
+        &scene,
+        &bad_points,
+        &[
+            "--backend",
+            "cpu",
+            "--out",
+            s(&out),
+            "--chunk-points",
+            "500",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("bad.csv: line 4002: z: `oops` is not a number"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(f.dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+/// Device faults provoked through `LIGHTBENCH_INJECT_FAULT` (a lost device, a
+/// pipeline that does not compile, a buffer over the device's limit): exit 3, one
+/// line naming the fault, and no output file.
+#[test]
+fn device_faults_exit_3_with_a_message_and_no_output() {
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let points = f.write("p.csv", POINTS);
+    for (fault, needle) in [
+        ("device-lost", "device lost"),
+        ("pipeline", "building the vertex.wgsl pipeline failed"),
+        ("oversized-buffer", "greater than the maximum buffer size"),
+    ] {
+        let out = f.path(&format!("{fault}.csv"));
+        let o = Command::new(env!("CARGO_BIN_EXE_lightbench"))
+            .args([
+                "eval",
+                "--scene",
+                s(&scene),
+                "--points",
+                s(&points),
+                "--backend",
+                "gpu",
+                "--out",
+                s(&out),
+            ])
+            .env("LIGHTBENCH_INJECT_FAULT", fault)
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        if err.contains("no GPU adapter found")
+            && std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() != Ok("1")
+        {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "\n*** SKIP device fault {fault}: no GPU adapter ***\n"
+            );
+            return;
+        }
+        assert_eq!(o.status.code(), Some(3), "{fault}: {err}");
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+        assert!(
+            errors.len() == 1 && errors[0].contains(needle),
+            "{fault}: {err}"
+        );
+        assert!(!out.exists(), "{fault}: a partial output file");
+    }
+}

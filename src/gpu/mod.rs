@@ -62,6 +62,31 @@ pub struct Gpu {
     timestamps: Option<Timestamps>,
     /// Culled shading's pipelines, per specialization.
     culled: Mutex<HashMap<Features, Arc<culled::CulledPipelines>>>,
+    /// A fault to provoke, for the tests of fault handling (`LIGHTBENCH_INJECT_FAULT`).
+    inject: Option<InjectedFault>,
+}
+
+/// Faults the tests provoke through `LIGHTBENCH_INJECT_FAULT`, so that the
+/// command's handling (message, exit status 3, no output file) is tested end to
+/// end on any device: `device-lost` destroys the device before the first
+/// dispatch, `pipeline` builds each pipeline from broken WGSL, `oversized-buffer`
+/// asks for a points buffer one byte over the device's limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InjectedFault {
+    DeviceLost,
+    Pipeline,
+    OversizedBuffer,
+}
+
+impl InjectedFault {
+    fn from_env() -> Option<InjectedFault> {
+        match std::env::var("LIGHTBENCH_INJECT_FAULT").ok()?.as_str() {
+            "device-lost" => Some(InjectedFault::DeviceLost),
+            "pipeline" => Some(InjectedFault::Pipeline),
+            "oversized-buffer" => Some(InjectedFault::OversizedBuffer),
+            _ => None,
+        }
+    }
 }
 
 /// A two-entry timestamp query set and the buffers its ticks are read through.
@@ -256,6 +281,7 @@ impl Gpu {
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
+            inject: InjectedFault::from_env(),
         };
         gpu.check_fault()?;
         Ok(gpu)
@@ -310,6 +336,13 @@ impl Gpu {
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();
+        let broken;
+        let source = if self.inject == Some(InjectedFault::Pipeline) {
+            broken = format!("{source}\nthis line is not WGSL");
+            broken.as_str()
+        } else {
+            source
+        };
         let pipeline = build_pipeline(&self.device, Some(layout), label, source, entry, &constants);
         let compile = start.elapsed();
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -449,6 +482,22 @@ impl Gpu {
                 wgpu::BufferUsages::STORAGE,
             ),
         })
+    }
+
+    /// `device-lost` injection: destroys the device once, before a dispatch.
+    pub(crate) fn inject_before_dispatch(&self) {
+        if self.inject == Some(InjectedFault::DeviceLost) {
+            self.device.destroy();
+        }
+    }
+
+    /// `oversized-buffer` injection: the size a points buffer is created with.
+    pub(crate) fn injected_size(&self, size: u64) -> u64 {
+        if self.inject == Some(InjectedFault::OversizedBuffer) {
+            self.device.limits().max_buffer_size.saturating_add(1)
+        } else {
+            size
+        }
     }
 
     /// A storage buffer of `size` bytes, or [`Error::Gpu`] when the device refuses it

@@ -89,7 +89,7 @@ impl Gpu {
                 };
                 let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("colors"),
-                    size: (end - start) as u64 * POINT_BYTES,
+                    size: self.injected_size((end - start) as u64 * POINT_BYTES),
                     usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 });
@@ -195,6 +195,7 @@ impl VertexJob<'_> {
     /// Runs the kernel over every chunk and waits for it; returns the wall time from
     /// submit to completion (data already resident, no readback).
     pub fn dispatch(&self) -> Result<Duration> {
+        self.gpu.inject_before_dispatch();
         self.gpu
             .run_pass("shade_vertices", &self.pipeline, self.dispatches())
     }
