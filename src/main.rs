@@ -1047,33 +1047,43 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     let colors = compare::evaluate_presets(&presets, &points, scene_for)?;
     let report = compare::compare(&colors);
     print!("{report}");
-    if let Some(dir) = &args.render {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-            file: dir.display().to_string(),
-            source,
+    if let Some(final_dir) = &args.render {
+        lightbench::output::write_dir_atomically(final_dir, |dir| {
+            render_presets(dir, final_dir, &colors, mesh.as_ref())
         })?;
-        let (w, h) = (640, 360);
-        for c in &colors {
-            let (view, encoding) = image_scene(&c.scene);
-            let g = GBuffer::procedural(&view, w, h);
-            let rgb = shade_texels_8bit(Evaluator::Reference, &view, &g, &TexelOptions::default())?;
-            let png = dir.join(format!("{}.png", c.preset.name()));
-            write_png(&png, w, h, &rgb, encoding)?;
-            println!("wrote {}", png.display());
-            if let Some(m) = &mesh {
-                let shown =
-                    vertex_colors(Evaluator::Reference, &view, &m.points, Variant::default())?;
-                let world = m.in_world(&c.scene);
-                write_lit_mesh(
-                    &dir.join(format!("{}.ply", c.preset.name())),
-                    &world,
-                    &displayed_8bit(&shown),
-                )?;
-            }
-        }
     }
     if let Some(json) = &args.json {
         write_json(json, &report)?;
+    }
+    Ok(())
+}
+
+/// `compare --render`: an image of the built-in view per preset and, with a mesh,
+/// the lit mesh per preset, into `dir` (which becomes `final_dir`).
+fn render_presets(
+    dir: &Path,
+    final_dir: &Path,
+    colors: &[lightbench::compare::PresetColors],
+    mesh: Option<&Mesh>,
+) -> anyhow::Result<()> {
+    let (w, h) = (640, 360);
+    for c in colors {
+        let (view, encoding) = image_scene(&c.scene);
+        let g = GBuffer::procedural(&view, w, h);
+        let rgb = shade_texels_8bit(Evaluator::Reference, &view, &g, &TexelOptions::default())?;
+        let png = format!("{}.png", c.preset.name());
+        write_png(&dir.join(&png), w, h, &rgb, encoding)?;
+        println!("wrote {}", final_dir.join(png).display());
+        if let Some(m) = mesh {
+            let shown = vertex_colors(Evaluator::Reference, &view, &m.points, Variant::default())?;
+            let ply = format!("{}.ply", c.preset.name());
+            mesh::write_ply(
+                &dir.join(&ply),
+                &m.in_world(&c.scene),
+                &displayed_8bit(&shown),
+            )?;
+            println!("wrote {}", final_dir.join(ply).display());
+        }
     }
     Ok(())
 }
@@ -1149,7 +1159,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let rows = sweep::run(&input, backend, &options, |r| {
         println!("{}", sweep::format_row(r))
     })?;
-    sweep::write(&args.out, &rows)?;
+    lightbench::output::write_dir_atomically(&args.out, |tmp| sweep::write(tmp, &rows))?;
     eprintln!("lightbench sweep: wrote {}", args.out.display());
     Ok(())
 }
@@ -1241,7 +1251,15 @@ fn main_job(args: &MainArgs) -> anyhow::Result<()> {
         options.sizes = vec![1_000, 10_000, 100_000, 1_000_000, 10_000_000];
         options.profile_lights = vec![1, 4, 16, 64, 256, 1024, 4096];
     }
-    let report = run_main_job(gpu.as_ref(), &options)?;
+    // The folder is replaced as a whole when the job has written all of it.
+    let mut report = lightbench::output::write_dir_atomically(&args.report, |tmp| {
+        options.report_dir = Some(tmp.to_path_buf());
+        run_main_job(gpu.as_ref(), &options)
+    })?;
+    report.options.report_dir = Some(args.report.clone());
+    if let Some(png) = &mut report.render.png {
+        *png = args.report.join(png.file_name().unwrap_or_default());
+    }
     print!("{report}");
     println!(
         "report: {}/ ({})",

@@ -76,6 +76,53 @@ pub fn write_atomically(
     })
 }
 
+/// Writes a folder as a whole: `write` fills a temporary folder beside `dir`
+/// (`.NAME.tmp-PID`), which then replaces `dir` (the old one, if any, is moved
+/// aside first and removed after). An error or an interrupted run leaves the old
+/// folder as it was; only a crash between the two renames (a moment) leaves the
+/// old and the new folder under their temporary names instead.
+pub fn write_dir_atomically<T, E: From<Error>>(
+    dir: &Path,
+    write: impl FnOnce(&Path) -> std::result::Result<T, E>,
+) -> std::result::Result<T, E> {
+    let label = dir.display().to_string();
+    let tmp = temp_path(dir);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(|e| Error::io(&label, e))?;
+    let value = match write(&tmp) {
+        Ok(v) => v,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    let old = dir.with_file_name(format!(
+        ".{}.old-{}",
+        dir.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    let had_old = dir.exists();
+    let swapped = (|| {
+        if had_old {
+            std::fs::rename(dir, &old)?;
+        }
+        std::fs::rename(&tmp, dir)
+    })();
+    if let Err(e) = swapped {
+        if had_old && !dir.exists() {
+            let _ = std::fs::rename(&old, dir);
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(Error::io(label, e).into());
+    }
+    if had_old {
+        let _ = std::fs::remove_dir_all(&old);
+    }
+    Ok(value)
+}
+
 /// Checks, before any work is done, that `path` can be written: its directory
 /// exists and it is not itself a directory. (The write itself may still fail.)
 pub fn check_writable(path: &Path) -> Result<()> {
@@ -111,6 +158,38 @@ fn temp_path(path: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_folder_is_replaced_whole_or_not_at_all() {
+        let root = std::env::temp_dir().join(format!("lightbench-dir-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&root).unwrap();
+        let dir = root.join("report");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a.txt"), "old").unwrap();
+        // A failure halfway: the old folder stays as it was, nothing else is left.
+        let failed: Result<()> = write_dir_atomically(&dir, |tmp| {
+            std::fs::write(tmp.join("a.txt"), "new").unwrap();
+            Err(Error::input("x", "", "stop"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read_to_string(dir.join("a.txt")).unwrap(), "old");
+        assert_eq!(
+            std::fs::read_dir(&root).unwrap().count(),
+            1,
+            "a temporary folder was left"
+        );
+        // Success: the new folder in place of the old one.
+        write_dir_atomically::<_, Error>(&dir, |tmp| {
+            std::fs::write(tmp.join("b.txt"), "new").unwrap();
+            Ok(())
+        })
+        .unwrap();
+        assert!(!dir.join("a.txt").exists());
+        assert_eq!(std::fs::read_to_string(dir.join("b.txt")).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 
     #[test]
     fn floats_round_trip_and_non_finite_values_are_spelled_out() {

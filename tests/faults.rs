@@ -100,3 +100,37 @@ fn an_oversized_buffer_is_an_error() {
     g.evaluate(&scene, &points)
         .expect("works after the refusal");
 }
+
+/// More lights than the device's storage binding holds: a clear error naming the
+/// limit, before anything is allocated.
+#[test]
+fn more_lights_than_fit_are_refused_by_name() {
+    let Some(g) = gpu("too many lights") else {
+        return;
+    };
+    let per_light = std::mem::size_of::<lightbench::gpu_types::LightData>() as u64;
+    let fit = g.device().limits().max_storage_buffer_binding_size / per_light;
+    let light = lightbench::scene::Light {
+        color: [1.0; 3],
+        intensity: 1e-7,
+        source: lightbench::scene::LightSource::Directional {
+            direction: [0.0, -1.0, 0.0],
+        },
+    };
+    let scene = lightbench::Scene {
+        lights: vec![light; fit as usize + 1],
+        ..lightbench::Scene::default()
+    };
+    let mut r = rng(79);
+    let points = random_points(&mut r, &scene, 10);
+    let e = g
+        .evaluate(&scene, &points)
+        .expect_err("more lights than fit");
+    assert!(
+        e.to_string()
+            .contains("more than this device's storage binding")
+            && e.to_string().contains(&format!("at most {fit} lights")),
+        "{e}"
+    );
+    assert_eq!(e.exit_code(), lightbench::error::EXIT_DEVICE);
+}

@@ -436,6 +436,18 @@ impl Gpu {
     /// Uploads the scene's constants; call inside the caller's error scopes.
     fn upload_scene(&self, scene: &Scene) -> Result<SceneBuffers> {
         let packed = PackedScene::new(scene);
+        // The lights are one storage binding: refuse more than fit, by name.
+        let bytes = packed.lights.len() as u64 * std::mem::size_of::<LightData>() as u64;
+        let limit = self.device.limits().max_storage_buffer_binding_size;
+        if bytes > limit {
+            return Err(Error::Gpu(format!(
+                "{} lights take {} MiB, more than this device's storage binding ({} MiB): use at most {} lights here, or the cpu backend",
+                packed.lights.len(),
+                bytes >> 20,
+                limit >> 20,
+                limit / std::mem::size_of::<LightData>() as u64
+            )));
+        }
         // Every kernel runs one loop iteration per light per point; scenes below
         // the smallest known limit (llvmpipe's) skip the probe.
         if packed.lights.len() >= LLVMPIPE_LOOP_BUDGET {
