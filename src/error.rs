@@ -53,8 +53,8 @@ impl Error {
         }
     }
 
-    /// True for errors caused by what the user typed or put in a file
-    /// (the binary exits with status 2 for these).
+    /// True for errors in what the user typed or put in a file (a field, a row, a
+    /// value); see [`Error::exit_code`] for the command's status.
     pub fn is_input(&self) -> bool {
         matches!(self, Error::Input(_))
     }

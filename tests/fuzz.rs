@@ -529,14 +529,20 @@ fn check_gltf(bytes: &[u8], dir: &Path) -> bool {
     }
 }
 
-#[test]
-fn the_gltf_seeds_import() {
+/// [`gltf_parts`] as one self-contained file: its buffer in a base64 data URI.
+fn gltf_with_data_uri() -> serde_json::Value {
     use base64::Engine;
     let (mut doc, bin) = gltf_parts();
     doc["buffers"][0]["uri"] = serde_json::json!(format!(
         "data:application/octet-stream;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(&bin)
     ));
+    doc
+}
+
+#[test]
+fn the_gltf_seeds_import() {
+    let doc = gltf_with_data_uri();
     let dir = tempfile::tempdir().unwrap();
     assert!(
         check_gltf(&serde_json::to_vec(&doc).unwrap(), dir.path()),
@@ -550,12 +556,7 @@ fn the_gltf_seeds_import() {
 
 #[test]
 fn fuzz_gltf() {
-    use base64::Engine;
-    let (mut doc, bin) = gltf_parts();
-    doc["buffers"][0]["uri"] = serde_json::json!(format!(
-        "data:application/octet-stream;base64,{}",
-        base64::engine::general_purpose::STANDARD.encode(&bin)
-    ));
+    let doc = gltf_with_data_uri();
     let dir = tempfile::tempdir().unwrap();
     let seeds = vec![serde_json::to_vec_pretty(&doc).unwrap()];
     fuzz("gltf", mutated(seeds), |bytes| {
@@ -568,7 +569,6 @@ fn fuzz_gltf() {
 /// rather than the JSON parser's.
 #[test]
 fn fuzz_gltf_fields() {
-    use base64::Engine;
     const FIELDS: &[&str] = &[
         "/accessors/0/count",
         "/accessors/1/count",
@@ -628,16 +628,11 @@ fn fuzz_gltf_fields() {
             serde_json::json!("x"),
         ])
     };
-    let (doc, bin) = gltf_parts();
-    let uri = format!(
-        "data:application/octet-stream;base64,{}",
-        base64::engine::general_purpose::STANDARD.encode(&bin)
-    );
+    let doc = gltf_with_data_uri();
     let dir = tempfile::tempdir().unwrap();
     let strategy = prop::collection::vec((0..FIELDS.len(), values()), 1..6);
     fuzz("gltf fields", strategy, |edits| {
         let mut d = doc.clone();
-        d["buffers"][0]["uri"] = serde_json::json!(uri);
         for (field, value) in edits {
             let (parent, key) = FIELDS[*field].rsplit_once('/').unwrap();
             if let Some(p) = d.pointer_mut(parent) {
