@@ -991,14 +991,9 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         check_writable(json)?;
     }
     if let Some(dir) = &args.render {
-        if dir.exists() && !dir.is_dir() {
-            return Err(Error::Input(lightbench::InputError {
-                file: dir.display().to_string(),
-                location: "--render".into(),
-                message: "exists and is not a folder".into(),
-            })
-            .into());
-        }
+        let names = compare_files();
+        let ours: Vec<&str> = names.iter().map(String::as_str).collect();
+        lightbench::output::check_replaceable(dir, &ours)?;
     }
     let presets = if args.presets.is_empty() {
         Preset::ALL.to_vec()
@@ -1048,7 +1043,9 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     let report = compare::compare(&colors);
     print!("{report}");
     if let Some(final_dir) = &args.render {
-        lightbench::output::write_dir_atomically(final_dir, |dir| {
+        let names = compare_files();
+        let ours: Vec<&str> = names.iter().map(String::as_str).collect();
+        lightbench::output::write_dir_atomically(final_dir, &ours, |dir| {
             render_presets(dir, final_dir, &colors, mesh.as_ref())
         })?;
     }
@@ -1056,6 +1053,14 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         write_json(json, &report)?;
     }
     Ok(())
+}
+
+/// Every file `compare --render` may write.
+fn compare_files() -> Vec<String> {
+    Preset::ALL
+        .iter()
+        .flat_map(|p| [format!("{}.png", p.name()), format!("{}.ply", p.name())])
+        .collect()
 }
 
 /// `compare --render`: an image of the built-in view per preset and, with a mesh,
@@ -1104,15 +1109,9 @@ fn city(args: &CityArgs) -> anyhow::Result<()> {
 }
 
 fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
-    if args.out.exists() && !args.out.is_dir() {
-        return Err(Error::Input(lightbench::InputError {
-            file: args.out.display().to_string(),
-            location: "--out".into(),
-            message: "exists and is not a folder".into(),
-        })
-        .into());
-    }
     use lightbench::sweep::{self, SweepInput, SweepOptions};
+    // Before any work: the folder must be new or a sweep's own.
+    lightbench::output::check_replaceable(&args.out, &sweep::SWEEP_FILES)?;
     let counts = lightbench::args::is_count;
     let input =
         match &args.scene {
@@ -1159,7 +1158,9 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let rows = sweep::run(&input, backend, &options, |r| {
         println!("{}", sweep::format_row(r))
     })?;
-    lightbench::output::write_dir_atomically(&args.out, |tmp| sweep::write(tmp, &rows))?;
+    lightbench::output::write_dir_atomically(&args.out, &sweep::SWEEP_FILES, |tmp| {
+        sweep::write(tmp, &rows)
+    })?;
     eprintln!("lightbench sweep: wrote {}", args.out.display());
     Ok(())
 }
@@ -1252,7 +1253,8 @@ fn main_job(args: &MainArgs) -> anyhow::Result<()> {
         options.profile_lights = vec![1, 4, 16, 64, 256, 1024, 4096];
     }
     // The folder is replaced as a whole when the job has written all of it.
-    let mut report = lightbench::output::write_dir_atomically(&args.report, |tmp| {
+    let files = lightbench::report::REPORT_FILES;
+    let mut report = lightbench::output::write_dir_atomically(&args.report, &files, |tmp| {
         options.report_dir = Some(tmp.to_path_buf());
         run_main_job(gpu.as_ref(), &options)
     })?;

@@ -81,11 +81,17 @@ pub fn write_atomically(
 /// aside first and removed after). An error or an interrupted run leaves the old
 /// folder as it was; only a crash between the two renames (a moment) leaves the
 /// old and the new folder under their temporary names instead.
+///
+/// An existing `dir` is replaced only when everything in it is one of `ours`
+/// (the files this output consists of): a folder holding anything else (a
+/// mistyped `--report ~`) is refused before any work, never moved or deleted.
 pub fn write_dir_atomically<T, E: From<Error>>(
     dir: &Path,
+    ours: &[&str],
     write: impl FnOnce(&Path) -> std::result::Result<T, E>,
 ) -> std::result::Result<T, E> {
     let label = dir.display().to_string();
+    check_replaceable(dir, ours)?;
     let tmp = temp_path(dir);
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| Error::io(&label, e))?;
@@ -121,6 +127,38 @@ pub fn write_dir_atomically<T, E: From<Error>>(
         let _ = std::fs::remove_dir_all(&old);
     }
     Ok(value)
+}
+
+/// Whether [`write_dir_atomically`] may replace `dir`: absent, or a folder holding
+/// only `ours`.
+pub fn check_replaceable(dir: &Path, ours: &[&str]) -> Result<()> {
+    let label = dir.display().to_string();
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() || dir.file_name().is_none() {
+        return Err(Error::input(
+            label,
+            "",
+            "is not a folder this command can write",
+        ));
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(&label, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(&label, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let file = entry.file_type().map(|t| t.is_file()).unwrap_or(false);
+        if !file || !ours.contains(&name.as_str()) {
+            return Err(Error::input(
+                label,
+                "",
+                format!(
+                    "holds `{name}`, which this command did not write: give a new folder (the output replaces the folder as a whole)"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Checks, before any work is done, that `path` can be written: its directory
@@ -168,7 +206,8 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("a.txt"), "old").unwrap();
         // A failure halfway: the old folder stays as it was, nothing else is left.
-        let failed: Result<()> = write_dir_atomically(&dir, |tmp| {
+        let ours = ["a.txt", "b.txt"];
+        let failed: Result<()> = write_dir_atomically(&dir, &ours, |tmp| {
             std::fs::write(tmp.join("a.txt"), "new").unwrap();
             Err(Error::input("x", "", "stop"))
         });
@@ -180,7 +219,7 @@ mod tests {
             "a temporary folder was left"
         );
         // Success: the new folder in place of the old one.
-        write_dir_atomically::<_, Error>(&dir, |tmp| {
+        write_dir_atomically::<_, Error>(&dir, &ours, |tmp| {
             std::fs::write(tmp.join("b.txt"), "new").unwrap();
             Ok(())
         })
@@ -188,6 +227,17 @@ mod tests {
         assert!(!dir.join("a.txt").exists());
         assert_eq!(std::fs::read_to_string(dir.join("b.txt")).unwrap(), "new");
         assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1);
+        // A folder holding anything else is refused and left alone.
+        std::fs::write(dir.join("mine.txt"), "keep").unwrap();
+        let refused = write_dir_atomically::<_, Error>(&dir, &ours, |_| Ok(()));
+        assert!(refused
+            .unwrap_err()
+            .to_string()
+            .contains("holds `mine.txt`"));
+        assert_eq!(
+            std::fs::read_to_string(dir.join("mine.txt")).unwrap(),
+            "keep"
+        );
         std::fs::remove_dir_all(&root).unwrap();
     }
 

@@ -309,15 +309,23 @@ pub fn format_row(r: &SweepRow) -> String {
     )
 }
 
+/// The files of a sweep folder.
+pub const SWEEP_FILES: [&str; 4] = [
+    "sweep.json",
+    "sweep.csv",
+    "time_vs_lights.svg",
+    "error_vs_time.svg",
+];
+
 /// Writes `sweep.json`, `sweep.csv`, `time_vs_lights.svg` and `error_vs_time.svg`
 /// into `dir` (each atomically).
 pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
     let json = serde_json::to_string_pretty(rows).expect("rows serialize");
-    crate::output::write_atomically(&dir.join("sweep.json"), |w| {
+    crate::output::write_atomically(&dir.join(SWEEP_FILES[0]), |w| {
         std::io::Write::write_all(w, json.as_bytes())
     })?;
-    crate::output::write_atomically(&dir.join("sweep.csv"), |w| {
+    crate::output::write_atomically(&dir.join(SWEEP_FILES[1]), |w| {
         use std::io::Write;
         writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,max_abs_error,sampled_points")?;
         for r in rows {
@@ -358,7 +366,7 @@ pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
             .collect()
     };
     plot::series_svg(
-        &dir.join("time_vs_lights.svg"),
+        &dir.join(SWEEP_FILES[2]),
         "frame time against light count",
         Axes {
             x: "lights",
@@ -383,7 +391,7 @@ pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
         })
         .collect();
     plot::error_time_svg(
-        &dir.join("error_vs_time.svg"),
+        &dir.join(SWEEP_FILES[3]),
         &format!("max error against cost, {top} lights"),
         &["brute force", "culled"],
         &points,

@@ -1759,3 +1759,53 @@ fn device_faults_exit_3_with_a_message_and_no_output() {
         assert!(!out.exists(), "{fault}: a partial output file");
     }
 }
+
+/// An output folder holding anything the command did not write is refused
+/// before any work, and left exactly as it was.
+#[test]
+fn a_folder_with_other_files_is_never_replaced() {
+    let f = Files::new();
+    let dir = f.path("mine");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), "keep me").unwrap();
+    for args in [
+        vec!["--quick", "--report", s(&dir)],
+        vec![
+            "sweep",
+            "--points",
+            "1024",
+            "--lights",
+            "4",
+            "--backend",
+            "cpu",
+            "--out",
+            s(&dir),
+        ],
+        vec![
+            "compare",
+            "--scene",
+            s(&repo("scenes/engines.json")),
+            "--render",
+            s(&dir),
+        ],
+    ] {
+        let start = std::time::Instant::now();
+        let o = lightbench(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("holds `notes.txt`, which this command did not write"),
+            "{}",
+            stderr(&o)
+        );
+        assert_eq!(
+            std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+            "keep me"
+        );
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        // Refused up front, not after the work.
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(20),
+            "{args:?}"
+        );
+    }
+}
