@@ -398,11 +398,7 @@ impl Scene {
 
     /// Reads and validates a scene file. Errors name the file and the field.
     pub fn from_file(path: &Path) -> Result<Scene> {
-        let label = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
-        let text = String::from_utf8(bytes)
-            .map_err(|e| Error::input(&label, "", format!("not valid UTF-8 ({e})")))?;
-        Scene::from_json(&text, &label)
+        Scene::from_file_with_preset(path, None)
     }
 
     /// Parses and validates scene JSON; `file` is the name used in error messages.
@@ -413,9 +409,7 @@ impl Scene {
     /// As [`Scene::from_json`], with `preset` (when given) in place of the file's
     /// `preset` field: the same scene the way another system would evaluate it.
     pub fn from_json_with_preset(text: &str, file: &str, preset: Option<Preset>) -> Result<Scene> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let value: Value = serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
-        parse_scene(&value, preset).map_err(|e| Error::input(file, e.path, e.message))
+        Scene::from_value(&json_value(text, file)?, file, preset)
     }
 
     /// A scene file's JSON, before validation (to merge imported lights into it).
@@ -424,8 +418,7 @@ impl Scene {
         let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
         let text = String::from_utf8(bytes)
             .map_err(|e| Error::input(&label, "", format!("not valid UTF-8 ({e})")))?;
-        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-        serde_json::from_str(text).map_err(|e| json_syntax_error(&label, &e))
+        json_value(&text, &label)
     }
 
     /// Validates scene JSON already parsed; `file` names it in errors.
@@ -435,11 +428,11 @@ impl Scene {
 
     /// As [`Scene::from_file`], with `preset` in place of the file's.
     pub fn from_file_with_preset(path: &Path, preset: Option<Preset>) -> Result<Scene> {
-        let label = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(&label, e))?;
-        let text = String::from_utf8(bytes)
-            .map_err(|e| Error::input(&label, "", format!("not valid UTF-8 ({e})")))?;
-        Scene::from_json_with_preset(&text, &label, preset)
+        Scene::from_value(
+            &Scene::json_of_file(path)?,
+            &path.display().to_string(),
+            preset,
+        )
     }
 }
 
@@ -448,11 +441,9 @@ impl Scene {
     /// (camera, look_at, point and spot light positions) before the values are
     /// rounded to f32: a scene far from the origin keeps its local precision.
     pub fn from_json_relative_to(text: &str, file: &str, origin: [f64; 3]) -> Result<Scene> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut value: Value =
-            serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))?;
+        let mut value = json_value(text, file)?;
         shift_positions(&mut value, origin);
-        parse_scene(&value, None).map_err(|e| Error::input(file, e.path, e.message))
+        Scene::from_value(&value, file, None)
     }
 
     /// The camera position as written, in f64 (the origin of camera-relative
@@ -510,6 +501,12 @@ fn shift_positions(value: &mut Value, origin: [f64; 3]) {
             }
         }
     }
+}
+
+/// Scene-file text as JSON (a UTF-8 BOM allowed); syntax errors name the line.
+fn json_value(text: &str, file: &str) -> Result<Value> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    serde_json::from_str(text).map_err(|e| json_syntax_error(file, &e))
 }
 
 fn json_syntax_error(file: &str, e: &serde_json::Error) -> Error {

@@ -245,6 +245,20 @@ fn use_scene(scene: &Scene) {
     assert_eq!(back.lights, scene.lights, "to_json round trip");
 }
 
+/// A parsed scene goes on through [`use_scene`] (true); an error must be one line (false).
+fn scene_outcome(parsed: lightbench::Result<Scene>) -> bool {
+    match parsed {
+        Ok(scene) => {
+            use_scene(&scene);
+            true
+        }
+        Err(e) => {
+            one_line(&e);
+            false
+        }
+    }
+}
+
 fn one_line(e: &lightbench::Error) {
     let text = e.to_string();
     assert!(
@@ -257,16 +271,7 @@ fn one_line(e: &lightbench::Error) {
 fn fuzz_scene_files() {
     fuzz("scene json (mutated)", mutated(scene_seeds()), |bytes| {
         let text = String::from_utf8_lossy(bytes);
-        match Scene::from_json(&text, "fuzz.json") {
-            Ok(scene) => {
-                use_scene(&scene);
-                true
-            }
-            Err(e) => {
-                one_line(&e);
-                false
-            }
-        }
+        scene_outcome(Scene::from_json(&text, "fuzz.json"))
     });
 }
 
@@ -389,16 +394,7 @@ fn fuzz_generated_scenes() {
             if mask & 4 != 0 {
                 root["gamma"] = serde_json::json!(if mask & 8 != 0 { "srgb" } else { "none" });
             }
-            match Scene::from_json(&root.to_string(), "gen.json") {
-                Ok(scene) => {
-                    use_scene(&scene);
-                    true
-                }
-                Err(e) => {
-                    one_line(&e);
-                    false
-                }
-            }
+            scene_outcome(Scene::from_json(&root.to_string(), "gen.json"))
         },
     );
 }
@@ -511,16 +507,12 @@ fn check_gltf(bytes: &[u8], dir: &Path) -> bool {
                 .iter()
                 .flatten()
                 .all(|&i| (i as usize) < m.points.len()));
-            match mesh::scene_with_gltf(None, &import, &dir.join("fuzz.gltf"), None) {
-                Ok(scene) => {
-                    use_scene(&scene);
-                    true
-                }
-                Err(e) => {
-                    one_line(&e);
-                    false
-                }
-            }
+            scene_outcome(mesh::scene_with_gltf(
+                None,
+                &import,
+                &dir.join("fuzz.gltf"),
+                None,
+            ))
         }
         Err(e) => {
             one_line(&e);
