@@ -24,13 +24,16 @@ use criterion::measurement::WallTime;
 use criterion::{
     criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
 };
-use lightbench::bench::check_sample;
-use lightbench::builtin::{default_scene, single_kind_scene, torus, Kind};
-use lightbench::features::{Kernel, Numerics, Variant};
-use lightbench::gbuffer::GBuffer;
+use lightbench::eval::cpu;
 use lightbench::gpu::TexelOptions;
-use lightbench::model::PackedScene;
-use lightbench::{cpu, Gpu, Points, Scene};
+use lightbench::input::builtin::{default_scene, single_kind_scene, torus, Kind};
+use lightbench::input::gbuffer::GBuffer;
+use lightbench::kernel::features::{Kernel, Numerics, Variant};
+use lightbench::kernel::pack::PackedScene;
+use lightbench::study::bench::check_sample;
+use lightbench::Gpu;
+use lightbench::Points;
+use lightbench::Scene;
 
 const LIGHTS: usize = 8;
 
@@ -111,10 +114,10 @@ fn bench_both(
         b.iter(|| cpu::evaluate_packed(&packed, points, v))
     });
     if v == Variant::new(Kernel::Specialized, Numerics::Precise) {
-        let out = lightbench::cpu_simd::evaluate_packed(&packed, points);
+        let out = lightbench::eval::cpu_simd::evaluate_packed(&packed, points);
         validate(&format!("cpu-simd/{id}"), scene, points, v, &out);
         group.bench_function(BenchmarkId::new("cpu-simd", id), |b| {
-            b.iter(|| lightbench::cpu_simd::evaluate_packed(&packed, points))
+            b.iter(|| lightbench::eval::cpu_simd::evaluate_packed(&packed, points))
         });
     }
     if let Some(gpu) = gpu {
@@ -253,8 +256,8 @@ fn roofline(c: &mut Criterion) {
 /// The engines scene (`scenes/engines.json`) under each preset: what a system's
 /// attenuation, cone edge, specular and transfer cost per vertex-light.
 fn light_model(c: &mut Criterion) {
-    use lightbench::builtin::engines_scene;
-    use lightbench::preset::Preset;
+    use lightbench::input::builtin::engines_scene;
+    use lightbench::scene::preset::Preset;
     let n = vertices();
     let points = torus(n);
     let gpu = gpu();

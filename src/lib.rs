@@ -26,41 +26,19 @@
 //! # }
 //! ```
 
-pub mod accuracy;
-pub mod args;
-pub mod bench;
-pub mod bounds;
-pub mod builtin;
-pub mod city;
-pub mod compare;
-pub mod cpu;
-pub mod cpu_simd;
 pub mod cull;
 pub mod error;
-pub mod features;
-pub mod gbuffer;
+pub mod eval;
 pub mod gpu;
-pub mod gpu_types;
-pub mod image;
-pub mod job;
-pub mod mesh;
-pub mod model;
-pub mod output;
-pub mod plot;
-pub mod points;
-pub mod preset;
-pub mod rebase;
-pub mod reference;
-pub mod render;
+pub mod input;
+pub mod kernel;
+pub mod numerics;
 pub mod report;
 pub mod scene;
-pub mod shaders;
-pub mod suite;
-pub mod sweep;
-pub mod validate;
+pub mod study;
 
-pub use accuracy::ErrorStats;
 pub use error::{Error, InputError, Result};
 pub use gpu::Gpu;
-pub use points::Points;
+pub use input::points::Points;
+pub use numerics::stats::ErrorStats;
 pub use scene::Scene;

@@ -7,20 +7,25 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use lightbench::bench::{run_bench, BenchBackend, BenchOptions};
-use lightbench::features::{Kernel, Numerics, Variant};
-use lightbench::gbuffer::{check_size, GBuffer};
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::eval::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
 use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
-use lightbench::image::{write_png, ErrorMap};
-use lightbench::job::{run_main_job, MainJobOptions};
-use lightbench::mesh::{self, Mesh};
-use lightbench::model::PackedScene;
-use lightbench::output::{check_writable, write_atomically, write_colors_csv, CsvFloat};
-use lightbench::preset::Preset;
-use lightbench::rebase::{load_rebased, Origin};
-use lightbench::render::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
-use lightbench::validate::ValidateOptions;
-use lightbench::{cpu, reference, Error, Gpu, Points, Scene};
+use lightbench::input::gbuffer::{check_size, GBuffer};
+use lightbench::input::mesh::{self, Mesh};
+use lightbench::kernel::features::{Kernel, Numerics, Variant};
+use lightbench::kernel::pack::PackedScene;
+use lightbench::numerics::rebase::{load_rebased, Origin};
+use lightbench::report::files::{check_writable, write_atomically, write_colors_csv, CsvFloat};
+use lightbench::report::image::{write_png, ErrorMap};
+use lightbench::scene::preset::Preset;
+use lightbench::study::bench::{run_bench, BenchBackend, BenchOptions};
+use lightbench::study::main_job::{run_main_job, MainJobOptions};
+use lightbench::study::validate::ValidateOptions;
+use lightbench::Error;
+use lightbench::Gpu;
+use lightbench::Points;
+use lightbench::Scene;
 
 /// Evaluate light sources on the CPU and the GPU, and measure cost and error.
 ///
@@ -95,7 +100,7 @@ struct MeshArgs {
     gltf: Option<PathBuf>,
     /// Evaluate with this system's light models in place of the scene's `preset`
     /// (lecture, opengl, learnopengl, gltf, filament, bevy, threejs).
-    #[arg(long, value_parser = lightbench::args::preset)]
+    #[arg(long, value_parser = lightbench::input::args::preset)]
     preset: Option<Preset>,
 }
 
@@ -159,7 +164,7 @@ fn load_scene_mesh(scene: Option<&Path>, m: &MeshArgs) -> anyhow::Result<(Scene,
 fn displayed_8bit(colors: &[[f64; 3]]) -> Vec<[u8; 3]> {
     colors
         .iter()
-        .map(|c| c.map(lightbench::image::quantize))
+        .map(|c| c.map(lightbench::report::image::quantize))
         .collect()
 }
 
@@ -201,7 +206,7 @@ struct CompareArgs {
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Presets to compare, comma-separated [default: all seven].
-    #[arg(long, value_delimiter = ',', value_parser = lightbench::args::preset)]
+    #[arg(long, value_delimiter = ',', value_parser = lightbench::input::args::preset)]
     presets: Vec<Preset>,
     /// Points CSV [default: the texels of the built-in view, 320x180, or the mesh].
     #[arg(long, conflicts_with_all = ["mesh", "gltf"])]
@@ -229,7 +234,7 @@ struct CityArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// The share of lamps that are spot lights pointing down, in [0, 1].
-    #[arg(long, default_value_t = 0.0, value_parser = lightbench::args::fraction)]
+    #[arg(long, default_value_t = 0.0, value_parser = lightbench::input::args::fraction)]
     spot_fraction: f64,
     /// Scene file to write (JSON).
     #[arg(long)]
@@ -253,7 +258,7 @@ struct SweepArgs {
           value_parser = clap::value_parser!(u64).range(1..=(1u64 << 20)))]
     lights: Vec<u64>,
     /// Error budgets ε (absolute, per channel, linear color), comma-separated.
-    #[arg(long = "cull-epsilon", value_delimiter = ',', default_value = "1e-2,1e-3,1e-4", value_parser = lightbench::args::epsilon)]
+    #[arg(long = "cull-epsilon", value_delimiter = ',', default_value = "1e-2,1e-3,1e-4", value_parser = lightbench::input::args::epsilon)]
     cull_epsilon: Vec<f64>,
     /// Seed of the city generator.
     #[arg(long, default_value_t = 1)]
@@ -418,7 +423,7 @@ struct EvalArgs {
     /// Skip point and spot lights while the skipped ones provably add at most this
     /// much per channel (linear color) to any point [default: off]. cpu, per vertex,
     /// precise numerics.
-    #[arg(long = "cull-epsilon", value_parser = lightbench::args::epsilon)]
+    #[arg(long = "cull-epsilon", value_parser = lightbench::input::args::epsilon)]
     cull_epsilon: Option<f64>,
     /// Points read, evaluated and written per step when streaming (per vertex from
     /// a points CSV): memory is bounded by this, not by the file's length.
@@ -732,14 +737,14 @@ fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
 /// beside the target and renamed) or not at all: an error at any line, or an
 /// interrupted run, leaves no partial file.
 fn eval_streamed(args: &EvalArgs, scene: &Scene, path: &Path, ev: Evaluator) -> anyhow::Result<()> {
-    use lightbench::output::{write_color_rows, COLORS_HEADER};
+    use lightbench::report::files::{write_color_rows, COLORS_HEADER};
     let label = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|source| Error::Io {
         file: label.clone(),
         source,
     })?;
     let total = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let mut stream = lightbench::points::PointsStream::new(
+    let mut stream = lightbench::input::points::PointsStream::new(
         std::io::BufReader::with_capacity(1 << 20, file),
         &label,
     );
@@ -884,7 +889,13 @@ fn write_error_map(
     let covered = gbuffer.positions.iter().map(|p| p[3] != 0.0);
     let map = ErrorMap::new(gbuffer.width, gbuffer.height, &expected, &values, covered);
     let (w, h, rgb) = map.to_rgb();
-    write_png(path, w, h, &rgb, lightbench::image::PngEncoding::Srgb)?;
+    write_png(
+        path,
+        w,
+        h,
+        &rgb,
+        lightbench::report::image::PngEncoding::Srgb,
+    )?;
     let scale = match map.scale() {
         Some((lo, hi)) => format!("log color scale {lo:.2e} .. {hi:.2e}"),
         None => "all zero".into(),
@@ -949,15 +960,15 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     let mut cases = if args.no_suite {
         Vec::new()
     } else {
-        lightbench::validate::suite_cases()
+        lightbench::study::validate::suite_cases()
     };
     if let Some(scene) = &user {
-        cases.push(lightbench::validate::scene_case(
+        cases.push(lightbench::study::validate::scene_case(
             scene,
             args.samples as usize,
         ));
         if let Some(mesh) = user_mesh {
-            cases.push(lightbench::suite::Case {
+            cases.push(lightbench::input::suite::Case {
                 name: "mesh",
                 what: "the user's scene at the mesh's vertices",
                 scene: scene.clone(),
@@ -969,7 +980,7 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
     if let Some(g) = &gpu {
         println!("validate: gpu {}", describe_adapter(g.adapter_info()));
     }
-    let report = lightbench::validate::run(&cases, gpu.as_ref(), &options)?;
+    let report = lightbench::study::validate::run(&cases, gpu.as_ref(), &options)?;
     print!("{report}");
     if let Some(json) = &args.json {
         write_json(json, &report)?;
@@ -986,14 +997,14 @@ fn validate(args: &ValidateArgs) -> anyhow::Result<()> {
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<()> {
-    use lightbench::compare;
+    use lightbench::study::compare;
     if let Some(json) = &args.json {
         check_writable(json)?;
     }
     if let Some(dir) = &args.render {
         let names = compare_files();
         let ours: Vec<&str> = names.iter().map(String::as_str).collect();
-        lightbench::output::check_replaceable(dir, &ours)?;
+        lightbench::report::files::check_replaceable(dir, &ours)?;
     }
     let presets = if args.presets.is_empty() {
         Preset::ALL.to_vec()
@@ -1045,7 +1056,7 @@ fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     if let Some(final_dir) = &args.render {
         let names = compare_files();
         let ours: Vec<&str> = names.iter().map(String::as_str).collect();
-        lightbench::output::write_dir_atomically(final_dir, &ours, |dir| {
+        lightbench::report::files::write_dir_atomically(final_dir, &ours, |dir| {
             render_presets(dir, final_dir, &colors, mesh.as_ref())
         })?;
     }
@@ -1068,7 +1079,7 @@ fn compare_files() -> Vec<String> {
 fn render_presets(
     dir: &Path,
     final_dir: &Path,
-    colors: &[lightbench::compare::PresetColors],
+    colors: &[lightbench::study::compare::PresetColors],
     mesh: Option<&Mesh>,
 ) -> anyhow::Result<()> {
     let (w, h) = (640, 360);
@@ -1096,7 +1107,7 @@ fn render_presets(
 fn city(args: &CityArgs) -> anyhow::Result<()> {
     check_writable(&args.scene_out)?;
     check_writable(&args.points_out)?;
-    let (scene, points) = lightbench::city::city(&lightbench::city::CityOptions {
+    let (scene, points) = lightbench::input::city::city(&lightbench::input::city::CityOptions {
         lights: args.lights as usize,
         points: args.points as usize,
         seed: args.seed,
@@ -1109,10 +1120,10 @@ fn city(args: &CityArgs) -> anyhow::Result<()> {
 }
 
 fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
-    use lightbench::sweep::{self, SweepInput, SweepOptions};
+    use lightbench::study::sweep::{self, SweepInput, SweepOptions};
     // Before any work: the folder must be new or a sweep's own.
-    lightbench::output::check_replaceable(&args.out, &sweep::SWEEP_FILES)?;
-    let counts = lightbench::args::is_count;
+    lightbench::report::files::check_replaceable(&args.out, &sweep::SWEEP_FILES)?;
+    let counts = lightbench::input::args::is_count;
     let input =
         match &args.scene {
             None if counts(&args.points) => SweepInput::City {
@@ -1158,7 +1169,7 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let rows = sweep::run(&input, backend, &options, |r| {
         println!("{}", sweep::format_row(r))
     })?;
-    lightbench::output::write_dir_atomically(&args.out, &sweep::SWEEP_FILES, |tmp| {
+    lightbench::report::files::write_dir_atomically(&args.out, &sweep::SWEEP_FILES, |tmp| {
         sweep::write(tmp, &rows)
     })?;
     eprintln!("lightbench sweep: wrote {}", args.out.display());
@@ -1167,13 +1178,13 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
 
 /// A `--points` vertex count.
 fn points_count(s: &str) -> anyhow::Result<usize> {
-    lightbench::args::vertex_count(s).map_err(|m| cli_error("--points", &m).into())
+    lightbench::input::args::vertex_count(s).map_err(|m| cli_error("--points", &m).into())
 }
 
 /// `--points`: a vertex count (the torus) or a points CSV.
 fn points_arg(s: &str) -> anyhow::Result<Points> {
-    if lightbench::args::is_count(s) {
-        Ok(lightbench::builtin::torus(points_count(s)?))
+    if lightbench::input::args::is_count(s) {
+        Ok(lightbench::input::builtin::torus(points_count(s)?))
     } else {
         Ok(Points::from_csv_file(s.as_ref())?)
     }
@@ -1194,7 +1205,10 @@ fn bench(args: &BenchArgs) -> anyhow::Result<()> {
                 Scene::from_file_with_preset(path, args.inputs.preset)?,
                 path.display().to_string(),
             ),
-            None => (lightbench::builtin::default_scene(), "built-in".to_string()),
+            None => (
+                lightbench::input::builtin::default_scene(),
+                "built-in".to_string(),
+            ),
         };
         (
             scene,
@@ -1253,11 +1267,12 @@ fn main_job(args: &MainArgs) -> anyhow::Result<()> {
         options.profile_lights = vec![1, 4, 16, 64, 256, 1024, 4096];
     }
     // The folder is replaced as a whole when the job has written all of it.
-    let files = lightbench::report::REPORT_FILES;
-    let mut report = lightbench::output::write_dir_atomically(&args.report, &files, |tmp| {
-        options.report_dir = Some(tmp.to_path_buf());
-        run_main_job(gpu.as_ref(), &options)
-    })?;
+    let files = lightbench::report::main_job::REPORT_FILES;
+    let mut report =
+        lightbench::report::files::write_dir_atomically(&args.report, &files, |tmp| {
+            options.report_dir = Some(tmp.to_path_buf());
+            run_main_job(gpu.as_ref(), &options)
+        })?;
     report.options.report_dir = Some(args.report.clone());
     if let Some(png) = &mut report.render.png {
         *png = args.report.join(png.file_name().unwrap_or_default());
@@ -1266,7 +1281,7 @@ fn main_job(args: &MainArgs) -> anyhow::Result<()> {
     println!(
         "report: {}/ ({})",
         args.report.display(),
-        lightbench::report::REPORT_FILES.join(", ")
+        lightbench::report::main_job::REPORT_FILES.join(", ")
     );
     Ok(())
 }

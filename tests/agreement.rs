@@ -5,8 +5,11 @@ mod common;
 use common::{
     gpu, near_hard_cone_edge, random_points, random_scene, random_scene_with_gamma, rng, Worst,
 };
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
 use lightbench::scene::Gamma;
-use lightbench::{cpu, reference, Points, Scene};
+use lightbench::Points;
+use lightbench::Scene;
 
 const SCENES: u64 = 60;
 const POINTS_PER_SCENE: usize = 3000;

@@ -6,7 +6,11 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use lightbench::{reference, Points, Scene};
+use lightbench::eval::reference;
+
+use lightbench::Points;
+
+use lightbench::Scene;
 
 const POINTS: &str = "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0.5,-0.25,0.2,0.1,1\n-1,-1,0.5,0,1,1\n";
 
@@ -439,7 +443,7 @@ fn main_job_reports_costs_and_errors() {
     assert!(o.status.success(), "{}", stderr(&o));
     // The report folder holds every listed file; each SVG is well-formed XML and
     // the JSON parses with the sections the report promises.
-    for name in lightbench::report::REPORT_FILES {
+    for name in lightbench::report::main_job::REPORT_FILES {
         assert!(dir.join(name).is_file(), "{name} missing");
     }
     for name in ["kinds.svg", "light_count.svg", "size.svg", "numerics.svg"] {
@@ -488,14 +492,17 @@ fn main_job_reports_costs_and_errors() {
     let rows = json["many_lights"]["rows"]
         .as_array()
         .expect("many_lights rows");
-    assert_eq!(rows.len(), 2 * lightbench::job::MANY_LIGHTS.len());
+    assert_eq!(
+        rows.len(),
+        2 * lightbench::study::main_job::MANY_LIGHTS.len()
+    );
     for r in rows {
         if r["epsilon"].as_f64().is_some() {
             assert!(r["max_abs_error"].as_f64().unwrap() <= 1e-3 + 1e-5, "{r}");
             assert!(r["mean_lights_per_point"].as_f64().unwrap() < r["lights"].as_f64().unwrap());
         }
     }
-    let (w, h, _) = lightbench::image::read_png(&png).unwrap();
+    let (w, h, _) = lightbench::report::image::read_png(&png).unwrap();
     assert_eq!((w, h), (1280, 720));
     assert!(out.contains("Rendered view 1280x720 per texel"), "{out}");
     assert!(out.contains("Per texel, specialized"), "{out}");
@@ -555,7 +562,7 @@ fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
         s(&map),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let (w, h, rgb) = lightbench::image::read_png(&out).unwrap();
+    let (w, h, rgb) = lightbench::report::image::read_png(&out).unwrap();
     assert_eq!((w, h), (64, 40));
     assert!(
         rgb.iter().any(|c| *c != [0, 0, 0]),
@@ -567,7 +574,7 @@ fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
         stdout.contains("min 0.000e0, max 0.000e0 (all zero)"),
         "{stdout}"
     );
-    let (mw, mh, heat) = lightbench::image::read_png(&map).unwrap();
+    let (mw, mh, heat) = lightbench::report::image::read_png(&map).unwrap();
     assert_eq!(mw, 64);
     assert!(mh > 40, "the legend strip is below the map");
     let background = [48, 48, 48];
@@ -597,7 +604,7 @@ fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
             "16",
         ]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
-        let (w, h, _) = lightbench::image::read_png(&out).unwrap();
+        let (w, h, _) = lightbench::report::image::read_png(&out).unwrap();
         assert_eq!((w, h), (33, 17), "{backend}");
     }
 }
@@ -998,7 +1005,7 @@ fn sweep_and_cull_epsilon_reject_bad_values() {
 #[test]
 fn eval_with_cull_epsilon_stays_within_it() {
     let files = Files::new();
-    let (scene, points) = lightbench::city::city(&lightbench::city::CityOptions {
+    let (scene, points) = lightbench::input::city::city(&lightbench::input::city::CityOptions {
         lights: 64,
         points: 500,
         seed: 3,
@@ -1064,12 +1071,13 @@ fn city_writes_a_scene_and_points_that_read_back() {
     assert!(o.status.success(), "{}", stderr(&o));
     let scene = Scene::from_file(&scene_path).unwrap();
     let points = Points::from_csv_file(&points_path).unwrap();
-    let (expected, expected_points) = lightbench::city::city(&lightbench::city::CityOptions {
-        lights: 50,
-        points: 300,
-        seed: 4,
-        spot_fraction: 0.5,
-    });
+    let (expected, expected_points) =
+        lightbench::input::city::city(&lightbench::input::city::CityOptions {
+            lights: 50,
+            points: 300,
+            seed: 4,
+            spot_fraction: 0.5,
+        });
     assert_eq!(scene, expected);
     assert_eq!(points, expected_points);
     // A bad fraction is bad input, and nothing is written.

@@ -4,11 +4,14 @@
 mod common;
 
 use glam::DVec3;
-use lightbench::city::{city, CityOptions};
 use lightbench::cull::{self, CullOptions, CullScene};
-use lightbench::features::Numerics;
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::input::city::{city, CityOptions};
+use lightbench::kernel::features::Numerics;
 use lightbench::scene::{Attenuation, Gamma, Light, LightSource, Material, Scene};
-use lightbench::{cpu, reference, validate, Points};
+use lightbench::study::validate;
+use lightbench::Points;
 
 use common::{gpu, random_points, random_scene, rng};
 
@@ -275,7 +278,7 @@ fn binning_keeps_the_output_order() {
 
 #[test]
 fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
-    let mut cases: Vec<(String, Scene, lightbench::gbuffer::GBuffer)> = Vec::new();
+    let mut cases: Vec<(String, Scene, lightbench::input::gbuffer::GBuffer)> = Vec::new();
     // The city's ground grid laid out row-major is a G-buffer of the ground.
     let (scene, points) = city(&CityOptions {
         lights: 256,
@@ -286,13 +289,13 @@ fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
     cases.push((
         "city".into(),
         scene,
-        lightbench::gbuffer::GBuffer::from_points(&points, 64),
+        lightbench::input::gbuffer::GBuffer::from_points(&points, 64),
     ));
     for seed in 0..2 {
         let mut r = rng(950 + seed);
         let mut scene = random_scene(&mut r);
         scene.gamma = Gamma::None;
-        let g = lightbench::gbuffer::GBuffer::procedural(&scene, 80, 48);
+        let g = lightbench::input::gbuffer::GBuffer::procedural(&scene, 80, 48);
         cases.push((format!("random seed {seed}"), scene, g));
     }
     for (name, scene, g) in cases {

@@ -4,9 +4,12 @@
 
 mod common;
 
-use lightbench::features::Kernel;
-use lightbench::model::PackedScene;
-use lightbench::{cpu, reference, Points, Scene};
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::kernel::features::Kernel;
+use lightbench::kernel::pack::PackedScene;
+use lightbench::Points;
+use lightbench::Scene;
 
 struct Case {
     name: &'static str,

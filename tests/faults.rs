@@ -4,7 +4,8 @@
 mod common;
 
 use common::{gpu, random_points, random_scene, rng, within_tolerance};
-use lightbench::{reference, Gpu};
+use lightbench::eval::reference;
+use lightbench::Gpu;
 
 /// Four threads evaluate different scenes on one `Gpu` (its device, queue and
 /// pipeline cache) at the same time; every result is checked against the f64
@@ -108,7 +109,7 @@ fn more_lights_than_fit_are_refused_by_name() {
     let Some(g) = gpu("too many lights") else {
         return;
     };
-    let per_light = std::mem::size_of::<lightbench::gpu_types::LightData>() as u64;
+    let per_light = std::mem::size_of::<lightbench::kernel::layout::LightData>() as u64;
     let fit = g.device().limits().max_storage_buffer_binding_size / per_light;
     let light = lightbench::scene::Light {
         color: [1.0; 3],

@@ -13,9 +13,13 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use lightbench::mesh::{self, Mesh};
-use lightbench::model::PackedScene;
-use lightbench::{args, cpu, reference, Points, Scene};
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::input::args;
+use lightbench::input::mesh::{self, Mesh};
+use lightbench::kernel::pack::PackedScene;
+use lightbench::Points;
+use lightbench::Scene;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -239,7 +243,7 @@ fn use_scene(scene: &Scene) {
     points.push(scene.camera, [0.0, 0.0, 1.0]);
     let _ = reference::evaluate(scene, &points);
     let _ = cpu::evaluate(scene, &points);
-    let _ = lightbench::cpu_simd::evaluate_packed(&packed, &points);
+    let _ = lightbench::eval::cpu_simd::evaluate_packed(&packed, &points);
     let _ = lightbench::cull::CullScene::new(scene);
     let back = Scene::from_json(&scene.to_json(), "back.json").expect("to_json reads back");
     assert_eq!(back.lights, scene.lights, "to_json round trip");

@@ -4,8 +4,11 @@
 mod common;
 
 use common::{gpu, within_tolerance, Worst};
-use lightbench::builtin::{default_scene, torus};
-use lightbench::{reference, Gpu, Points, Scene};
+use lightbench::eval::reference;
+use lightbench::input::builtin::{default_scene, torus};
+use lightbench::Gpu;
+use lightbench::Points;
+use lightbench::Scene;
 
 /// Checks every `step`-th result against the reference.
 fn check_sample(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]], step: usize) {

@@ -3,9 +3,12 @@
 
 mod common;
 
-use lightbench::model::spot_edges;
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::kernel::pack::spot_edges;
 use lightbench::scene::SpotCone;
-use lightbench::{cpu, reference, Points, Scene};
+use lightbench::Points;
+use lightbench::Scene;
 
 /// Reference f64 results are exact up to f64 rounding of a few operations.
 const F64_TOL: f64 = 1e-12;

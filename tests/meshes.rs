@@ -6,11 +6,15 @@ mod common;
 use base64::Engine;
 use common::{gpu, within_tolerance};
 use glam::DVec3;
-use lightbench::features::Numerics;
-use lightbench::mesh::{self, Mesh};
-use lightbench::model::{to_world, PackedScene};
+use lightbench::eval::cpu;
+use lightbench::eval::cpu_simd;
+use lightbench::eval::reference;
+use lightbench::input::mesh::{self, Mesh};
+use lightbench::kernel::features::Numerics;
+use lightbench::kernel::pack::{to_world, PackedScene};
 use lightbench::scene::{Attenuation, LightSource, Scene, SpotProfile};
-use lightbench::{cpu, cpu_simd, reference, validate, Points};
+use lightbench::study::validate;
+use lightbench::Points;
 use serde_json::json;
 
 fn bunny() -> std::path::PathBuf {
@@ -442,7 +446,7 @@ fn the_model_matrix_moves_vertices_on_every_backend() {
         backends.push(("gpu".into(), g.evaluate(&scene, &points).unwrap()));
         backends.push((
             "gpu uber".into(),
-            g.evaluate_with(&scene, &points, lightbench::features::Kernel::Uber)
+            g.evaluate_with(&scene, &points, lightbench::kernel::features::Kernel::Uber)
                 .unwrap(),
         ));
     }
@@ -467,7 +471,10 @@ fn the_model_matrix_moves_vertices_on_every_backend() {
         let got = cpu::evaluate_packed(
             &packed,
             &points,
-            lightbench::features::Variant::new(lightbench::features::Kernel::Specialized, numerics),
+            lightbench::kernel::features::Variant::new(
+                lightbench::kernel::features::Kernel::Specialized,
+                numerics,
+            ),
         );
         for (i, (b, g)) in bounds.iter().zip(&got).enumerate() {
             for c in 0..3 {

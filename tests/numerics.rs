@@ -5,12 +5,13 @@
 mod common;
 
 use common::{gpu, random_points, random_scene, rng};
-use lightbench::bounds;
-use lightbench::features::{Kernel, Numerics, Variant};
-use lightbench::model::PackedScene;
-use lightbench::suite::{self, Case};
-use lightbench::validate::{self, ValidateOptions, Verdict};
-use lightbench::{cpu, reference};
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::input::suite::{self, Case};
+use lightbench::kernel::features::{Kernel, Numerics, Variant};
+use lightbench::kernel::pack::PackedScene;
+use lightbench::numerics::bounds;
+use lightbench::study::validate::{self, ValidateOptions, Verdict};
 
 fn case(name: &str) -> Case {
     suite::cases()
@@ -239,7 +240,7 @@ fn every_variant_stays_within_its_bounds_on_random_scenes_without_nan() {
             if n == Numerics::Precise {
                 backends.push((
                     "cpu-simd",
-                    lightbench::cpu_simd::evaluate_packed(&packed, &points),
+                    lightbench::eval::cpu_simd::evaluate_packed(&packed, &points),
                 ));
             }
             if let Some(g) = g {

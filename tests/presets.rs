@@ -6,10 +6,13 @@ mod common;
 
 use common::{gpu, near_hard_cone_edge, rng, within_tolerance};
 use glam::DVec3;
-use lightbench::features::{Kernel, Numerics, Variant};
-use lightbench::model::PackedScene;
+use lightbench::eval::cpu;
+use lightbench::eval::cpu_simd;
+use lightbench::eval::reference;
+use lightbench::kernel::features::{Kernel, Numerics, Variant};
+use lightbench::kernel::pack::PackedScene;
 use lightbench::scene::{LightSource, Scene};
-use lightbench::{cpu, cpu_simd, reference, Points};
+use lightbench::Points;
 use rand::Rng;
 
 /// Every evaluator's colors: (name, colors widened to f64).

@@ -3,8 +3,8 @@
 
 use std::mem::{offset_of, size_of};
 
-use lightbench::gpu_types::{self, BinBounds, CullParams, LightData, LightPeaks, SceneParams};
-use lightbench::shaders;
+use lightbench::kernel::layout::{self, BinBounds, CullParams, LightData, LightPeaks, SceneParams};
+use lightbench::kernel::wgsl;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
 /// What every WebGPU device offers beyond naga's strictest setting:
@@ -32,24 +32,24 @@ fn validate(name: &str, source: &str) -> naga::Module {
 
 #[test]
 fn every_shipped_shader_validates() {
-    assert!(!shaders::ALL.is_empty());
-    for (name, source) in shaders::ALL {
+    assert!(!wgsl::ALL.is_empty());
+    for (name, source) in wgsl::ALL {
         let module = validate(name, source);
         assert!(!module.entry_points.is_empty(), "{name} has no entry point");
     }
     // The function library on its own (no bindings), as later kernels include it.
     validate(
         "types+features+lighting",
-        &[shaders::TYPES, shaders::FEATURES, shaders::LIGHTING].concat(),
+        &[wgsl::TYPES, wgsl::FEATURES, wgsl::LIGHTING].concat(),
     );
 }
 
 #[test]
 fn validation_rejects_a_broken_shader() {
     // The check above must be able to fail: a type error is caught.
-    let broken = shaders::VERTEX.replace("inverseSqrt(dot(u, u))", "inverseSqrt(dot(u, 1u))");
+    let broken = wgsl::VERTEX.replace("inverseSqrt(dot(u, u))", "inverseSqrt(dot(u, 1u))");
     assert!(
-        broken != shaders::VERTEX,
+        broken != wgsl::VERTEX,
         "the text to break is gone from the shader"
     );
     let module = naga::front::wgsl::parse_str(&broken);
@@ -64,17 +64,17 @@ fn validation_rejects_a_broken_shader() {
 
 #[test]
 fn vertex_entry_point_and_workgroup_size_match_rust() {
-    let module = validate("vertex", shaders::VERTEX);
+    let module = validate("vertex", wgsl::VERTEX);
     let entry = module
         .entry_points
         .iter()
-        .find(|e| e.name == shaders::VERTEX_ENTRY)
-        .expect("entry point named in shaders::VERTEX_ENTRY");
+        .find(|e| e.name == wgsl::VERTEX_ENTRY)
+        .expect("entry point named in wgsl::VERTEX_ENTRY");
     assert_eq!(entry.stage, naga::ShaderStage::Compute);
-    assert_eq!(entry.workgroup_size, [shaders::VERTEX_WORKGROUP, 1, 1]);
+    assert_eq!(entry.workgroup_size, [wgsl::VERTEX_WORKGROUP, 1, 1]);
     assert_eq!(
         u32_constant(&module, "VERTEX_WORKGROUP"),
-        shaders::VERTEX_WORKGROUP
+        wgsl::VERTEX_WORKGROUP
     );
 }
 
@@ -108,7 +108,7 @@ macro_rules! rust_layout {
 
 #[test]
 fn struct_layouts_match_naga() {
-    let module = validate("vertex", shaders::VERTEX);
+    let module = validate("vertex", wgsl::VERTEX);
     assert_eq!(
         wgsl_layout(&module, "LightData"),
         rust_layout!(LightData {
@@ -139,7 +139,7 @@ fn struct_layouts_match_naga() {
             normal_z
         })
     );
-    let cull = validate("cull_lists", shaders::CULL_LISTS);
+    let cull = validate("cull_lists", wgsl::CULL_LISTS);
     assert_eq!(
         wgsl_layout(&cull, "CullParams"),
         rust_layout!(CullParams { budget, ranges })
@@ -168,12 +168,12 @@ fn u32_constant(module: &naga::Module, name: &str) -> u32 {
 
 #[test]
 fn culling_constants_match_rust() {
-    let listed = validate("listed", shaders::LISTED);
+    let listed = validate("listed", wgsl::LISTED);
     assert_eq!(
         u32_constant(&listed, "CULL_BIN_POINTS") as usize,
         lightbench::cull::BIN_POINTS
     );
-    let lists = validate("cull_lists", shaders::CULL_LISTS);
+    let lists = validate("cull_lists", wgsl::CULL_LISTS);
     assert_eq!(
         u32_constant(&lists, "LADDER_RUNGS") as usize,
         lightbench::cull::LADDER_RUNGS
@@ -182,36 +182,36 @@ fn culling_constants_match_rust() {
 
 #[test]
 fn shared_constants_match_naga() {
-    let module = validate("vertex", shaders::VERTEX);
+    let module = validate("vertex", wgsl::VERTEX);
     for (name, value) in [
-        ("LIGHT_DIRECTIONAL", gpu_types::LIGHT_DIRECTIONAL),
-        ("LIGHT_POINT", gpu_types::LIGHT_POINT),
-        ("LIGHT_SPOT", gpu_types::LIGHT_SPOT),
-        ("CONE_HARD", gpu_types::CONE_HARD),
-        ("CONE_SMOOTH", gpu_types::CONE_SMOOTH),
-        ("CONE_LINEAR", gpu_types::CONE_LINEAR),
-        ("CONE_SQUARED", gpu_types::CONE_SQUARED),
-        ("CONE_RUNTIME", gpu_types::CONE_RUNTIME),
-        ("ATTENUATION_POLYNOMIAL", gpu_types::ATTENUATION_POLYNOMIAL),
-        ("ATTENUATION_WINDOWED", gpu_types::ATTENUATION_WINDOWED),
-        ("ATTENUATION_SKIP", gpu_types::ATTENUATION_SKIP),
-        ("ATTENUATION_RUNTIME", gpu_types::ATTENUATION_RUNTIME),
-        ("SPECULAR_PHONG", gpu_types::SPECULAR_PHONG),
-        ("SPECULAR_BLINN", gpu_types::SPECULAR_BLINN),
-        ("GAMMA_POWER", gpu_types::GAMMA_POWER),
-        ("GAMMA_NONE", gpu_types::GAMMA_NONE),
-        ("GAMMA_SRGB", gpu_types::GAMMA_SRGB),
-        ("GAMMA_SKIP", gpu_types::GAMMA_SKIP),
+        ("LIGHT_DIRECTIONAL", layout::LIGHT_DIRECTIONAL),
+        ("LIGHT_POINT", layout::LIGHT_POINT),
+        ("LIGHT_SPOT", layout::LIGHT_SPOT),
+        ("CONE_HARD", layout::CONE_HARD),
+        ("CONE_SMOOTH", layout::CONE_SMOOTH),
+        ("CONE_LINEAR", layout::CONE_LINEAR),
+        ("CONE_SQUARED", layout::CONE_SQUARED),
+        ("CONE_RUNTIME", layout::CONE_RUNTIME),
+        ("ATTENUATION_POLYNOMIAL", layout::ATTENUATION_POLYNOMIAL),
+        ("ATTENUATION_WINDOWED", layout::ATTENUATION_WINDOWED),
+        ("ATTENUATION_SKIP", layout::ATTENUATION_SKIP),
+        ("ATTENUATION_RUNTIME", layout::ATTENUATION_RUNTIME),
+        ("SPECULAR_PHONG", layout::SPECULAR_PHONG),
+        ("SPECULAR_BLINN", layout::SPECULAR_BLINN),
+        ("GAMMA_POWER", layout::GAMMA_POWER),
+        ("GAMMA_NONE", layout::GAMMA_NONE),
+        ("GAMMA_SRGB", layout::GAMMA_SRGB),
+        ("GAMMA_SKIP", layout::GAMMA_SKIP),
         (
             "UNIFORM_LIGHT_CAPACITY",
-            gpu_types::UNIFORM_LIGHT_CAPACITY as u32,
+            layout::UNIFORM_LIGHT_CAPACITY as u32,
         ),
-        ("GAMMA_RUNTIME", gpu_types::GAMMA_RUNTIME),
-        ("SPECULAR_RUNTIME", gpu_types::SPECULAR_RUNTIME),
-        ("NUMERICS_PRECISE", gpu_types::NUMERICS_PRECISE),
-        ("NUMERICS_LECTURE", gpu_types::NUMERICS_LECTURE),
-        ("NUMERICS_FAST", gpu_types::NUMERICS_FAST),
-        ("NUMERICS_COMPENSATED", gpu_types::NUMERICS_COMPENSATED),
+        ("GAMMA_RUNTIME", layout::GAMMA_RUNTIME),
+        ("SPECULAR_RUNTIME", layout::SPECULAR_RUNTIME),
+        ("NUMERICS_PRECISE", layout::NUMERICS_PRECISE),
+        ("NUMERICS_LECTURE", layout::NUMERICS_LECTURE),
+        ("NUMERICS_FAST", layout::NUMERICS_FAST),
+        ("NUMERICS_COMPENSATED", layout::NUMERICS_COMPENSATED),
     ] {
         assert_eq!(u32_constant(&module, name), value, "{name}");
     }
@@ -336,12 +336,8 @@ fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut 
 
 fn specialized(json: &str) -> Reachable {
     let scene = lightbench::Scene::from_json(json, "test.json").unwrap();
-    let features = lightbench::features::Features::of(&scene);
-    reachable_after_overrides(
-        shaders::VERTEX,
-        shaders::VERTEX_ENTRY,
-        &features.overrides(),
-    )
+    let features = lightbench::kernel::features::Features::of(&scene);
+    reachable_after_overrides(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &features.overrides())
 }
 
 #[test]
@@ -457,7 +453,7 @@ fn a_scene_with_zero_specular_compiles_no_specular_pow() {
     );
     assert!(with.functions.contains("specular_term") && with.pow);
     // The uber kernel (override defaults) keeps everything.
-    let uber = reachable_after_overrides(shaders::VERTEX, shaders::VERTEX_ENTRY, &[]);
+    let uber = reachable_after_overrides(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &[]);
     for f in ["light_contribution", "spot_factor", "specular_term"] {
         assert!(uber.functions.contains(f), "{f}: {:?}", uber.functions);
     }
@@ -465,8 +461,9 @@ fn a_scene_with_zero_specular_compiles_no_specular_pow() {
 
 #[test]
 fn every_override_the_rust_side_sets_exists_in_every_kernel() {
-    let f = lightbench::features::Features::of(&lightbench::builtin::default_scene());
-    for (name, source) in shaders::LIGHTING_KERNELS {
+    let f =
+        lightbench::kernel::features::Features::of(&lightbench::input::builtin::default_scene());
+    for (name, source) in wgsl::LIGHTING_KERNELS {
         let module = validate(name, source);
         for (o, _) in f.overrides() {
             assert!(
@@ -488,18 +485,18 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
         "test.json",
     )
     .unwrap();
-    let features = lightbench::features::Features::of(&scene);
-    let variant = |n: lightbench::features::Numerics| {
+    let features = lightbench::kernel::features::Features::of(&scene);
+    let variant = |n: lightbench::kernel::features::Numerics| {
         let mut o = features.overrides();
         o.push(("NUMERICS", f64::from(n.code())));
         let source = if n.f16_vertex_normals() {
-            shaders::VERTEX_F16_NORMALS
+            wgsl::VERTEX_F16_NORMALS
         } else {
-            shaders::VERTEX
+            wgsl::VERTEX
         };
-        reachable_after_overrides(source, shaders::VERTEX_ENTRY, &o)
+        reachable_after_overrides(source, wgsl::VERTEX_ENTRY, &o)
     };
-    use lightbench::features::Numerics;
+    use lightbench::kernel::features::Numerics;
     // Precise: cosines precomputed on the cpu, no acos; pow for specular and gamma.
     let precise = variant(Numerics::Precise);
     assert!(!precise.math.contains("Acos"), "{:?}", precise.math);
@@ -528,21 +525,17 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
 
 #[test]
 fn roofline_kernels_share_the_vertex_workgroup_size() {
-    let module = validate("roofline", shaders::ROOFLINE);
-    for entry in [shaders::ROOFLINE_COPY_ENTRY, shaders::ROOFLINE_FMA_ENTRY] {
+    let module = validate("roofline", wgsl::ROOFLINE);
+    for entry in [wgsl::ROOFLINE_COPY_ENTRY, wgsl::ROOFLINE_FMA_ENTRY] {
         let ep = module
             .entry_points
             .iter()
             .find(|e| e.name == entry)
             .unwrap();
-        assert_eq!(
-            ep.workgroup_size,
-            [shaders::VERTEX_WORKGROUP, 1, 1],
-            "{entry}"
-        );
+        assert_eq!(ep.workgroup_size, [wgsl::VERTEX_WORKGROUP, 1, 1], "{entry}");
     }
     assert!(module
         .overrides
         .iter()
-        .any(|(_, o)| o.name.as_deref() == Some(shaders::ROOFLINE_FMA_STEPS)));
+        .any(|(_, o)| o.name.as_deref() == Some(wgsl::ROOFLINE_FMA_STEPS)));
 }

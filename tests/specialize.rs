@@ -4,10 +4,12 @@
 mod common;
 
 use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance};
-use lightbench::features::{Features, Kernel};
-use lightbench::model::PackedScene;
+use lightbench::eval::cpu;
+use lightbench::eval::reference;
+use lightbench::kernel::features::{Features, Kernel};
+use lightbench::kernel::pack::PackedScene;
 use lightbench::scene::{Attenuation, Gamma, LightSource, Scene, SpotProfile};
-use lightbench::{cpu, reference, Points};
+use lightbench::Points;
 use rand::Rng;
 
 const SCENES: u64 = 64;
@@ -151,10 +153,10 @@ fn combinations() -> Vec<(Scene, Points)> {
             f.spot_exponent,
             f.attenuation,
             f.windowed,
-            f.attenuation_model() == lightbench::gpu_types::ATTENUATION_WINDOWED,
+            f.attenuation_model() == lightbench::kernel::layout::ATTENUATION_WINDOWED,
             f.specular,
             f.base,
-            f.gamma == lightbench::gpu_types::GAMMA_SKIP,
+            f.gamma == lightbench::kernel::layout::GAMMA_SKIP,
         ]
     };
     for k in 0..flags(&features[0]).len() {
@@ -226,7 +228,7 @@ fn more_lights_than_the_uniform_array_holds_use_the_storage_buffer() {
     let Some(gpu) = gpu("more_lights_than_the_uniform_array") else {
         return;
     };
-    let capacity = lightbench::gpu_types::UNIFORM_LIGHT_CAPACITY;
+    let capacity = lightbench::kernel::layout::UNIFORM_LIGHT_CAPACITY;
     let mut r = rng(99);
     let mut scene = random_scene(&mut r);
     let template = scene.lights.clone();

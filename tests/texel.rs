@@ -4,11 +4,12 @@
 mod common;
 
 use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance, Worst};
-use lightbench::builtin::default_scene;
-use lightbench::gbuffer::GBuffer;
+use lightbench::eval::reference;
 use lightbench::gpu::{NormalFormat, TexelImage, TexelOptions, TexelOutput};
-use lightbench::image::quantize;
-use lightbench::{reference, Scene};
+use lightbench::input::builtin::default_scene;
+use lightbench::input::gbuffer::GBuffer;
+use lightbench::report::image::quantize;
+use lightbench::Scene;
 use rand::Rng;
 
 const SCENES: u64 = 24;

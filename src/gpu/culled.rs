@@ -13,12 +13,12 @@ use super::{
 };
 use crate::cull::{self, Bins, CullOptions, CullScene, LightLists, ListRange};
 use crate::error::{one_line, Error, Result};
-use crate::features::{Features, Kernel};
-use crate::gbuffer::GBuffer;
-use crate::gpu_types::{BinBounds, CullParams, LightPeaks};
-use crate::points::Points;
+use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::features::{Features, Kernel};
+use crate::kernel::layout::{BinBounds, CullParams, LightPeaks};
+use crate::kernel::wgsl;
 use crate::scene::Scene;
-use crate::shaders;
 
 /// The three pipelines of culled shading for one specialization.
 pub(crate) struct CulledPipelines {
@@ -54,7 +54,11 @@ impl Gpu {
                         wgpu::BufferBindingType::Uniform,
                         std::mem::size_of::<CullParams>(),
                     ),
-                    storage_entry(1, true, std::mem::size_of::<crate::gpu_types::LightData>()),
+                    storage_entry(
+                        1,
+                        true,
+                        std::mem::size_of::<crate::kernel::layout::LightData>(),
+                    ),
                     storage_entry(2, true, std::mem::size_of::<LightPeaks>()),
                     storage_entry(3, true, std::mem::size_of::<BinBounds>()),
                     storage_entry(4, false, 16),
@@ -94,15 +98,12 @@ impl Gpu {
                 &self.device,
                 Some(&lists_layout),
                 "cull_lists.wgsl",
-                shaders::CULL_LISTS,
+                wgsl::CULL_LISTS,
                 entry,
                 &[],
             )
         };
-        let (count, write) = (
-            list(shaders::CULL_COUNT_ENTRY),
-            list(shaders::CULL_WRITE_ENTRY),
-        );
+        let (count, write) = (list(wgsl::CULL_COUNT_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
         let mut constants = specialization(Kernel::Specialized, &features)
             .map(|f| f.overrides())
             .unwrap_or_default();
@@ -112,21 +113,21 @@ impl Gpu {
                 &self.device,
                 Some(&shade_layout),
                 "listed.wgsl",
-                shaders::LISTED,
+                wgsl::LISTED,
                 entry,
                 &constants,
             )
         };
         let (shade, shade_tiles) = (
-            shade_entry(shaders::LISTED_ENTRY),
-            shade_entry(shaders::TILED_ENTRY),
+            shade_entry(wgsl::LISTED_ENTRY),
+            shade_entry(wgsl::TILED_ENTRY),
         );
         let tile_bounds = build_pipeline(
             &self.device,
             Some(&tile_layout),
             "cull_lists.wgsl",
-            shaders::CULL_LISTS,
-            shaders::CULL_TILE_BOUNDS_ENTRY,
+            wgsl::CULL_LISTS,
+            wgsl::CULL_TILE_BOUNDS_ENTRY,
             &[],
         );
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -201,7 +202,7 @@ impl Gpu {
         let point_grid = balanced_grid(
             points
                 .len()
-                .div_ceil(shaders::VERTEX_WORKGROUP as usize)
+                .div_ceil(wgsl::VERTEX_WORKGROUP as usize)
                 .max(1) as u32,
             per_dim,
         );

@@ -19,7 +19,7 @@ use std::num::NonZeroU64;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-pub use crate::features::{Kernel, Numerics, Variant};
+pub use crate::kernel::features::{Kernel, Numerics, Variant};
 pub use culled::CulledJob;
 pub use probe::{cpu_behaviour, Behaviour, LOOP_BUDGET_TRIES, PROBE_EXACT_SUM};
 pub use roofline::{
@@ -29,11 +29,11 @@ pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
 pub use vertex::VertexJob;
 
 use crate::error::{one_line, Error, Result};
-use crate::features::Features;
-use crate::gpu_types::{LightData, SceneParams, UNIFORM_LIGHT_CAPACITY};
-use crate::model::PackedScene;
+use crate::kernel::features::Features;
+use crate::kernel::layout::{LightData, SceneParams, UNIFORM_LIGHT_CAPACITY};
+use crate::kernel::pack::PackedScene;
+use crate::kernel::wgsl;
 use crate::scene::Scene;
-use crate::shaders;
 
 /// Bytes per point in each of the position, normal and color buffers (one vec4).
 const POINT_BYTES: u64 = 16;
@@ -310,11 +310,11 @@ impl Gpu {
                 &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
                 "vertex.wgsl",
                 if numerics.f16_vertex_normals() {
-                    shaders::VERTEX_F16_NORMALS
+                    wgsl::VERTEX_F16_NORMALS
                 } else {
-                    shaders::VERTEX
+                    wgsl::VERTEX
                 },
-                shaders::VERTEX_ENTRY,
+                wgsl::VERTEX_ENTRY,
                 f,
                 None,
                 numerics,
@@ -323,7 +323,7 @@ impl Gpu {
                 &self.texel_layouts[output.index()],
                 "texel.wgsl",
                 output.source(),
-                shaders::TEXEL_ENTRY,
+                wgsl::TEXEL_ENTRY,
                 f,
                 Some(side),
                 numerics,
@@ -332,7 +332,7 @@ impl Gpu {
         let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
         constants.push(("NUMERICS", f64::from(numerics.code())));
         if let Some(side) = side {
-            constants.push((shaders::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
+            constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();

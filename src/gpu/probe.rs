@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use super::Gpu;
 use crate::error::Result;
-use crate::gpu_types::NUMERICS_COMPENSATED;
-use crate::shaders;
+use crate::kernel::layout::NUMERICS_COMPENSATED;
+use crate::kernel::wgsl;
 
 /// What one backend does where the WGSL rules allow a choice.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -131,13 +131,13 @@ pub fn cpu_behaviour() -> Behaviour {
     use std::hint::black_box;
     let x = black_box(probe_inputs());
     let mut naive = 0.0f32;
-    let mut acc = crate::cpu::Sum {
+    let mut acc = crate::eval::cpu::Sum {
         s: glam::Vec3::ZERO,
         c: glam::Vec3::ZERO,
     };
     for &t in &x[8..] {
         naive += t;
-        crate::cpu::sum_add::<NUMERICS_COMPENSATED>(&mut acc, glam::Vec3::splat(t), x[1]);
+        crate::eval::cpu::sum_add::<NUMERICS_COMPENSATED>(&mut acc, glam::Vec3::splat(t), x[1]);
     }
     Behaviour {
         subnormal_inputs_kept: x[0] * x[1] != 0.0,
@@ -158,7 +158,7 @@ pub const LOOP_BUDGET_TRIES: u32 = 1 << 22;
 impl Gpu {
     /// Runs the probe shader (a few milliseconds plus two pipeline builds).
     pub fn probe(&self) -> Result<Behaviour> {
-        let out = self.run_probe(shaders::PROBE_ENTRY, &probe_inputs())?;
+        let out = self.run_probe(wgsl::PROBE_ENTRY, &probe_inputs())?;
         Ok(Behaviour {
             subnormal_inputs_kept: out[0] != 0.0,
             subnormal_results_kept: out[1] != 0.0,
@@ -188,7 +188,7 @@ impl Gpu {
     fn run_probe(&self, entry: &str, inputs: &[f32]) -> Result<[f32; 8]> {
         self.scoped("running the device probe", || {
             let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
-            let pipeline = self.auto_pipeline("probe.wgsl", shaders::PROBE, entry, &constants);
+            let pipeline = self.auto_pipeline("probe.wgsl", wgsl::PROBE, entry, &constants);
             let input = self.filled_buffer(
                 "probe in",
                 bytemuck::cast_slice(inputs),

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::Gpu;
 use crate::error::Result;
-use crate::shaders;
+use crate::kernel::wgsl;
 
 /// Bytes an item the copy kernel moves: position and normal in, color out.
 pub const COPY_BYTES_PER_ITEM: f64 = 48.0;
@@ -56,14 +56,13 @@ impl Gpu {
     /// One roofline kernel over `items`, ready to dispatch.
     pub fn roofline_job(&self, kernel: RooflineKernel, items: usize) -> Result<RooflineJob<'_>> {
         let entry = match kernel {
-            RooflineKernel::Copy => shaders::ROOFLINE_COPY_ENTRY,
-            RooflineKernel::Fma => shaders::ROOFLINE_FMA_ENTRY,
+            RooflineKernel::Copy => wgsl::ROOFLINE_COPY_ENTRY,
+            RooflineKernel::Fma => wgsl::ROOFLINE_FMA_ENTRY,
         };
         let items = items.clamp(1, self.chunk_points());
         let (pipeline, bind_group, grid) = self.scoped("building the roofline kernels", || {
-            let constants = [(shaders::ROOFLINE_FMA_STEPS, f64::from(FMA_STEPS))];
-            let pipeline =
-                self.auto_pipeline("roofline.wgsl", shaders::ROOFLINE, entry, &constants);
+            let constants = [(wgsl::ROOFLINE_FMA_STEPS, f64::from(FMA_STEPS))];
+            let pipeline = self.auto_pipeline("roofline.wgsl", wgsl::ROOFLINE, entry, &constants);
             let input: Vec<[f32; 4]> = (0..items)
                 .map(|i| {
                     let x = (i % 1024) as f32 / 1024.0;
@@ -105,7 +104,7 @@ impl Gpu {
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &entries,
             });
-            let groups = items.div_ceil(shaders::VERTEX_WORKGROUP as usize) as u32;
+            let groups = items.div_ceil(wgsl::VERTEX_WORKGROUP as usize) as u32;
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
             Ok((pipeline, bind_group, super::balanced_grid(groups, per_dim)))
         })?;

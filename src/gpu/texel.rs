@@ -4,10 +4,10 @@ use std::time::Duration;
 
 use super::{scene_bindings, scene_entries, specialization, Gpu, PipelineKey, SceneBuffers};
 use crate::error::{Error, Result};
-use crate::features::{Kernel, Numerics};
-use crate::gbuffer::GBuffer;
+use crate::input::gbuffer::GBuffer;
+use crate::kernel::features::{Kernel, Numerics};
+use crate::kernel::wgsl;
 use crate::scene::Scene;
-use crate::shaders;
 
 /// The storage texture the texel kernel writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -35,8 +35,8 @@ impl TexelOutput {
 
     pub(super) fn source(self) -> &'static str {
         match self {
-            TexelOutput::Rgba32Float => shaders::TEXEL_RGBA32F,
-            TexelOutput::Rgba8Unorm => shaders::TEXEL_RGBA8,
+            TexelOutput::Rgba32Float => wgsl::TEXEL_RGBA32F,
+            TexelOutput::Rgba8Unorm => wgsl::TEXEL_RGBA8,
         }
     }
 

@@ -4,10 +4,10 @@ use std::time::Duration;
 
 use super::{scene_bindings, specialization, whole, Gpu, PipelineKey, SceneBuffers, POINT_BYTES};
 use crate::error::Result;
-use crate::features::{Kernel, Variant};
-use crate::points::Points;
+use crate::input::points::Points;
+use crate::kernel::features::{Kernel, Variant};
+use crate::kernel::wgsl;
 use crate::scene::Scene;
-use crate::shaders;
 
 impl Gpu {
     /// The number of points each chunk holds (the last one may hold fewer).
@@ -17,7 +17,7 @@ impl Gpu {
         let by_buffer = limits.max_buffer_size / POINT_BYTES;
         // Keep a chunk's 2-D grid within the per-dimension limit in both dimensions.
         let per_dim = u64::from(limits.max_compute_workgroups_per_dimension);
-        let by_grid = per_dim * per_dim * u64::from(shaders::VERTEX_WORKGROUP);
+        let by_grid = per_dim * per_dim * u64::from(wgsl::VERTEX_WORKGROUP);
         let n = by_binding.min(by_buffer).min(by_grid);
         usize::try_from(n)
             .unwrap_or(usize::MAX)
@@ -107,7 +107,7 @@ impl Gpu {
                         whole(4, &colors),
                     ],
                 });
-                let groups = (end - start).div_ceil(shaders::VERTEX_WORKGROUP as usize) as u32;
+                let groups = (end - start).div_ceil(wgsl::VERTEX_WORKGROUP as usize) as u32;
                 let grid = super::balanced_grid(groups, per_dim);
                 chunks.push(Chunk {
                     _inputs: [positions, normals],

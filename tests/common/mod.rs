@@ -5,11 +5,12 @@
 use std::sync::OnceLock;
 
 use glam::DVec3;
-use lightbench::model::spot_edges;
+use lightbench::kernel::pack::spot_edges;
 use lightbench::scene::{
     Attenuation, Gamma, Light, LightSource, Material, Scene, SpecularModel, SpotCone, SpotProfile,
 };
-use lightbench::{Gpu, Points};
+use lightbench::Gpu;
+use lightbench::Points;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -7,9 +7,9 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use crate::error::{Error, Result};
-use crate::job::{MainJobReport, Measured};
-use crate::output::write_atomically;
-use crate::plot::{error_time_svg, series_svg, Axes, Series};
+use crate::report::files::write_atomically;
+use crate::report::plot::{error_time_svg, series_svg, Axes, Series};
+use crate::study::main_job::{MainJobReport, Measured};
 
 /// Every file the report folder holds (render.png only when a view was rendered).
 pub const REPORT_FILES: [&str; 8] = [
@@ -23,7 +23,7 @@ pub const REPORT_FILES: [&str; 8] = [
     "render.png",
 ];
 
-use crate::job::{Pick, PROFILE_BACKENDS as BACKENDS};
+use crate::study::main_job::{Pick, PROFILE_BACKENDS as BACKENDS};
 
 /// Writes the report folder `dir` (created if needed).
 pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
@@ -212,7 +212,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
             })
         }).collect::<Vec<_>>(),
         "roofline": r.roofline,
-        "last_level_cache": crate::job::last_level_cache().map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
+        "last_level_cache": crate::study::main_job::last_level_cache().map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
         "copy_fraction": r.copy_fractions().map(|v| v.iter().map(|(k, x)| json!({"kind": k.name(), "fraction": x})).collect::<Vec<_>>()),
     })
 }

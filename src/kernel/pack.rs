@@ -4,9 +4,9 @@
 
 use glam::{DMat3, DVec3};
 
-use crate::features::Features;
-use crate::gpu_types::*;
-use crate::points::Points;
+use crate::input::points::Points;
+use crate::kernel::features::Features;
+use crate::kernel::layout::*;
 use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone, SpotProfile};
 
 /// A spot cone's edges as cosines, and the profile the evaluators use.

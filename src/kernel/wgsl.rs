@@ -2,31 +2,31 @@
 //! string shipped to the device is valid WGSL as is (validated by `tests/shaders.rs`).
 
 /// Shared struct definitions and constants (mirrors `gpu_types`).
-pub const TYPES: &str = include_str!("../shaders/types.wgsl");
+pub const TYPES: &str = include_str!("../../shaders/types.wgsl");
 /// The specialization overrides (set from `features::Features`).
-pub const FEATURES: &str = include_str!("../shaders/features.wgsl");
+pub const FEATURES: &str = include_str!("../../shaders/features.wgsl");
 /// The lighting model's pure functions (mirrored by `cpu`).
-pub const LIGHTING: &str = include_str!("../shaders/lighting.wgsl");
+pub const LIGHTING: &str = include_str!("../../shaders/lighting.wgsl");
 /// Scene bindings and the light loop.
-pub const SCENE: &str = include_str!("../shaders/scene.wgsl");
+pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
 
 /// The per-vertex kernel, entry point [`VERTEX_ENTRY`].
 pub const VERTEX: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/features.wgsl"),
-    include_str!("../shaders/lighting.wgsl"),
-    include_str!("../shaders/scene.wgsl"),
-    include_str!("../shaders/vertex.wgsl"),
-    include_str!("../shaders/vertex_normals_f32.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_normals_f32.wgsl"),
 );
 /// The per-vertex kernel reading f16 normals (the fast variant's).
 pub const VERTEX_F16_NORMALS: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/features.wgsl"),
-    include_str!("../shaders/lighting.wgsl"),
-    include_str!("../shaders/scene.wgsl"),
-    include_str!("../shaders/vertex.wgsl"),
-    include_str!("../shaders/vertex_normals_f16.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_ENTRY: &str = "shade_vertices";
 /// Must match `VERTEX_WORKGROUP` in vertex.wgsl (checked in tests/shaders.rs).
@@ -34,21 +34,21 @@ pub const VERTEX_WORKGROUP: u32 = 64;
 
 /// The per-texel kernel writing `rgba32float`, entry point [`TEXEL_ENTRY`].
 pub const TEXEL_RGBA32F: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/features.wgsl"),
-    include_str!("../shaders/lighting.wgsl"),
-    include_str!("../shaders/scene.wgsl"),
-    include_str!("../shaders/texel.wgsl"),
-    include_str!("../shaders/texel_rgba32f.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/texel.wgsl"),
+    include_str!("../../shaders/texel_rgba32f.wgsl"),
 );
 /// The per-texel kernel writing `rgba8unorm`.
 pub const TEXEL_RGBA8: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/features.wgsl"),
-    include_str!("../shaders/lighting.wgsl"),
-    include_str!("../shaders/scene.wgsl"),
-    include_str!("../shaders/texel.wgsl"),
-    include_str!("../shaders/texel_rgba8.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/texel.wgsl"),
+    include_str!("../../shaders/texel_rgba8.wgsl"),
 );
 pub const TEXEL_ENTRY: &str = "shade_texels";
 /// The `override` that sets the texel workgroup's side.
@@ -56,16 +56,16 @@ pub const TEXEL_WORKGROUP_OVERRIDE: &str = "TEXEL_WORKGROUP";
 
 /// The device-behaviour probe (`gpu::probe`), entry point [`PROBE_ENTRY`].
 pub const PROBE: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/features.wgsl"),
-    include_str!("../shaders/lighting.wgsl"),
-    include_str!("../shaders/probe.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/probe.wgsl"),
 );
 pub const PROBE_ENTRY: &str = "probe";
 
 /// The roofline probes (`gpu::roofline`): entry points [`ROOFLINE_COPY_ENTRY`] and
 /// [`ROOFLINE_FMA_ENTRY`].
-pub const ROOFLINE: &str = include_str!("../shaders/roofline.wgsl");
+pub const ROOFLINE: &str = include_str!("../../shaders/roofline.wgsl");
 pub const ROOFLINE_COPY_ENTRY: &str = "copy_items";
 pub const ROOFLINE_FMA_ENTRY: &str = "fma_chain";
 /// The `override` with the fma kernel's steps per item (32 flops each).
@@ -74,11 +74,11 @@ pub const ROOFLINE_FMA_STEPS: &str = "FMA_STEPS";
 /// The culled per-vertex kernel (lights from each bin's list), entry point
 /// [`LISTED_ENTRY`].
 pub const LISTED: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/features.wgsl"),
-    include_str!("../shaders/lighting.wgsl"),
-    include_str!("../shaders/scene.wgsl"),
-    include_str!("../shaders/listed.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/listed.wgsl"),
 );
 pub const LISTED_ENTRY: &str = "shade_binned";
 /// The per-texel culled kernel in the same module.
@@ -87,8 +87,8 @@ pub const TILED_ENTRY: &str = "shade_tiles";
 /// The light-list builder (`cull`): entry points [`CULL_COUNT_ENTRY`] and
 /// [`CULL_WRITE_ENTRY`].
 pub const CULL_LISTS: &str = concat!(
-    include_str!("../shaders/types.wgsl"),
-    include_str!("../shaders/cull_lists.wgsl"),
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/cull_lists.wgsl"),
 );
 pub const CULL_COUNT_ENTRY: &str = "count_lists";
 pub const CULL_WRITE_ENTRY: &str = "write_lists";

@@ -8,9 +8,9 @@ use std::fmt;
 use serde::Serialize;
 
 use crate::error::Result;
-use crate::points::Points;
-use crate::preset::Preset;
-use crate::reference;
+use crate::eval::reference;
+use crate::input::points::Points;
+use crate::scene::preset::Preset;
 use crate::scene::{Gamma, Scene};
 
 /// One pair of presets.
@@ -119,7 +119,7 @@ pub fn compare(colors: &[PresetColors]) -> CompareReport {
             .map(|c| {
                 (
                     c.preset.name(),
-                    crate::features::Features::of(&c.scene).describe(),
+                    crate::kernel::features::Features::of(&c.scene).describe(),
                 )
             })
             .collect(),

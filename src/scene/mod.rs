@@ -6,12 +6,14 @@
 //! is rounded to f32 when read, for every backend (the reference widens those f32
 //! values to f64), so measured differences are the evaluators' alone.
 
+pub mod preset;
+
 use std::path::Path;
 
 use serde_json::{Map, Value};
 
 use crate::error::{clip, Error, Result};
-use crate::preset::{Preset, PresetModels, DEFAULT_RANGE};
+use crate::scene::preset::{Preset, PresetModels, DEFAULT_RANGE};
 
 /// Default vertical field of view, degrees.
 pub const DEFAULT_FOV_DEG: f32 = 60.0;

@@ -11,11 +11,12 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::eval::cpu;
+use crate::eval::reference;
 use crate::gpu::Gpu;
-use crate::model::PackedScene;
-use crate::points::Points;
+use crate::input::points::Points;
+use crate::kernel::pack::PackedScene;
 use crate::scene::Scene;
-use crate::{cpu, reference};
 
 /// Where the local origin is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -131,7 +132,7 @@ pub fn rebase_study(gpu: Option<&Gpu>, offsets: &[f64]) -> Result<Vec<RebaseRow>
                 rel(&cpu::evaluate_packed(
                     &PackedScene::new(s),
                     p,
-                    crate::features::Kernel::Specialized,
+                    crate::kernel::features::Kernel::Specialized,
                 ))
             };
             let gpu_err =

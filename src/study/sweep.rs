@@ -6,16 +6,16 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::city::{city, CityOptions};
 use crate::cull::{self, CullOptions, CullScene};
 use crate::error::{Error, Result};
-use crate::features::Kernel;
-use crate::gbuffer::GBuffer;
+use crate::eval::reference;
 use crate::gpu::{Gpu, TexelOptions};
-use crate::model::PackedScene;
-use crate::plot::{self, Axes, Series};
-use crate::points::Points;
-use crate::reference;
+use crate::input::city::{city, CityOptions};
+use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::features::Kernel;
+use crate::kernel::pack::PackedScene;
+use crate::report::plot::{self, Axes, Series};
 use crate::scene::{Gamma, Scene};
 
 /// Where the lights come from.
@@ -202,10 +202,10 @@ pub fn run(
         let packed = PackedScene::new(&scene);
         let (colors, shade) = match (backend, texel) {
             (SweepBackend::Cpu, false) => timed(options.runs, || {
-                crate::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
+                crate::eval::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
             }),
             (SweepBackend::Cpu, true) => timed(options.runs, || {
-                crate::cpu::evaluate_texels(&packed, &g, Kernel::Specialized)
+                crate::eval::cpu::evaluate_texels(&packed, &g, Kernel::Specialized)
             }),
             (SweepBackend::Gpu(gpu), false) => {
                 let job = gpu.upload(&scene, &points)?;
@@ -322,10 +322,10 @@ pub const SWEEP_FILES: [&str; 4] = [
 pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
     let json = serde_json::to_string_pretty(rows).expect("rows serialize");
-    crate::output::write_atomically(&dir.join(SWEEP_FILES[0]), |w| {
+    crate::report::files::write_atomically(&dir.join(SWEEP_FILES[0]), |w| {
         std::io::Write::write_all(w, json.as_bytes())
     })?;
-    crate::output::write_atomically(&dir.join(SWEEP_FILES[1]), |w| {
+    crate::report::files::write_atomically(&dir.join(SWEEP_FILES[1]), |w| {
         use std::io::Write;
         writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,max_abs_error,sampled_points")?;
         for r in rows {

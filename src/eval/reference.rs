@@ -8,10 +8,10 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::gbuffer::GBuffer;
-use crate::gpu_types::{CONE_LINEAR, CONE_SMOOTH, CONE_SQUARED};
-use crate::model::{model_point, normal_matrix, spot_edges};
-use crate::points::Points;
+use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::layout::{CONE_LINEAR, CONE_SMOOTH, CONE_SQUARED};
+use crate::kernel::pack::{model_point, normal_matrix, spot_edges};
 use crate::scene::{Attenuation, Gamma, Light, LightSource, Scene, SpecularModel, SpotCone};
 
 fn dvec3(v: [f32; 3]) -> DVec3 {

@@ -13,11 +13,11 @@
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
-use crate::features::{Kernel, Numerics, Variant};
-use crate::gbuffer::GBuffer;
-use crate::gpu_types::*;
-use crate::model::PackedScene;
-use crate::points::Points;
+use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::features::{Kernel, Numerics, Variant};
+use crate::kernel::layout::*;
+use crate::kernel::pack::PackedScene;
 use crate::scene::{Scene, SpecularModel};
 
 fn xyz(v: [f32; 4]) -> Vec3 {
@@ -182,7 +182,7 @@ pub fn attenuation(k: Vec4, orders: [u32; 2], d: f32, r: f32) -> f32 {
 
 /// The polynomial's orders from `kind.w`.
 pub fn orders_of(light: &LightData) -> [u32; 2] {
-    crate::model::unpack_orders(light.kind[3])
+    crate::kernel::pack::unpack_orders(light.kind[3])
 }
 
 /// clamp(1 − (d·k0)⁴, 0, 1)^k3 · min(r^k1, k2): the engines' windowed form.

@@ -12,15 +12,16 @@
 
 use serde::Serialize;
 
-use crate::bounds::{self, BoundScene, PointBound};
-use crate::features::{Kernel, Numerics, Variant};
+use crate::eval::cpu;
+use crate::eval::reference;
 use crate::gpu::{cpu_behaviour, Behaviour, Gpu};
-use crate::model::PackedScene;
-use crate::points::Points;
-use crate::reference;
+use crate::input::points::Points;
+use crate::input::suite::{self, Case};
+use crate::kernel::features::{Kernel, Numerics, Variant};
+use crate::kernel::pack::PackedScene;
+use crate::numerics::bounds::{self, BoundScene, PointBound};
 use crate::scene::{Attenuation, Light, LightSource, Scene};
-use crate::suite::{self, Case};
-use crate::{cpu, Result};
+use crate::Result;
 
 /// What `validate` runs.
 #[derive(Debug, Clone)]
@@ -130,7 +131,7 @@ impl Backend<'_> {
     fn evaluate(&self, scene: &Scene, points: &Points, v: Variant) -> Result<Vec<[f32; 3]>> {
         match self {
             Backend::Cpu => Ok(cpu::evaluate_packed(&PackedScene::new(scene), points, v)),
-            Backend::CpuSimd => Ok(crate::cpu_simd::evaluate_packed(
+            Backend::CpuSimd => Ok(crate::eval::cpu_simd::evaluate_packed(
                 &PackedScene::new(scene),
                 points,
             )),

@@ -3,7 +3,7 @@
 //! with its f64 reference and, where the answer is known by hand, that answer.
 //! `validate` runs every case on every backend and variant.
 
-use crate::points::Points;
+use crate::input::points::Points;
 use crate::scene::Scene;
 
 /// One case: a scene, its points, and the answers known exactly (if any).

@@ -14,7 +14,7 @@ fn draw_failed(path: &Path, e: &dyn std::error::Error) -> Error {
 }
 
 fn save(path: &Path, svg: &str) -> Result<()> {
-    crate::output::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
+    crate::report::files::write_atomically(path, |w| std::io::Write::write_all(w, svg.as_bytes()))
 }
 
 /// One point of the plot: a variant on a backend.

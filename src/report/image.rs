@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::output::write_atomically;
+use crate::report::files::write_atomically;
 use crate::scene::Gamma;
 
 /// The 8-bit code of an encoded value: round(clamp(v, 0, 1) · 255), as a UNORM

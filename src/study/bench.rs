@@ -6,14 +6,16 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::accuracy::ErrorStats;
 use crate::error::{Error, Result};
-use crate::features::Variant;
+use crate::eval::cpu;
+use crate::eval::reference;
 use crate::gpu::{describe_adapter, Gpu, Roofline};
-use crate::model::PackedScene;
-use crate::points::Points;
+use crate::input::points::Points;
+use crate::kernel::features::Variant;
+use crate::kernel::pack::PackedScene;
+use crate::numerics::stats::ErrorStats;
 use crate::scene::Scene;
-use crate::{cpu, reference, validate};
+use crate::study::validate;
 
 /// Which evaluator a bench times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -164,7 +166,7 @@ pub fn run_bench(
     let colors = match (backend, gpu) {
         (BenchBackend::Cpu | BenchBackend::CpuSimd, _) => {
             let simd = backend == BenchBackend::CpuSimd;
-            if simd && v.numerics != crate::features::Numerics::Precise {
+            if simd && v.numerics != crate::kernel::features::Numerics::Precise {
                 return Err(Error::input(
                     "command line",
                     "--numerics",
@@ -176,14 +178,14 @@ pub fn run_bench(
                 "{} rayon threads{}",
                 rayon::current_num_threads(),
                 if simd {
-                    crate::cpu_simd::describe()
+                    crate::eval::cpu_simd::describe()
                 } else {
                     String::new()
                 }
             );
             let run = || {
                 if simd {
-                    crate::cpu_simd::evaluate_packed(&packed, points)
+                    crate::eval::cpu_simd::evaluate_packed(&packed, points)
                 } else {
                     cpu::evaluate_packed(&packed, points, v)
                 }
@@ -360,8 +362,8 @@ impl std::fmt::Display for BenchResult {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtin::{default_scene, torus};
-    use crate::features::Kernel;
+    use crate::input::builtin::{default_scene, torus};
+    use crate::kernel::features::Kernel;
 
     #[test]
     fn a_wrong_result_fails_the_check_loudly() {

@@ -1,12 +1,14 @@
 //! Per-texel evaluation on any backend, and rendered images of the procedural view.
 
-use crate::cpu;
+pub mod cpu;
+pub mod cpu_simd;
+pub mod reference;
+
 use crate::error::Result;
-use crate::gbuffer::GBuffer;
 use crate::gpu::{Gpu, TexelImage, TexelOptions, TexelOutput};
-use crate::image::{quantize, PngEncoding};
-use crate::model::PackedScene;
-use crate::reference;
+use crate::input::gbuffer::GBuffer;
+use crate::kernel::pack::PackedScene;
+use crate::report::image::{quantize, PngEncoding};
 use crate::scene::{Gamma, Scene};
 
 /// Which evaluator runs.

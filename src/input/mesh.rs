@@ -15,8 +15,8 @@ use glam::{DMat3, DMat4, DVec3};
 use serde_json::{json, Value};
 
 use crate::error::{Error, Result};
-use crate::output::write_atomically;
-use crate::points::Points;
+use crate::input::points::Points;
+use crate::report::files::write_atomically;
 
 /// Vertices (positions and normals) and the triangles over them.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -177,7 +177,7 @@ impl Mesh {
     /// The mesh as a scene's model matrix places it (for lit-mesh output).
     pub fn in_world(&self, scene: &crate::scene::Scene) -> Mesh {
         Mesh {
-            points: crate::model::to_world(scene, &self.points).1,
+            points: crate::kernel::pack::to_world(scene, &self.points).1,
             triangles: self.triangles.clone(),
         }
     }
@@ -715,7 +715,7 @@ pub fn scene_with_gltf(
     scene_file: Option<&Path>,
     import: &GltfImport,
     gltf_path: &Path,
-    preset: Option<crate::preset::Preset>,
+    preset: Option<crate::scene::preset::Preset>,
 ) -> Result<crate::scene::Scene> {
     let (mut root, label) = match scene_file {
         Some(p) => (

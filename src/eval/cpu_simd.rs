@@ -15,10 +15,10 @@ use glam::Vec3;
 use rayon::prelude::*;
 use wide::{f32x8, CmpGe, CmpGt, CmpLe};
 
-use crate::cpu;
-use crate::gpu_types::*;
-use crate::model::PackedScene;
-use crate::points::Points;
+use crate::eval::cpu;
+use crate::input::points::Points;
+use crate::kernel::layout::*;
+use crate::kernel::pack::PackedScene;
 use crate::scene::SpecularModel;
 
 const LANES: usize = 8;
@@ -282,7 +282,7 @@ fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32
     } else {
         attenuation(
             light.attenuation,
-            crate::model::unpack_orders(light.kind[3]),
+            crate::kernel::pack::unpack_orders(light.kind[3]),
             d2 * inv_d,
             inv_d,
         )

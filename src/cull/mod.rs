@@ -32,11 +32,11 @@ use std::time::{Duration, Instant};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
-use crate::cpu;
-use crate::gbuffer::GBuffer;
-use crate::gpu_types::{ATTENUATION_WINDOWED, LIGHT_SPOT};
-use crate::model::{ExactLight, PackedScene};
-use crate::points::Points;
+use crate::eval::cpu;
+use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::layout::{ATTENUATION_WINDOWED, LIGHT_SPOT};
+use crate::kernel::pack::{ExactLight, PackedScene};
 use crate::scene::Scene;
 
 /// Points per bin (`CULL_BIN_POINTS` in listed.wgsl, checked by tests/shaders.rs).
@@ -728,7 +728,7 @@ pub fn shade_binned(
 pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) -> Culled {
     if scene.model.is_some() {
         // Bins bound world-space points: move the vertices first (in f64).
-        let (scene, points) = crate::model::to_world(scene, points);
+        let (scene, points) = crate::kernel::pack::to_world(scene, points);
         return evaluate_culled(&scene, &points, options);
     }
     let start = Instant::now();
@@ -820,7 +820,7 @@ mod tests {
 
     #[test]
     fn morton_bins_keep_every_point_once() {
-        let points = crate::builtin::torus(1000);
+        let points = crate::input::builtin::torus(1000);
         let bins = bin_points(&points);
         let mut seen = bins.order.clone();
         seen.sort_unstable();

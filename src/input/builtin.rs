@@ -1,11 +1,11 @@
 //! The built-in inputs of the main job: the default scene and a procedural mesh.
 
-use crate::model::spot_edges;
-use crate::points::Points;
+use crate::input::points::Points;
+use crate::kernel::pack::spot_edges;
 use crate::scene::{Light, LightSource, Scene};
 
 /// The default scene's JSON (`scenes/default.json`).
-pub const DEFAULT_SCENE_JSON: &str = include_str!("../scenes/default.json");
+pub const DEFAULT_SCENE_JSON: &str = include_str!("../../scenes/default.json");
 
 /// The default scene: a directional, a point, a smooth spot and a hard spot light.
 pub fn default_scene() -> Scene {
@@ -15,10 +15,10 @@ pub fn default_scene() -> Scene {
 
 /// A scene written once for every preset (`scenes/engines.json`): no models of
 /// its own, light ranges for the windowed ones.
-pub const ENGINES_SCENE_JSON: &str = include_str!("../scenes/engines.json");
+pub const ENGINES_SCENE_JSON: &str = include_str!("../../scenes/engines.json");
 
 /// The engines scene as `preset` reads it.
-pub fn engines_scene(preset: crate::preset::Preset) -> Scene {
+pub fn engines_scene(preset: crate::scene::preset::Preset) -> Scene {
     Scene::from_json_with_preset(ENGINES_SCENE_JSON, "scenes/engines.json", Some(preset))
         .expect("the embedded engines scene is valid under every preset (checked by a unit test)")
 }
@@ -128,7 +128,7 @@ mod tests {
 
     #[test]
     fn the_engines_scene_reads_under_every_preset() {
-        for p in crate::preset::Preset::ALL {
+        for p in crate::scene::preset::Preset::ALL {
             let s = engines_scene(p);
             assert_eq!(s.lights.len(), 4, "{}", p.name());
             assert_eq!(s.preset, p);

@@ -11,18 +11,19 @@ use std::fmt;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use crate::accuracy::ErrorStats;
-use crate::builtin::{self, Kind};
 use crate::error::Result;
-use crate::features::{Kernel, Numerics, Variant};
-use crate::gbuffer::GBuffer;
+use crate::eval::cpu;
+use crate::eval::reference;
+use crate::eval::{image_scene, shade_texels_8bit, Evaluator};
 use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
-use crate::image::write_png;
-use crate::model::PackedScene;
-use crate::points::Points;
-use crate::render::{image_scene, shade_texels_8bit, Evaluator};
+use crate::input::builtin::{self, Kind};
+use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::features::{Kernel, Numerics, Variant};
+use crate::kernel::pack::PackedScene;
+use crate::numerics::stats::ErrorStats;
+use crate::report::image::write_png;
 use crate::scene::Scene;
-use crate::{cpu, reference};
 
 #[derive(Debug, Clone)]
 pub struct MainJobOptions {
@@ -147,9 +148,9 @@ pub struct MainJobReport {
     /// default scene's error; precise is `vertex` and `default_scene`.
     pub numerics: Vec<NumericsRow>,
     /// Accumulation error against f64 by light count.
-    pub accumulation: Vec<crate::validate::AccumulationRow>,
+    pub accumulation: Vec<crate::study::validate::AccumulationRow>,
     /// Error at large world offsets, without and with rebasing.
-    pub rebase: Vec<crate::rebase::RebaseRow>,
+    pub rebase: Vec<crate::numerics::rebase::RebaseRow>,
     /// Point lights × `options.profile_vertices` vertices, specialized.
     pub light_count: Vec<(usize, Pair)>,
     /// Vertices × 8 point lights, specialized.
@@ -158,7 +159,7 @@ pub struct MainJobReport {
     pub roofline: Option<crate::gpu::Roofline>,
     /// Many lights: the city at `MANY_LIGHTS` lamps, brute force against culled at
     /// ε = 1e-3 (`lightbench sweep` has the full version).
-    pub many_lights: Vec<crate::sweep::SweepRow>,
+    pub many_lights: Vec<crate::study::sweep::SweepRow>,
     /// The backend the many-light rows ran on.
     pub many_lights_backend: String,
     /// The engines scene under each preset: per-vertex cost on the profile's
@@ -279,7 +280,7 @@ impl Domain<'_> {
             let (p, out) = (&packed[i].0, &simd_outputs[i]);
             Box::new(move || {
                 let start = Instant::now();
-                let v = crate::cpu_simd::evaluate_packed(p, self.points);
+                let v = crate::eval::cpu_simd::evaluate_packed(p, self.points);
                 let t = start.elapsed();
                 *out.borrow_mut() = v;
                 Ok(t)
@@ -476,17 +477,18 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
 /// checked against the reference on its sample) and the displayed difference from
 /// the lecture's on the built-in view.
 fn preset_rows(gpu: Option<&Gpu>, profile: &Domain) -> Result<Vec<PresetRow>> {
-    use crate::preset::Preset;
+    use crate::scene::preset::Preset;
     let scenes: Vec<(Scene, Variant)> = Preset::ALL
         .iter()
         .map(|&p| (builtin::engines_scene(p), Kernel::Specialized.into()))
         .collect();
     let pairs = profile.measure_all(gpu, &scenes)?;
-    let (view, _) = crate::render::image_scene(&scenes[0].0);
+    let (view, _) = crate::eval::image_scene(&scenes[0].0);
     let texels = crate::cull::gbuffer_points(&GBuffer::procedural(&view, 320, 180)).0;
-    let colors =
-        crate::compare::evaluate_presets(&Preset::ALL, &texels, |p| Ok(builtin::engines_scene(p)))?;
-    let report = crate::compare::compare(&colors);
+    let colors = crate::study::compare::evaluate_presets(&Preset::ALL, &texels, |p| {
+        Ok(builtin::engines_scene(p))
+    })?;
+    let report = crate::study::compare::compare(&colors);
     Ok(Preset::ALL
         .iter()
         .zip(scenes.iter().zip(pairs))
@@ -497,7 +499,7 @@ fn preset_rows(gpu: Option<&Gpu>, profile: &Domain) -> Result<Vec<PresetRow>> {
                 .find(|d| d.a == Preset::Lecture.name() && d.b == p.name());
             PresetRow {
                 preset: p.name(),
-                models: crate::features::Features::of(scene).describe(),
+                models: crate::kernel::features::Features::of(scene).describe(),
                 lights: scene.lights.len(),
                 pair,
                 vs_lecture_max: vs.map_or(0.0, |d| d.displayed_max),
@@ -583,10 +585,13 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         })
         .collect();
     step("accumulation over 1..65536 lights");
-    let accumulation =
-        crate::validate::accumulation_study(gpu, &crate::validate::ACCUMULATION_LIGHTS)?;
+    let accumulation = crate::study::validate::accumulation_study(
+        gpu,
+        &crate::study::validate::ACCUMULATION_LIGHTS,
+    )?;
     step("large world coordinates");
-    let rebase = crate::rebase::rebase_study(gpu, &crate::rebase::REBASE_OFFSETS)?;
+    let rebase =
+        crate::numerics::rebase::rebase_study(gpu, &crate::numerics::rebase::REBASE_OFFSETS)?;
     step("per texel");
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
@@ -650,17 +655,17 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     };
     step("many lights: brute force against culled");
     let sweep_backend = match gpu {
-        Some(g) => crate::sweep::SweepBackend::Gpu(g),
-        None => crate::sweep::SweepBackend::Cpu,
+        Some(g) => crate::study::sweep::SweepBackend::Gpu(g),
+        None => crate::study::sweep::SweepBackend::Cpu,
     };
-    let many_lights = crate::sweep::run(
-        &crate::sweep::SweepInput::City {
+    let many_lights = crate::study::sweep::run(
+        &crate::study::sweep::SweepInput::City {
             points: options.profile_vertices.max(1),
             seed: 1,
         },
         sweep_backend,
-        &crate::sweep::SweepOptions {
-            domain: crate::sweep::SweepDomain::Vertex,
+        &crate::study::sweep::SweepOptions {
+            domain: crate::study::sweep::SweepDomain::Vertex,
             lights: MANY_LIGHTS.to_vec(),
             epsilons: vec![1e-3],
             runs: options.runs.min(3),
@@ -694,7 +699,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     };
     if let Some(dir) = &report.options.report_dir {
         step("writing the report");
-        crate::report::write_report(&report, dir)?;
+        crate::report::main_job::write_report(&report, dir)?;
     }
     bar.finish_and_clear();
     Ok(report)
@@ -818,12 +823,12 @@ impl MainJobReport {
     }
 
     /// The points of the error-against-run-time plot.
-    pub fn trade_offs(&self) -> Vec<crate::plot::TradeOff> {
+    pub fn trade_offs(&self) -> Vec<crate::report::plot::TradeOff> {
         let mut v = Vec::new();
         for (n, costs, default) in self.variants() {
             for (series, (_, pick)) in BACKENDS.into_iter().enumerate() {
                 if let Some((ns, e)) = self.trade_off(costs, default, pick) {
-                    v.push(crate::plot::TradeOff {
+                    v.push(crate::report::plot::TradeOff {
                         label: n.name().to_string(),
                         series,
                         ns,
@@ -1320,7 +1325,7 @@ impl fmt::Display for MainJobReport {
             self.many_lights.first().map_or(0, |r| r.points)
         )?;
         for r in &self.many_lights {
-            writeln!(f, "  {}", crate::sweep::format_row(r))?;
+            writeln!(f, "  {}", crate::study::sweep::format_row(r))?;
         }
         writeln!(f)?;
         writeln!(

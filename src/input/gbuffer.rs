@@ -8,7 +8,7 @@
 use glam::DVec3;
 
 use crate::error::{Error, Result};
-use crate::points::Points;
+use crate::input::points::Points;
 use crate::scene::Scene;
 
 /// Largest image side `render` accepts; tiling handles anything up to it.
@@ -199,7 +199,7 @@ impl GBuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtin::default_scene;
+    use crate::input::builtin::default_scene;
 
     #[test]
     fn procedural_view_sees_spheres_ground_and_sky() {

@@ -12,7 +12,7 @@
 //! straight below, at height `LAMP_HEIGHT`). Brighter tails make every bound
 //! larger and the lists longer; the sweep shows the cost of that.
 
-use crate::points::Points;
+use crate::input::points::Points;
 use crate::scene::{
     Attenuation, Gamma, Light, LightSource, Material, Scene, SpecularModel, SpotCone,
 };

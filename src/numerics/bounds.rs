@@ -25,9 +25,9 @@
 
 use glam::DVec3;
 
-use crate::features::Numerics;
-use crate::gpu_types::*;
-use crate::model::{ExactLight, PackedScene};
+use crate::kernel::features::Numerics;
+use crate::kernel::layout::*;
+use crate::kernel::pack::{ExactLight, PackedScene};
 
 /// Unit roundoff of f32 round-to-nearest.
 pub const U: f64 = 1.0 / 16_777_216.0;
@@ -811,7 +811,7 @@ impl BoundLight {
             kind: packed.kind[0],
             profile: packed.kind[1],
             model: packed.kind[2],
-            orders: crate::model::unpack_orders(packed.kind[3]),
+            orders: crate::kernel::pack::unpack_orders(packed.kind[3]),
             window_power: packed.attenuation[3] as u32,
             decay: packed.attenuation[1].into(),
             position: V3::hull_of(packed.position, exact.position),

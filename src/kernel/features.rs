@@ -5,8 +5,8 @@
 //! code generation. The overrides' defaults are the uber kernel: one loop over all
 //! lights with a runtime branch on kind, and every model read at run time.
 
-use crate::gpu_types::*;
-use crate::model::{spot_edges, PackedScene};
+use crate::kernel::layout::*;
+use crate::kernel::pack::{spot_edges, PackedScene};
 use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel};
 
 /// Which kernel evaluates a scene.
@@ -324,7 +324,7 @@ impl Features {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtin::default_scene;
+    use crate::input::builtin::default_scene;
 
     #[test]
     fn default_scene_uses_everything_but_the_exponent() {

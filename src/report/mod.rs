@@ -1,0 +1,8 @@
+//! Formatting and files: the main job's report folder, SVG plots, PNG images,
+//! CSV colors and atomic writes. Reports take a study's data and write it; they
+//! measure nothing.
+
+pub mod files;
+pub mod image;
+pub mod main_job;
+pub mod plot;

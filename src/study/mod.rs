@@ -1,0 +1,8 @@
+//! The measurements each command makes. A study measures and returns data; it
+//! never formats or writes files (that is [`crate::report`]).
+
+pub mod bench;
+pub mod compare;
+pub mod main_job;
+pub mod sweep;
+pub mod validate;
