@@ -8,8 +8,9 @@ use anyhow::Context;
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use lightbench::eval::cpu;
+use lightbench::eval::display::image_scene;
 use lightbench::eval::reference;
-use lightbench::eval::{image_scene, shade_texels, shade_texels_8bit, Colors, Evaluator};
+use lightbench::eval::{shade_texels, shade_texels_8bit, Colors, Evaluator};
 use lightbench::gpu::{describe_adapter, NormalFormat, TexelOptions};
 use lightbench::input::gbuffer::{check_size, GBuffer};
 use lightbench::input::mesh::{self, Mesh};
@@ -18,6 +19,7 @@ use lightbench::kernel::pack::PackedScene;
 use lightbench::numerics::rebase::{load_rebased, Origin};
 use lightbench::report::files::{check_writable, write_atomically, write_colors_csv, CsvFloat};
 use lightbench::report::image::{write_png, ErrorMap};
+use lightbench::report::lit_mesh;
 use lightbench::scene::preset::Preset;
 use lightbench::study::bench::{run_bench, BenchBackend, BenchOptions};
 use lightbench::study::main_job::{run_main_job, MainJobOptions};
@@ -164,15 +166,15 @@ fn load_scene_mesh(scene: Option<&Path>, m: &MeshArgs) -> anyhow::Result<(Scene,
 fn displayed_8bit(colors: &[[f64; 3]]) -> Vec<[u8; 3]> {
     colors
         .iter()
-        .map(|c| c.map(lightbench::report::image::quantize))
+        .map(|c| c.map(lightbench::eval::display::quantize))
         .collect()
 }
 
 /// Writes a lit mesh as PLY or glTF by the file's extension.
 fn write_lit_mesh(path: &Path, mesh: &Mesh, colors: &[[u8; 3]]) -> anyhow::Result<()> {
     match lit_mesh_format(path)? {
-        LitMesh::Ply => mesh::write_ply(path, mesh, colors)?,
-        LitMesh::Gltf => mesh::write_gltf(path, mesh, colors)?,
+        LitMesh::Ply => lit_mesh::write_ply(path, mesh, colors)?,
+        LitMesh::Gltf => lit_mesh::write_gltf(path, mesh, colors)?,
     }
     println!(
         "wrote {} ({} lit vertices)",
@@ -668,7 +670,7 @@ fn eval(args: &EvalArgs) -> anyhow::Result<()> {
             )
             .into());
         }
-        let culled = lightbench::cull::evaluate_culled(
+        let culled = lightbench::eval::cpu::listed::evaluate_culled(
             &scene,
             &points,
             &lightbench::cull::CullOptions::new(epsilon),
@@ -894,7 +896,7 @@ fn write_error_map(
         w,
         h,
         &rgb,
-        lightbench::report::image::PngEncoding::Srgb,
+        lightbench::eval::display::PngEncoding::Srgb,
     )?;
     let scale = match map.scale() {
         Some((lo, hi)) => format!("log color scale {lo:.2e} .. {hi:.2e}"),
@@ -1093,7 +1095,7 @@ fn render_presets(
         if let Some(m) = mesh {
             let shown = vertex_colors(Evaluator::Reference, &view, &m.points, Variant::default())?;
             let ply = format!("{}.ply", c.preset.name());
-            mesh::write_ply(
+            lit_mesh::write_ply(
                 &dir.join(&ply),
                 &m.in_world(&c.scene),
                 &displayed_8bit(&shown),

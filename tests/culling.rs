@@ -6,6 +6,7 @@ mod common;
 use glam::DVec3;
 use lightbench::cull::{self, CullOptions, CullScene};
 use lightbench::eval::cpu;
+use lightbench::eval::cpu::listed;
 use lightbench::eval::reference;
 use lightbench::input::city::{city, CityOptions};
 use lightbench::kernel::features::Numerics;
@@ -62,7 +63,7 @@ fn many_light_cases() -> Vec<(String, Scene, Points)> {
 fn culled_output_is_within_epsilon_of_the_unculled_reference() {
     for (name, scene, points) in many_light_cases() {
         for epsilon in [1e-2, 1e-3, 1e-5] {
-            let culled = cull::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
+            let culled = listed::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
             let e = excess(&scene, &points, &culled.colors, epsilon);
             assert!(e <= 0.0, "{name} ε {epsilon}: outside by {e:e}");
         }
@@ -77,7 +78,7 @@ fn culling_skips_lights_in_a_city() {
         seed: 1,
         spot_fraction: 0.0,
     });
-    let culled = cull::evaluate_culled(&scene, &points, &CullOptions::new(1e-3));
+    let culled = listed::evaluate_culled(&scene, &points, &CullOptions::new(1e-3));
     // Not a speed claim: a check that the bound is tight enough to be useful.
     assert!(
         culled.stats.mean_list < 1024.0 / 4.0,
@@ -131,7 +132,7 @@ fn tight_case() -> (Scene, Points, f64) {
 #[test]
 fn the_check_fails_when_the_radius_is_loosened_by_ten_percent() {
     let (scene, points, epsilon) = tight_case();
-    let exact = cull::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
+    let exact = listed::evaluate_culled(&scene, &points, &CullOptions::new(epsilon));
     assert!(excess(&scene, &points, &exact.colors, epsilon) <= 0.0);
     let loose = CullOptions {
         // Every distance over 0.9: the radius at which a bound falls to a given
@@ -139,7 +140,7 @@ fn the_check_fails_when_the_radius_is_loosened_by_ten_percent() {
         distance_scale: 1.0 / 0.9,
         ..CullOptions::new(epsilon)
     };
-    let culled = cull::evaluate_culled(&scene, &points, &loose);
+    let culled = listed::evaluate_culled(&scene, &points, &loose);
     let e = excess(&scene, &points, &culled.colors, epsilon);
     assert!(e > 0.0, "a 10% looser radius went unnoticed (excess {e:e})");
 }
@@ -270,7 +271,7 @@ fn binning_keeps_the_output_order() {
     // ε = 0 skips only lights that add exactly 0, so the culled sum adds the same
     // terms in the same order as the unculled kernel: equal bit for bit.
     for (name, scene, points) in many_light_cases() {
-        let culled = cull::evaluate_culled(&scene, &points, &CullOptions::new(0.0));
+        let culled = listed::evaluate_culled(&scene, &points, &CullOptions::new(0.0));
         let full = cpu::evaluate(&scene, &points);
         assert_eq!(culled.colors, full, "{name}");
     }
@@ -302,7 +303,7 @@ fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
         let (points, texels) = cull::gbuffer_points(&g);
         assert!(!points.is_empty(), "{name}: no surface");
         for epsilon in [1e-2, 1e-3] {
-            let culled = cull::evaluate_texels_culled(&scene, &g, &CullOptions::new(epsilon));
+            let culled = listed::evaluate_texels_culled(&scene, &g, &CullOptions::new(epsilon));
             let surface: Vec<[f32; 3]> =
                 texels.iter().map(|&t| culled.colors[t as usize]).collect();
             let e = excess(&scene, &points, &surface, epsilon);

@@ -5,7 +5,7 @@ mod common;
 
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
-use lightbench::kernel::pack::spot_edges;
+use lightbench::scene::cone::spot_edges;
 use lightbench::scene::SpotCone;
 use lightbench::Points;
 use lightbench::Scene;

@@ -10,8 +10,10 @@ use lightbench::eval::cpu;
 use lightbench::eval::cpu_simd;
 use lightbench::eval::reference;
 use lightbench::input::mesh::{self, Mesh};
+use lightbench::input::points::to_world;
 use lightbench::kernel::features::Numerics;
-use lightbench::kernel::pack::{to_world, PackedScene};
+use lightbench::kernel::pack::PackedScene;
+use lightbench::report::lit_mesh;
 use lightbench::scene::{Attenuation, LightSource, Scene, SpotProfile};
 use lightbench::study::validate;
 use lightbench::Points;
@@ -544,7 +546,7 @@ fn the_lit_mesh_round_trips_through_gltf_and_ply() {
         .map(|i| [10 * i as u8, 128, 255])
         .collect();
     let out = dir.path().join("lit.gltf");
-    mesh::write_gltf(&out, &m, &colors).unwrap();
+    lit_mesh::write_gltf(&out, &m, &colors).unwrap();
     let back = mesh::load_gltf(&out).unwrap();
     assert_eq!(back.mesh.points.positions, m.points.positions);
     assert_eq!(back.mesh.triangles, m.triangles);
@@ -555,7 +557,7 @@ fn the_lit_mesh_round_trips_through_gltf_and_ply() {
         json!(2)
     );
     let ply = dir.path().join("lit.ply");
-    mesh::write_ply(&ply, &m, &colors).unwrap();
+    lit_mesh::write_ply(&ply, &m, &colors).unwrap();
     let bytes = std::fs::read(&ply).unwrap();
     let header_end = bytes
         .windows(11)

@@ -173,7 +173,7 @@ fn a_planted_attenuation_error_of_1e_minus3_fails_validate_on_every_backend() {
 
 #[test]
 fn the_device_probe_sees_a_surviving_compensated_sum() {
-    let cpu = lightbench::gpu::cpu_behaviour();
+    let cpu = lightbench::eval::cpu::probe::cpu_behaviour();
     assert!(cpu.compensated_sum_survives(), "{cpu:?}");
     assert_eq!(cpu.plain_kahan_sum, lightbench::gpu::PROBE_EXACT_SUM);
     assert_eq!(cpu.naive_sum, 1.0);

@@ -4,11 +4,11 @@
 mod common;
 
 use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance, Worst};
+use lightbench::eval::display::quantize;
 use lightbench::eval::reference;
 use lightbench::gpu::{NormalFormat, TexelImage, TexelOptions, TexelOutput};
 use lightbench::input::builtin::default_scene;
 use lightbench::input::gbuffer::GBuffer;
-use lightbench::report::image::quantize;
 use lightbench::Scene;
 use rand::Rng;
 

@@ -2,14 +2,15 @@
 
 pub mod cpu;
 pub mod cpu_simd;
+pub mod display;
 pub mod reference;
 
 use crate::error::Result;
+use crate::eval::display::quantize;
 use crate::gpu::{Gpu, TexelImage, TexelOptions, TexelOutput};
 use crate::input::gbuffer::GBuffer;
 use crate::kernel::pack::PackedScene;
-use crate::report::image::{quantize, PngEncoding};
-use crate::scene::{Gamma, Scene};
+use crate::scene::Scene;
 
 /// Which evaluator runs.
 #[derive(Debug, Clone, Copy)]
@@ -110,15 +111,4 @@ pub fn shade_texels_8bit(
     }
     let colors = shade_texels(evaluator, scene, gbuffer, options)?.to_f64();
     Ok(colors.iter().map(|c| c.map(quantize)).collect())
-}
-
-/// The scene as an image is rendered: a linear (`none`) scene is sRGB-encoded so
-/// the file displays correctly; power and sRGB scenes keep their own encoding.
-pub fn image_scene(scene: &Scene) -> (Scene, PngEncoding) {
-    let mut s = scene.clone();
-    if s.gamma == Gamma::None {
-        s.gamma = Gamma::Srgb;
-    }
-    let encoding = PngEncoding::for_gamma(&s.gamma);
-    (s, encoding)
 }

@@ -10,8 +10,9 @@ use rayon::prelude::*;
 
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
-use crate::kernel::layout::{CONE_LINEAR, CONE_SMOOTH, CONE_SQUARED};
-use crate::kernel::pack::{model_point, normal_matrix, spot_edges};
+use crate::scene::cone::{spot_edges, Edge};
+use crate::scene::transform::model_point;
+use crate::scene::transform::normal_matrix;
 use crate::scene::{Attenuation, Gamma, Light, LightSource, Scene, SpecularModel, SpotCone};
 
 fn dvec3(v: [f32; 3]) -> DVec3 {
@@ -84,11 +85,11 @@ pub fn spot_factor(cone: &SpotCone, cos_t: f64) -> f64 {
     let edges = spot_edges(cone);
     let co = edges.cos_outer;
     let f = match (edges.profile, edges.cos_inner) {
-        (CONE_SMOOTH, Some(ci)) => smoothstep(co, ci, cos_t),
+        (Edge::Smoothstep, Some(ci)) => smoothstep(co, ci, cos_t),
         // LearnOpenGL: clamp((θ − γ)/ε, 0, 1), ε = cos_inner − cos_outer.
-        (CONE_LINEAR, Some(ci)) => ((cos_t - co) / (ci - co)).clamp(0.0, 1.0),
+        (Edge::Linear, Some(ci)) => ((cos_t - co) / (ci - co)).clamp(0.0, 1.0),
         // glTF: clamp(cd·scale + offset, 0, 1)², scale = 1/max(ε, ci − co), offset = −co·scale.
-        (CONE_SQUARED, ci) => {
+        (Edge::Squared, ci) => {
             let scale = 1.0 / (ci.unwrap_or(co) - co).max(cone.min_width.into());
             let t = (cos_t * scale - co * scale).clamp(0.0, 1.0);
             t * t

@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 pub use crate::kernel::features::{Kernel, Numerics, Variant};
 pub use culled::CulledJob;
-pub use probe::{cpu_behaviour, Behaviour, LOOP_BUDGET_TRIES, PROBE_EXACT_SUM};
+pub use probe::{probe_inputs, Behaviour, LOOP_BUDGET_TRIES, PROBE_EXACT_SUM};
 pub use roofline::{
     Roofline, RooflineJob, RooflineKernel, COPY_BYTES_PER_ITEM, FLOPS_PER_FMA_STEP, FMA_STEPS,
 };

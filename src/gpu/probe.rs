@@ -115,43 +115,6 @@ pub fn probe_inputs() -> Vec<f32> {
     v
 }
 
-fn kahan_plain(terms: &[f32]) -> f32 {
-    let (mut s, mut c) = (0.0f32, 0.0f32);
-    for &t in terms {
-        let y = t - c;
-        let u = s + y;
-        c = (u - s) - y;
-        s = u;
-    }
-    s
-}
-
-/// The same probe on this CPU's f32 path (what `cpu` computes), for comparison.
-pub fn cpu_behaviour() -> Behaviour {
-    use std::hint::black_box;
-    let x = black_box(probe_inputs());
-    let mut naive = 0.0f32;
-    let mut acc = crate::eval::cpu::Sum {
-        s: glam::Vec3::ZERO,
-        c: glam::Vec3::ZERO,
-    };
-    for &t in &x[8..] {
-        naive += t;
-        crate::eval::cpu::sum_add::<NUMERICS_COMPENSATED>(&mut acc, glam::Vec3::splat(t), x[1]);
-    }
-    Behaviour {
-        subnormal_inputs_kept: x[0] * x[1] != 0.0,
-        subnormal_results_kept: x[2] * x[2] != 0.0,
-        fma_contraction: x[3] * x[3] - x[4] != 0.0,
-        pow_0_0: x[5].powf(x[5]),
-        acos_above_1: x[6].acos(),
-        naive_sum: naive,
-        compensated_sum: acc.s.x,
-        plain_kahan_sum: kahan_plain(&x[8..]),
-        loop_budget: None,
-    }
-}
-
 /// Loop iterations the budget probe tries: more than any scene needs per point.
 pub const LOOP_BUDGET_TRIES: u32 = 1 << 22;
 

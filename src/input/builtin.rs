@@ -1,7 +1,7 @@
 //! The built-in inputs of the main job: the default scene and a procedural mesh.
 
 use crate::input::points::Points;
-use crate::kernel::pack::spot_edges;
+use crate::scene::cone::spot_edges;
 use crate::scene::{Light, LightSource, Scene};
 
 /// The default scene's JSON (`scenes/default.json`).

@@ -265,6 +265,31 @@ fn parse_row<T: CsvValue>(text: &str) -> std::result::Result<[T; 6], String> {
     Ok(row)
 }
 
+/// The scene without its model matrix and the points moved to world space by it
+/// (in f64, rounded to f32): for culling, whose bins bound world-space points.
+pub fn to_world(scene: &crate::scene::Scene, points: &Points) -> (crate::scene::Scene, Points) {
+    let Some(m) = scene.model else {
+        return (scene.clone(), points.clone());
+    };
+    let nm = crate::scene::transform::normal_matrix(&m);
+    let mut out = Points::with_capacity(points.len());
+    for (p, n) in points.positions.iter().zip(&points.normals) {
+        let d = |v: &[f32; 4]| glam::DVec3::new(v[0].into(), v[1].into(), v[2].into());
+        let f = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        out.push(
+            f(crate::scene::transform::model_point(&m, d(p))),
+            f(nm * d(n)),
+        );
+    }
+    (
+        crate::scene::Scene {
+            model: None,
+            ..scene.clone()
+        },
+        out,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

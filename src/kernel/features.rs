@@ -1,12 +1,12 @@
 //! What a scene uses, so that a specialized kernel contains only that code.
 //!
-//! [`Features::of`] reads a scene; [`Features::overrides`] turns it into the WGSL
+//! [`Features::of`] (in `pack`, from the packed scene) reads a scene; [`Features::overrides`] turns it into the WGSL
 //! `override` values of `shaders/features.wgsl`, which naga substitutes before
 //! code generation. The overrides' defaults are the uber kernel: one loop over all
 //! lights with a runtime branch on kind, and every model read at run time.
 
 use crate::kernel::layout::*;
-use crate::kernel::pack::{spot_edges, PackedScene};
+use crate::scene::cone::spot_edges;
 use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel};
 
 /// Which kernel evaluates a scene.
@@ -146,11 +146,6 @@ pub struct Features {
 }
 
 impl Features {
-    /// The features of a scene (see [`PackedScene::features`]).
-    pub fn of(scene: &Scene) -> Features {
-        PackedScene::new(scene).features
-    }
-
     /// From the scene and its packed constants (`base` as uploaded, in f32).
     pub(crate) fn from_packed(scene: &Scene, params: &SceneParams) -> Features {
         let mut f = Features {

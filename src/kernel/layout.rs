@@ -4,6 +4,8 @@
 //! rules; `tests/shaders.rs` checks the offsets against naga's layouter, and the size
 //! asserts below catch a field added on one side only.
 
+use crate::scene::cone::Edge;
+
 use bytemuck::{Pod, Zeroable};
 
 /// Lights a specialized kernel reads from a uniform array instead of the storage
@@ -15,10 +17,10 @@ pub const LIGHT_DIRECTIONAL: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;
 pub const LIGHT_SPOT: u32 = 2;
 /// `LightData.kind.y` values (mirrors `CONE_*`).
-pub const CONE_HARD: u32 = 0;
-pub const CONE_SMOOTH: u32 = 1;
-pub const CONE_LINEAR: u32 = 2;
-pub const CONE_SQUARED: u32 = 3;
+pub const CONE_HARD: u32 = Edge::Hard as u32;
+pub const CONE_SMOOTH: u32 = Edge::Smoothstep as u32;
+pub const CONE_LINEAR: u32 = Edge::Linear as u32;
+pub const CONE_SQUARED: u32 = Edge::Squared as u32;
 /// The `SPOT_PROFILE` override's uber default: read each light's `kind.y`.
 pub const CONE_RUNTIME: u32 = 4;
 /// `LightData.kind.z` values (mirrors `ATTENUATION_*`): the polynomial, or the

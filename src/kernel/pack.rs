@@ -4,76 +4,11 @@
 
 use glam::{DMat3, DVec3};
 
-use crate::input::points::Points;
 use crate::kernel::features::Features;
 use crate::kernel::layout::*;
-use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel, SpotCone, SpotProfile};
-
-/// A spot cone's edges as cosines, and the profile the evaluators use.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpotEdges {
-    /// cos(outer): a point with cos_t >= this is inside a hard cone.
-    pub cos_outer: f64,
-    /// cos(inner) of a smooth edge (`None` for a hard one, and for a `squared`
-    /// edge without an inner angle below the outer).
-    pub cos_inner: Option<f64>,
-    /// `CONE_*`: the edge as evaluated.
-    pub profile: u32,
-    /// The edge's scale, t = clamp((cos_t − cos_outer)·scale, 0, 1): 1/(cos_inner −
-    /// cos_outer), or for `squared` 1/max(min_width, cos_inner − cos_outer); 0 for hard.
-    pub scale: f64,
-}
-
-/// The cone's edges. A smooth edge (smoothstep or linear) needs `inner_deg <
-/// outer_deg`, and cosines far enough apart that `1 / (cos_inner - cos_outer)`
-/// fits in f32 (only angles within about 1e-17 rad of 0° or 180° fail): such an
-/// edge is sharper than f32 can resolve, and every evaluator treats it as hard,
-/// so none divides by a degenerate width. A `squared` edge floors its width at
-/// `min_width` as glTF, Filament and Bevy do, and is hard only when both are 0.
-pub fn spot_edges(cone: &SpotCone) -> SpotEdges {
-    let cos_outer = f64::from(cone.outer_deg).to_radians().cos();
-    let cos_inner = cone
-        .inner_deg
-        .filter(|&inner| inner < cone.outer_deg)
-        .map(|inner| f64::from(inner).to_radians().cos())
-        .filter(|&ci| ci > cos_outer);
-    let fits = |scale: f64| scale.is_finite() && scale <= f64::from(f32::MAX);
-    let hard = SpotEdges {
-        cos_outer,
-        cos_inner: None,
-        profile: CONE_HARD,
-        scale: 0.0,
-    };
-    let smooth = |profile| match cos_inner {
-        Some(ci) if fits(1.0 / (ci - cos_outer)) => SpotEdges {
-            cos_outer,
-            cos_inner: Some(ci),
-            profile,
-            scale: 1.0 / (ci - cos_outer),
-        },
-        _ => hard,
-    };
-    match cone.profile {
-        SpotProfile::Hard | SpotProfile::Exponent => hard,
-        SpotProfile::Smoothstep => smooth(CONE_SMOOTH),
-        SpotProfile::Linear => smooth(CONE_LINEAR),
-        SpotProfile::Squared => {
-            let width = cos_inner
-                .map_or(0.0, |ci| ci - cos_outer)
-                .max(cone.min_width.into());
-            if width > 0.0 && fits(1.0 / width) {
-                SpotEdges {
-                    cos_outer,
-                    cos_inner,
-                    profile: CONE_SQUARED,
-                    scale: 1.0 / width,
-                }
-            } else {
-                hard
-            }
-        }
-    }
-}
+use crate::scene::cone::spot_edges;
+use crate::scene::transform::normal_matrix;
+use crate::scene::{Attenuation, Gamma, LightSource, Scene, SpecularModel};
 
 fn dvec3(v: [f32; 3]) -> DVec3 {
     DVec3::new(v[0].into(), v[1].into(), v[2].into())
@@ -195,7 +130,12 @@ impl ExactLight {
                     radiance,
                     attenuation: k,
                     cone: [edges.cos_outer, edges.scale, cone.exponent.into()],
-                    kind: [LIGHT_SPOT, edges.profile, model, packed_orders(attenuation)],
+                    kind: [
+                        LIGHT_SPOT,
+                        edges.profile as u32,
+                        model,
+                        packed_orders(attenuation),
+                    ],
                 }
             }
         }
@@ -244,43 +184,12 @@ pub struct PackedScene {
     pub exact_normal_matrix: Option<DMat3>,
 }
 
-/// The upper 3×3 of a column-major 4×4 in f64.
-pub fn upper3(m: &[f32; 16]) -> DMat3 {
-    let c = |i: usize| DVec3::new(m[i].into(), m[i + 1].into(), m[i + 2].into());
-    DMat3::from_cols(c(0), c(4), c(8))
-}
-
-/// The inverse-transpose of the model's upper 3×3, in f64 from its f32 entries
-/// (the scene rejects a singular one).
-pub fn normal_matrix(m: &[f32; 16]) -> DMat3 {
-    upper3(m).inverse().transpose()
-}
-
-/// The scene without its model matrix and the points moved to world space by it
-/// (in f64, rounded to f32): for culling, whose bins bound world-space points.
-pub fn to_world(scene: &Scene, points: &Points) -> (Scene, Points) {
-    let Some(m) = scene.model else {
-        return (scene.clone(), points.clone());
-    };
-    let nm = normal_matrix(&m);
-    let mut out = Points::with_capacity(points.len());
-    for (p, n) in points.positions.iter().zip(&points.normals) {
-        let d = |v: &[f32; 4]| DVec3::new(v[0].into(), v[1].into(), v[2].into());
-        let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
-        out.push(f(model_point(&m, d(p))), f(nm * d(n)));
+impl Features {
+    /// The features of a scene: those of its packed constants ([`PackedScene::features`]),
+    /// since `base` is judged as uploaded, in f32.
+    pub fn of(scene: &Scene) -> Features {
+        PackedScene::new(scene).features
     }
-    (
-        Scene {
-            model: None,
-            ..scene.clone()
-        },
-        out,
-    )
-}
-
-/// A point by the model matrix, in f64.
-pub fn model_point(m: &[f32; 16], p: DVec3) -> DVec3 {
-    upper3(m) * p + DVec3::new(m[12].into(), m[13].into(), m[14].into())
 }
 
 impl PackedScene {
@@ -365,22 +274,5 @@ mod tests {
         assert_eq!(attenuation_orders(&a(0.0, 0.0, 1.0)), (2, 2));
         assert_eq!(attenuation_orders(&a(0.0, 1.0, 0.0)), (1, 1));
         assert_eq!(attenuation_orders(&a(1.0, 1.0, 0.0)), (0, 1));
-    }
-
-    #[test]
-    fn cone_edges_follow_inner_and_outer() {
-        let cone = SpotCone::new;
-        let hard = spot_edges(&cone(30.0, None));
-        assert_eq!(hard.cos_outer, 30f64.to_radians().cos());
-        assert_eq!(hard.cos_inner, None);
-        // inner >= outer is a hard cone.
-        assert_eq!(spot_edges(&cone(30.0, Some(30.0))).cos_inner, None);
-        assert_eq!(spot_edges(&cone(30.0, Some(40.0))).cos_inner, None);
-        assert_eq!(
-            spot_edges(&cone(30.0, Some(25.0))).cos_inner,
-            Some(25f64.to_radians().cos())
-        );
-        // Distinct f32 angles whose f64 cosines coincide (both round to 1.0) are hard.
-        assert_eq!(spot_edges(&cone(1e-9, Some(0.0))).cos_inner, None);
     }
 }

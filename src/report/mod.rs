@@ -4,5 +4,6 @@
 
 pub mod files;
 pub mod image;
+pub mod lit_mesh;
 pub mod main_job;
 pub mod plot;

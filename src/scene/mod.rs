@@ -6,7 +6,9 @@
 //! is rounded to f32 when read, for every backend (the reference widens those f32
 //! values to f64), so measured differences are the evaluators' alone.
 
+pub mod cone;
 pub mod preset;
+pub mod transform;
 
 use std::path::Path;
 

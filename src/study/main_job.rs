@@ -13,8 +13,9 @@ use std::time::{Duration, Instant};
 
 use crate::error::Result;
 use crate::eval::cpu;
+use crate::eval::display::image_scene;
 use crate::eval::reference;
-use crate::eval::{image_scene, shade_texels_8bit, Evaluator};
+use crate::eval::{shade_texels_8bit, Evaluator};
 use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
 use crate::input::builtin::{self, Kind};
 use crate::input::gbuffer::GBuffer;
@@ -150,7 +151,7 @@ pub struct MainJobReport {
     /// Accumulation error against f64 by light count.
     pub accumulation: Vec<crate::study::validate::AccumulationRow>,
     /// Error at large world offsets, without and with rebasing.
-    pub rebase: Vec<crate::numerics::rebase::RebaseRow>,
+    pub rebase: Vec<crate::study::rebase::RebaseRow>,
     /// Point lights × `options.profile_vertices` vertices, specialized.
     pub light_count: Vec<(usize, Pair)>,
     /// Vertices × 8 point lights, specialized.
@@ -483,7 +484,7 @@ fn preset_rows(gpu: Option<&Gpu>, profile: &Domain) -> Result<Vec<PresetRow>> {
         .map(|&p| (builtin::engines_scene(p), Kernel::Specialized.into()))
         .collect();
     let pairs = profile.measure_all(gpu, &scenes)?;
-    let (view, _) = crate::eval::image_scene(&scenes[0].0);
+    let (view, _) = image_scene(&scenes[0].0);
     let texels = crate::cull::gbuffer_points(&GBuffer::procedural(&view, 320, 180)).0;
     let colors = crate::study::compare::evaluate_presets(&Preset::ALL, &texels, |p| {
         Ok(builtin::engines_scene(p))
@@ -590,8 +591,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         &crate::study::validate::ACCUMULATION_LIGHTS,
     )?;
     step("large world coordinates");
-    let rebase =
-        crate::numerics::rebase::rebase_study(gpu, &crate::numerics::rebase::REBASE_OFFSETS)?;
+    let rebase = crate::study::rebase::rebase_study(gpu, &crate::study::rebase::REBASE_OFFSETS)?;
     step("per texel");
     let texel = Domain {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),

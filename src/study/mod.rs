@@ -4,5 +4,6 @@
 pub mod bench;
 pub mod compare;
 pub mod main_job;
+pub mod rebase;
 pub mod sweep;
 pub mod validate;

@@ -252,7 +252,7 @@ pub fn run(
                     let (lists, list_time) =
                         timed(options.runs, || cull::build_lists(&cs, &bins, &opts));
                     let (colors, shade) = timed(options.runs, || {
-                        cull::shade_binned(&cs, &points, &bins, &lists)
+                        crate::eval::cpu::listed::shade_binned(&cs, &points, &bins, &lists)
                     });
                     let mean = cull::mean_per_point(&bins, &lists);
                     (colors, list_time, shade, mean)

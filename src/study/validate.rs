@@ -13,8 +13,9 @@
 use serde::Serialize;
 
 use crate::eval::cpu;
+use crate::eval::cpu::probe::cpu_behaviour;
 use crate::eval::reference;
-use crate::gpu::{cpu_behaviour, Behaviour, Gpu};
+use crate::gpu::{Behaviour, Gpu};
 use crate::input::points::Points;
 use crate::input::suite::{self, Case};
 use crate::kernel::features::{Kernel, Numerics, Variant};

@@ -5,7 +5,7 @@
 use std::sync::OnceLock;
 
 use glam::DVec3;
-use lightbench::kernel::pack::spot_edges;
+use lightbench::scene::cone::spot_edges;
 use lightbench::scene::{
     Attenuation, Gamma, Light, LightSource, Material, Scene, SpecularModel, SpotCone, SpotProfile,
 };

@@ -10,6 +10,9 @@
 //! per light and predicted, the second once per point). The numerics variant
 //! (`NUMERICS`) is a const generic `N` everywhere it changes a formula.
 
+pub mod listed;
+pub mod probe;
+
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
