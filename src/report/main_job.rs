@@ -8,7 +8,8 @@ use serde_json::{json, Value};
 
 use crate::error::{Error, Result};
 use crate::report::files::write_atomically;
-use crate::report::plot::{error_time_svg, series_svg, Axes, Series};
+use crate::report::image::write_png;
+use crate::report::plot::{error_time_svg, series_svg, Axes, Series, TradeOff};
 use crate::study::main_job::{MainJobReport, Measured};
 
 /// Every file the report folder holds (render.png only when a view was rendered).
@@ -23,7 +24,7 @@ pub const REPORT_FILES: [&str; 8] = [
     "render.png",
 ];
 
-use crate::study::main_job::{Pick, PROFILE_BACKENDS as BACKENDS};
+use crate::study::main_job::{Pick, BACKENDS as MAIN_BACKENDS, PROFILE_BACKENDS as BACKENDS};
 
 /// Writes the report folder `dir` (created if needed).
 pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
@@ -39,6 +40,20 @@ pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
          ![the rendered view](render.png)\n"
     );
     write_atomically(&dir.join("report.md"), |w| w.write_all(md.as_bytes()))?;
+    write_tables(r, dir)?;
+    write_plots(r, dir)?;
+    let v = &r.render;
+    write_png(
+        &dir.join("render.png"),
+        v.width,
+        v.height,
+        &v.image,
+        v.encoding,
+    )
+}
+
+/// report.json and results.csv.
+fn write_tables(r: &MainJobReport, dir: &Path) -> Result<()> {
     let json = report_json(r);
     write_atomically(&dir.join("report.json"), |w| {
         serde_json::to_writer_pretty(&mut *w, &json).map_err(std::io::Error::other)?;
@@ -51,7 +66,11 @@ pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
             w.write_all(b"\n")?;
         }
         Ok(())
-    })?;
+    })
+}
+
+/// The SVG plots.
+fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
     let kinds: Vec<&str> = r.vertex.kinds.iter().map(|(k, _)| k.name()).collect();
     let mut kind_series = Vec::new();
     for (name, costs, pick) in [
@@ -127,8 +146,26 @@ pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
         &dir.join("numerics.svg"),
         "error against run time per numerics variant",
         &["cpu", "gpu"],
-        &r.trade_offs(),
+        &trade_offs(r),
     )
+}
+
+/// The points of the error-against-run-time plot.
+fn trade_offs(r: &MainJobReport) -> Vec<TradeOff> {
+    let mut v = Vec::new();
+    for (n, costs, default) in r.variants() {
+        for (series, (_, pick)) in MAIN_BACKENDS.into_iter().enumerate() {
+            if let Some((ns, e)) = r.trade_off(costs, default, pick) {
+                v.push(TradeOff {
+                    label: n.name().to_string(),
+                    series,
+                    ns,
+                    error: e.max_abs,
+                });
+            }
+        }
+    }
+    v
 }
 
 fn secs(m: Option<Measured>) -> Value {
@@ -191,7 +228,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         "light_kind": kinds,
         "profiles": fits,
         "profile_vertices": r.options.profile_vertices,
-        "numerics": r.trade_offs().iter().map(|t| json!({
+        "numerics": trade_offs(r).iter().map(|t| json!({
             "variant": t.label,
             "backend": if t.series == 0 { "cpu" } else { "gpu" },
             "ns_per_vertex_light": t.ns,
@@ -235,7 +272,7 @@ fn csv_rows(r: &MainJobReport) -> Vec<String> {
             }
         }
     }
-    for t in r.trade_offs() {
+    for t in trade_offs(r) {
         let backend = if t.series == 0 { "cpu" } else { "gpu" };
         rows.push(format!(
             "numerics,{backend},{},mean over kinds,{},ns/vertex-light,{}",

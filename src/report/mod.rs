@@ -7,3 +7,5 @@ pub mod image;
 pub mod lit_mesh;
 pub mod main_job;
 pub mod plot;
+pub mod sweep;
+pub mod text_main_job;

@@ -7,13 +7,12 @@
 //! same points laid out as a G-buffer, so both domains are compared at equal
 //! counts. Every timed result is also checked against the reference.
 
-use std::fmt;
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::error::Result;
 use crate::eval::cpu;
 use crate::eval::display::image_scene;
+use crate::eval::display::PngEncoding;
 use crate::eval::reference;
 use crate::eval::{shade_texels_8bit, Evaluator};
 use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
@@ -23,7 +22,6 @@ use crate::input::points::Points;
 use crate::kernel::features::{Kernel, Numerics, Variant};
 use crate::kernel::pack::PackedScene;
 use crate::numerics::stats::ErrorStats;
-use crate::report::image::write_png;
 use crate::scene::Scene;
 
 #[derive(Debug, Clone)]
@@ -40,9 +38,6 @@ pub struct MainJobOptions {
     pub texel_width: u32,
     /// Size of the rendered view of the default scene.
     pub render_size: (u32, u32),
-    /// The folder the report is written to (report.md, report.json, results.csv,
-    /// SVG plots, render.png); none: nothing is written.
-    pub report_dir: Option<PathBuf>,
     /// Vertices of the light-count profile.
     pub profile_vertices: usize,
     /// Point-light counts of the light-count profile.
@@ -62,7 +57,6 @@ impl Default for MainJobOptions {
             sample_step: 128,
             texel_width: 1024,
             render_size: (1280, 720),
-            report_dir: None,
             profile_vertices: 1 << 16,
             profile_lights: vec![1, 4, 16, 64, 256],
             sizes: vec![10_000, 100_000, 1_000_000, 4_000_000],
@@ -105,7 +99,7 @@ pub struct DomainCosts {
 pub type Pick = fn(&Pair) -> Option<Measured>;
 
 /// The backends of a [`Pair`], by name.
-const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
+pub const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
 
 /// One numerics variant's costs and errors.
 #[derive(Debug, Clone)]
@@ -127,7 +121,9 @@ pub struct RenderReport {
     pub measured: Measured,
     /// gpu only: the error with rgba16float normals instead of rgba32float.
     pub f16_normals: Option<ErrorStats>,
-    pub png: Option<PathBuf>,
+    /// The view as displayed: 8-bit codes, row-major, and how they are encoded.
+    pub image: Vec<[u8; 3]>,
+    pub encoding: PngEncoding,
 }
 
 #[derive(Debug, Clone)]
@@ -454,14 +450,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
             (m, None, Evaluator::Cpu)
         }
     };
-    let mut png = None;
-    if let Some(dir) = &options.report_dir {
-        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir.display().to_string(), e))?;
-        let path = dir.join("render.png");
-        let rgb = shade_texels_8bit(evaluator, &scene, &gbuffer, &TexelOptions::default())?;
-        write_png(&path, width, height, &rgb, encoding)?;
-        png = Some(path);
-    }
+    let image = shade_texels_8bit(evaluator, &scene, &gbuffer, &TexelOptions::default())?;
     Ok(RenderReport {
         width,
         height,
@@ -470,7 +459,8 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
         backend: evaluator.name(),
         measured,
         f16_normals,
-        png,
+        image,
+        encoding,
     })
 }
 
@@ -697,10 +687,6 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         render,
         options,
     };
-    if let Some(dir) = &report.options.report_dir {
-        step("writing the report");
-        crate::report::main_job::write_report(&report, dir)?;
-    }
     bar.finish_and_clear();
     Ok(report)
 }
@@ -786,7 +772,7 @@ impl MainJobReport {
         extra * 1e9 / (self.options.vertices as f64 * self.options.lights_per_kind as f64)
     }
 
-    fn ns_per_point(&self, m: &Measured) -> f64 {
+    pub fn ns_per_point(&self, m: &Measured) -> f64 {
         m.median.as_secs_f64() * 1e9 / self.options.vertices as f64
     }
 
@@ -804,7 +790,7 @@ impl MainJobReport {
     /// One variant on one backend: the mean cost per vertex-light over the light
     /// kinds, and the errors (max abs, max rel, mean abs) over the default scene and
     /// every per-kind scene.
-    fn trade_off(
+    pub fn trade_off(
         &self,
         costs: &DomainCosts,
         default: &Pair,
@@ -822,55 +808,22 @@ impl MainJobReport {
         Some((ns, e))
     }
 
-    /// The points of the error-against-run-time plot.
-    pub fn trade_offs(&self) -> Vec<crate::report::plot::TradeOff> {
-        let mut v = Vec::new();
-        for (n, costs, default) in self.variants() {
-            for (series, (_, pick)) in BACKENDS.into_iter().enumerate() {
-                if let Some((ns, e)) = self.trade_off(costs, default, pick) {
-                    v.push(crate::report::plot::TradeOff {
-                        label: n.name().to_string(),
-                        series,
-                        ns,
-                        error: e.max_abs,
-                    });
-                }
-            }
-        }
-        v
-    }
-
     /// Marginal ns per vertex-light of each kind in `d`, for one backend.
     pub fn cost_of(&self, d: &DomainCosts, pick: Pick) -> Vec<Option<f64>> {
         self.cost(d, pick)
     }
 
-    fn cost(&self, d: &DomainCosts, pick: impl Fn(&Pair) -> Option<Measured>) -> Vec<Option<f64>> {
+    pub fn cost(
+        &self,
+        d: &DomainCosts,
+        pick: impl Fn(&Pair) -> Option<Measured>,
+    ) -> Vec<Option<f64>> {
         let base = pick(&d.baseline);
         d.kinds
             .iter()
             .map(|(_, p)| Some(self.ns_per_point_light(&pick(p)?, &base?)))
             .collect()
     }
-}
-
-fn opt(v: Option<f64>, precision: usize) -> String {
-    v.map_or_else(|| "n/a".into(), |x| format!("{x:.precision$}"))
-}
-
-/// Two cpu values and two gpu values (n/a without a gpu), 11 wide each.
-fn cpu_gpu_pair(cpu: [f64; 2], gpu: Option<[f64; 2]>) -> String {
-    format!(
-        "{:>11.2e} {:>11.2e} {:>11} {:>11}",
-        cpu[0],
-        cpu[1],
-        opt_e(gpu.map(|g| g[0])),
-        opt_e(gpu.map(|g| g[1]))
-    )
-}
-
-fn opt_e(v: Option<f64>) -> String {
-    v.map_or_else(|| "n/a".into(), |x| format!("{x:.3e}"))
 }
 
 /// The three backends of a [`Pair`] that time the same scene per vertex.
@@ -938,455 +891,6 @@ impl MainJobReport {
                 })
                 .collect(),
         )
-    }
-
-    fn fmt_profiles(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(
-            f,
-            "Light-count profile: ns per vertex with L point lights, {} vertices, specialized; fit t = fixed + L·per-light (relative least squares; above 512 lights the kernel reads lights from the storage buffer instead of the uniform array)",
-            self.options.profile_vertices
-        )?;
-        writeln!(
-            f,
-            "  {:>6} {:>10} {:>10} {:>10}",
-            "L", "cpu", "cpu-simd", "gpu"
-        )?;
-        for (l, p) in &self.light_count {
-            let n = self.options.profile_vertices.max(1) as f64;
-            let ns = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64() * 1e9 / n);
-            writeln!(
-                f,
-                "  {:>6} {:>10} {:>10} {:>10}",
-                l,
-                opt(ns(Some(p.cpu)), 2),
-                opt(ns(p.simd), 2),
-                opt(ns(p.gpu), 2)
-            )?;
-        }
-        for (name, pick) in PROFILE_BACKENDS {
-            if let Some((a, b)) = self.light_count_fit(pick) {
-                writeln!(
-                    f,
-                    "  fit {name:<8}: fixed {a:.2} ns per vertex + {b:.3} ns per vertex-light"
-                )?;
-            }
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Size scaling: ns per vertex-light with {} point lights, specialized; fitted exponent of time vs vertices from 1e5 up (1 = linear)",
-            self.options.lights_per_kind
-        )?;
-        writeln!(
-            f,
-            "  {:>9} {:>10} {:>10} {:>10}",
-            "vertices", "cpu", "cpu-simd", "gpu"
-        )?;
-        let series: Vec<Vec<(f64, f64)>> = PROFILE_BACKENDS
-            .iter()
-            .map(|(_, p)| self.size_series(*p))
-            .collect();
-        for (i, (n, _)) in self.sizes.iter().enumerate() {
-            let at = |s: &Vec<(f64, f64)>| s.iter().find(|q| q.0 == *n as f64).map(|q| q.1);
-            let _ = i;
-            writeln!(
-                f,
-                "  {:>9} {:>10} {:>10} {:>10}",
-                n,
-                opt(at(&series[0]), 3),
-                opt(at(&series[1]), 3),
-                opt(at(&series[2]), 3)
-            )?;
-        }
-        let exps: Vec<String> = PROFILE_BACKENDS
-            .iter()
-            .map(|(name, p)| format!("{name} {}", opt(self.size_exponent(*p), 3)))
-            .collect();
-        writeln!(f, "  fitted exponent: {}", exps.join(", "))?;
-        let bytes = |n: usize| n as f64 * 48.0;
-        match last_level_cache() {
-            Some((level, size)) => {
-                let fit: Vec<String> = self
-                    .sizes
-                    .iter()
-                    .map(|(n, _)| {
-                        let verdict = if bytes(*n) <= size as f64 {
-                            "fits"
-                        } else {
-                            "does not fit"
-                        };
-                        format!("{n} ({:.1} MB) {verdict}", bytes(*n) * 1e-6)
-                    })
-                    .collect();
-                writeln!(
-                    f,
-                    "  buffers are 48 bytes a vertex; the last-level cache (L{level}, {:.1} MiB per sysfs) holds: {}",
-                    size as f64 / 1048576.0,
-                    fit.join(", ")
-                )?;
-            }
-            None => writeln!(
-                f,
-                "  buffers are 48 bytes a vertex (the cache size is not known here)"
-            )?,
-        }
-        if let (Some(r), Some(fr)) = (&self.roofline, self.copy_fractions()) {
-            writeln!(f)?;
-            let kinds: Vec<String> = fr
-                .iter()
-                .map(|(k, x)| format!("{} {:.1}%", k.name(), 100.0 * x))
-                .collect();
-            writeln!(
-                f,
-                "Roofline (gpu): copy kernel {:.1} GB/s ({:.1} M items/s of 48 B), fma kernel {:.1} GFLOP/s; the specialized 8-light kernels run at {} of the copy kernel's item rate",
-                r.copy_bytes_per_second * 1e-9,
-                r.copy_items_per_second * 1e-6,
-                r.fma_flops_per_second * 1e-9,
-                kinds.join(", ")
-            )?;
-            let costs = self.cost(&self.vertex, |p: &Pair| p.gpu);
-            let flops: Vec<String> = self
-                .vertex
-                .kinds
-                .iter()
-                .zip(costs)
-                .filter_map(|((k, _), c)| {
-                    Some(format!(
-                        "{} {:.0}",
-                        k.name(),
-                        c? * 1e-9 * r.fma_flops_per_second
-                    ))
-                })
-                .collect();
-            writeln!(
-                f,
-                "  one vertex-light takes the time of this many flops of fma work: {}",
-                flops.join(", ")
-            )?;
-        }
-        writeln!(f)?;
-        Ok(())
-    }
-}
-
-impl fmt::Display for MainJobReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let o = &self.options;
-        writeln!(
-            f,
-            "lightbench: per-vertex lighting of a procedural torus, {} vertices, uber and specialized kernels; per-texel lighting of the same points",
-            o.vertices
-        )?;
-        match &self.device {
-            Some(d) => {
-                writeln!(f, "gpu: {d}")?;
-                if let Some(l) = &self.device_limits {
-                    writeln!(f, "gpu limits: {l}")?;
-                }
-            }
-            None => writeln!(f, "gpu: none (no adapter; CPU only)")?,
-        }
-        let lp = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset".into());
-        writeln!(
-            f,
-            "cpu: f32, {} rayon threads; LP_NUM_THREADS={lp} (lavapipe's thread count)",
-            self.cpu_threads
-        )?;
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Cost per vertex-light, ns (marginal over each kernel's no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident; speedup: uber/specialized time of the whole scene)",
-            o.lights_per_kind, o.runs
-        )?;
-        writeln!(
-            f,
-            "  {:<16} {:>9} {:>9} {:>8} {:>9}   {:>9} {:>9} {:>8}   {:>10}",
-            "kind",
-            "cpu uber",
-            "cpu spec",
-            "speedup",
-            "cpu simd",
-            "gpu uber",
-            "gpu spec",
-            "speedup",
-            "gpu err"
-        )?;
-        let cpu = |p: &Pair| Some(p.cpu);
-        let gpu = |p: &Pair| p.gpu;
-        let simd = self.cost(&self.vertex, |p: &Pair| p.simd);
-        let columns = [
-            self.cost(&self.vertex_uber, cpu),
-            self.cost(&self.vertex, cpu),
-            self.cost(&self.vertex_uber, gpu),
-            self.cost(&self.vertex, gpu),
-        ];
-        let ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a / b);
-        // Speedup on the whole single-kind scene (uber time / specialized time),
-        // not on the marginal costs, which subtract each kernel's own baseline.
-        let total = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64());
-        for (i, (kind, spec)) in self.vertex.kinds.iter().enumerate() {
-            let uber = &self.vertex_uber.kinds[i].1;
-            let uber_err = self.vertex_uber.kinds[i].1.gpu.map(|g| g.error.max_abs);
-            let err = spec
-                .gpu
-                .map(|g| g.error.max_abs)
-                .zip(uber_err)
-                .map(|(a, b)| a.max(b));
-            writeln!(
-                f,
-                "  {:<16} {:>9} {:>9} {:>8} {:>9}   {:>9} {:>9} {:>8}   {:>10}",
-                kind.name(),
-                opt(columns[0][i], 3),
-                opt(columns[1][i], 3),
-                opt(ratio(total(Some(uber.cpu)), total(Some(spec.cpu))), 2),
-                opt(simd[i], 3),
-                opt(columns[2][i], 3),
-                opt(columns[3][i], 3),
-                opt(ratio(total(uber.gpu), total(spec.gpu)), 2),
-                opt_e(err),
-            )?;
-        }
-        let fixed = |m: Option<Measured>| m.map(|m| self.ns_per_point(&m));
-        writeln!(
-            f,
-            "  {:<16} {:>9} {:>9} {:>8} {:>9}   {:>9} {:>9}   (ns per vertex with no lights)",
-            "fixed cost",
-            opt(fixed(Some(self.vertex_uber.baseline.cpu)), 3),
-            opt(fixed(Some(self.vertex.baseline.cpu)), 3),
-            "",
-            opt(fixed(self.vertex.baseline.simd), 3),
-            opt(fixed(self.vertex_uber.baseline.gpu), 3),
-            opt(fixed(self.vertex.baseline.gpu), 3),
-        )?;
-        let dir_point = |d: &DomainCosts, pick: &dyn Fn(&Pair) -> Option<Measured>| {
-            let c = self.cost(d, pick);
-            ratio(c[0], c[1])
-        };
-        writeln!(
-            f,
-            "  directional/point cost, specialized: cpu {}, gpu {}; diffuse only (no specular pow): cpu {}, gpu {}",
-            opt(dir_point(&self.vertex, &cpu), 2),
-            opt(dir_point(&self.vertex, &gpu), 2),
-            opt(dir_point(&self.diffuse_only, &cpu), 2),
-            opt(dir_point(&self.diffuse_only, &gpu), 2),
-        )?;
-        let diffuse = [
-            self.cost(&self.diffuse_only, cpu),
-            self.cost(&self.diffuse_only, gpu),
-        ];
-        writeln!(
-            f,
-            "  diffuse only, specialized, ns per vertex-light: directional cpu {} gpu {}, point cpu {} gpu {}",
-            opt(diffuse[0][0], 3),
-            opt(diffuse[1][0], 3),
-            opt(diffuse[0][1], 3),
-            opt(diffuse[1][1], 3),
-        )?;
-        let ms = |d: Option<Duration>| d.map(|d| d.as_secs_f64() * 1e3);
-        let compiles: Vec<String> = self
-            .vertex
-            .kinds
-            .iter()
-            .filter_map(|(kind, p)| {
-                let g = p.gpu?;
-                Some(format!(
-                    "{} {} + {}",
-                    kind.name(),
-                    opt(ms(g.compile), 1),
-                    opt(ms(g.first.map(|t| t.saturating_sub(g.median))), 1)
-                ))
-            })
-            .collect();
-        if !compiles.is_empty() {
-            writeln!(
-                f,
-                "  gpu specialized pipeline creation + first-dispatch overhead (JIT), ms: {}",
-                compiles.join(", ")
-            )?;
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Per texel, specialized (the same points as a {}-wide G-buffer, textureLoad in, storage texture out), ns per texel-light",
-            o.texel_width
-        )?;
-        let texel = [self.cost(&self.texel, cpu), self.cost(&self.texel, gpu)];
-        for (i, (kind, p)) in self.texel.kinds.iter().enumerate() {
-            writeln!(
-                f,
-                "  {:<16} cpu {:>9} gpu {:>9}   gpu err {:>10}",
-                kind.name(),
-                opt(texel[0][i], 3),
-                opt(texel[1][i], 3),
-                opt_e(p.gpu.map(|g| g.error.max_abs)),
-            )?;
-        }
-        writeln!(
-            f,
-            "  {:<16} cpu {:>9} gpu {:>9}   (ns per texel with no lights)",
-            "fixed cost",
-            opt(fixed(Some(self.texel.baseline.cpu)), 3),
-            opt(fixed(self.texel.baseline.gpu), 3),
-        )?;
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Error against the f64 reference, default scene per vertex ({} lights), {} sampled vertices",
-            builtin::default_scene().lights.len(),
-            self.sample_points
-        )?;
-        writeln!(
-            f,
-            "  {:<8} {:>12} {:>12} {:>12} {:>10}",
-            "backend", "max abs", "max rel", "mean abs", "non-finite"
-        )?;
-        let mut row = |name: &str, m: &Measured| {
-            writeln!(
-                f,
-                "  {:<8} {:>12.3e} {:>12.3e} {:>12.3e} {:>10}",
-                name, m.error.max_abs, m.error.max_rel, m.error.mean_abs, m.error.non_finite
-            )
-        };
-        row("cpu", &self.default_scene.cpu)?;
-        if let Some(g) = &self.default_scene.gpu {
-            row("gpu", g)?;
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Error against run time, per vertex, specialized kernel, each numerics variant: ns per vertex-light (mean over the 4 kinds; per kind dir/point/hard/smooth), error vs f64 over the default and per-kind scenes"
-        )?;
-        writeln!(
-            f,
-            "  {:<12} {:<4} {:>8}   {:<27} {:>10} {:>10} {:>10}",
-            "variant", "", "ns", "per kind", "max abs", "max rel", "mean abs"
-        )?;
-        for (n, costs, default) in self.variants() {
-            for (backend, pick) in BACKENDS {
-                let Some((ns, e)) = self.trade_off(costs, default, pick) else {
-                    continue;
-                };
-                let kinds: Vec<String> = self
-                    .cost(costs, pick)
-                    .into_iter()
-                    .map(|c| opt(c, 2))
-                    .collect();
-                writeln!(
-                    f,
-                    "  {:<12} {:<4} {:>8.3}   {:<27} {:>10.3e} {:>10.3e} {:>10.3e}",
-                    n.name(),
-                    backend,
-                    ns,
-                    kinds.join("/"),
-                    e.max_abs,
-                    e.max_rel,
-                    e.mean_abs
-                )?;
-            }
-        }
-        writeln!(f)?;
-        self.fmt_profiles(f)?;
-        writeln!(
-            f,
-            "Accumulation over n lights (directional, intensities 1e-3..1, 8 points), max relative error vs f64: naive (precise) and compensated; bound γ(n)·Σ|x|/|Σx| for any order; gpu n/a beyond the device's loop budget"
-        )?;
-        writeln!(
-            f,
-            "  {:>6} {:>11} {:>11} {:>11} {:>11} {:>11}",
-            "n", "cpu naive", "cpu comp.", "gpu naive", "gpu comp.", "naive bound"
-        )?;
-        for r in &self.accumulation {
-            writeln!(
-                f,
-                "  {:>6} {} {:>11.2e}",
-                r.lights,
-                cpu_gpu_pair(r.cpu, r.gpu),
-                r.naive_bound
-            )?;
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Large world coordinates (a point light 0.5 from 256 points, the scene moved by the offset in x and y), max relative error vs f64: rounded to f32 in world coordinates, and rebased to the camera in f64 first (`eval --rebase camera`)"
-        )?;
-        writeln!(
-            f,
-            "  {:>8} {:>11} {:>11} {:>11} {:>11}",
-            "offset", "cpu world", "cpu rebased", "gpu world", "gpu rebased"
-        )?;
-        for r in &self.rebase {
-            writeln!(f, "  {:>8.0e} {}", r.offset, cpu_gpu_pair(r.cpu, r.gpu))?;
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Many lights ({}; the city: street lamps over {} ground vertices, `lightbench sweep` for more), brute force against culling at ε = 1e-3 (error vs the unculled f64 reference on a sample):",
-            self.many_lights_backend,
-            self.many_lights.first().map_or(0, |r| r.points)
-        )?;
-        for r in &self.many_lights {
-            writeln!(f, "  {}", crate::study::sweep::format_row(r))?;
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "Light models of other systems (scenes/engines.json under each preset, {} torus vertices, specialized precise; `lightbench compare` for every pair): ns per vertex-light, max error vs f64, and the displayed difference from the lecture preset on the built-in view",
-            self.options.profile_vertices
-        )?;
-        writeln!(
-            f,
-            "  {:<12} {:>8} {:>8} {:>8} {:>10} {:>10} {:>10}  models",
-            "preset", "cpu", "cpu-simd", "gpu", "max error", "vs lecture", "mean"
-        )?;
-        for r in &self.presets {
-            let n = self.options.profile_vertices.max(1) as f64 * r.lights.max(1) as f64;
-            let ns = |m: Option<Measured>| opt(m.map(|m| m.median.as_secs_f64() * 1e9 / n), 2);
-            let worst = [Some(r.pair.cpu), r.pair.simd, r.pair.gpu]
-                .iter()
-                .flatten()
-                .map(|m| m.error.max_abs)
-                .fold(0.0, f64::max);
-            writeln!(
-                f,
-                "  {:<12} {:>8} {:>8} {:>8} {:>10.2e} {:>10.3} {:>10.4}  {}",
-                r.preset,
-                ns(Some(r.pair.cpu)),
-                ns(r.pair.simd),
-                ns(r.pair.gpu),
-                worst,
-                r.vs_lecture_max,
-                r.vs_lecture_mean,
-                r.models
-            )?;
-        }
-        let r = &self.render;
-        writeln!(f)?;
-        let per_texel_light = r.measured.median.as_secs_f64() * 1e9
-            / (r.covered.max(1) as f64 * r.lights.max(1) as f64);
-        writeln!(
-            f,
-            "Rendered view {}x{} per texel ({} texels covered, {} lights), {}: {:.2} ms per frame, {:.3} ns per covered texel-light (fixed costs included)",
-            r.width,
-            r.height,
-            r.covered,
-            r.lights,
-            r.backend,
-            r.measured.median.as_secs_f64() * 1e3,
-            per_texel_light
-        )?;
-        write!(
-            f,
-            "  max error vs reference on every texel: {:.3e}",
-            r.measured.error.max_abs
-        )?;
-        if let Some(h) = &r.f16_normals {
-            write!(f, "; with rgba16float normals: {:.3e}", h.max_abs)?;
-        }
-        writeln!(f)?;
-        if let Some(p) = &r.png {
-            writeln!(f, "  wrote {}", p.display())?;
-        }
-        Ok(())
     }
 }
 

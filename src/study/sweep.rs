@@ -1,7 +1,6 @@
 //! `lightbench sweep`: cost against light count, brute force against culled at
 //! several ε, each with its measured error against the unculled f64 reference.
 
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
@@ -15,7 +14,6 @@ use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::Kernel;
 use crate::kernel::pack::PackedScene;
-use crate::report::plot::{self, Axes, Series};
 use crate::scene::{Gamma, Scene};
 
 /// Where the lights come from.
@@ -289,111 +287,4 @@ pub fn run(
         }
     }
     Ok(rows)
-}
-
-/// One line per row, for the terminal and the report.
-pub fn format_row(r: &SweepRow) -> String {
-    let what = match r.epsilon {
-        None => "brute force".to_string(),
-        Some(e) => format!("culled ε={e:e}"),
-    };
-    format!(
-        "{:>6} lights  {:<18} frame {:>10.3} ms (lists {:>8.3} ms)  {:>8.1} lights/point  {:>7.3} ns/vertex-light  max error {:.2e}",
-        r.lights,
-        what,
-        r.frame_seconds * 1e3,
-        r.list_seconds * 1e3,
-        r.mean_lights_per_point,
-        r.ns_per_vertex_light,
-        r.max_abs_error
-    )
-}
-
-/// The files of a sweep folder.
-pub const SWEEP_FILES: [&str; 4] = [
-    "sweep.json",
-    "sweep.csv",
-    "time_vs_lights.svg",
-    "error_vs_time.svg",
-];
-
-/// Writes `sweep.json`, `sweep.csv`, `time_vs_lights.svg` and `error_vs_time.svg`
-/// into `dir` (each atomically).
-pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
-    let json = serde_json::to_string_pretty(rows).expect("rows serialize");
-    crate::report::files::write_atomically(&dir.join(SWEEP_FILES[0]), |w| {
-        std::io::Write::write_all(w, json.as_bytes())
-    })?;
-    crate::report::files::write_atomically(&dir.join(SWEEP_FILES[1]), |w| {
-        use std::io::Write;
-        writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,max_abs_error,sampled_points")?;
-        for r in rows {
-            let eps = r.epsilon.map(|e| format!("{e:e}")).unwrap_or_default();
-            writeln!(
-                w,
-                "{},{},{eps},{:e},{:e},{:e},{:e},{},{},{:e},{}",
-                r.lights,
-                r.points,
-                r.list_seconds,
-                r.shade_seconds,
-                r.frame_seconds,
-                r.binning_seconds,
-                r.mean_lights_per_point,
-                r.ns_per_vertex_light,
-                r.max_abs_error,
-                r.sampled_points
-            )?;
-        }
-        Ok(())
-    })?;
-    let mut keys: Vec<Option<f64>> = Vec::new();
-    for r in rows {
-        if !keys.contains(&r.epsilon) {
-            keys.push(r.epsilon);
-        }
-    }
-    let name = |k: &Option<f64>| match k {
-        None => "brute force".to_string(),
-        Some(e) => format!("culled ε={e:e}"),
-    };
-    let series = |f: &dyn Fn(&SweepRow) -> (f64, f64)| -> Vec<Series> {
-        keys.iter()
-            .map(|k| Series {
-                name: name(k),
-                points: rows.iter().filter(|r| r.epsilon == *k).map(f).collect(),
-            })
-            .collect()
-    };
-    plot::series_svg(
-        &dir.join(SWEEP_FILES[2]),
-        "frame time against light count",
-        Axes {
-            x: "lights",
-            y: "frame time (s)",
-            log_x: true,
-            log_y: true,
-            x_names: None,
-        },
-        &series(&|r| (r.lights as f64, r.frame_seconds)),
-    )?;
-    // Error against time at the largest light count, one point per ε.
-    let top = rows.iter().map(|r| r.lights).max().unwrap_or(0);
-    let points: Vec<plot::TradeOff> = rows
-        .iter()
-        .filter(|r| r.lights == top)
-        .map(|r| plot::TradeOff {
-            label: name(&r.epsilon),
-            series: usize::from(r.epsilon.is_some()),
-            ns: r.ns_per_vertex_light,
-            // Brute force has only rounding error; a log axis needs it positive.
-            error: r.max_abs_error.max(1e-12),
-        })
-        .collect();
-    plot::error_time_svg(
-        &dir.join(SWEEP_FILES[3]),
-        &format!("max error against cost, {top} lights"),
-        &["brute force", "culled"],
-        &points,
-    )
 }
