@@ -869,7 +869,7 @@ fn bench_json_fields_are_consistent_on_every_backend() {
         let json = f.path(&format!("{backend}.json"));
         let o = lightbench(&[
             "bench",
-            "--points",
+            "--vertices",
             "20000",
             "--runs",
             "3",
@@ -910,7 +910,7 @@ fn bench_json_fields_are_consistent_on_every_backend() {
         }
     }
     // A bad vertex count is bad input.
-    let o = lightbench(&["bench", "--points", "0", "--backend", "cpu"]);
+    let o = lightbench(&["bench", "--vertices", "0", "--backend", "cpu"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
@@ -920,7 +920,7 @@ fn sweep_writes_consistent_rows_within_their_budgets() {
     let out = dir.path().join("sweep");
     let o = lightbench(&[
         "sweep",
-        "--points",
+        "--vertices",
         "4096",
         "--lights",
         "4,64",
@@ -979,6 +979,9 @@ fn sweep_and_cull_epsilon_reject_bad_values() {
         (&["sweep", "--cull-epsilon", "nan"], "cull-epsilon"),
         (&["sweep", "--lights", "4,0"], "lights"),
         (&["sweep", "--points", "pts.csv"], "--points"),
+        // The old `--points N` form of a vertex count says what to use now.
+        (&["sweep", "--scene", s(&empty_scene), "--points", "4096"], "--vertices 4096"),
+        (&["bench", "--points", "4096"], "--vertices 4096"),
         (
             &[
                 "sweep",
@@ -1430,7 +1433,7 @@ fn exit_codes_are_consistent_across_subcommands() {
         (
             vec![
                 "bench",
-                "--points",
+                "--vertices",
                 "1000",
                 "--backend",
                 "cpu",
@@ -1442,11 +1445,11 @@ fn exit_codes_are_consistent_across_subcommands() {
             false,
             0,
         ),
-        (vec!["bench", "--points", "0", "--backend", "cpu"], false, 2),
+        (vec!["bench", "--vertices", "0", "--backend", "cpu"], false, 2),
         (
             vec![
                 "bench",
-                "--points",
+                "--vertices",
                 "1000",
                 "--backend",
                 "gpu",
@@ -1489,7 +1492,7 @@ fn exit_codes_are_consistent_across_subcommands() {
         (
             vec![
                 "sweep",
-                "--points",
+                "--vertices",
                 "1024",
                 "--lights",
                 "4",
@@ -1507,7 +1510,7 @@ fn exit_codes_are_consistent_across_subcommands() {
         (
             vec![
                 "sweep",
-                "--points",
+                "--vertices",
                 "1024",
                 "--lights",
                 "4",
@@ -1780,7 +1783,7 @@ fn a_folder_with_other_files_is_never_replaced() {
         vec!["--quick", "--report", s(&dir)],
         vec![
             "sweep",
-            "--points",
+            "--vertices",
             "1024",
             "--lights",
             "4",

@@ -48,11 +48,8 @@ fn check_case(name: &str) {
     let g = gpu(&format!("suite case {name} on the gpu"));
     let report = validate::run(
         std::slice::from_ref(&case),
-        g,
-        &ValidateOptions {
-            gpu: g.is_some(),
-            ..ValidateOptions::default()
-        },
+        &common::f32_backends(g),
+        &ValidateOptions::default(),
     )
     .expect("validate runs");
     let backends = if g.is_some() { 2 } else { 1 };
@@ -137,13 +134,12 @@ suite_tests! {
 fn a_planted_attenuation_error_of_1e_minus3_fails_validate_on_every_backend() {
     let g = gpu("planted error on the gpu");
     let options = ValidateOptions {
-        gpu: g.is_some(),
         kernels: vec![Kernel::Specialized],
         numerics: vec![Numerics::Precise],
         planted_attenuation_error: Some(1e-3),
         ..ValidateOptions::default()
     };
-    let report = validate::run(&suite::cases(), g, &options).unwrap();
+    let report = validate::run(&suite::cases(), &common::f32_backends(g), &options).unwrap();
     let mut backends: Vec<&str> = report.results.iter().map(|r| r.backend.as_str()).collect();
     backends.dedup();
     backends.sort();

@@ -1,4 +1,6 @@
-//! Per-texel evaluation on any backend, and rendered images of the procedural view.
+//! The evaluators behind one [`Backend`]: per vertex ([`Backend::evaluate`]) and
+//! per texel ([`shade_texels`]), on the f64 reference, the f32 cpu mirror, the
+//! SIMD cpu path or the gpu.
 
 pub mod cpu;
 pub mod cpu_simd;
@@ -9,25 +11,86 @@ use crate::error::Result;
 use crate::eval::display::quantize;
 use crate::gpu::{Gpu, TexelImage, TexelOptions, TexelOutput};
 use crate::input::gbuffer::GBuffer;
+use crate::input::points::Points;
+use crate::kernel::features::Variant;
 use crate::kernel::pack::PackedScene;
 use crate::scene::Scene;
 
-/// Which evaluator runs.
+/// The evaluators, one enum for every command and study.
 #[derive(Debug, Clone, Copy)]
-pub enum Evaluator<'g> {
+pub enum Backend<'g> {
+    /// Scalar f64: the oracle.
     Reference,
+    /// f32, rayon over points; mirrors the WGSL function for function.
     Cpu,
+    /// 8-lane batches (`wide::f32x8`); the specialized precise kernel only.
+    CpuSimd,
+    /// The WGSL kernels on a device.
     Gpu(&'g Gpu),
 }
 
-impl Evaluator<'_> {
+impl Backend<'_> {
+    /// The name the command line uses.
     pub fn name(&self) -> &'static str {
         match self {
-            Evaluator::Reference => "reference",
-            Evaluator::Cpu => "cpu",
-            Evaluator::Gpu(_) => "gpu",
+            Backend::Reference => "reference",
+            Backend::Cpu => "cpu",
+            Backend::CpuSimd => "cpu-simd",
+            Backend::Gpu(_) => "gpu",
         }
     }
+
+    /// The name, with the adapter's for the gpu.
+    pub fn describe(&self) -> String {
+        match self {
+            Backend::Gpu(g) => format!("gpu ({})", g.adapter_info().name),
+            b => b.name().to_string(),
+        }
+    }
+
+    /// Whether this backend runs `variant`: cpu-simd has the specialized precise
+    /// kernel only, the reference has one form (the variant does not apply).
+    pub fn runs(&self, variant: Variant) -> bool {
+        !matches!(self, Backend::CpuSimd) || variant == Variant::default()
+    }
+
+    /// Per vertex: the colors of every point. cpu-simd ignores `variant` (see
+    /// [`Backend::runs`]).
+    pub fn evaluate(&self, scene: &Scene, points: &Points, variant: Variant) -> Result<Colors> {
+        Ok(match self {
+            Backend::Reference => Colors::F64(reference::evaluate(scene, points)),
+            Backend::Cpu => Colors::F32(cpu::evaluate_packed(
+                &PackedScene::new(scene),
+                points,
+                variant,
+            )),
+            Backend::CpuSimd => {
+                Colors::F32(cpu_simd::evaluate_packed(&PackedScene::new(scene), points))
+            }
+            Backend::Gpu(gpu) => Colors::F32(gpu.evaluate_with(scene, points, variant)?),
+        })
+    }
+
+    /// Per vertex, on an f32 backend (not the reference).
+    pub fn evaluate_f32(
+        &self,
+        scene: &Scene,
+        points: &Points,
+        variant: Variant,
+    ) -> Result<Vec<[f32; 3]>> {
+        match self.evaluate(scene, points, variant)? {
+            Colors::F32(c) => Ok(c),
+            Colors::F64(c) => Ok(c.iter().map(|c| c.map(|x| x as f32)).collect()),
+        }
+    }
+}
+
+/// Per vertex (one invocation per point) or per texel (a G-buffer read with
+/// `textureLoad`, written to a storage texture).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Domain {
+    Vertex,
+    Texel,
 }
 
 /// Colors at the evaluator's own precision.
@@ -68,19 +131,20 @@ impl Colors {
 
 /// Every texel's color (background black), unquantized.
 pub fn shade_texels(
-    evaluator: Evaluator,
+    backend: Backend,
     scene: &Scene,
     gbuffer: &GBuffer,
     options: &TexelOptions,
 ) -> Result<Colors> {
-    Ok(match evaluator {
-        Evaluator::Reference => Colors::F64(reference::evaluate_texels(scene, gbuffer)),
-        Evaluator::Cpu => Colors::F32(cpu::evaluate_texels(
+    Ok(match backend {
+        Backend::Reference => Colors::F64(reference::evaluate_texels(scene, gbuffer)),
+        Backend::Cpu => Colors::F32(cpu::evaluate_texels(
             &PackedScene::new(scene),
             gbuffer,
             options.kernel,
         )),
-        Evaluator::Gpu(gpu) => {
+        Backend::CpuSimd => Colors::F32(simd_texels(scene, gbuffer)),
+        Backend::Gpu(gpu) => {
             let options = TexelOptions {
                 output: TexelOutput::Rgba32Float,
                 ..*options
@@ -91,15 +155,31 @@ pub fn shade_texels(
     })
 }
 
+/// cpu-simd per texel: the covered texels as points (G-buffers are in world
+/// space, so without the model matrix), background black.
+fn simd_texels(scene: &Scene, gbuffer: &GBuffer) -> Vec<[f32; 3]> {
+    let world = Scene {
+        model: None,
+        ..scene.clone()
+    };
+    let (points, texels) = crate::cull::gbuffer_points(gbuffer);
+    let lit = cpu_simd::evaluate_packed(&PackedScene::new(&world), &points);
+    let mut out = vec![[0.0f32; 3]; gbuffer.positions.len()];
+    for (&t, c) in texels.iter().zip(lit) {
+        out[t as usize] = c;
+    }
+    out
+}
+
 /// Every texel's 8-bit code: the GPU's `rgba8unorm` store, or [`quantize`] of the
 /// CPU evaluators' values.
 pub fn shade_texels_8bit(
-    evaluator: Evaluator,
+    backend: Backend,
     scene: &Scene,
     gbuffer: &GBuffer,
     options: &TexelOptions,
 ) -> Result<Vec<[u8; 3]>> {
-    if let Evaluator::Gpu(gpu) = evaluator {
+    if let Backend::Gpu(gpu) = backend {
         let options = TexelOptions {
             output: TexelOutput::Rgba8Unorm,
             ..*options
@@ -109,6 +189,6 @@ pub fn shade_texels_8bit(
         };
         return Ok(v.iter().map(|c| [c[0], c[1], c[2]]).collect());
     }
-    let colors = shade_texels(evaluator, scene, gbuffer, options)?.to_f64();
+    let colors = shade_texels(backend, scene, gbuffer, options)?.to_f64();
     Ok(colors.iter().map(|c| c.map(quantize)).collect())
 }

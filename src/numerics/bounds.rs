@@ -438,7 +438,7 @@ fn lincomb(pairs: &[(Iv, Iv)], c: Option<Iv>) -> Iv {
     if magnitude > F32_MAX {
         return UNBOUNDED;
     }
-    f32_result(abs_widen(exact, gamma(p.len()) * magnitude), 0.0)
+    f32_result(abs_widen(exact, higham_gamma(p.len()) * magnitude), 0.0)
 }
 
 /// The model matrix as intervals: its f32 columns, and the normal matrix as the
@@ -469,7 +469,7 @@ impl ModelIv {
 }
 
 /// γ_n = n u / (1 − n u).
-pub fn gamma(n: usize) -> f64 {
+pub fn higham_gamma(n: usize) -> f64 {
     let nu = n as f64 * U;
     nu / (1.0 - nu)
 }
@@ -1139,7 +1139,7 @@ fn shade_inputs(numerics: Numerics, s: &BoundScene, p: V3, n_in: V3) -> V3 {
         if terms.is_empty() {
             return exact;
         }
-        f32_result(abs_widen(exact, gamma(n_terms) * magnitude), 0.0)
+        f32_result(abs_widen(exact, higham_gamma(n_terms) * magnitude), 0.0)
     }));
     apply_gamma(numerics, s, color)
 }

@@ -129,7 +129,7 @@ fn profiles(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
             r.fma_flops_per_second * 1e-9,
             kinds.join(", ")
         )?;
-        let costs = job.cost(&job.vertex, |p: &Pair| p.gpu);
+        let costs = job.cost(&job.vertex, |p: &PerBackend| p.gpu);
         let flops: Vec<String> = job
             .vertex
             .kinds
@@ -222,9 +222,9 @@ fn vertex_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
         "speedup",
         "gpu err"
     )?;
-    let cpu = |p: &Pair| Some(p.cpu);
-    let gpu = |p: &Pair| p.gpu;
-    let simd = job.cost(&job.vertex, |p: &Pair| p.simd);
+    let cpu = |p: &PerBackend| Some(p.cpu);
+    let gpu = |p: &PerBackend| p.gpu;
+    let simd = job.cost(&job.vertex, |p: &PerBackend| p.simd);
     let columns = [
         job.cost(&job.vertex_uber, cpu),
         job.cost(&job.vertex, cpu),
@@ -269,7 +269,7 @@ fn vertex_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
         opt(fixed(job.vertex_uber.baseline.gpu), 3),
         opt(fixed(job.vertex.baseline.gpu), 3),
     )?;
-    let dir_point = |d: &DomainCosts, pick: &dyn Fn(&Pair) -> Option<Measured>| {
+    let dir_point = |d: &DomainCosts, pick: &dyn Fn(&PerBackend) -> Option<Measured>| {
         let c = job.cost(d, pick);
         ratio(c[0], c[1])
     };
@@ -320,8 +320,8 @@ fn vertex_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
 }
 
 fn texel_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-    let cpu = |p: &Pair| Some(p.cpu);
-    let gpu = |p: &Pair| p.gpu;
+    let cpu = |p: &PerBackend| Some(p.cpu);
+    let gpu = |p: &PerBackend| p.gpu;
     let fixed = |m: Option<Measured>| m.map(|m| job.ns_per_point(&m));
     let o = &job.options;
     writeln!(

@@ -7,25 +7,13 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::eval::cpu;
-use crate::eval::reference;
+use crate::eval::{reference, Backend};
 use crate::gpu::{describe_adapter, Gpu, Roofline};
 use crate::input::points::Points;
-use crate::kernel::features::Variant;
-use crate::kernel::pack::PackedScene;
+use crate::kernel::features::{Features, Variant};
 use crate::numerics::stats::ErrorStats;
 use crate::scene::Scene;
 use crate::study::validate;
-
-/// Which evaluator a bench times.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BenchBackend {
-    /// The scalar f32 path (`cpu`), rayon across cores.
-    Cpu,
-    /// 8-lane SIMD batches (`cpu_simd`), rayon across cores; precise numerics only.
-    CpuSimd,
-    Gpu,
-}
 
 #[derive(Debug, Clone)]
 pub struct BenchOptions {
@@ -123,33 +111,75 @@ pub fn run_bench(
     scene: &Scene,
     scene_label: &str,
     points: &Points,
-    backend: BenchBackend,
-    gpu: Option<&Gpu>,
+    backend: Backend,
     options: &BenchOptions,
 ) -> Result<BenchResult> {
-    let runs = options.runs.max(1);
     let v = options.variant;
-    let packed = PackedScene::new(scene);
-    let mut result = BenchResult {
+    match backend {
+        Backend::Reference => {
+            return Err(Error::input(
+                "command line",
+                "--backend",
+                "bench times cpu, cpu-simd or gpu (the reference is what they are checked against)",
+            ))
+        }
+        Backend::CpuSimd if !backend.runs(v) => {
+            return Err(Error::input(
+                "command line",
+                "--numerics",
+                "the cpu-simd backend has the precise numerics only",
+            ))
+        }
+        _ => {}
+    }
+    let mut result = empty_result(scene, scene_label, points, backend, options);
+    let colors = match backend {
+        Backend::Gpu(g) => time_gpu(g, scene, points, options, &mut result)?,
+        _ => time_cpu(backend, scene, points, options, &mut result)?,
+    };
+    rates(&mut result, scene, points);
+    let what = format!("{} {}", result.backend, result.variant);
+    let (sampled, stats) = check_sample(scene, points, &colors, v, options.sample_step, &what)?;
+    result.sampled_points = sampled;
+    result.max_abs_error = stats.max_abs;
+    result.max_rel_error = stats.max_rel;
+    Ok(result)
+}
+
+/// The result before timing: what was run, nothing measured.
+fn empty_result(
+    scene: &Scene,
+    scene_label: &str,
+    points: &Points,
+    backend: Backend,
+    options: &BenchOptions,
+) -> BenchResult {
+    let zero = Spread {
+        median: 0.0,
+        min: 0.0,
+        max: 0.0,
+    };
+    let device = match backend {
+        Backend::Gpu(g) => describe_adapter(g.adapter_info()),
+        Backend::CpuSimd => format!(
+            "{} rayon threads{}",
+            rayon::current_num_threads(),
+            crate::eval::cpu_simd::describe()
+        ),
+        _ => format!("{} rayon threads", rayon::current_num_threads()),
+    };
+    BenchResult {
         scene: scene_label.to_string(),
-        features: packed.features.describe(),
+        features: Features::of(scene).describe(),
         points: points.len(),
         lights: scene.lights.len(),
-        backend: String::new(),
-        device: String::new(),
-        variant: v.name(),
-        runs,
-        kernel_seconds: Spread {
-            median: 0.0,
-            min: 0.0,
-            max: 0.0,
-        },
+        backend: backend.name().to_string(),
+        device,
+        variant: options.variant.name(),
+        runs: options.runs.max(1),
+        kernel_seconds: zero,
         kernel_timer: "wall".into(),
-        wall_seconds: Spread {
-            median: 0.0,
-            min: 0.0,
-            max: 0.0,
-        },
+        wall_seconds: zero,
         upload_seconds: None,
         first_dispatch_seconds: None,
         readback_seconds: None,
@@ -162,89 +192,78 @@ pub fn run_bench(
         roofline: None,
         copy_fraction: None,
         flops_per_vertex_light: None,
-    };
-    let colors = match (backend, gpu) {
-        (BenchBackend::Cpu | BenchBackend::CpuSimd, _) => {
-            let simd = backend == BenchBackend::CpuSimd;
-            if simd && v.numerics != crate::kernel::features::Numerics::Precise {
-                return Err(Error::input(
-                    "command line",
-                    "--numerics",
-                    "the cpu-simd backend has the precise numerics only",
-                ));
-            }
-            result.backend = if simd { "cpu-simd" } else { "cpu" }.into();
-            result.device = format!(
-                "{} rayon threads{}",
-                rayon::current_num_threads(),
-                if simd {
-                    crate::eval::cpu_simd::describe()
-                } else {
-                    String::new()
-                }
-            );
-            let run = || {
-                if simd {
-                    crate::eval::cpu_simd::evaluate_packed(&packed, points)
-                } else {
-                    cpu::evaluate_packed(&packed, points, v)
-                }
-            };
-            let _warm = run();
-            let mut times = Vec::with_capacity(runs);
-            let mut out = Vec::new();
-            for _ in 0..runs {
-                let start = Instant::now();
-                out = run();
-                times.push(start.elapsed());
-            }
-            result.wall_seconds = Spread::of(times);
-            result.kernel_seconds = result.wall_seconds;
-            out
-        }
-        (BenchBackend::Gpu, None) => {
-            return Err(Error::NoAdapter {
-                detail: " for the gpu bench".into(),
-            })
-        }
-        (BenchBackend::Gpu, Some(g)) => {
-            result.backend = "gpu".into();
-            result.device = describe_adapter(g.adapter_info());
-            let start = Instant::now();
-            let job = g.upload_with(scene, points, v)?;
-            g.wait_idle()?;
-            let compile = job.compile_time();
-            result.pipeline_seconds = compile.map(|c| c.as_secs_f64());
-            result.upload_seconds =
-                Some((start.elapsed().saturating_sub(compile.unwrap_or_default())).as_secs_f64());
-            result.first_dispatch_seconds = Some(job.dispatch()?.as_secs_f64());
-            let mut wall = Vec::with_capacity(runs);
-            let mut device = Vec::with_capacity(runs);
-            for _ in 0..runs {
-                let t = job.dispatch_timed()?;
-                wall.push(t.wall);
-                device.extend(t.device);
-            }
-            result.wall_seconds = Spread::of(wall);
-            if device.len() == runs {
-                result.kernel_seconds = Spread::of(device);
-                result.kernel_timer = if g.adapter_info().device_type == wgpu::DeviceType::Cpu {
-                    "timestamp-query (host clock)".into()
-                } else {
-                    "timestamp-query".into()
-                };
-            } else {
-                result.kernel_seconds = result.wall_seconds;
-            }
-            let start = Instant::now();
-            let out = job.read()?;
-            result.readback_seconds = Some(start.elapsed().as_secs_f64());
-            if options.roofline {
-                result.roofline = Some(g.roofline(points.len(), runs)?);
-            }
-            out
-        }
-    };
+    }
+}
+
+/// cpu and cpu-simd: the whole call, timed after a warm-up.
+fn time_cpu(
+    backend: Backend,
+    scene: &Scene,
+    points: &Points,
+    options: &BenchOptions,
+    result: &mut BenchResult,
+) -> Result<Vec<[f32; 3]>> {
+    let run = || backend.evaluate_f32(scene, points, options.variant);
+    let _warm = run()?;
+    let mut times = Vec::with_capacity(result.runs);
+    let mut out = Vec::new();
+    for _ in 0..result.runs {
+        let start = Instant::now();
+        out = run()?;
+        times.push(start.elapsed());
+    }
+    result.wall_seconds = Spread::of(times);
+    result.kernel_seconds = result.wall_seconds;
+    Ok(out)
+}
+
+/// gpu: data resident, each dispatch timed by timestamp queries where the device
+/// has them (else submit → completion), plus upload, first dispatch and readback.
+fn time_gpu(
+    g: &Gpu,
+    scene: &Scene,
+    points: &Points,
+    options: &BenchOptions,
+    result: &mut BenchResult,
+) -> Result<Vec<[f32; 3]>> {
+    let runs = result.runs;
+    let start = Instant::now();
+    let job = g.upload_with(scene, points, options.variant)?;
+    g.wait_idle()?;
+    let compile = job.compile_time();
+    result.pipeline_seconds = compile.map(|c| c.as_secs_f64());
+    result.upload_seconds =
+        Some((start.elapsed().saturating_sub(compile.unwrap_or_default())).as_secs_f64());
+    result.first_dispatch_seconds = Some(job.dispatch()?.as_secs_f64());
+    let mut wall = Vec::with_capacity(runs);
+    let mut device = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let t = job.dispatch_timed()?;
+        wall.push(t.wall);
+        device.extend(t.device);
+    }
+    result.wall_seconds = Spread::of(wall);
+    if device.len() == runs {
+        result.kernel_seconds = Spread::of(device);
+        result.kernel_timer = if g.adapter_info().device_type == wgpu::DeviceType::Cpu {
+            "timestamp-query (host clock)".into()
+        } else {
+            "timestamp-query".into()
+        };
+    } else {
+        result.kernel_seconds = result.wall_seconds;
+    }
+    let start = Instant::now();
+    let out = job.read()?;
+    result.readback_seconds = Some(start.elapsed().as_secs_f64());
+    if options.roofline {
+        result.roofline = Some(g.roofline(points.len(), runs)?);
+    }
+    Ok(out)
+}
+
+/// Throughputs from the median kernel time, and the roofline fractions.
+fn rates(result: &mut BenchResult, scene: &Scene, points: &Points) {
     let t = result.kernel_seconds.median.max(1e-12);
     result.points_per_second = points.len() as f64 / t;
     result.vertex_lights_per_second = (points.len() * scene.lights.len()) as f64 / t;
@@ -255,12 +274,6 @@ pub fn run_bench(
                 Some(r.fma_flops_per_second / result.vertex_lights_per_second);
         }
     }
-    let what = format!("{} {}", result.backend, result.variant);
-    let (sampled, stats) = check_sample(scene, points, &colors, v, options.sample_step, &what)?;
-    result.sampled_points = sampled;
-    result.max_abs_error = stats.max_abs;
-    result.max_rel_error = stats.max_rel;
-    Ok(result)
 }
 
 /// Checks every `step`-th of `colors` (computed by `variant` for `points`) against
@@ -363,7 +376,9 @@ impl std::fmt::Display for BenchResult {
 mod tests {
     use super::*;
     use crate::input::builtin::{default_scene, torus};
+    use crate::eval::cpu;
     use crate::kernel::features::Kernel;
+    use crate::kernel::pack::PackedScene;
 
     #[test]
     fn a_wrong_result_fails_the_check_loudly() {
@@ -391,8 +406,7 @@ mod tests {
             &scene,
             "built-in",
             &points,
-            BenchBackend::Cpu,
-            None,
+            Backend::Cpu,
             &options,
         )
         .unwrap();

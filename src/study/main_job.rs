@@ -14,7 +14,7 @@ use crate::eval::cpu;
 use crate::eval::display::image_scene;
 use crate::eval::display::PngEncoding;
 use crate::eval::reference;
-use crate::eval::{shade_texels_8bit, Evaluator};
+use crate::eval::{shade_texels_8bit, Backend};
 use crate::gpu::{describe_adapter, Gpu, NormalFormat, TexelOptions};
 use crate::input::builtin::{self, Kind};
 use crate::input::gbuffer::GBuffer;
@@ -80,7 +80,7 @@ pub struct Measured {
 
 /// cpu and (when there is one) gpu measurements of one scene.
 #[derive(Debug, Clone, Copy)]
-pub struct Pair {
+pub struct PerBackend {
     pub cpu: Measured,
     /// The SIMD cpu path, for the specialized precise kernel per vertex.
     pub simd: Option<Measured>,
@@ -91,14 +91,14 @@ pub struct Pair {
 #[derive(Debug, Clone)]
 pub struct DomainCosts {
     pub variant: Variant,
-    pub baseline: Pair,
-    pub kinds: Vec<(Kind, Pair)>,
+    pub baseline: PerBackend,
+    pub kinds: Vec<(Kind, PerBackend)>,
 }
 
 /// One backend's measurement of a pair.
-pub type Pick = fn(&Pair) -> Option<Measured>;
+pub type Pick = fn(&PerBackend) -> Option<Measured>;
 
-/// The backends of a [`Pair`], by name.
+/// The backends of a [`PerBackend`], by name.
 pub const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
 
 /// One numerics variant's costs and errors.
@@ -106,7 +106,7 @@ pub const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p
 pub struct NumericsRow {
     pub numerics: Numerics,
     pub costs: DomainCosts,
-    pub default_scene: Pair,
+    pub default_scene: PerBackend,
 }
 
 /// The rendered view of the default scene.
@@ -140,7 +140,7 @@ pub struct MainJobReport {
     pub diffuse_only: DomainCosts,
     pub texel: DomainCosts,
     /// The default scene per vertex: error of each backend on the subsample.
-    pub default_scene: Pair,
+    pub default_scene: PerBackend,
     /// Per numerics variant (specialized kernel): the per-kind costs and the
     /// default scene's error; precise is `vertex` and `default_scene`.
     pub numerics: Vec<NumericsRow>,
@@ -149,9 +149,9 @@ pub struct MainJobReport {
     /// Error at large world offsets, without and with rebasing.
     pub rebase: Vec<crate::study::rebase::RebaseRow>,
     /// Point lights × `options.profile_vertices` vertices, specialized.
-    pub light_count: Vec<(usize, Pair)>,
+    pub light_count: Vec<(usize, PerBackend)>,
     /// Vertices × 8 point lights, specialized.
-    pub sizes: Vec<(usize, Pair)>,
+    pub sizes: Vec<(usize, PerBackend)>,
     /// The gpu's copy and fma roofs.
     pub roofline: Option<crate::gpu::Roofline>,
     /// Many lights: the city at `MANY_LIGHTS` lamps, brute force against culled at
@@ -173,7 +173,7 @@ pub struct PresetRow {
     /// `Features::describe` of its scene.
     pub models: String,
     pub lights: usize,
-    pub pair: Pair,
+    pub pair: PerBackend,
     /// Against the lecture preset on the built-in view's texels (320×180), f64:
     /// max and mean |difference| of the displayed values.
     pub vs_lecture_max: f64,
@@ -204,7 +204,7 @@ impl Sample {
     }
 }
 
-struct Domain<'a> {
+struct Workload<'a> {
     points: &'a Points,
     /// `Some` for the texel domain: the points as a G-buffer.
     gbuffer: Option<GBuffer>,
@@ -235,10 +235,10 @@ fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<(Duration, Dur
         .collect())
 }
 
-impl Domain<'_> {
+impl Workload<'_> {
     /// Measures each (scene, kernel) on the cpu and (when there is one) the gpu,
     /// interleaved.
-    fn measure_all(&self, gpu: Option<&Gpu>, items: &[(Scene, Variant)]) -> Result<Vec<Pair>> {
+    fn measure_all(&self, gpu: Option<&Gpu>, items: &[(Scene, Variant)]) -> Result<Vec<PerBackend>> {
         let n = self.points.len();
         let scenes: Vec<&Scene> = items.iter().map(|(s, _)| s).collect();
         let packed: Vec<(PackedScene, Variant)> = items
@@ -285,10 +285,10 @@ impl Domain<'_> {
         }));
         let cpu_times = interleaved(self.runs, &mut runners)?;
         drop(runners);
-        let mut pairs: Vec<Pair> = cpu_times
+        let mut pairs: Vec<PerBackend> = cpu_times
             .iter()
             .zip(scenes.iter().zip(&outputs))
-            .map(|(&(_, median), (scene, out))| Pair {
+            .map(|(&(_, median), (scene, out))| PerBackend {
                 cpu: Measured {
                     median,
                     error: self.sample.error(scene, &out.borrow()),
@@ -425,7 +425,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
                 first: Some(first),
                 compile: job.compile_time(),
             };
-            (m, Some(f16_error), Evaluator::Gpu(gpu))
+            (m, Some(f16_error), Backend::Gpu(gpu))
         }
         None => {
             let packed = PackedScene::new(&scene);
@@ -447,7 +447,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
                 first: None,
                 compile: None,
             };
-            (m, None, Evaluator::Cpu)
+            (m, None, Backend::Cpu)
         }
     };
     let image = shade_texels_8bit(evaluator, &scene, &gbuffer, &TexelOptions::default())?;
@@ -467,7 +467,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
 /// The engines scene under every preset: costs on `profile` (interleaved, each
 /// checked against the reference on its sample) and the displayed difference from
 /// the lecture's on the built-in view.
-fn preset_rows(gpu: Option<&Gpu>, profile: &Domain) -> Result<Vec<PresetRow>> {
+fn preset_rows(gpu: Option<&Gpu>, profile: &Workload) -> Result<Vec<PresetRow>> {
     use crate::scene::preset::Preset;
     let scenes: Vec<(Scene, Variant)> = Preset::ALL
         .iter()
@@ -519,7 +519,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         points: points.every(options.sample_step),
     };
     let base = builtin::default_scene();
-    let vertex = Domain {
+    let vertex = Workload {
         points: &points,
         gbuffer: None,
         sample: &sample,
@@ -583,7 +583,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     step("large world coordinates");
     let rebase = crate::study::rebase::rebase_study(gpu, &crate::study::rebase::REBASE_OFFSETS)?;
     step("per texel");
-    let texel = Domain {
+    let texel = Workload {
         gbuffer: Some(GBuffer::from_points(&points, options.texel_width)),
         ..vertex
     };
@@ -599,7 +599,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         step: 16,
         points: profile_points.every(16),
     };
-    let profile = Domain {
+    let profile = Workload {
         points: &profile_points,
         gbuffer: None,
         sample: &profile_sample,
@@ -613,7 +613,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
             (scene, Kernel::Specialized.into())
         })
         .collect();
-    let light_count: Vec<(usize, Pair)> = options
+    let light_count: Vec<(usize, PerBackend)> = options
         .profile_lights
         .iter()
         .copied()
@@ -629,7 +629,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
             step,
             points: points.every(step),
         };
-        let d = Domain {
+        let d = Workload {
             points: &points,
             gbuffer: None,
             sample: &sample,
@@ -645,8 +645,8 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     };
     step("many lights: brute force against culled");
     let sweep_backend = match gpu {
-        Some(g) => crate::study::sweep::SweepBackend::Gpu(g),
-        None => crate::study::sweep::SweepBackend::Cpu,
+        Some(g) => Backend::Gpu(g),
+        None => Backend::Cpu,
     };
     let many_lights = crate::study::sweep::run(
         &crate::study::sweep::SweepInput::City {
@@ -655,7 +655,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         },
         sweep_backend,
         &crate::study::sweep::SweepOptions {
-            domain: crate::study::sweep::SweepDomain::Vertex,
+            domain: crate::eval::Domain::Vertex,
             lights: MANY_LIGHTS.to_vec(),
             epsilons: vec![1e-3],
             runs: options.runs.min(3),
@@ -777,7 +777,7 @@ impl MainJobReport {
     }
 
     /// Every numerics variant (specialized): its costs and the default scene's error.
-    pub fn variants(&self) -> Vec<(Numerics, &DomainCosts, &Pair)> {
+    pub fn variants(&self) -> Vec<(Numerics, &DomainCosts, &PerBackend)> {
         let mut v = vec![(Numerics::Precise, &self.vertex, &self.default_scene)];
         v.extend(
             self.numerics
@@ -793,7 +793,7 @@ impl MainJobReport {
     pub fn trade_off(
         &self,
         costs: &DomainCosts,
-        default: &Pair,
+        default: &PerBackend,
         pick: Pick,
     ) -> Option<(f64, ErrorStats)> {
         let c: Vec<f64> = self.cost(costs, pick).into_iter().collect::<Option<_>>()?;
@@ -816,7 +816,7 @@ impl MainJobReport {
     pub fn cost(
         &self,
         d: &DomainCosts,
-        pick: impl Fn(&Pair) -> Option<Measured>,
+        pick: impl Fn(&PerBackend) -> Option<Measured>,
     ) -> Vec<Option<f64>> {
         let base = pick(&d.baseline);
         d.kinds
@@ -826,7 +826,7 @@ impl MainJobReport {
     }
 }
 
-/// The three backends of a [`Pair`] that time the same scene per vertex.
+/// The three backends of a [`PerBackend`] that time the same scene per vertex.
 pub const PROFILE_BACKENDS: [(&str, Pick); 3] = [
     ("cpu", |p| Some(p.cpu)),
     ("cpu-simd", |p| p.simd),

@@ -7,8 +7,9 @@ use serde::Serialize;
 
 use crate::cull::{self, CullOptions, CullScene};
 use crate::error::{Error, Result};
-use crate::eval::reference;
-use crate::gpu::{Gpu, TexelOptions};
+use crate::eval::cpu::{self, listed};
+use crate::eval::{reference, Backend, Domain};
+use crate::gpu::TexelOptions;
 use crate::input::city::{city, CityOptions};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
@@ -25,26 +26,9 @@ pub enum SweepInput {
     Scene { scene: Box<Scene>, points: Points },
 }
 
-/// Which evaluator a sweep times.
-#[derive(Debug, Clone, Copy)]
-pub enum SweepBackend<'g> {
-    /// The scalar specialized kernel (`cpu`), brute force and culled alike.
-    Cpu,
-    /// The specialized vertex kernel, and the device-built lists with `listed.wgsl`.
-    Gpu(&'g Gpu),
-}
-
-/// Per vertex (Morton bins) or per texel (the points laid out row-major as a
-/// square-ish G-buffer, 16×16 tiles).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SweepDomain {
-    Vertex,
-    Texel,
-}
-
 #[derive(Debug, Clone)]
 pub struct SweepOptions {
-    pub domain: SweepDomain,
+    pub domain: Domain,
     pub lights: Vec<usize>,
     pub epsilons: Vec<f64>,
     /// Timed runs per configuration (the median is kept).
@@ -164,64 +148,121 @@ fn timed_with<T>(
     Ok((last.expect("at least one run"), median(times)))
 }
 
-/// Runs the sweep on `backend`; brute force and culled use the same kernel
-/// family, so the two differ only in the lights they visit. `progress` is called
-/// after each row. On the gpu each pass is warmed up once first (driver
+/// Runs the sweep on `backend` (cpu or gpu); brute force and culled use the same
+/// kernel family, so the two differ only in the lights they visit. `progress` is
+/// called after each row. On the gpu each pass is warmed up once first (driver
 /// compilation), and times are submit → completion.
 pub fn run(
     input: &SweepInput,
-    backend: SweepBackend,
+    backend: Backend,
     options: &SweepOptions,
     mut progress: impl FnMut(&SweepRow),
 ) -> Result<Vec<SweepRow>> {
+    if !matches!(backend, Backend::Cpu | Backend::Gpu(_)) {
+        return Err(Error::input(
+            "command line",
+            "--backend",
+            "sweep times cpu or gpu",
+        ));
+    }
     let mut rows = Vec::new();
+    let mut push = |row: SweepRow| {
+        progress(&row);
+        rows.push(row);
+    };
     for &n in &options.lights {
-        let (scene, points) = input_for(input, n)?;
-        let texel = options.domain == SweepDomain::Texel;
-        // Per texel: the points as a G-buffer (the city's ground grid is row-major
-        // with this width), evaluated and checked at its surface texels.
-        let width = (points.len() as f64).sqrt().ceil().max(1.0) as u32;
-        let g = GBuffer::from_points(&points, width);
-        let (points, texels) = if texel {
-            cull::gbuffer_points(&g)
-        } else {
-            let all = (0..points.len() as u32).collect();
-            (points, all)
+        let frame = Frame::new(input, n, options)?;
+        push(frame.brute_force(backend, options)?);
+        let start = Instant::now();
+        let bins = match options.domain {
+            Domain::Texel => cull::tile_bins(&frame.gbuffer).1,
+            Domain::Vertex => cull::bin_points(&frame.points),
         };
-        let at_surface = |colors: Vec<[f32; 3]>| -> Vec<[f32; 3]> {
-            if texel {
-                texels.iter().map(|&t| colors[t as usize]).collect()
-            } else {
-                colors
+        let binning = start.elapsed();
+        for &epsilon in &options.epsilons {
+            push(frame.culled(backend, &bins, binning, epsilon, options)?);
+        }
+    }
+    Ok(rows)
+}
+
+/// One light count's inputs: the scene, the points (per texel: the G-buffer's
+/// surface texels), and what the rows are measured over.
+struct Frame {
+    scene: Scene,
+    points: Points,
+    /// The points as a G-buffer (the city's ground grid is row-major with this width).
+    gbuffer: GBuffer,
+    /// Per texel: the G-buffer index of each surface texel in `points`.
+    texels: Option<Vec<u32>>,
+    /// Every `step`-th point is checked against the f64 reference.
+    step: usize,
+    lights: usize,
+}
+
+impl Frame {
+    fn new(input: &SweepInput, lights: usize, options: &SweepOptions) -> Result<Frame> {
+        let (scene, points) = input_for(input, lights)?;
+        let width = (points.len() as f64).sqrt().ceil().max(1.0) as u32;
+        let gbuffer = GBuffer::from_points(&points, width);
+        let (points, texels) = match options.domain {
+            Domain::Texel => {
+                let (p, t) = cull::gbuffer_points(&gbuffer);
+                (p, Some(t))
             }
+            Domain::Vertex => (points, None),
         };
         let step = points.len().div_ceil(options.sample.max(1));
-        let work = (points.len() * n.max(1)) as f64;
-        let packed = PackedScene::new(&scene);
+        Ok(Frame {
+            scene,
+            points,
+            gbuffer,
+            texels,
+            step,
+            lights,
+        })
+    }
+
+    /// Per texel, the surface texels' colors of a whole G-buffer's.
+    fn at_surface(&self, colors: Vec<[f32; 3]>) -> Vec<[f32; 3]> {
+        match &self.texels {
+            Some(t) => t.iter().map(|&t| colors[t as usize]).collect(),
+            None => colors,
+        }
+    }
+
+    /// Points × lights: what ns per vertex-light divides by.
+    fn work(&self) -> f64 {
+        (self.points.len() * self.lights.max(1)) as f64
+    }
+
+    fn brute_force(&self, backend: Backend, options: &SweepOptions) -> Result<SweepRow> {
+        let (scene, points, g) = (&self.scene, &self.points, &self.gbuffer);
+        let packed = PackedScene::new(scene);
+        let texel = self.texels.is_some();
         let (colors, shade) = match (backend, texel) {
-            (SweepBackend::Cpu, false) => timed(options.runs, || {
-                crate::eval::cpu::evaluate_packed(&packed, &points, Kernel::Specialized)
-            }),
-            (SweepBackend::Cpu, true) => timed(options.runs, || {
-                crate::eval::cpu::evaluate_texels(&packed, &g, Kernel::Specialized)
-            }),
-            (SweepBackend::Gpu(gpu), false) => {
-                let job = gpu.upload(&scene, &points)?;
+            (Backend::Gpu(gpu), false) => {
+                let job = gpu.upload(scene, points)?;
                 let ((), t) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
                 (job.read()?, t)
             }
-            (SweepBackend::Gpu(gpu), true) => {
-                let job = gpu.upload_texels(&scene, &g, &TexelOptions::default())?;
+            (Backend::Gpu(gpu), true) => {
+                let job = gpu.upload_texels(scene, g, &TexelOptions::default())?;
                 let ((), t) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
-                let rgb = job.read()?.rgb().expect("float output");
-                (rgb, t)
+                (job.read()?.rgb().expect("float output"), t)
             }
+            (_, false) => timed(options.runs, || {
+                cpu::evaluate_packed(&packed, points, Kernel::Specialized)
+            }),
+            (_, true) => timed(options.runs, || {
+                cpu::evaluate_texels(&packed, g, Kernel::Specialized)
+            }),
         };
-        let colors = at_surface(colors);
-        let (err, sampled) = sampled_error(&scene, &points, &colors, step);
-        let cullable = n - packed.params.counts[0] as usize;
-        let row = SweepRow {
-            lights: n,
+        let colors = self.at_surface(colors);
+        let (err, sampled) = sampled_error(scene, points, &colors, self.step);
+        let cullable = self.lights - packed.params.counts[0] as usize;
+        Ok(SweepRow {
+            lights: self.lights,
             points: points.len(),
             epsilon: None,
             list_seconds: 0.0,
@@ -229,62 +270,56 @@ pub fn run(
             frame_seconds: shade.as_secs_f64(),
             binning_seconds: 0.0,
             mean_lights_per_point: cullable as f64,
-            ns_per_vertex_light: shade.as_secs_f64() * 1e9 / work,
+            ns_per_vertex_light: shade.as_secs_f64() * 1e9 / self.work(),
             max_abs_error: err,
             sampled_points: sampled,
-        };
-        progress(&row);
-        rows.push(row);
-        let cs = CullScene::new(&scene);
-        let start = Instant::now();
-        let bins = if texel {
-            cull::tile_bins(&g).1
-        } else {
-            cull::bin_points(&points)
-        };
-        let binning = start.elapsed();
-        for &epsilon in &options.epsilons {
-            let opts = CullOptions::new(epsilon);
-            let (colors, list_time, shade, mean) = match backend {
-                SweepBackend::Cpu => {
-                    let (lists, list_time) =
-                        timed(options.runs, || cull::build_lists(&cs, &bins, &opts));
-                    let (colors, shade) = timed(options.runs, || {
-                        crate::eval::cpu::listed::shade_binned(&cs, &points, &bins, &lists)
-                    });
-                    let mean = cull::mean_per_point(&bins, &lists);
-                    (colors, list_time, shade, mean)
-                }
-                SweepBackend::Gpu(gpu) => {
-                    let mut job = if texel {
-                        gpu.upload_texels_culled(&scene, &g, &opts)?
-                    } else {
-                        gpu.upload_culled(&scene, &points, &bins, &opts)?
-                    };
-                    let ((), list_time) =
-                        timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
-                    let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
-                    (at_surface(job.read()?), list_time, shade, job.mean_list())
-                }
-            };
-            let (err, sampled) = sampled_error(&scene, &points, &colors, step);
-            let frame = list_time + shade;
-            let row = SweepRow {
-                lights: n,
-                points: points.len(),
-                epsilon: Some(epsilon),
-                list_seconds: list_time.as_secs_f64(),
-                shade_seconds: shade.as_secs_f64(),
-                frame_seconds: frame.as_secs_f64(),
-                binning_seconds: binning.as_secs_f64(),
-                mean_lights_per_point: mean,
-                ns_per_vertex_light: frame.as_secs_f64() * 1e9 / work,
-                max_abs_error: err,
-                sampled_points: sampled,
-            };
-            progress(&row);
-            rows.push(row);
-        }
+        })
     }
-    Ok(rows)
+
+    fn culled(
+        &self,
+        backend: Backend,
+        bins: &cull::Bins,
+        binning: Duration,
+        epsilon: f64,
+        options: &SweepOptions,
+    ) -> Result<SweepRow> {
+        let (scene, points) = (&self.scene, &self.points);
+        let opts = CullOptions::new(epsilon);
+        let (colors, list_time, shade, mean) = match backend {
+            Backend::Gpu(gpu) => {
+                let mut job = match self.texels {
+                    Some(_) => gpu.upload_texels_culled(scene, &self.gbuffer, &opts)?,
+                    None => gpu.upload_culled(scene, points, bins, &opts)?,
+                };
+                let ((), list_time) =
+                    timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
+                let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
+                (self.at_surface(job.read()?), list_time, shade, job.mean_list())
+            }
+            _ => {
+                let cs = CullScene::new(scene);
+                let (lists, list_time) =
+                    timed(options.runs, || cull::build_lists(&cs, bins, &opts));
+                let (colors, shade) =
+                    timed(options.runs, || listed::shade_binned(&cs, points, bins, &lists));
+                (colors, list_time, shade, cull::mean_per_point(bins, &lists))
+            }
+        };
+        let (err, sampled) = sampled_error(scene, points, &colors, self.step);
+        let frame = list_time + shade;
+        Ok(SweepRow {
+            lights: self.lights,
+            points: points.len(),
+            epsilon: Some(epsilon),
+            list_seconds: list_time.as_secs_f64(),
+            shade_seconds: shade.as_secs_f64(),
+            frame_seconds: frame.as_secs_f64(),
+            binning_seconds: binning.as_secs_f64(),
+            mean_lights_per_point: mean,
+            ns_per_vertex_light: frame.as_secs_f64() * 1e9 / self.work(),
+            max_abs_error: err,
+            sampled_points: sampled,
+        })
+    }
 }

@@ -22,15 +22,12 @@ use crate::kernel::features::{Kernel, Numerics, Variant};
 use crate::kernel::pack::PackedScene;
 use crate::numerics::bounds::{self, BoundScene, PointBound};
 use crate::scene::{Attenuation, Light, LightSource, Scene};
-use crate::Result;
+use crate::eval::Backend;
+use crate::{Error, Result};
 
 /// What `validate` runs.
 #[derive(Debug, Clone)]
 pub struct ValidateOptions {
-    pub cpu: bool,
-    /// The SIMD cpu path (`cpu_simd`), which has the specialized precise kernel only.
-    pub cpu_simd: bool,
-    pub gpu: bool,
     pub kernels: Vec<Kernel>,
     pub numerics: Vec<Numerics>,
     /// Plants a relative error of this size in every attenuation the backends
@@ -42,9 +39,6 @@ pub struct ValidateOptions {
 impl Default for ValidateOptions {
     fn default() -> Self {
         ValidateOptions {
-            cpu: true,
-            cpu_simd: true,
-            gpu: true,
             kernels: vec![Kernel::Uber, Kernel::Specialized],
             numerics: Numerics::ALL.to_vec(),
             planted_attenuation_error: None,
@@ -110,34 +104,6 @@ impl Report {
             .iter()
             .filter(|r| r.verdict == Verdict::Fail)
             .count()
-    }
-}
-
-/// A backend to run: the CPU f32 path or a GPU.
-enum Backend<'a> {
-    Cpu,
-    CpuSimd,
-    Gpu(&'a Gpu),
-}
-
-impl Backend<'_> {
-    fn name(&self) -> String {
-        match self {
-            Backend::Cpu => "cpu".into(),
-            Backend::CpuSimd => "cpu-simd".into(),
-            Backend::Gpu(g) => format!("gpu ({})", g.adapter_info().name),
-        }
-    }
-
-    fn evaluate(&self, scene: &Scene, points: &Points, v: Variant) -> Result<Vec<[f32; 3]>> {
-        match self {
-            Backend::Cpu => Ok(cpu::evaluate_packed(&PackedScene::new(scene), points, v)),
-            Backend::CpuSimd => Ok(crate::eval::cpu_simd::evaluate_packed(
-                &PackedScene::new(scene),
-                points,
-            )),
-            Backend::Gpu(g) => g.evaluate_with(scene, points, v),
-        }
     }
 }
 
@@ -333,20 +299,23 @@ pub fn case_bounds(scene: &Scene, points: &Points, numerics: Numerics) -> Vec<Po
         .collect()
 }
 
-/// Runs `cases` on the chosen backends and variants.
-pub fn run(cases: &[Case], gpu: Option<&Gpu>, options: &ValidateOptions) -> Result<Report> {
-    let mut backends = Vec::new();
+/// Runs `cases` on `backends` (cpu, cpu-simd, gpu: each against the reference)
+/// and the chosen variants; cpu-simd runs its one variant.
+pub fn run(cases: &[Case], backends: &[Backend], options: &ValidateOptions) -> Result<Report> {
     let mut behaviours = Vec::new();
-    if options.cpu {
-        backends.push(Backend::Cpu);
-        behaviours.push(("cpu".to_string(), cpu_behaviour()));
-    }
-    if options.cpu_simd {
-        backends.push(Backend::CpuSimd);
-    }
-    if let (true, Some(g)) = (options.gpu, gpu) {
-        behaviours.push((Backend::Gpu(g).name(), g.probe()?));
-        backends.push(Backend::Gpu(g));
+    for backend in backends {
+        match backend {
+            Backend::Reference => {
+                return Err(Error::input(
+                    "command line",
+                    "--backend",
+                    "validate checks cpu, cpu-simd and gpu against the reference",
+                ))
+            }
+            Backend::Cpu => behaviours.push(("cpu".to_string(), cpu_behaviour())),
+            Backend::CpuSimd => {}
+            Backend::Gpu(g) => behaviours.push((backend.describe(), g.probe()?)),
+        }
     }
     let mut results = Vec::new();
     for case in cases {
@@ -357,18 +326,16 @@ pub fn run(cases: &[Case], gpu: Option<&Gpu>, options: &ValidateOptions) -> Resu
         };
         for &numerics in &options.numerics {
             let bound = case_bounds(&case.scene, &case.points, numerics);
-            for backend in &backends {
+            for backend in backends {
                 for &kernel in &options.kernels {
                     let variant = Variant::new(kernel, numerics);
-                    if matches!(backend, Backend::CpuSimd)
-                        && variant != Variant::new(Kernel::Specialized, Numerics::Precise)
-                    {
+                    if !backend.runs(variant) {
                         continue;
                     }
-                    let values = backend.evaluate(&scene, &case.points, variant)?;
+                    let values = backend.evaluate_f32(&scene, &case.points, variant)?;
                     results.push(judge(
                         case,
-                        backend.name(),
+                        backend.describe(),
                         variant,
                         &bound,
                         &reference,
@@ -609,7 +576,7 @@ pub fn accumulation_study(gpu: Option<&Gpu>, counts: &[usize]) -> Result<Vec<Acc
                 lights: n,
                 cpu,
                 gpu,
-                naive_bound: bounds::gamma(n),
+                naive_bound: bounds::higham_gamma(n),
             })
         })
         .collect()

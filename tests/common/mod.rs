@@ -292,3 +292,12 @@ impl Worst {
         }
     }
 }
+
+/// The f32 backends validate checks: cpu, cpu-simd, and the gpu when there is one.
+#[allow(dead_code)]
+pub fn f32_backends(gpu: Option<&lightbench::Gpu>) -> Vec<lightbench::eval::Backend<'_>> {
+    use lightbench::eval::Backend;
+    let mut b = vec![Backend::Cpu, Backend::CpuSimd];
+    b.extend(gpu.map(Backend::Gpu));
+    b
+}

@@ -1,0 +1,41 @@
+//! `lightbench city`: the generated many-light scene and its points.
+
+use std::io::Write;
+use std::path::PathBuf;
+use clap::Args;
+use lightbench::report::files::{check_writable, write_atomically};
+
+#[derive(Args)]
+pub(crate) struct CityArgs {
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 20)))]
+    pub(crate) lights: u64,
+    /// Ground vertices.
+    #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 26)))]
+    pub(crate) points: u64,
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// The share of lamps that are spot lights pointing down, in [0, 1].
+    #[arg(long, default_value_t = 0.0, value_parser = lightbench::input::args::fraction)]
+    pub(crate) spot_fraction: f64,
+    /// Scene file to write (JSON).
+    #[arg(long)]
+    pub(crate) scene_out: PathBuf,
+    /// Points file to write (CSV).
+    #[arg(long)]
+    pub(crate) points_out: PathBuf,
+}
+
+pub(crate) fn run(args: &CityArgs) -> anyhow::Result<()> {
+    check_writable(&args.scene_out)?;
+    check_writable(&args.points_out)?;
+    let (scene, points) = lightbench::input::city::city(&lightbench::input::city::CityOptions {
+        lights: args.lights as usize,
+        points: args.points as usize,
+        seed: args.seed,
+        spot_fraction: args.spot_fraction,
+    });
+    let json = scene.to_json();
+    write_atomically(&args.points_out, |w| points.write_csv(w))?;
+    write_atomically(&args.scene_out, |w| w.write_all(json.as_bytes()))?;
+    Ok(())
+}

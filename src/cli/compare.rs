@@ -1,0 +1,149 @@
+//! `lightbench compare`: how far the presets differ on one scene.
+
+use std::path::{Path, PathBuf};
+use clap::Args;
+use lightbench::eval::display::image_scene;
+use lightbench::eval::{shade_texels_8bit, Backend};
+use lightbench::gpu::TexelOptions;
+use lightbench::input::gbuffer::GBuffer;
+use lightbench::input::mesh::{self, Mesh};
+use lightbench::kernel::features::Variant;
+use lightbench::report::files::check_writable;
+use lightbench::report::image::write_png;
+use lightbench::report::lit_mesh;
+use lightbench::scene::preset::Preset;
+use lightbench::Points;
+use lightbench::Scene;
+use super::*;
+
+#[derive(Args)]
+pub(crate) struct CompareArgs {
+    /// Scene file (JSON); re-read under each preset (optional with --gltf).
+    #[arg(long)]
+    pub(crate) scene: Option<PathBuf>,
+    /// Presets to compare, comma-separated [default: all seven].
+    #[arg(long, value_delimiter = ',', value_parser = lightbench::input::args::preset)]
+    pub(crate) presets: Vec<Preset>,
+    /// Points CSV [default: the texels of the built-in view, 320x180, or the mesh].
+    #[arg(long, conflicts_with_all = ["mesh", "gltf"])]
+    pub(crate) points: Option<PathBuf>,
+    #[arg(long, conflicts_with = "gltf")]
+    pub(crate) mesh: Option<PathBuf>,
+    #[arg(long)]
+    pub(crate) gltf: Option<PathBuf>,
+    /// Folder for an image per preset (the built-in view, 640x360, PNG) and, with
+    /// a mesh, the lit mesh per preset (PLY).
+    #[arg(long)]
+    pub(crate) render: Option<PathBuf>,
+    /// Also write the comparison as JSON.
+    #[arg(long)]
+    pub(crate) json: Option<PathBuf>,
+}
+
+pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
+    use lightbench::study::compare;
+    if let Some(json) = &args.json {
+        check_writable(json)?;
+    }
+    if let Some(dir) = &args.render {
+        let names = compare_files();
+        let ours: Vec<&str> = names.iter().map(String::as_str).collect();
+        lightbench::report::files::check_replaceable(dir, &ours)?;
+    }
+    let presets = if args.presets.is_empty() {
+        Preset::ALL.to_vec()
+    } else {
+        args.presets.clone()
+    };
+    let inputs = MeshArgs {
+        mesh: args.mesh.clone(),
+        gltf: args.gltf.clone(),
+        preset: None,
+    };
+    let import = match &args.gltf {
+        Some(path) => Some(mesh::load_gltf(path)?),
+        None => None,
+    };
+    let scene_for = |preset: Preset| -> lightbench::Result<Scene> {
+        match (&import, &args.gltf) {
+            (Some(import), Some(path)) => {
+                mesh::scene_with_gltf(args.scene.as_deref(), import, path, Some(preset))
+            }
+            _ => Scene::from_file_with_preset(
+                args.scene.as_deref().ok_or_else(no_scene)?,
+                Some(preset),
+            ),
+        }
+    };
+    // Fail on a bad scene before anything else.
+    let first = scene_for(presets[0])?;
+    let mesh = match (&import, &args.mesh) {
+        (Some(i), _) => Some(i.mesh.clone()),
+        (None, Some(_)) => load_scene_mesh(args.scene.as_deref(), &inputs)?.1,
+        _ => None,
+    };
+    let points = match (&mesh, &args.points) {
+        (Some(m), _) => m.points.clone(),
+        (None, Some(p)) => Points::from_csv_file(p)?,
+        (None, None) => {
+            let (view, _) = image_scene(&first);
+            let g = GBuffer::procedural(&view, 320, 180);
+            lightbench::cull::gbuffer_points(&g).0
+        }
+    };
+    if points.is_empty() {
+        return Err(cli_error("--points", "no points to compare").into());
+    }
+    let colors = compare::evaluate_presets(&presets, &points, scene_for)?;
+    let report = compare::compare(&colors);
+    print!("{report}");
+    if let Some(final_dir) = &args.render {
+        let names = compare_files();
+        let ours: Vec<&str> = names.iter().map(String::as_str).collect();
+        lightbench::report::files::write_dir_atomically(final_dir, &ours, |dir| {
+            render_presets(dir, final_dir, &colors, mesh.as_ref())
+        })?;
+    }
+    if let Some(json) = &args.json {
+        write_json(json, &report)?;
+    }
+    Ok(())
+}
+
+/// Every file `compare --render` may write.
+pub(crate) fn compare_files() -> Vec<String> {
+    Preset::ALL
+        .iter()
+        .flat_map(|p| [format!("{}.png", p.name()), format!("{}.ply", p.name())])
+        .collect()
+}
+
+/// `compare --render`: an image of the built-in view per preset and, with a mesh,
+/// the lit mesh per preset, into `dir` (which becomes `final_dir`).
+pub(crate) fn render_presets(
+    dir: &Path,
+    final_dir: &Path,
+    colors: &[lightbench::study::compare::PresetColors],
+    mesh: Option<&Mesh>,
+) -> anyhow::Result<()> {
+    let (w, h) = (640, 360);
+    for c in colors {
+        let (view, encoding) = image_scene(&c.scene);
+        let g = GBuffer::procedural(&view, w, h);
+        let rgb = shade_texels_8bit(Backend::Reference, &view, &g, &TexelOptions::default())?;
+        let png = format!("{}.png", c.preset.name());
+        write_png(&dir.join(&png), w, h, &rgb, encoding)?;
+        println!("wrote {}", final_dir.join(png).display());
+        if let Some(m) = mesh {
+            let shown = vertex_colors(Backend::Reference, &view, &m.points, Variant::default())?;
+            let ply = format!("{}.ply", c.preset.name());
+            lit_mesh::write_ply(
+                &dir.join(&ply),
+                &m.in_world(&c.scene),
+                &displayed_8bit(&shown),
+            )?;
+            println!("wrote {}", final_dir.join(ply).display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,214 @@
+//! Argument groups and value types the commands share.
+
+use std::path::PathBuf;
+use clap::builder::TypedValueParser;
+use clap::{Args, ValueEnum};
+use lightbench::eval::{Backend, Domain};
+use lightbench::gpu::{NormalFormat, TexelOptions};
+use lightbench::kernel::features::{Kernel, Numerics, Variant};
+use lightbench::scene::preset::Preset;
+use lightbench::Gpu;
+use super::*;
+
+/// Real inputs: a mesh's vertices as the points, and the system whose models apply.
+#[derive(Args)]
+pub(crate) struct MeshArgs {
+    /// An OBJ mesh: its vertices are the points (positions and normals; vertices
+    /// without normals get area-weighted ones from the faces).
+    #[arg(long, conflicts_with = "gltf")]
+    pub(crate) mesh: Option<PathBuf>,
+    /// A glTF 2.0 file (.gltf or .glb): its meshes (node transforms applied) are
+    /// the points, its KHR_lights_punctual lights join the scene's, its first
+    /// camera replaces the scene's, and the gltf preset applies unless the scene
+    /// or --preset names another. --scene is optional with it.
+    #[arg(long)]
+    pub(crate) gltf: Option<PathBuf>,
+    /// Evaluate with this system's light models in place of the scene's `preset`
+    /// (lecture, opengl, learnopengl, gltf, filament, bevy, threejs).
+    #[arg(long, value_parser = lightbench::input::args::preset)]
+    pub(crate) preset: Option<Preset>,
+}
+
+impl MeshArgs {
+    pub(crate) fn given(&self) -> bool {
+        self.mesh.is_some() || self.gltf.is_some()
+    }
+}
+
+#[derive(Args)]
+pub(crate) struct TexelArgs {
+    /// uber: one loop branching on light kind, every feature compiled in (the
+    /// baseline); specialized: compiled for what the scene uses.
+    #[arg(long, value_enum, default_value_t = KernelArg::Specialized)]
+    pub(crate) kernel: KernelArg,
+    /// How the kernel evaluates the formulas (see `lightbench validate`).
+    #[arg(long, value_enum, default_value_t = NumericsArg::Precise)]
+    pub(crate) numerics: NumericsArg,
+    /// G-buffer normal format (per-texel kernel on the gpu).
+    #[arg(long, value_enum, default_value_t = Normals::F32)]
+    pub(crate) normals: Normals,
+    /// Per-texel workgroup side (8×8 or 16×16 invocations).
+    #[arg(long, default_value_t = 8, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]).map(|s| s.parse::<u32>().expect("8 or 16")))]
+    pub(crate) workgroup: u32,
+}
+
+impl TexelArgs {
+    pub(crate) fn options(&self) -> TexelOptions {
+        TexelOptions {
+            normals: match self.normals {
+                Normals::F32 => NormalFormat::Rgba32Float,
+                Normals::F16 => NormalFormat::Rgba16Float,
+            },
+            workgroup: self.workgroup,
+            kernel: self.kernel.kernel(),
+            numerics: self.numerics.numerics(),
+            ..TexelOptions::default()
+        }
+    }
+
+    pub(crate) fn variant(&self) -> Variant {
+        Variant::new(self.kernel.kernel(), self.numerics.numerics())
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum NumericsArg {
+    /// Stable formulations, right for every finite input.
+    Precise,
+    /// The lecture's formulas as written (length, acos/degrees cone test).
+    Lecture,
+    /// inverseSqrt, one division, exp2/log2 powers, polynomial gamma, f16 vertex normals.
+    Fast,
+    /// Precise with a compensated (Kahan) sum over lights.
+    Compensated,
+}
+
+impl NumericsArg {
+    pub(crate) fn numerics(self) -> Numerics {
+        match self {
+            NumericsArg::Precise => Numerics::Precise,
+            NumericsArg::Lecture => Numerics::Lecture,
+            NumericsArg::Fast => Numerics::Fast,
+            NumericsArg::Compensated => Numerics::Compensated,
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum KernelArg {
+    Uber,
+    Specialized,
+}
+
+impl KernelArg {
+    pub(crate) fn kernel(self) -> Kernel {
+        match self {
+            KernelArg::Uber => Kernel::Uber,
+            KernelArg::Specialized => Kernel::Specialized,
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum RebaseArg {
+    /// World coordinates as given.
+    None,
+    /// Relative to the camera position written in the scene.
+    Camera,
+    /// Relative to the mean of the points' positions.
+    Centroid,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum DomainArg {
+    Vertex,
+    Texel,
+}
+
+impl DomainArg {
+    pub(crate) fn domain(self) -> Domain {
+        match self {
+            DomainArg::Vertex => Domain::Vertex,
+            DomainArg::Texel => Domain::Texel,
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Normals {
+    /// rgba32float
+    F32,
+    /// rgba16float (half the memory; its rounding error is reported)
+    F16,
+}
+
+/// `--backend`: one choice for every command (each says which it runs).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum BackendArg {
+    /// f64 scalar reference.
+    Reference,
+    /// The scalar f32 path, rayon across cores.
+    Cpu,
+    /// 8-lane SIMD batches (wide::f32x8), rayon across cores; specialized precise only.
+    CpuSimd,
+    /// WGSL compute kernels through wgpu.
+    Gpu,
+}
+
+impl BackendArg {
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            BackendArg::Reference => "reference",
+            BackendArg::Cpu => "cpu",
+            BackendArg::CpuSimd => "cpu-simd",
+            BackendArg::Gpu => "gpu",
+        }
+    }
+}
+
+/// A command's backends: which it runs, checked before any device work.
+pub(crate) fn check_backend(choice: Option<BackendArg>, runs: &[BackendArg]) -> anyhow::Result<()> {
+    match choice {
+        Some(b) if !runs.contains(&b) => {
+            let names: Vec<&str> = runs.iter().map(|b| b.name()).collect();
+            Err(cli_error(
+                "--backend",
+                &format!("{} is not run by this command (it runs {})", b.name(), names.join(", ")),
+            )
+            .into())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The GPU for a default backend choice: `None`, with a notice, when there is none.
+pub(crate) fn gpu_or_notice() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(gpu) => Some(gpu),
+        Err(e) => {
+            eprintln!("lightbench: {e}\nlightbench: using the cpu backend");
+            None
+        }
+    }
+}
+
+/// The GPU a backend choice needs: required for `gpu`, tried for the default
+/// (`None`), not made for the others.
+pub(crate) fn gpu_for(choice: Option<BackendArg>) -> anyhow::Result<Option<Gpu>> {
+    Ok(match choice {
+        Some(BackendArg::Gpu) => Some(Gpu::new()?),
+        None => gpu_or_notice(),
+        Some(_) => None,
+    })
+}
+
+/// The backend a choice names; the default is the gpu when there is one, else cpu.
+pub(crate) fn backend(choice: Option<BackendArg>, gpu: Option<&Gpu>) -> Backend<'_> {
+    match (choice, gpu) {
+        (Some(BackendArg::Reference), _) => Backend::Reference,
+        (Some(BackendArg::CpuSimd), _) => Backend::CpuSimd,
+        (Some(BackendArg::Cpu), _) => Backend::Cpu,
+        (_, Some(gpu)) => Backend::Gpu(gpu),
+        _ => Backend::Cpu,
+    }
+}

@@ -1,0 +1,143 @@
+//! `lightbench render`: the built-in view as a PNG, or a lit mesh.
+
+use std::path::{Path, PathBuf};
+use clap::Args;
+use lightbench::eval::display::image_scene;
+use lightbench::eval::reference;
+use lightbench::eval::{shade_texels, shade_texels_8bit, Backend};
+use lightbench::gpu::{describe_adapter, TexelOptions};
+use lightbench::input::gbuffer::{check_size, GBuffer};
+use lightbench::report::files::check_writable;
+use lightbench::report::image::{write_png, ErrorMap};
+use lightbench::Scene;
+use super::*;
+
+#[derive(Args)]
+pub(crate) struct RenderArgs {
+    /// Scene file (JSON); its camera, look_at and fov_deg frame the view.
+    #[arg(long)]
+    pub(crate) scene: Option<PathBuf>,
+    /// With --mesh or --gltf the mesh is lit per vertex and written as --out
+    /// (.ply or .gltf with vertex colors) instead of the built-in view's PNG.
+    #[command(flatten)]
+    pub(crate) inputs: MeshArgs,
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..))]
+    pub(crate) width: u32,
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..))]
+    pub(crate) height: u32,
+    /// Output PNG (8-bit, encoded with the scene's gamma, or sRGB for a linear
+    /// scene); with a mesh, .ply or .gltf [default: render.png, or lit.ply with a mesh].
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// Backend [default: gpu when an adapter exists, else cpu].
+    #[arg(long, value_enum)]
+    pub(crate) backend: Option<BackendArg>,
+    /// Also write a heatmap of |backend − reference| per texel (log scale, legend below).
+    #[arg(long)]
+    pub(crate) error_map: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) texel: TexelArgs,
+}
+
+pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    if args.inputs.given() {
+        return render_mesh(args);
+    }
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("render.png"));
+    check_writable(&out)?;
+    if let Some(map) = &args.error_map {
+        check_writable(map)?;
+    }
+    check_size(args.width, args.height, "command line")?;
+    let options = args.texel.options();
+    let scene = Scene::from_file_with_preset(
+        args.scene.as_deref().ok_or_else(no_scene)?,
+        args.inputs.preset,
+    )?;
+    let gpu = gpu_for(args.backend)?;
+    let ev = backend(args.backend, gpu.as_ref());
+    let (scene, encoding) = image_scene(&scene);
+    let gbuffer = GBuffer::procedural(&scene, args.width, args.height);
+    let device = gpu
+        .as_ref()
+        .map(|g| format!(" on {}", describe_adapter(g.adapter_info())))
+        .unwrap_or_default();
+    println!(
+        "render: {}x{}, {} of {} texels covered, backend {}{device}",
+        args.width,
+        args.height,
+        gbuffer.covered(),
+        gbuffer.len(),
+        ev.name()
+    );
+    let rgb = shade_texels_8bit(ev, &scene, &gbuffer, &options)?;
+    write_png(&out, args.width, args.height, &rgb, encoding)?;
+    println!("wrote {} ({encoding:?}-encoded 8-bit RGB)", out.display());
+    if let Some(path) = &args.error_map {
+        write_error_map(path, ev, &scene, &gbuffer, &options)?;
+    }
+    Ok(())
+}
+
+/// `render --mesh/--gltf`: the mesh lit per vertex, written with its colors.
+pub(crate) fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("lit.ply"));
+    lit_mesh_format(&out)?;
+    check_writable(&out)?;
+    if args.error_map.is_some() {
+        return Err(cli_error(
+            "--error-map",
+            "maps the built-in view's texels; not with a mesh",
+        )
+        .into());
+    }
+    let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+    let mesh = mesh.expect("a mesh with --mesh or --gltf");
+    let gpu = gpu_for(args.backend)?;
+    let ev = backend(args.backend, gpu.as_ref());
+    let (shown, encoding) = image_scene(&scene);
+    let colors = vertex_colors(ev, &shown, &mesh.points, args.texel.variant())?;
+    println!(
+        "render: {} vertices per vertex, backend {}, {encoding:?}-encoded colors",
+        mesh.points.len(),
+        ev.name()
+    );
+    let world = mesh.in_world(&scene);
+    write_lit_mesh(&out, &world, &displayed_8bit(&colors))
+}
+
+pub(crate) fn write_error_map(
+    path: &Path,
+    ev: Backend,
+    scene: &Scene,
+    gbuffer: &GBuffer,
+    options: &TexelOptions,
+) -> anyhow::Result<()> {
+    let values = shade_texels(ev, scene, gbuffer, options)?.to_f64();
+    let expected = reference::evaluate_texels(scene, gbuffer);
+    let covered = gbuffer.positions.iter().map(|p| p[3] != 0.0);
+    let map = ErrorMap::new(gbuffer.width, gbuffer.height, &expected, &values, covered);
+    let (w, h, rgb) = map.to_rgb();
+    write_png(
+        path,
+        w,
+        h,
+        &rgb,
+        lightbench::eval::display::PngEncoding::Srgb,
+    )?;
+    let scale = match map.scale() {
+        Some((lo, hi)) => format!("log color scale {lo:.2e} .. {hi:.2e}"),
+        None => "all zero".into(),
+    };
+    println!(
+        "error map: max over channels of |{} - reference| per texel: min {:.3e}, max {:.3e} ({scale}); wrote {}",
+        ev.name(),
+        map.min().unwrap_or(0.0),
+        map.max(),
+        path.display()
+    );
+    Ok(())
+}

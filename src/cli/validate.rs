@@ -1,0 +1,139 @@
+//! `lightbench validate`: every backend and variant against derived bounds.
+
+use std::path::PathBuf;
+use clap::Args;
+use lightbench::eval::Backend;
+use lightbench::gpu::describe_adapter;
+use lightbench::report::files::check_writable;
+use lightbench::study::validate::ValidateOptions;
+use lightbench::Gpu;
+use lightbench::Scene;
+use super::*;
+
+#[derive(Args)]
+pub(crate) struct ValidateArgs {
+    /// Also validate this scene: random points around its camera and lights plus
+    /// its own edge cases (cone edges, d near 0, grazing light).
+    #[arg(long)]
+    pub(crate) scene: Option<PathBuf>,
+    /// Random points sampled for --scene.
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(0..=(1u64 << 22)))]
+    pub(crate) samples: u64,
+    /// With --mesh or --gltf, the scene is also validated at the mesh's vertices.
+    #[command(flatten)]
+    pub(crate) inputs: MeshArgs,
+    /// Skip the built-in suite (only with --scene).
+    #[arg(long, requires = "scene")]
+    pub(crate) no_suite: bool,
+    /// Backends to check [default: cpu and gpu; cpu only, with a notice, without an adapter].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub(crate) backend: Vec<BackendArg>,
+    /// Numerics variants, comma-separated [default: all].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub(crate) numerics: Vec<NumericsArg>,
+    /// Kernel shapes, comma-separated [default: both].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub(crate) kernel: Vec<KernelArg>,
+    /// Write every result (and the device probes) as JSON.
+    #[arg(long)]
+    pub(crate) json: Option<PathBuf>,
+    /// Self-test of validate: the backends evaluate every attenuation this much too
+    /// large (relative), so validate must fail.
+    #[arg(long, hide = true)]
+    pub(crate) plant_attenuation_error: Option<f32>,
+}
+
+/// `validate` found results outside their bounds (exit code 1).
+#[derive(Debug, thiserror::Error)]
+#[error("validate: {failed} of {total} results failed their bounds (listed above)")]
+pub(crate) struct ValidationFailed {
+    pub(crate) failed: usize,
+    pub(crate) total: usize,
+}
+
+pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
+    for &b in &args.backend {
+        check_backend(Some(b), &[BackendArg::Cpu, BackendArg::CpuSimd, BackendArg::Gpu])?;
+    }
+    if let Some(json) = &args.json {
+        check_writable(json)?;
+    }
+    let (user, user_mesh) = if args.inputs.given() {
+        let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
+        (Some(scene), mesh)
+    } else {
+        match &args.scene {
+            Some(path) => (
+                Some(Scene::from_file_with_preset(path, args.inputs.preset)?),
+                None,
+            ),
+            None => (None, None),
+        }
+    };
+    let want = |b: BackendArg| args.backend.is_empty() || args.backend.contains(&b);
+    let gpu = if !want(BackendArg::Gpu) {
+        None
+    } else if args.backend.contains(&BackendArg::Gpu) {
+        Some(Gpu::new()?)
+    } else {
+        gpu_or_notice()
+    };
+    let mut backends = Vec::new();
+    for (arg, b) in [(BackendArg::Cpu, Backend::Cpu), (BackendArg::CpuSimd, Backend::CpuSimd)] {
+        if want(arg) {
+            backends.push(b);
+        }
+    }
+    if let Some(g) = &gpu {
+        backends.push(Backend::Gpu(g));
+    }
+    let mut options = ValidateOptions {
+        planted_attenuation_error: args.plant_attenuation_error,
+        ..ValidateOptions::default()
+    };
+    if !args.numerics.is_empty() {
+        options.numerics = args.numerics.iter().map(|n| n.numerics()).collect();
+        options.numerics.dedup();
+    }
+    if !args.kernel.is_empty() {
+        options.kernels = args.kernel.iter().map(|k| k.kernel()).collect();
+        options.kernels.dedup();
+    }
+    let mut cases = if args.no_suite {
+        Vec::new()
+    } else {
+        lightbench::study::validate::suite_cases()
+    };
+    if let Some(scene) = &user {
+        cases.push(lightbench::study::validate::scene_case(
+            scene,
+            args.samples as usize,
+        ));
+        if let Some(mesh) = user_mesh {
+            cases.push(lightbench::input::suite::Case {
+                name: "mesh",
+                what: "the user's scene at the mesh's vertices",
+                scene: scene.clone(),
+                points: mesh.points,
+                exact: None,
+            });
+        }
+    }
+    if let Some(g) = &gpu {
+        println!("validate: gpu {}", describe_adapter(g.adapter_info()));
+    }
+    let report = lightbench::study::validate::run(&cases, &backends, &options)?;
+    print!("{report}");
+    if let Some(json) = &args.json {
+        write_json(json, &report)?;
+    }
+    let failed = report.failed();
+    if failed > 0 {
+        return Err(ValidationFailed {
+            failed,
+            total: report.results.len(),
+        }
+        .into());
+    }
+    Ok(())
+}
