@@ -1,12 +1,12 @@
 //! `lightbench bench`: one timed, checked configuration.
 
-use std::path::PathBuf;
+use super::*;
 use clap::Args;
 use lightbench::kernel::features::Variant;
 use lightbench::report::files::check_writable;
 use lightbench::study::bench::{run_bench, BenchOptions};
 use lightbench::Scene;
-use super::*;
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub(crate) struct BenchArgs {
@@ -38,7 +38,10 @@ pub(crate) struct BenchArgs {
 }
 
 pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    check_backend(args.backend, &[BackendArg::Cpu, BackendArg::CpuSimd, BackendArg::Gpu])?;
+    check_backend(
+        args.backend,
+        &[BackendArg::Cpu, BackendArg::CpuSimd, BackendArg::Gpu],
+    )?;
     if let Some(json) = &args.json {
         check_writable(json)?;
     }

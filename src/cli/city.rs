@@ -1,9 +1,9 @@
 //! `lightbench city`: the generated many-light scene and its points.
 
-use std::io::Write;
-use std::path::PathBuf;
 use clap::Args;
 use lightbench::report::files::{check_writable, write_atomically};
+use std::io::Write;
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub(crate) struct CityArgs {

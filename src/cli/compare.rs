@@ -1,6 +1,6 @@
 //! `lightbench compare`: how far the presets differ on one scene.
 
-use std::path::{Path, PathBuf};
+use super::*;
 use clap::Args;
 use lightbench::eval::display::image_scene;
 use lightbench::eval::{shade_texels_8bit, Backend};
@@ -14,7 +14,7 @@ use lightbench::report::lit_mesh;
 use lightbench::scene::preset::Preset;
 use lightbench::Points;
 use lightbench::Scene;
-use super::*;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct CompareArgs {

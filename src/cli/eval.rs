@@ -1,7 +1,6 @@
 //! `lightbench eval`: colors at points, as CSV.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use super::*;
 use anyhow::Context;
 use clap::Args;
 use lightbench::eval::display::image_scene;
@@ -15,7 +14,8 @@ use lightbench::report::files::{check_writable, write_atomically, write_colors_c
 use lightbench::Error;
 use lightbench::Points;
 use lightbench::Scene;
-use super::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct EvalArgs {
@@ -214,7 +214,12 @@ fn load_inputs(
 /// the device's copies), not by the file. The output appears whole (written
 /// beside the target and renamed) or not at all: an error at any line, or an
 /// interrupted run, leaves no partial file.
-pub(crate) fn eval_streamed(args: &EvalArgs, scene: &Scene, path: &Path, ev: Backend) -> anyhow::Result<()> {
+pub(crate) fn eval_streamed(
+    args: &EvalArgs,
+    scene: &Scene,
+    path: &Path,
+    ev: Backend,
+) -> anyhow::Result<()> {
     use lightbench::report::files::{write_color_rows, COLORS_HEADER};
     let label = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|source| Error::Io {

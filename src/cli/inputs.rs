@@ -1,6 +1,6 @@
 //! Reading scenes and meshes, and writing lit meshes, for every command.
 
-use std::path::Path;
+use super::*;
 use lightbench::eval::Backend;
 use lightbench::input::mesh::{self, Mesh};
 use lightbench::kernel::features::Variant;
@@ -8,11 +8,14 @@ use lightbench::report::lit_mesh;
 use lightbench::Error;
 use lightbench::Points;
 use lightbench::Scene;
-use super::*;
+use std::path::Path;
 
 /// The scene (read with `--preset` when given) and, with --mesh or --gltf, the
 /// mesh whose vertices are the points.
-pub(crate) fn load_scene_mesh(scene: Option<&Path>, m: &MeshArgs) -> anyhow::Result<(Scene, Option<Mesh>)> {
+pub(crate) fn load_scene_mesh(
+    scene: Option<&Path>,
+    m: &MeshArgs,
+) -> anyhow::Result<(Scene, Option<Mesh>)> {
     if let Some(path) = &m.gltf {
         let import = mesh::load_gltf(path)?;
         let scene = mesh::scene_with_gltf(scene, &import, path, m.preset)?;

@@ -1,10 +1,10 @@
 //! The main job (no command): the report printed and written to a folder.
 
-use std::path::PathBuf;
+use super::*;
 use clap::Args;
 use lightbench::study::main_job::{run_main_job, MainJobOptions};
 use lightbench::Error;
-use super::*;
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub(crate) struct MainArgs {

@@ -15,11 +15,11 @@ mod validate;
 pub(crate) use self::inputs::*;
 pub(crate) use self::options::*;
 
-use std::io::Write;
-use std::path::Path;
 use clap::{Parser, Subcommand};
 use lightbench::report::files::write_atomically;
 use lightbench::Error;
+use std::io::Write;
+use std::path::Path;
 
 /// Evaluate light sources on the CPU and the GPU, and measure cost and error.
 ///

@@ -1,6 +1,6 @@
 //! Argument groups and value types the commands share.
 
-use std::path::PathBuf;
+use super::*;
 use clap::builder::TypedValueParser;
 use clap::{Args, ValueEnum};
 use lightbench::eval::{Backend, Domain};
@@ -8,7 +8,7 @@ use lightbench::gpu::{NormalFormat, TexelOptions};
 use lightbench::kernel::features::{Kernel, Numerics, Variant};
 use lightbench::scene::preset::Preset;
 use lightbench::Gpu;
-use super::*;
+use std::path::PathBuf;
 
 /// Real inputs: a mesh's vertices as the points, and the system whose models apply.
 #[derive(Args)]
@@ -173,7 +173,11 @@ pub(crate) fn check_backend(choice: Option<BackendArg>, runs: &[BackendArg]) -> 
             let names: Vec<&str> = runs.iter().map(|b| b.name()).collect();
             Err(cli_error(
                 "--backend",
-                &format!("{} is not run by this command (it runs {})", b.name(), names.join(", ")),
+                &format!(
+                    "{} is not run by this command (it runs {})",
+                    b.name(),
+                    names.join(", ")
+                ),
             )
             .into())
         }

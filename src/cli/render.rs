@@ -1,6 +1,6 @@
 //! `lightbench render`: the built-in view as a PNG, or a lit mesh.
 
-use std::path::{Path, PathBuf};
+use super::*;
 use clap::Args;
 use lightbench::eval::display::image_scene;
 use lightbench::eval::reference;
@@ -10,7 +10,7 @@ use lightbench::input::gbuffer::{check_size, GBuffer};
 use lightbench::report::files::check_writable;
 use lightbench::report::image::{write_png, ErrorMap};
 use lightbench::Scene;
-use super::*;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct RenderArgs {

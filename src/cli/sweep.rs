@@ -1,10 +1,10 @@
 //! `lightbench sweep`: cost and error against light count, brute force and culled.
 
-use std::path::PathBuf;
+use super::*;
 use clap::Args;
 use lightbench::gpu::describe_adapter;
 use lightbench::Scene;
-use super::*;
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub(crate) struct SweepArgs {

@@ -1,6 +1,6 @@
 //! `lightbench validate`: every backend and variant against derived bounds.
 
-use std::path::PathBuf;
+use super::*;
 use clap::Args;
 use lightbench::eval::Backend;
 use lightbench::gpu::describe_adapter;
@@ -8,7 +8,7 @@ use lightbench::report::files::check_writable;
 use lightbench::study::validate::ValidateOptions;
 use lightbench::Gpu;
 use lightbench::Scene;
-use super::*;
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub(crate) struct ValidateArgs {
@@ -53,7 +53,10 @@ pub(crate) struct ValidationFailed {
 
 pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     for &b in &args.backend {
-        check_backend(Some(b), &[BackendArg::Cpu, BackendArg::CpuSimd, BackendArg::Gpu])?;
+        check_backend(
+            Some(b),
+            &[BackendArg::Cpu, BackendArg::CpuSimd, BackendArg::Gpu],
+        )?;
     }
     if let Some(json) = &args.json {
         check_writable(json)?;
@@ -79,7 +82,10 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         gpu_or_notice()
     };
     let mut backends = Vec::new();
-    for (arg, b) in [(BackendArg::Cpu, Backend::Cpu), (BackendArg::CpuSimd, Backend::CpuSimd)] {
+    for (arg, b) in [
+        (BackendArg::Cpu, Backend::Cpu),
+        (BackendArg::CpuSimd, Backend::CpuSimd),
+    ] {
         if want(arg) {
             backends.push(b);
         }

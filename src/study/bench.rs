@@ -375,8 +375,8 @@ impl std::fmt::Display for BenchResult {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::input::builtin::{default_scene, torus};
     use crate::eval::cpu;
+    use crate::input::builtin::{default_scene, torus};
     use crate::kernel::features::Kernel;
     use crate::kernel::pack::PackedScene;
 
@@ -402,14 +402,7 @@ mod tests {
             runs: 3,
             ..BenchOptions::default()
         };
-        let r = run_bench(
-            &scene,
-            "built-in",
-            &points,
-            Backend::Cpu,
-            &options,
-        )
-        .unwrap();
+        let r = run_bench(&scene, "built-in", &points, Backend::Cpu, &options).unwrap();
         let k = r.kernel_seconds;
         assert!(
             k.min <= k.median && k.median <= k.max && k.min > 0.0,

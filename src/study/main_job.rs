@@ -238,7 +238,11 @@ fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<(Duration, Dur
 impl Workload<'_> {
     /// Measures each (scene, kernel) on the cpu and (when there is one) the gpu,
     /// interleaved.
-    fn measure_all(&self, gpu: Option<&Gpu>, items: &[(Scene, Variant)]) -> Result<Vec<PerBackend>> {
+    fn measure_all(
+        &self,
+        gpu: Option<&Gpu>,
+        items: &[(Scene, Variant)],
+    ) -> Result<Vec<PerBackend>> {
         let n = self.points.len();
         let scenes: Vec<&Scene> = items.iter().map(|(s, _)| s).collect();
         let packed: Vec<(PackedScene, Variant)> = items

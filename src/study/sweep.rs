@@ -295,14 +295,20 @@ impl Frame {
                 let ((), list_time) =
                     timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
                 let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
-                (self.at_surface(job.read()?), list_time, shade, job.mean_list())
+                (
+                    self.at_surface(job.read()?),
+                    list_time,
+                    shade,
+                    job.mean_list(),
+                )
             }
             _ => {
                 let cs = CullScene::new(scene);
                 let (lists, list_time) =
                     timed(options.runs, || cull::build_lists(&cs, bins, &opts));
-                let (colors, shade) =
-                    timed(options.runs, || listed::shade_binned(&cs, points, bins, &lists));
+                let (colors, shade) = timed(options.runs, || {
+                    listed::shade_binned(&cs, points, bins, &lists)
+                });
                 (colors, list_time, shade, cull::mean_per_point(bins, &lists))
             }
         };

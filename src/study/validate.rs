@@ -15,6 +15,7 @@ use serde::Serialize;
 use crate::eval::cpu;
 use crate::eval::cpu::probe::cpu_behaviour;
 use crate::eval::reference;
+use crate::eval::Backend;
 use crate::gpu::{Behaviour, Gpu};
 use crate::input::points::Points;
 use crate::input::suite::{self, Case};
@@ -22,7 +23,6 @@ use crate::kernel::features::{Kernel, Numerics, Variant};
 use crate::kernel::pack::PackedScene;
 use crate::numerics::bounds::{self, BoundScene, PointBound};
 use crate::scene::{Attenuation, Light, LightSource, Scene};
-use crate::eval::Backend;
 use crate::{Error, Result};
 
 /// What `validate` runs.

@@ -1,8 +1,6 @@
 //! The `lightbench` command as a user runs it: bad input, `eval` on each backend,
 //! the no-adapter fallback and the main job.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -310,9 +308,9 @@ const SCENE: &str = r#"{"camera":[0,0,5],"ambient":[0.05,0.05,0.05],
 fn eval_on_every_backend_agrees_with_the_reference() {
     let f = Files::new();
     let scene_path = f.write("s.json", SCENE);
-    let mut r = common::rng(7);
+    let mut r = crate::common::rng(7);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
-    let points = common::random_points(&mut r, &scene, 500);
+    let points = crate::common::random_points(&mut r, &scene, 500);
     let mut csv = Vec::new();
     points.write_csv(&mut csv).unwrap();
     let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
@@ -321,7 +319,7 @@ fn eval_on_every_backend_agrees_with_the_reference() {
     let expected = reference::evaluate(&scene, &points);
 
     let mut backends = vec!["reference", "cpu"];
-    if common::gpu("eval_on_every_backend_agrees_with_the_reference").is_some() {
+    if crate::common::gpu("eval_on_every_backend_agrees_with_the_reference").is_some() {
         backends.push("gpu");
     }
     for backend in backends {
@@ -341,7 +339,7 @@ fn eval_on_every_backend_agrees_with_the_reference() {
                     assert_eq!(g[c], e[c], "reference row {i}");
                 } else {
                     assert!(
-                        common::within_tolerance(g[c] as f32, e[c]),
+                        crate::common::within_tolerance(g[c] as f32, e[c]),
                         "{backend} row {i} channel {c}: {} vs {}",
                         g[c],
                         e[c]
@@ -524,7 +522,7 @@ fn main_job_reports_costs_and_errors() {
         );
     }
     // The default-scene error rows: max abs error within the agreement bound's scale.
-    let backends: Vec<&str> = if common::gpu("main_job_reports_costs_and_errors").is_some() {
+    let backends: Vec<&str> = if crate::common::gpu("main_job_reports_costs_and_errors").is_some() {
         vec!["cpu", "gpu"]
     } else {
         vec!["cpu"]
@@ -583,7 +581,7 @@ fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
         .all(|c| *c == [0, 0, 0] || *c == background));
     // cpu and gpu renders decode too, at their own size.
     let mut backends = vec!["cpu"];
-    if common::gpu("render_writes_pngs").is_some() {
+    if crate::common::gpu("render_writes_pngs").is_some() {
         backends.push("gpu");
     }
     for backend in backends {
@@ -651,12 +649,12 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
     let f = Files::new();
     let scene_path = f.write("s.json", SCENE);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
-    let points = common::random_points(&mut common::rng(9), &scene, 300);
+    let points = crate::common::random_points(&mut crate::common::rng(9), &scene, 300);
     let mut csv = Vec::new();
     points.write_csv(&mut csv).unwrap();
     let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
     let mut backends = vec!["reference", "cpu"];
-    if common::gpu("eval_texel_domain").is_some() {
+    if crate::common::gpu("eval_texel_domain").is_some() {
         backends.push("gpu");
     }
     for backend in backends {
@@ -706,7 +704,7 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
             for (i, (v, t)) in vertex.iter().zip(&texel).enumerate() {
                 for c in 0..3 {
                     assert!(
-                        common::within_tolerance(t[c] as f32, v[c]),
+                        crate::common::within_tolerance(t[c] as f32, v[c]),
                         "{backend} point {i}: texel {} vs vertex {}",
                         t[c],
                         v[c]
@@ -862,7 +860,7 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
 fn bench_json_fields_are_consistent_on_every_backend() {
     let f = Files::new();
     let mut backends = vec!["cpu"];
-    if common::gpu("bench --backend gpu").is_some() {
+    if crate::common::gpu("bench --backend gpu").is_some() {
         backends.push("gpu");
     }
     for backend in backends {
@@ -980,7 +978,10 @@ fn sweep_and_cull_epsilon_reject_bad_values() {
         (&["sweep", "--lights", "4,0"], "lights"),
         (&["sweep", "--points", "pts.csv"], "--points"),
         // The old `--points N` form of a vertex count says what to use now.
-        (&["sweep", "--scene", s(&empty_scene), "--points", "4096"], "--vertices 4096"),
+        (
+            &["sweep", "--scene", s(&empty_scene), "--points", "4096"],
+            "--vertices 4096",
+        ),
         (&["bench", "--points", "4096"], "--vertices 4096"),
         (
             &[
@@ -1445,7 +1446,11 @@ fn exit_codes_are_consistent_across_subcommands() {
             false,
             0,
         ),
-        (vec!["bench", "--vertices", "0", "--backend", "cpu"], false, 2),
+        (
+            vec!["bench", "--vertices", "0", "--backend", "cpu"],
+            false,
+            2,
+        ),
         (
             vec![
                 "bench",

@@ -2,9 +2,7 @@
 //! formula (README, "Light models"), on every backend; the opengl preset against
 //! an independent implementation of OpenGL 1.x fixed-function lighting.
 
-mod common;
-
-use common::{gpu, near_hard_cone_edge, rng, within_tolerance};
+use crate::common::{gpu, near_hard_cone_edge, rng, within_tolerance};
 use glam::DVec3;
 use lightbench::eval::cpu;
 use lightbench::eval::cpu_simd;

@@ -1,8 +1,6 @@
 //! Bounded-error light culling: the skipped lights' total stays within ε, the
 //! lists hold every light that matters, and binning keeps the output order.
 
-mod common;
-
 use glam::DVec3;
 use lightbench::cull::{self, CullOptions, CullScene};
 use lightbench::eval::cpu;
@@ -14,7 +12,7 @@ use lightbench::scene::{Attenuation, Gamma, Light, LightSource, Material, Scene}
 use lightbench::study::validate;
 use lightbench::Points;
 
-use common::{gpu, random_points, random_scene, rng};
+use crate::common::{gpu, random_points, random_scene, rng};
 
 fn dv(p: [f32; 4]) -> DVec3 {
     DVec3::new(p[0].into(), p[1].into(), p[2].into())

@@ -1,9 +1,7 @@
 //! Faults and concurrency: one device context used from several threads at once,
 //! a lost device, an allocation the device refuses.
 
-mod common;
-
-use common::{gpu, random_points, random_scene, rng, within_tolerance};
+use crate::common::{gpu, random_points, random_scene, rng, within_tolerance};
 use lightbench::eval::reference;
 use lightbench::Gpu;
 
@@ -36,7 +34,8 @@ fn four_threads_share_one_device_context() {
                         let got = g.evaluate(scene, points).expect("evaluate");
                         let want = reference::evaluate(scene, points);
                         for (i, (a, b)) in got.iter().zip(&want).enumerate() {
-                            if common::near_hard_cone_edge(scene, points.positions[i], 1e-4) {
+                            if crate::common::near_hard_cone_edge(scene, points.positions[i], 1e-4)
+                            {
                                 continue;
                             }
                             for c in 0..3 {

@@ -1,9 +1,9 @@
 //! The per-texel kernel: agreement with the per-vertex kernel and the reference,
 //! 8-bit output, workgroup sizes, f16 normals and tiling.
 
-mod common;
-
-use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance, Worst};
+use crate::common::{
+    gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance, Worst,
+};
 use lightbench::eval::display::quantize;
 use lightbench::eval::reference;
 use lightbench::gpu::{NormalFormat, TexelImage, TexelOptions, TexelOutput};

@@ -1,8 +1,6 @@
 //! Hand-computed cases from the lecture's formulas. Each expected value is worked
 //! out in the comment beside it, independently of the code under test.
 
-mod common;
-
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
 use lightbench::scene::cone::spot_edges;
@@ -38,13 +36,13 @@ fn check(json: &str, p: [f32; 3], n: [f32; 3], expected: [f64; 3], tol: f64) {
         );
     }
     let mut backends = vec![("cpu", cpu::evaluate(&s, &points)[0])];
-    if let Some(gpu) = common::gpu("lecture") {
+    if let Some(gpu) = crate::common::gpu("lecture") {
         backends.push(("gpu", gpu.evaluate(&s, &points).unwrap()[0]));
     }
     for (name, got) in backends {
         for c in 0..3 {
             assert!(
-                common::within_tolerance(got[c], expected[c]),
+                crate::common::within_tolerance(got[c], expected[c]),
                 "{name} channel {c}: got {}, expected {}\nscene: {json}",
                 got[c],
                 expected[c]

@@ -1,9 +1,7 @@
 //! Uber and specialized kernels agree (2 ULP) and both match the reference, for
 //! seeded scenes covering every feature combination.
 
-mod common;
-
-use common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance};
+use crate::common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance};
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
 use lightbench::kernel::features::{Features, Kernel};

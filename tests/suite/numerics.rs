@@ -2,9 +2,7 @@
 //! on cpu and gpu with every variant, a planted error that must be caught, the
 //! device probes, and the bounds on random scenes.
 
-mod common;
-
-use common::{gpu, random_points, random_scene, rng};
+use crate::common::{gpu, random_points, random_scene, rng};
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
 use lightbench::input::suite::{self, Case};
@@ -48,7 +46,7 @@ fn check_case(name: &str) {
     let g = gpu(&format!("suite case {name} on the gpu"));
     let report = validate::run(
         std::slice::from_ref(&case),
-        &common::f32_backends(g),
+        &crate::common::f32_backends(g),
         &ValidateOptions::default(),
     )
     .expect("validate runs");
@@ -137,9 +135,8 @@ fn a_planted_attenuation_error_of_1e_minus3_fails_validate_on_every_backend() {
         kernels: vec![Kernel::Specialized],
         numerics: vec![Numerics::Precise],
         planted_attenuation_error: Some(1e-3),
-        ..ValidateOptions::default()
     };
-    let report = validate::run(&suite::cases(), &common::f32_backends(g), &options).unwrap();
+    let report = validate::run(&suite::cases(), &crate::common::f32_backends(g), &options).unwrap();
     let mut backends: Vec<&str> = report.results.iter().map(|r| r.backend.as_str()).collect();
     backends.dedup();
     backends.sort();

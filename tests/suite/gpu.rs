@@ -1,9 +1,7 @@
 //! GPU-path requirements: any point count (chunks and a 2-D grid), a caller's
 //! device, and device errors as `Err` rather than panics.
 
-mod common;
-
-use common::{gpu, within_tolerance, Worst};
+use crate::common::{gpu, within_tolerance, Worst};
 use lightbench::eval::reference;
 use lightbench::input::builtin::{default_scene, torus};
 use lightbench::Gpu;

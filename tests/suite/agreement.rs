@@ -1,8 +1,6 @@
 //! cpu and gpu against the f64 reference on seeded random scenes.
 
-mod common;
-
-use common::{
+use crate::common::{
     gpu, near_hard_cone_edge, random_points, random_scene, random_scene_with_gamma, rng, Worst,
 };
 use lightbench::eval::cpu;
@@ -50,7 +48,7 @@ fn check(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32; 3]>) {
             }
             for c in 0..3 {
                 compared += 1;
-                if !common::within_tolerance(g[c], r[c]) {
+                if !crate::common::within_tolerance(g[c], r[c]) {
                     failures += 1;
                 }
                 worst.see(g[c], r[c], || {

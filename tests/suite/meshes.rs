@@ -1,10 +1,8 @@
 //! Real inputs: OBJ and glTF import (transforms, lights, camera, malformed files),
 //! the model matrix on every backend, and the lit mesh written back.
 
-mod common;
-
+use crate::common::{gpu, within_tolerance};
 use base64::Engine;
-use common::{gpu, within_tolerance};
 use glam::DVec3;
 use lightbench::eval::cpu;
 use lightbench::eval::cpu_simd;
@@ -424,8 +422,8 @@ fn model_scene() -> Scene {
 fn the_model_matrix_moves_vertices_on_every_backend() {
     let scene = model_scene();
     assert!(scene.model.is_some());
-    let mut r = common::rng(77);
-    let points = common::random_points(&mut r, &Scene::default(), 2000);
+    let mut r = crate::common::rng(77);
+    let points = crate::common::random_points(&mut r, &Scene::default(), 2000);
     // The reference on the model scene equals the reference of the world-space
     // points without a model (both transform in f64; to_world rounds to f32, so
     // compare within the agreement bound).

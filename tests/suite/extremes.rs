@@ -2,8 +2,6 @@
 //! kernels: each case is a tiny scene and one point, expected to equal the f64
 //! reference rounded to f32 (infinite where that overflows, never NaN).
 
-mod common;
-
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
 use lightbench::kernel::features::Kernel;
@@ -146,7 +144,7 @@ fn check(backend: &str, case: &Case, got: [f32; 3], want: [f64; 3]) {
             );
         } else {
             assert!(
-                common::within_tolerance(g, want[c]),
+                crate::common::within_tolerance(g, want[c]),
                 "{backend} [{}] channel {c}: {g} vs {}",
                 case.name,
                 want[c]
@@ -176,7 +174,7 @@ fn cpu_is_stable_at_the_extremes() {
 
 #[test]
 fn gpu_is_stable_at_the_extremes() {
-    let Some(gpu) = common::gpu("gpu_is_stable_at_the_extremes") else {
+    let Some(gpu) = crate::common::gpu("gpu_is_stable_at_the_extremes") else {
         return;
     };
     for case in cases() {
@@ -215,11 +213,11 @@ fn subnormal_normals_are_kept_or_flushed_never_garbage() {
         cpu::evaluate_packed(&packed, &points, Kernel::Specialized)[0],
         kept,
     );
-    let Some(gpu) = common::gpu("subnormal_normals") else {
+    let Some(gpu) = crate::common::gpu("subnormal_normals") else {
         return;
     };
     let got = gpu.evaluate(&scene, &points).unwrap()[0];
-    let is = |want: [f64; 3]| (0..3).all(|c| common::within_tolerance(got[c], want[c]));
+    let is = |want: [f64; 3]| (0..3).all(|c| crate::common::within_tolerance(got[c], want[c]));
     assert!(
         is(kept) || is(flushed),
         "gpu {got:?}: neither kept {kept:?} nor flushed {flushed:?}"

@@ -1,0 +1,20 @@
+//! The integration tests, as one test binary: each module was a test file of
+//! its own, and linking wgpu into fourteen binaries dominated a fresh
+//! `cargo test` on two cores. GPU tests share one device (`common::gpu`).
+
+mod common;
+
+mod agreement;
+mod cli;
+mod culling;
+mod extremes;
+mod faults;
+mod fuzz;
+mod gpu;
+mod lecture;
+mod meshes;
+mod numerics;
+mod presets;
+mod shaders;
+mod specialize;
+mod texel;
