@@ -53,12 +53,6 @@ impl Error {
         }
     }
 
-    /// True for errors in what the user typed or put in a file (a field, a row, a
-    /// value); see [`Error::exit_code`] for the command's status.
-    pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_))
-    }
-
     pub(crate) fn input(
         file: impl Into<String>,
         location: impl Into<String>,

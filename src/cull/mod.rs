@@ -533,14 +533,6 @@ impl LightLists {
         let end = start + (r.points + r.spots) as usize;
         (&self.lights[start..end], r.points as usize)
     }
-
-    /// The mean number of point and spot lights kept per bin.
-    pub fn mean_len(&self) -> f64 {
-        if self.ranges.is_empty() {
-            return 0.0;
-        }
-        self.lights.len() as f64 / self.ranges.len() as f64
-    }
 }
 
 /// The per-light constants culling needs, once per scene.

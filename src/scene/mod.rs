@@ -197,16 +197,6 @@ pub struct WindowForm {
 }
 
 impl Attenuation {
-    /// The scene-file name of the model.
-    pub fn model_name(&self) -> &'static str {
-        match self {
-            Attenuation::Polynomial { .. } => "polynomial",
-            Attenuation::InverseSquare { .. } => "inverse_square",
-            Attenuation::Windowed { .. } => "windowed",
-            Attenuation::ThreeJs { .. } => "threejs",
-        }
-    }
-
     /// The windowed models' constants; `None` for the polynomial.
     pub fn window_form(&self) -> Option<WindowForm> {
         let positive = |r: f32| (r > 0.0).then_some(f64::from(r));

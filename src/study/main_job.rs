@@ -504,10 +504,10 @@ fn preset_rows(gpu: Option<&Gpu>, profile: &Workload) -> Result<Vec<PresetRow>> 
         .collect())
 }
 
-/// Runs the main job; `gpu: None` measures the CPU only.
 /// Lamp counts of the main job's many-light rows.
 pub const MANY_LIGHTS: [usize; 2] = [64, 1024];
 
+/// Runs the main job; `gpu: None` measures the CPU only.
 pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJobReport> {
     let options = MainJobOptions {
         vertices: options.vertices.max(1),
@@ -529,56 +529,12 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         sample: &sample,
         runs: options.runs,
     };
-    let k = options.lights_per_kind;
-    let spec = |n| Variant::new(Kernel::Specialized, n);
-    let others = [Numerics::Lecture, Numerics::Fast, Numerics::Compensated];
-    let defaults: Vec<(Scene, Variant)> = Numerics::ALL
-        .iter()
-        .map(|&n| (base.clone(), spec(n)))
-        .collect();
-    let steps = 10 + options.sizes.len() as u64;
-    let bar = if options.progress {
-        indicatif::ProgressBar::new(steps)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
+    let bar = progress_bar(options.progress, 10 + options.sizes.len() as u64);
     let step = |msg: &str| {
         bar.set_message(msg.to_string());
         bar.inc(1);
     };
-    step("default scene, every numerics variant");
-    let mut default_pairs = vertex.measure_all(gpu, &defaults)?.into_iter();
-    step("light kinds: uber, specialized, diffuse only, numerics variants");
-    let default_scene = default_pairs.next().expect("precise first");
-    let mut diffuse = base.clone();
-    diffuse.material.specular = [0.0; 3];
-    // One interleaved set, so drift in the machine's speed affects every variant alike.
-    let mut tables: Vec<(&Scene, Variant, &[Kind])> = vec![
-        (&base, Kernel::Uber.into(), &Kind::ALL),
-        (&base, Kernel::Specialized.into(), &Kind::ALL),
-        (
-            &diffuse,
-            Kernel::Specialized.into(),
-            &[Kind::Directional, Kind::Point],
-        ),
-    ];
-    tables.extend(others.iter().map(|&n| (&base, spec(n), &Kind::ALL[..])));
-    let mut measured = vertex.costs(gpu, k, &tables)?.into_iter();
-    let mut next = || measured.next().expect("one result per table");
-    let (vertex_uber, vertex_costs, diffuse_only) = (next(), next(), next());
-    let numerics: Vec<NumericsRow> = others
-        .iter()
-        .map(|&n| NumericsRow {
-            numerics: n,
-            costs: next(),
-            default_scene: default_pairs.next().expect("one per variant"),
-        })
-        .collect();
+    let tables = vertex_tables(gpu, &vertex, &base, options.lights_per_kind, &step)?;
     step("accumulation over 1..65536 lights");
     let accumulation = crate::study::validate::accumulation_study(
         gpu,
@@ -592,12 +548,15 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         ..vertex
     };
     let texel_costs = texel
-        .costs(gpu, k, &[(&base, Kernel::Specialized.into(), &Kind::ALL)])?
+        .costs(
+            gpu,
+            options.lights_per_kind,
+            &[(&base, Kernel::Specialized.into(), &Kind::ALL)],
+        )?
         .remove(0);
     step("rendered view");
     let render = render_view(gpu, &base, &options)?;
     step("light-count profile");
-    // The light-count profile and the size scaling, specialized, point lights.
     let profile_points = builtin::torus(options.profile_vertices.max(1));
     let profile_sample = Sample {
         step: 16,
@@ -609,76 +568,27 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         sample: &profile_sample,
         runs: options.runs,
     };
-    let counted: Vec<(Scene, Variant)> = options
-        .profile_lights
-        .iter()
-        .map(|&l| {
-            let scene = builtin::single_kind_scene(&base, Kind::Point, l.max(1));
-            (scene, Kernel::Specialized.into())
-        })
-        .collect();
-    let light_count: Vec<(usize, PerBackend)> = options
-        .profile_lights
-        .iter()
-        .copied()
-        .zip(profile.measure_all(gpu, &counted)?)
-        .collect();
-    let size_scene = builtin::single_kind_scene(&base, Kind::Point, k);
-    let mut sizes = Vec::new();
-    for &n in &options.sizes {
-        step(&format!("size scaling: {n} vertices"));
-        let points = builtin::torus(n.max(1));
-        let step = (n / 4096).max(1);
-        let sample = Sample {
-            step,
-            points: points.every(step),
-        };
-        let d = Workload {
-            points: &points,
-            gbuffer: None,
-            sample: &sample,
-            runs: options.runs,
-        };
-        let pair = d.measure_all(gpu, &[(size_scene.clone(), Kernel::Specialized.into())])?;
-        sizes.push((n, pair[0]));
-    }
+    let light_count = light_count_profile(gpu, &profile, &base, &options.profile_lights)?;
+    let sizes = size_scaling(gpu, &base, &options, &step)?;
     step("roofline");
     let roofline = match gpu {
         Some(g) => Some(g.roofline(options.vertices, options.runs)?),
         None => None,
     };
     step("many lights: brute force against culled");
-    let sweep_backend = match gpu {
-        Some(g) => Backend::Gpu(g),
-        None => Backend::Cpu,
-    };
-    let many_lights = crate::study::sweep::run(
-        &crate::study::sweep::SweepInput::City {
-            points: options.profile_vertices.max(1),
-            seed: 1,
-        },
-        sweep_backend,
-        &crate::study::sweep::SweepOptions {
-            domain: crate::eval::Domain::Vertex,
-            lights: MANY_LIGHTS.to_vec(),
-            epsilons: vec![1e-3],
-            runs: options.runs.min(3),
-            sample: 1024,
-        },
-        |_| {},
-    )?;
+    let many_lights = many_lights(gpu, &options)?;
     step("light models of other systems");
     let presets = preset_rows(gpu, &profile)?;
     let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         device_limits: gpu.map(describe_limits),
         cpu_threads: rayon::current_num_threads(),
-        vertex_uber,
-        vertex: vertex_costs,
-        diffuse_only,
+        vertex_uber: tables.uber,
+        vertex: tables.specialized,
+        diffuse_only: tables.diffuse_only,
         texel: texel_costs,
-        default_scene,
-        numerics,
+        default_scene: tables.default_scene,
+        numerics: tables.numerics,
         accumulation,
         rebase,
         light_count,
@@ -693,6 +603,158 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     };
     bar.finish_and_clear();
     Ok(report)
+}
+
+/// A bar on stderr (drawn only when it is a terminal), or a hidden one.
+fn progress_bar(shown: bool, steps: u64) -> indicatif::ProgressBar {
+    let bar = if shown {
+        indicatif::ProgressBar::new(steps)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// The per-vertex tables over the main torus.
+struct VertexTables {
+    uber: DomainCosts,
+    specialized: DomainCosts,
+    diffuse_only: DomainCosts,
+    default_scene: PerBackend,
+    numerics: Vec<NumericsRow>,
+}
+
+/// The default scene under every numerics variant, and the per-kind costs of the
+/// uber, specialized, diffuse-only and other-numerics kernels, each set interleaved.
+fn vertex_tables(
+    gpu: Option<&Gpu>,
+    vertex: &Workload,
+    base: &Scene,
+    k: usize,
+    step: &dyn Fn(&str),
+) -> Result<VertexTables> {
+    let spec = |n| Variant::new(Kernel::Specialized, n);
+    let others = [Numerics::Lecture, Numerics::Fast, Numerics::Compensated];
+    let defaults: Vec<(Scene, Variant)> = Numerics::ALL
+        .iter()
+        .map(|&n| (base.clone(), spec(n)))
+        .collect();
+    step("default scene, every numerics variant");
+    let mut default_pairs = vertex.measure_all(gpu, &defaults)?.into_iter();
+    step("light kinds: uber, specialized, diffuse only, numerics variants");
+    let default_scene = default_pairs.next().expect("precise first");
+    let mut diffuse = base.clone();
+    diffuse.material.specular = [0.0; 3];
+    // One interleaved set, so drift in the machine's speed affects every variant alike.
+    let mut tables: Vec<(&Scene, Variant, &[Kind])> = vec![
+        (base, Kernel::Uber.into(), &Kind::ALL),
+        (base, Kernel::Specialized.into(), &Kind::ALL),
+        (
+            &diffuse,
+            Kernel::Specialized.into(),
+            &[Kind::Directional, Kind::Point],
+        ),
+    ];
+    tables.extend(others.iter().map(|&n| (base, spec(n), &Kind::ALL[..])));
+    let mut measured = vertex.costs(gpu, k, &tables)?.into_iter();
+    let mut next = || measured.next().expect("one result per table");
+    let (uber, specialized, diffuse_only) = (next(), next(), next());
+    let numerics = others
+        .iter()
+        .map(|&n| NumericsRow {
+            numerics: n,
+            costs: next(),
+            default_scene: default_pairs.next().expect("one per variant"),
+        })
+        .collect();
+    Ok(VertexTables {
+        uber,
+        specialized,
+        diffuse_only,
+        default_scene,
+        numerics,
+    })
+}
+
+/// ns per vertex with L point lights, specialized, for each L.
+fn light_count_profile(
+    gpu: Option<&Gpu>,
+    profile: &Workload,
+    base: &Scene,
+    lights: &[usize],
+) -> Result<Vec<(usize, PerBackend)>> {
+    let counted: Vec<(Scene, Variant)> = lights
+        .iter()
+        .map(|&l| {
+            let scene = builtin::single_kind_scene(base, Kind::Point, l.max(1));
+            (scene, Kernel::Specialized.into())
+        })
+        .collect();
+    Ok(lights
+        .iter()
+        .copied()
+        .zip(profile.measure_all(gpu, &counted)?)
+        .collect())
+}
+
+/// The specialized kernel with K point lights at each size.
+fn size_scaling(
+    gpu: Option<&Gpu>,
+    base: &Scene,
+    options: &MainJobOptions,
+    step: &dyn Fn(&str),
+) -> Result<Vec<(usize, PerBackend)>> {
+    let size_scene = builtin::single_kind_scene(base, Kind::Point, options.lights_per_kind);
+    let mut sizes = Vec::new();
+    for &n in &options.sizes {
+        step(&format!("size scaling: {n} vertices"));
+        let points = builtin::torus(n.max(1));
+        let every = (n / 4096).max(1);
+        let sample = Sample {
+            step: every,
+            points: points.every(every),
+        };
+        let d = Workload {
+            points: &points,
+            gbuffer: None,
+            sample: &sample,
+            runs: options.runs,
+        };
+        let pair = d.measure_all(gpu, &[(size_scene.clone(), Kernel::Specialized.into())])?;
+        sizes.push((n, pair[0]));
+    }
+    Ok(sizes)
+}
+
+/// The city at `MANY_LIGHTS` lamps, brute force against culled at ε = 1e-3.
+fn many_lights(
+    gpu: Option<&Gpu>,
+    options: &MainJobOptions,
+) -> Result<Vec<crate::study::sweep::SweepRow>> {
+    let backend = match gpu {
+        Some(g) => Backend::Gpu(g),
+        None => Backend::Cpu,
+    };
+    crate::study::sweep::run(
+        &crate::study::sweep::SweepInput::City {
+            points: options.profile_vertices.max(1),
+            seed: 1,
+        },
+        backend,
+        &crate::study::sweep::SweepOptions {
+            domain: crate::eval::Domain::Vertex,
+            lights: MANY_LIGHTS.to_vec(),
+            epsilons: vec![1e-3],
+            runs: options.runs.min(3),
+            sample: 1024,
+        },
+        |_| {},
+    )
 }
 
 /// The limits that shape the kernels (chunking, tiling, the uniform light array).

@@ -5,6 +5,7 @@
 mod common;
 
 mod agreement;
+mod architecture;
 mod cli;
 mod culling;
 mod extremes;

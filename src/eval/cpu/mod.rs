@@ -504,7 +504,7 @@ pub fn apply_gamma<const N: u32>(s: &SceneParams, c: Vec3) -> Vec3 {
     }
 }
 
-/// A running sum over lights, as `Sum` in scene.wgsl: s, and for the compensated
+/// A running sum over lights, as `Sum` in lighting.wgsl: s, and for the compensated
 /// variant Kahan's correction c.
 #[derive(Clone, Copy)]
 pub struct Sum {
@@ -582,7 +582,7 @@ pub fn shade_point_specialized<
     apply_gamma::<N>(s, color.s)
 }
 
-/// `shade_point_listed` in scene.wgsl: the specialized kernel over every
+/// `shade_point_listed` in listed.wgsl: the specialized kernel over every
 /// directional light and only the listed point and spot lights (`list`: ascending
 /// indices into `scene.lights`, the first `n_point` of them point lights), so a
 /// culled sum adds the same terms in the same order as the full one, less the

@@ -1,0 +1,168 @@
+//! The layering of docs/architecture.md, checked on the sources: no module
+//! imports one from a later layer, and no two modules import each other.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The library's layers in order (docs/architecture.md).
+const LAYERS: [&str; 10] = [
+    "error", "scene", "input", "kernel", "numerics", "cull", "gpu", "eval", "study", "report",
+];
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// Every library module (`kernel::pack`) and its source without unit tests or comments.
+fn modules() -> BTreeMap<String, String> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut mods = BTreeMap::new();
+    for f in files {
+        let rel = f.strip_prefix(&src).unwrap().with_extension("");
+        let mut parts: Vec<String> = rel
+            .iter()
+            .map(|p| p.to_string_lossy().into_owned())
+            .collect();
+        if parts.last().is_some_and(|p| p == "mod") {
+            parts.pop();
+        }
+        if parts == ["lib"] || parts == ["main"] || parts[0] == "cli" {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        let code = text.split("#[cfg(test)]").next().unwrap();
+        let code: String = code
+            .lines()
+            .map(|l| l.split("//").next().unwrap())
+            .collect::<Vec<_>>()
+            .join("\n");
+        mods.insert(parts.join("::"), code);
+    }
+    mods
+}
+
+/// The longest known module a `crate::a::b::c` path names.
+fn resolve(path: &str, mods: &BTreeMap<String, String>) -> Option<String> {
+    let parts: Vec<&str> = path.split("::").collect();
+    (1..=parts.len())
+        .rev()
+        .map(|k| parts[..k].join("::"))
+        .find(|m| mods.contains_key(m))
+}
+
+/// Module → the modules it uses (a parent declaring and re-exporting its own
+/// children is ownership, not use).
+fn dependencies(mods: &BTreeMap<String, String>) -> BTreeMap<String, BTreeSet<String>> {
+    let mut deps = BTreeMap::new();
+    for (m, code) in mods {
+        let mut used = BTreeSet::new();
+        let bytes = code.as_bytes();
+        for (i, _) in code.match_indices("crate::") {
+            let rest = &code[i + 7..];
+            let end = rest
+                .find(|c: char| {
+                    !(c.is_ascii_lowercase() || c == '_' || c == ':' || c.is_ascii_digit())
+                })
+                .unwrap_or(rest.len());
+            let preceded = i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
+            if let (false, Some(d)) = (preceded, resolve(rest[..end].trim_end_matches(':'), mods)) {
+                used.insert(d);
+            }
+        }
+        for (i, _) in code.match_indices("super::") {
+            let rest = &code[i + 7..];
+            let end = rest
+                .find(|c: char| !(c.is_ascii_lowercase() || c == '_'))
+                .unwrap_or(rest.len());
+            let parent = m.rsplit_once("::").map_or("", |(p, _)| p);
+            let sibling = format!("{parent}::{}", &rest[..end]);
+            used.insert(if mods.contains_key(&sibling) {
+                sibling
+            } else {
+                parent.to_string()
+            });
+        }
+        used.retain(|d| d != m && !d.starts_with(&format!("{m}::")) && !d.is_empty());
+        deps.insert(m.clone(), used);
+    }
+    deps
+}
+
+fn layer(module: &str) -> usize {
+    let top = module.split("::").next().unwrap();
+    LAYERS
+        .iter()
+        .position(|l| *l == top)
+        .unwrap_or_else(|| panic!("{module}: top-level module not in docs/architecture.md"))
+}
+
+#[test]
+fn every_module_uses_only_earlier_layers() {
+    let mods = modules();
+    assert!(mods.len() > 40, "found only {} modules", mods.len());
+    let mut wrong = Vec::new();
+    for (m, used) in dependencies(&mods) {
+        for d in used {
+            if layer(&d) > layer(&m) {
+                wrong.push(format!("{m} -> {d}"));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "imports from a later layer: {wrong:#?}");
+}
+
+#[test]
+fn no_modules_import_each_other() {
+    let deps = dependencies(&modules());
+    // Depth-first search for a back edge.
+    fn visit(
+        m: &str,
+        deps: &BTreeMap<String, BTreeSet<String>>,
+        state: &mut BTreeMap<String, u8>,
+        path: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        match state.get(m) {
+            Some(2) => return None,
+            Some(1) => {
+                let start = path.iter().position(|p| p == m).unwrap();
+                return Some(path[start..].to_vec());
+            }
+            _ => {}
+        }
+        state.insert(m.to_string(), 1);
+        path.push(m.to_string());
+        for d in deps.get(m).into_iter().flatten() {
+            if let Some(cycle) = visit(d, deps, state, path) {
+                return Some(cycle);
+            }
+        }
+        path.pop();
+        state.insert(m.to_string(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for m in deps.keys() {
+        let cycle = visit(m, &deps, &mut state, &mut Vec::new());
+        assert!(cycle.is_none(), "import cycle: {:?}", cycle.unwrap());
+    }
+}
+
+#[test]
+fn the_checker_sees_a_planted_cycle_and_an_upward_import() {
+    // The checker itself: two modules that use each other, one that reaches up.
+    let mut mods = BTreeMap::new();
+    mods.insert("scene".to_string(), "use crate::eval::x;".to_string());
+    mods.insert("eval".to_string(), "use crate::scene::Scene;".to_string());
+    let deps = dependencies(&mods);
+    assert!(deps["scene"].contains("eval") && deps["eval"].contains("scene"));
+    assert!(layer("eval") > layer("scene"));
+}
