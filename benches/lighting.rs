@@ -257,7 +257,7 @@ fn roofline(c: &mut Criterion) {
 /// attenuation, cone edge, specular and transfer cost per vertex-light.
 fn light_model(c: &mut Criterion) {
     use lightbench::input::builtin::engines_scene;
-    use lightbench::scene::preset::Preset;
+    use lightbench::scene::Preset;
     let n = vertices();
     let points = torus(n);
     let gpu = gpu();

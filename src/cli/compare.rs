@@ -11,7 +11,7 @@ use lightbench::kernel::features::Variant;
 use lightbench::report::files::check_writable;
 use lightbench::report::image::write_png;
 use lightbench::report::lit_mesh;
-use lightbench::scene::preset::Preset;
+use lightbench::scene::Preset;
 use lightbench::Points;
 use lightbench::Scene;
 use std::path::{Path, PathBuf};

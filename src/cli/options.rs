@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 use lightbench::eval::{Backend, Domain};
 use lightbench::gpu::{NormalFormat, TexelOptions};
 use lightbench::kernel::features::{Kernel, Numerics, Variant};
-use lightbench::scene::preset::Preset;
+use lightbench::scene::Preset;
 use lightbench::Gpu;
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! The command line's value parsers, in the library so they can be fuzzed in
 //! process (`tests/fuzz.rs`). Each returns the one-line reason it refused a value.
 
-use crate::scene::preset::Preset;
+use crate::scene::Preset;
 
 /// The most vertices a generated mesh may have (the torus, the city's ground).
 pub const MAX_VERTICES: usize = 1 << 26;

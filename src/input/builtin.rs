@@ -18,7 +18,7 @@ pub fn default_scene() -> Scene {
 pub const ENGINES_SCENE_JSON: &str = include_str!("../../scenes/engines.json");
 
 /// The engines scene as `preset` reads it.
-pub fn engines_scene(preset: crate::scene::preset::Preset) -> Scene {
+pub fn engines_scene(preset: crate::scene::Preset) -> Scene {
     Scene::from_json_with_preset(ENGINES_SCENE_JSON, "scenes/engines.json", Some(preset))
         .expect("the embedded engines scene is valid under every preset (checked by a unit test)")
 }
@@ -128,7 +128,7 @@ mod tests {
 
     #[test]
     fn the_engines_scene_reads_under_every_preset() {
-        for p in crate::scene::preset::Preset::ALL {
+        for p in crate::scene::Preset::ALL {
             let s = engines_scene(p);
             assert_eq!(s.lights.len(), 4, "{}", p.name());
             assert_eq!(s.preset, p);

@@ -10,7 +10,7 @@ use serde::Serialize;
 use crate::error::Result;
 use crate::eval::reference;
 use crate::input::points::Points;
-use crate::scene::preset::Preset;
+use crate::scene::Preset;
 use crate::scene::{Gamma, Scene};
 
 /// One pair of presets.

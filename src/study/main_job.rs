@@ -472,7 +472,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
 /// checked against the reference on its sample) and the displayed difference from
 /// the lecture's on the built-in view.
 fn preset_rows(gpu: Option<&Gpu>, profile: &Workload) -> Result<Vec<PresetRow>> {
-    use crate::scene::preset::Preset;
+    use crate::scene::Preset;
     let scenes: Vec<(Scene, Variant)> = Preset::ALL
         .iter()
         .map(|&p| (builtin::engines_scene(p), Kernel::Specialized.into()))

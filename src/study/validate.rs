@@ -157,134 +157,155 @@ fn judge(
     reference: &[[f64; 3]],
     values: &[[f32; 3]],
 ) -> CaseResult {
-    let mut r = CaseResult {
-        case: case.name.to_string(),
-        backend,
-        variant: variant.name(),
-        numerics: variant.numerics.name().to_string(),
-        channels: 0,
-        max_abs: 0.0,
-        mean_abs: 0.0,
-        max_rel: 0.0,
-        max_ulp: 0,
-        nan: 0,
-        inf: 0,
-        unbounded: 0,
-        out_of_bound: 0,
-        bound_used: 0.0,
-        bound_rel: 0.0,
-        undecided: 0,
-        verdict: Verdict::Pass,
-        failure: None,
-    };
-    let mut sum = 0.0;
-    let mut finite = 0usize;
-    let fail = |r: &mut CaseResult, i: usize, c: usize, why: String| {
-        r.verdict = Verdict::Fail;
-        if r.failure.is_none() {
-            r.failure = Some(format!(
-                "point {i}: position {:?} normal {:?}, channel {c}: {why}",
-                case.points.positions[i][..3].to_vec(),
-                case.points.normals[i][..3].to_vec(),
-            ));
-        }
+    let mut j = Judge {
+        case,
+        variant,
+        r: CaseResult {
+            case: case.name.to_string(),
+            backend,
+            variant: variant.name(),
+            numerics: variant.numerics.name().to_string(),
+            channels: 0,
+            max_abs: 0.0,
+            mean_abs: 0.0,
+            max_rel: 0.0,
+            max_ulp: 0,
+            nan: 0,
+            inf: 0,
+            unbounded: 0,
+            out_of_bound: 0,
+            bound_used: 0.0,
+            bound_rel: 0.0,
+            undecided: 0,
+            verdict: Verdict::Pass,
+            failure: None,
+        },
+        sum: 0.0,
+        finite: 0,
     };
     for (i, (v, (b, re))) in values.iter().zip(bound.iter().zip(reference)).enumerate() {
         for c in 0..3 {
-            r.channels += 1;
-            let (x, undecided, b, re) = (v[c], b.undecided, b.channels[c], re[c]);
-            let exact = case.exact.as_ref().map(|e| e[i][c]);
-            if x.is_nan() {
-                r.nan += 1;
-                fail(&mut r, i, c, format!("NaN (reference {re:e})"));
-                continue;
-            }
-            if x.is_infinite() {
-                r.inf += 1;
-            }
-            if let Some(e) = exact.filter(|e| e.is_infinite()) {
-                // A variant that claims only part of the range (fast: its floor on
-                // squared lengths) and has no bound here makes no claim, as below.
-                let unclaimed = !variant.numerics.full_range() && !b.is_bounded();
-                if unclaimed && f64::from(x) != e {
-                    r.unbounded += 1;
-                    if r.verdict == Verdict::Pass {
-                        r.verdict = Verdict::Range;
-                    }
-                } else if f64::from(x) != e {
-                    fail(&mut r, i, c, format!("{x:e}, expected {e}"));
-                }
-                continue;
-            }
-            if let Some(e) = exact {
-                if !b.contains(e) {
-                    fail(
-                        &mut r,
-                        i,
-                        c,
-                        format!("the bound {b:?} misses the known answer {e}"),
-                    );
-                }
-            }
-            // Where the variant's formula departs from the model (the fast variant's
-            // floor on squared lengths) the bound cannot hold the reference.
-            let off_model = b.is_bounded() && re.is_finite() && !b.contains(re);
-            if !b.is_bounded() || off_model {
-                r.unbounded += 1;
-                if variant.numerics.full_range() {
-                    let why = if off_model {
-                        format!(
-                            "the bound [{:e}, {:e}] misses the reference {re:e}",
-                            b.lo, b.hi
-                        )
-                    } else {
-                        format!("{x:e}: no bound (reference {re:e})")
-                    };
-                    fail(&mut r, i, c, why);
-                } else if r.verdict == Verdict::Pass {
-                    r.verdict = Verdict::Range;
-                }
-                continue;
-            } else if !b.contains(x.into()) {
-                r.out_of_bound += 1;
-                fail(
-                    &mut r,
-                    i,
-                    c,
-                    format!(
-                        "{x:e} outside [{:e}, {:e}] (reference {re:e}, error {:e})",
-                        b.lo,
-                        b.hi,
-                        (f64::from(x) - re).abs()
-                    ),
-                );
-            } else {
-                let radius = b.radius_about(re);
-                if radius > 0.0 {
-                    r.bound_used = r.bound_used.max((f64::from(x) - re).abs() / radius);
-                }
-                if undecided {
-                    r.undecided += 1;
-                    continue;
-                }
-                if re.abs() >= 1e-6 {
-                    r.bound_rel = r.bound_rel.max(radius / re.abs());
-                }
-            }
-            if x.is_finite() && re.is_finite() {
-                let abs = (f64::from(x) - re).abs();
-                sum += abs;
-                finite += 1;
-                r.max_abs = r.max_abs.max(abs);
-                if re.abs() >= 1e-6 {
-                    r.max_rel = r.max_rel.max(abs / re.abs());
-                }
-                r.max_ulp = r.max_ulp.max(ulp_distance(x, re as f32));
-            }
+            j.r.channels += 1;
+            j.channel(i, c, v[c], b.undecided, b.channels[c], re[c]);
         }
     }
-    r.mean_abs = if finite > 0 { sum / finite as f64 } else { 0.0 };
+    let mut r = j.r;
+    r.mean_abs = if j.finite > 0 {
+        j.sum / j.finite as f64
+    } else {
+        0.0
+    };
     r
+}
+
+/// One case's result as its channels are judged.
+struct Judge<'a> {
+    case: &'a Case,
+    variant: Variant,
+    r: CaseResult,
+    /// Sum and count of the finite channels' absolute errors.
+    sum: f64,
+    finite: usize,
+}
+
+impl Judge<'_> {
+    /// Fails the case, keeping the first failure's description.
+    fn fail(&mut self, i: usize, c: usize, why: String) {
+        self.r.verdict = Verdict::Fail;
+        if self.r.failure.is_none() {
+            self.r.failure = Some(format!(
+                "point {i}: position {:?} normal {:?}, channel {c}: {why}",
+                self.case.points.positions[i][..3].to_vec(),
+                self.case.points.normals[i][..3].to_vec(),
+            ));
+        }
+    }
+
+    /// Channel `c` of point `i`: the value `x`, its bound `b`, the reference `re`.
+    fn channel(&mut self, i: usize, c: usize, x: f32, undecided: bool, b: bounds::Iv, re: f64) {
+        let exact = self.case.exact.as_ref().map(|e| e[i][c]);
+        if x.is_nan() {
+            self.r.nan += 1;
+            self.fail(i, c, format!("NaN (reference {re:e})"));
+            return;
+        }
+        if x.is_infinite() {
+            self.r.inf += 1;
+        }
+        if let Some(e) = exact.filter(|e| e.is_infinite()) {
+            // A variant that claims only part of the range (fast: its floor on
+            // squared lengths) and has no bound here makes no claim, as below.
+            let unclaimed = !self.variant.numerics.full_range() && !b.is_bounded();
+            if unclaimed && f64::from(x) != e {
+                self.r.unbounded += 1;
+                if self.r.verdict == Verdict::Pass {
+                    self.r.verdict = Verdict::Range;
+                }
+            } else if f64::from(x) != e {
+                self.fail(i, c, format!("{x:e}, expected {e}"));
+            }
+            return;
+        }
+        if let Some(e) = exact {
+            if !b.contains(e) {
+                self.fail(i, c, format!("the bound {b:?} misses the known answer {e}"));
+            }
+        }
+        // Where the variant's formula departs from the model (the fast variant's
+        // floor on squared lengths) the bound cannot hold the reference.
+        let off_model = b.is_bounded() && re.is_finite() && !b.contains(re);
+        if !b.is_bounded() || off_model {
+            self.r.unbounded += 1;
+            if self.variant.numerics.full_range() {
+                let why = if off_model {
+                    format!(
+                        "the bound [{:e}, {:e}] misses the reference {re:e}",
+                        b.lo, b.hi
+                    )
+                } else {
+                    format!("{x:e}: no bound (reference {re:e})")
+                };
+                self.fail(i, c, why);
+            } else if self.r.verdict == Verdict::Pass {
+                self.r.verdict = Verdict::Range;
+            }
+            return;
+        } else if !b.contains(x.into()) {
+            self.r.out_of_bound += 1;
+            self.fail(
+                i,
+                c,
+                format!(
+                    "{x:e} outside [{:e}, {:e}] (reference {re:e}, error {:e})",
+                    b.lo,
+                    b.hi,
+                    (f64::from(x) - re).abs()
+                ),
+            );
+        } else {
+            let radius = b.radius_about(re);
+            if radius > 0.0 {
+                self.r.bound_used = self.r.bound_used.max((f64::from(x) - re).abs() / radius);
+            }
+            if undecided {
+                self.r.undecided += 1;
+                return;
+            }
+            if re.abs() >= 1e-6 {
+                self.r.bound_rel = self.r.bound_rel.max(radius / re.abs());
+            }
+        }
+        if x.is_finite() && re.is_finite() {
+            let abs = (f64::from(x) - re).abs();
+            self.sum += abs;
+            self.finite += 1;
+            self.r.max_abs = self.r.max_abs.max(abs);
+            if re.abs() >= 1e-6 {
+                self.r.max_rel = self.r.max_rel.max(abs / re.abs());
+            }
+            self.r.max_ulp = self.r.max_ulp.max(ulp_distance(x, re as f32));
+        }
+    }
 }
 
 /// The bound of every point of a case for one numerics variant.

@@ -6,13 +6,18 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::lighting::*;
+use super::scene::frame;
 use crate::cull::{
     bin_points, build_lists, gbuffer_points, mean_per_point, tile_bins, Bins, CullOptions,
     CullScene, CullStats, Culled, LightLists,
 };
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::{to_world, Points};
+use crate::kernel::layout::*;
+use crate::kernel::pack::PackedScene;
 use crate::scene::Scene;
+use crate::scene::SpecularModel;
 
 /// Per-texel culled lighting on the cpu: tiles as bins, their lists, and each
 /// surface texel shaded with its tile's list; one color per texel (background
@@ -67,7 +72,7 @@ pub fn shade_binned(
     bins: &Bins,
     lists: &LightLists,
 ) -> Vec<[f32; 3]> {
-    let shade = super::listed_fn(&scene.packed);
+    let shade = listed_fn(&scene.packed);
     let xyz = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);
     let sorted: Vec<[f32; 3]> = (0..bins.len())
         .into_par_iter()
@@ -103,4 +108,58 @@ pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) ->
     let start = Instant::now();
     let bins = bin_points(points);
     run_binned(scene, points, bins, start.elapsed(), options)
+}
+
+/// `shade_point_listed` in listed.wgsl: the specialized kernel over every
+/// directional light and only the listed point and spot lights (`list`: ascending
+/// indices into `scene.lights`, the first `n_point` of them point lights), so a
+/// culled sum adds the same terms in the same order as the full one, less the
+/// skipped ones.
+pub fn shade_point_listed<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+    scene: &PackedScene,
+    p: Vec3,
+    n_raw: Vec3,
+    list: &[u32],
+    n_point: usize,
+) -> Vec3 {
+    const N: u32 = NUMERICS_PRECISE;
+    let s = &scene.params;
+    let (n, v, mut color) = frame::<N>(scene, p, n_raw);
+    for light in &scene.lights[..s.counts[0] as usize] {
+        let x = directional_contribution::<SPECULAR, MODEL, N>(s, light, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
+    }
+    for &i in &list[..n_point] {
+        let light = &scene.lights[i as usize];
+        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
+    }
+    for &i in &list[n_point..] {
+        let light = &scene.lights[i as usize];
+        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        sum_add::<N>(&mut color, x, s.gamma[2]);
+    }
+    apply_gamma::<N>(s, color.s)
+}
+
+/// A listed shading function (see [`shade_point_listed`]).
+pub type ListedFn = fn(&PackedScene, Vec3, Vec3, &[u32], usize) -> Vec3;
+
+/// The instantiation of [`shade_point_listed`] for `scene`'s features.
+pub fn listed_fn(scene: &PackedScene) -> ListedFn {
+    const P: u32 = SPECULAR_PHONG;
+    const B: u32 = SPECULAR_BLINN;
+    let f = &scene.features;
+    match (
+        f.specular,
+        f.attenuation_model() != ATTENUATION_SKIP,
+        f.specular_model,
+    ) {
+        (true, true, SpecularModel::Phong) => shade_point_listed::<true, true, P>,
+        (true, true, SpecularModel::Blinn) => shade_point_listed::<true, true, B>,
+        (true, false, SpecularModel::Phong) => shade_point_listed::<true, false, P>,
+        (true, false, SpecularModel::Blinn) => shade_point_listed::<true, false, B>,
+        (false, true, _) => shade_point_listed::<false, true, P>,
+        (false, false, _) => shade_point_listed::<false, false, P>,
+    }
 }

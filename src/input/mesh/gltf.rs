@@ -376,7 +376,7 @@ pub fn scene_with_gltf(
     scene_file: Option<&Path>,
     import: &GltfImport,
     gltf_path: &Path,
-    preset: Option<crate::scene::preset::Preset>,
+    preset: Option<crate::scene::Preset>,
 ) -> Result<crate::scene::Scene> {
     let (mut root, label) = match scene_file {
         Some(p) => (

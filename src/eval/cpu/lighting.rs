@@ -1,0 +1,559 @@
+//! The mirror of `shaders/lighting.wgsl`: the pure lighting functions, with the
+//! same names and the same operation order.
+
+use glam::{Vec3, Vec4};
+
+use crate::kernel::layout::*;
+
+pub(crate) fn xyz(v: [f32; 4]) -> Vec3 {
+    Vec3::new(v[0], v[1], v[2])
+}
+
+pub fn max_abs(x: Vec3) -> f32 {
+    x.abs().max_element()
+}
+
+/// WGSL's `frexp(m).exp` for finite m > 0: m = f · 2^e with f in [0.5, 1).
+pub fn exponent_of(m: f32) -> i32 {
+    let biased = ((m.to_bits() >> 23) & 0xff) as i32;
+    if biased == 0 {
+        // Subnormal: scale into the normal range first (exact).
+        return exponent_of(m * 33_554_432.0) - 25;
+    }
+    biased - 126
+}
+
+/// 2^e as an f32, for e in [-126, 127].
+fn exp2i(e: i32) -> f32 {
+    f32::from_bits(((e + 127) as u32) << 23)
+}
+
+/// WGSL's `ldexp(x, e)` = x · 2^e for e in [-252, 254], exact unless the result
+/// under- or overflows; in two steps so each power of two is a normal f32.
+pub fn ldexp(x: f32, e: i32) -> f32 {
+    let a = e / 2;
+    x * exp2i(a) * exp2i(e - a)
+}
+
+fn ldexp3(x: Vec3, e: i32) -> Vec3 {
+    Vec3::new(ldexp(x.x, e), ldexp(x.y, e), ldexp(x.z, e))
+}
+
+/// Squared lengths in [2^-100, 2^100] were computed without overflow or
+/// underflow: the unscaled formula rounds exactly as the scaled one there.
+pub const SAFE_LEN2_MIN: f32 = 7.888609e-31;
+pub const SAFE_LEN2_MAX: f32 = 1.2676506e30;
+
+/// x / |x|, or the zero vector for a zero-length x; outside the safe range scaled
+/// by a power of two first so the squared length can neither overflow nor underflow.
+pub fn safe_normalize(x: Vec3) -> Vec3 {
+    let len2 = x.dot(x);
+    if (SAFE_LEN2_MIN..=SAFE_LEN2_MAX).contains(&len2) {
+        return x * (1.0 / len2.sqrt());
+    }
+    let m = max_abs(x);
+    if m == 0.0 {
+        return Vec3::ZERO;
+    }
+    let u = ldexp3(x, -exponent_of(m));
+    u * (1.0 / u.dot(u).sqrt())
+}
+
+/// The fast variant's floor on squared lengths (2^-126).
+pub const FAST_LEN2_MIN: f32 = f32::MIN_POSITIVE;
+
+/// The unit vector of x by the variant's formula; zero for a zero x.
+pub fn unit<const N: u32>(x: Vec3) -> Vec3 {
+    if N == NUMERICS_FAST {
+        return x * (1.0 / x.dot(x).max(FAST_LEN2_MIN).sqrt());
+    }
+    if N == NUMERICS_LECTURE {
+        let len = x.dot(x).sqrt();
+        if len == 0.0 {
+            return Vec3::ZERO;
+        }
+        return x / len;
+    }
+    safe_normalize(x)
+}
+
+/// x^e with x^0 = 1 (also 0^0) and x <= 0 giving 0 for e > 0; exp2(e·log2 x) in
+/// the fast variant.
+pub fn pow0<const N: u32>(x: f32, e: f32) -> f32 {
+    if e == 0.0 {
+        return 1.0;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if N == NUMERICS_FAST {
+        return (e * x.log2()).exp2();
+    }
+    x.powf(e)
+}
+
+/// WGSL's `frexp(x)`: (fract, exp) with x = fract · 2^exp, fract in [0.5, 1); (0, 0) for 0.
+fn frexp(x: f32) -> (f32, i32) {
+    if x == 0.0 {
+        return (0.0, 0);
+    }
+    let e = exponent_of(x.abs());
+    (ldexp(x, -e), e)
+}
+
+/// log2 by the polynomial in lighting.wgsl (same coefficients, same order).
+pub fn poly_log2(x: f32) -> f32 {
+    let (fract, exp) = frexp(x);
+    let low = fract < 0.707_106_77;
+    let m = if low { 2.0 * fract } else { fract };
+    let e = (if low { exp - 1 } else { exp }) as f32;
+    let t = m - 1.0;
+    let q = 1.442_640_5
+        + t * (-0.720_629_2 + t * (0.485_737_84 + t * (-0.389_675_22 + t * 0.250_287_85)));
+    e + t * q
+}
+
+/// 2^y by the polynomial in lighting.wgsl.
+pub fn poly_exp2(y: f32) -> f32 {
+    let c = y.clamp(-149.0, 128.0);
+    let i = c.floor();
+    let f = c - i;
+    let p =
+        1.000_003_5 + f * (0.692_972_9 + f * (0.241_604_36 + f * (0.051_745 + f * 0.013_670_309)));
+    let k = i as i32;
+    ldexp(ldexp(p, k / 2), k - k / 2)
+}
+
+/// pow0 by the polynomials, for e >= 0; 0 below the smallest normal.
+pub fn poly_pow(x: f32, e: f32) -> f32 {
+    if e == 0.0 {
+        return 1.0;
+    }
+    if x < FAST_LEN2_MIN {
+        return 0.0;
+    }
+    poly_exp2(e * poly_log2(x))
+}
+
+/// x^n for n in 0..=2.
+pub fn power(x: f32, n: u32) -> f32 {
+    match n {
+        0 => 1.0,
+        1 => x,
+        _ => x * x,
+    }
+}
+
+/// 1 / (constant + linear·d + quadratic·d²) for d and r = 1/d, with the powers of d
+/// below the lowest (`orders[0]`) and above the highest (`orders[1]`) non-zero
+/// coefficient factored out: Horner in d near the light, in r far away.
+pub fn attenuation(k: Vec4, orders: [u32; 2], d: f32, r: f32) -> f32 {
+    let near = match orders[0] {
+        0 => k.x + d * (k.y + k.z * d),
+        1 => k.y + d * k.z,
+        _ => k.z,
+    };
+    let far = match orders[1] {
+        2 => k.z + r * (k.y + r * k.x),
+        1 => k.y + r * k.x,
+        _ => k.x,
+    };
+    if d <= 1.0 {
+        power(r, orders[0]) / near
+    } else {
+        power(r, orders[1]) / far
+    }
+}
+
+/// The polynomial's orders from `kind.w`.
+pub fn orders_of(light: &LightData) -> [u32; 2] {
+    crate::kernel::pack::unpack_orders(light.kind[3])
+}
+
+/// clamp(1 − (d·k0)⁴, 0, 1)^k3 · min(r^k1, k2): the engines' windowed form.
+pub fn windowed_attenuation<const N: u32>(k: Vec4, d: f32, r: f32) -> f32 {
+    let s = d * k.x;
+    let s2 = s * s;
+    let mut w = (1.0 - s2 * s2).clamp(0.0, 1.0);
+    if k.w == 2.0 {
+        w *= w;
+    }
+    let f = if k.y == 2.0 { r * r } else { pow0::<N>(r, k.y) };
+    w * f.min(k.z)
+}
+
+/// The lecture's polynomial by the variant's formula.
+pub fn polynomial_attenuation<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
+    let k = Vec4::from_array(light.attenuation);
+    if N == NUMERICS_LECTURE {
+        return 1.0 / (k.x + k.y * d + k.z * d * d);
+    }
+    if N == NUMERICS_FAST {
+        return 1.0 / (k.x + d * (k.y + k.z * d));
+    }
+    attenuation(k, orders_of(light), d, r)
+}
+
+/// The light's attenuation at distance d (r = 1/d), by its model (`kind.z`).
+pub fn falloff<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
+    if light.kind[2] == ATTENUATION_WINDOWED {
+        return windowed_attenuation::<N>(Vec4::from_array(light.attenuation), d, r);
+    }
+    polynomial_attenuation::<N>(light, d, r)
+}
+
+/// clamp((cos_t − cos_outer)·scale, 0, 1).
+pub fn edge_t(light: &LightData, cos_t: f32) -> f32 {
+    ((cos_t - light.cone[0]) * light.cone[1]).clamp(0.0, 1.0)
+}
+
+pub fn smooth_cone(light: &LightData, cos_t: f32) -> f32 {
+    let t = edge_t(light, cos_t);
+    t * t * (3.0 - 2.0 * t)
+}
+
+pub fn linear_cone(light: &LightData, cos_t: f32) -> f32 {
+    edge_t(light, cos_t)
+}
+
+pub fn squared_cone(light: &LightData, cos_t: f32) -> f32 {
+    let t = edge_t(light, cos_t);
+    t * t
+}
+
+pub fn edge_cone(light: &LightData, profile: u32, cos_t: f32) -> f32 {
+    match profile {
+        CONE_LINEAR => linear_cone(light, cos_t),
+        CONE_SQUARED => squared_cone(light, cos_t),
+        _ => smooth_cone(light, cos_t),
+    }
+}
+
+/// WGSL's `degrees` and `radians`: one multiplication each.
+fn degrees(x: f32) -> f32 {
+    x * 57.295_78
+}
+
+fn radians(x: f32) -> f32 {
+    x * 0.017_453_292
+}
+
+/// `angle`: the lecture variant's angle in degrees.
+pub fn hard_cone<const N: u32>(light: &LightData, cos_t: f32, angle: f32) -> f32 {
+    if N == NUMERICS_LECTURE {
+        return if angle > light.position[3] { 0.0 } else { 1.0 };
+    }
+    if cos_t >= light.cone[0] {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+pub fn spot_factor<const N: u32>(light: &LightData, cos_t: f32) -> f32 {
+    let mut c = cos_t;
+    let mut angle = 0.0;
+    if N == NUMERICS_LECTURE {
+        angle = degrees(cos_t.clamp(-1.0, 1.0).acos());
+        c = radians(angle).cos();
+    }
+    let mut f = if light.kind[1] == CONE_HARD {
+        hard_cone::<N>(light, cos_t, angle)
+    } else {
+        edge_cone(light, light.kind[1], c)
+    };
+    if light.cone[2] != 0.0 {
+        f *= pow0::<N>(cos_t.max(0.0), light.cone[2]);
+    }
+    f
+}
+
+/// WGSL's `reflect(e1, e2) = e1 - 2 dot(e2, e1) e2`.
+fn reflect(e1: Vec3, e2: Vec3) -> Vec3 {
+    e1 - 2.0 * e2.dot(e1) * e2
+}
+
+pub fn phong_base(n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    reflect(-l, n).dot(v)
+}
+
+pub fn blinn_base<const N: u32>(n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    n.dot(unit::<N>(l + v))
+}
+
+pub fn specular_term<const MODEL: u32, const N: u32>(
+    s: &SceneParams,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+) -> f32 {
+    let blinn = if MODEL == SPECULAR_RUNTIME {
+        s.modes[0] == SPECULAR_BLINN
+    } else {
+        MODEL == SPECULAR_BLINN
+    };
+    let x = if blinn {
+        blinn_base::<N>(n, l, v)
+    } else {
+        phong_base(n, l, v)
+    };
+    pow0::<N>(x.max(0.0), s.specular[3])
+}
+
+pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
+    s: &SceneParams,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    let ndl = n.dot(l);
+    if ndl <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let mut r = xyz(s.diffuse) * ndl;
+    if SPECULAR {
+        r += xyz(s.specular) * specular_term::<MODEL, N>(s, n, l, v);
+    }
+    r
+}
+
+pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32, const N: u32>(
+    s: &SceneParams,
+    light: &LightData,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    xyz(light.radiance) * surface_response::<SPECULAR, MODEL, N>(s, n, xyz(light.direction), v)
+}
+
+/// xyz: the unit vector toward a positioned light, w: its attenuation; zero for a
+/// light at the point itself. Halved before subtracting and scaled by a power of
+/// two (both exact), so nothing overflows for any finite inputs.
+pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Vec3) -> Vec4 {
+    let w = xyz(light.position) - p;
+    if N == NUMERICS_LECTURE {
+        let d = w.dot(w).sqrt();
+        if d == 0.0 {
+            return Vec4::ZERO;
+        }
+        let mut att = 1.0;
+        if ATTENUATION {
+            att = falloff::<N>(light, d, 1.0 / d);
+        }
+        return (w / d).extend(att);
+    }
+    if N == NUMERICS_FAST {
+        let d2 = w.dot(w);
+        let inv_d = 1.0 / d2.max(FAST_LEN2_MIN).sqrt();
+        let mut att = 1.0;
+        if ATTENUATION {
+            att = falloff::<N>(light, d2 * inv_d, inv_d);
+        }
+        return (w * inv_d).extend(att);
+    }
+    let d2 = w.dot(w);
+    if (SAFE_LEN2_MIN..=SAFE_LEN2_MAX).contains(&d2) {
+        let inv_d = 1.0 / d2.sqrt();
+        let mut att = 1.0;
+        if ATTENUATION {
+            att = falloff::<N>(light, d2 * inv_d, inv_d);
+        }
+        return (w * inv_d).extend(att);
+    }
+    let half_w = 0.5 * xyz(light.position) - 0.5 * p;
+    let m = max_abs(half_w);
+    if m == 0.0 {
+        return Vec4::ZERO;
+    }
+    let e = exponent_of(m);
+    let u = ldexp3(half_w, -e);
+    let len2 = u.dot(u);
+    let inv = 1.0 / len2.sqrt();
+    let mut att = 1.0;
+    if ATTENUATION {
+        let d = ldexp(len2 * inv, e + 1);
+        let r = ldexp(inv, -(e + 1));
+        att = falloff::<N>(light, d, r);
+    }
+    (u * inv).extend(att)
+}
+
+/// f · radiance · response, 0 where radiance · response is 0 even for an infinite f.
+pub fn attenuated(f: f32, radiance: Vec3, response: Vec3) -> Vec3 {
+    let full = f * radiance * response;
+    let lit = (radiance * response).cmpgt(Vec3::ZERO);
+    Vec3::select(lit, full, Vec3::ZERO)
+}
+
+pub fn point_contribution<
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const MODEL: u32,
+    const N: u32,
+>(
+    s: &SceneParams,
+    light: &LightData,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    let i = incidence::<ATTENUATION, N>(light, p);
+    let response = surface_response::<SPECULAR, MODEL, N>(s, n, i.truncate(), v);
+    attenuated(i.w, xyz(light.radiance), response)
+}
+
+pub fn spot_contribution<
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const MODEL: u32,
+    const N: u32,
+>(
+    s: &SceneParams,
+    light: &LightData,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    let i = incidence::<ATTENUATION, N>(light, p);
+    let l = i.truncate();
+    let f = i.w * spot_factor::<N>(light, (-l).dot(xyz(light.direction)));
+    attenuated(
+        f,
+        xyz(light.radiance),
+        surface_response::<SPECULAR, MODEL, N>(s, n, l, v),
+    )
+}
+
+/// The uber kernel's per-light branch on kind.
+pub fn light_contribution<const N: u32>(
+    s: &SceneParams,
+    light: &LightData,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
+    const R: u32 = SPECULAR_RUNTIME;
+    match light.kind[0] {
+        LIGHT_DIRECTIONAL => directional_contribution::<true, R, N>(s, light, n, v),
+        LIGHT_POINT => point_contribution::<true, true, R, N>(s, light, p, n, v),
+        _ => spot_contribution::<true, true, R, N>(s, light, p, n, v),
+    }
+}
+
+/// pow0, or poly_pow in the fast variant: the gamma curve's power.
+pub fn gamma_pow<const N: u32>(x: f32, g: f32) -> f32 {
+    if N == NUMERICS_FAST {
+        return poly_pow(x, g);
+    }
+    pow0::<N>(x, g)
+}
+
+pub fn srgb_encode<const N: u32>(x: f32) -> f32 {
+    let c = x.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        return 12.92 * c;
+    }
+    1.055 * gamma_pow::<N>(c, 1.0 / 2.4) - 0.055
+}
+
+pub fn gamma_power<const N: u32>(s: &SceneParams, c: Vec3) -> Vec3 {
+    let g = s.gamma[0];
+    if g == 1.0 {
+        return s.gamma[1] * c;
+    }
+    s.gamma[1]
+        * Vec3::new(
+            gamma_pow::<N>(c.x, g),
+            gamma_pow::<N>(c.y, g),
+            gamma_pow::<N>(c.z, g),
+        )
+}
+
+pub fn gamma_srgb<const N: u32>(c: Vec3) -> Vec3 {
+    Vec3::new(
+        srgb_encode::<N>(c.x),
+        srgb_encode::<N>(c.y),
+        srgb_encode::<N>(c.z),
+    )
+}
+
+/// The output transfer, chosen once per point (a predicted branch on the CPU).
+pub fn apply_gamma<const N: u32>(s: &SceneParams, c: Vec3) -> Vec3 {
+    match s.modes[1] {
+        GAMMA_POWER => gamma_power::<N>(s, c),
+        GAMMA_SRGB => gamma_srgb::<N>(c),
+        _ => c,
+    }
+}
+
+/// A running sum over lights, as `Sum` in lighting.wgsl: s, and for the compensated
+/// variant Kahan's correction c.
+#[derive(Clone, Copy)]
+pub struct Sum {
+    pub s: Vec3,
+    pub c: Vec3,
+}
+
+/// `one`: SceneParams.gamma.z, 1.0 (opaque to a shader compiler; see lighting.wgsl).
+pub fn sum_add<const N: u32>(acc: &mut Sum, x: Vec3, one: f32) {
+    if N == NUMERICS_COMPENSATED {
+        let y = x - acc.c;
+        let t = acc.s + y;
+        let finite = t.abs().cmple(Vec3::splat(f32::MAX));
+        let c = (t * one - acc.s) - y;
+        acc.c = Vec3::select(finite, c, Vec3::ZERO);
+        acc.s = t;
+    } else {
+        acc.s += x;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exponent_of_is_frexp_for_normal_and_subnormal_values() {
+        // m = f · 2^e with f in [0.5, 1)
+        for m in [
+            1.0f32,
+            0.5,
+            0.75,
+            3.0,
+            1e30,
+            f32::MAX,
+            1e-30,
+            f32::MIN_POSITIVE,
+            1e-40,
+            1e-45,
+        ] {
+            let e = exponent_of(m);
+            let f = f64::from(m) / 2f64.powi(e);
+            assert!((0.5..1.0).contains(&f), "m {m:e}: e {e}, f {f}");
+        }
+    }
+
+    #[test]
+    fn ldexp_is_exact_across_the_range() {
+        assert_eq!(ldexp(1.0, 127), 2f32.powi(127));
+        // The smallest subnormal, 2^-149, scaled up by 2^148, is exactly 0.5.
+        assert_eq!(ldexp(f32::from_bits(1), 148), 0.5);
+        assert_eq!(ldexp(3.0, -2), 0.75);
+        assert_eq!(ldexp(f32::MAX, -128), f32::MAX / 2f32.powi(127) / 2.0);
+        assert_eq!(ldexp(1.0, -149), f32::from_bits(1));
+    }
+
+    #[test]
+    fn safe_normalize_is_unit_at_the_extremes() {
+        for x in [
+            Vec3::new(1e-25, 0.0, 0.0),
+            Vec3::new(1e30, 1e30, 0.0),
+            Vec3::new(1e-40, 0.0, 0.0),
+            Vec3::new(3e38, -3e38, 3e38),
+        ] {
+            let n = safe_normalize(x);
+            assert!((n.length() - 1.0).abs() < 1e-6, "{x:?} -> {n:?}");
+        }
+        assert_eq!(safe_normalize(Vec3::ZERO), Vec3::ZERO);
+    }
+}
