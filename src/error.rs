@@ -32,9 +32,9 @@ pub enum Error {
          `apt-get install mesa-vulkan-drivers`), or pick one with WGPU_BACKEND / WGPU_ADAPTER_NAME"
     )]
     NoAdapter { detail: String },
-    /// The device reported an error (validation, out of memory, device lost).
+    /// The device reported an error, or the work does not fit it.
     #[error("GPU error: {0}")]
-    Gpu(String),
+    Gpu(GpuError),
     /// A measured result failed its check against the derived bound (a timed kernel
     /// that computes the wrong thing fails loudly instead of winning).
     #[error("result check failed: {0}")]
@@ -65,12 +65,46 @@ impl Error {
         })
     }
 
+    pub(crate) fn gpu(fault: GpuFault, message: impl Into<String>) -> Self {
+        Error::Gpu(GpuError {
+            fault,
+            message: message.into(),
+        })
+    }
+
     pub(crate) fn io(file: impl Into<String>, source: std::io::Error) -> Self {
         Error::Io {
             file: file.into(),
             source,
         }
     }
+}
+
+/// What went wrong on the device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GpuFault {
+    /// Requesting the device, or waiting for it, failed.
+    Device,
+    /// The device was lost.
+    Lost,
+    /// A validation error: a pipeline that does not build, a bad binding.
+    Validation,
+    OutOfMemory,
+    /// The work exceeds one of this device's limits (a storage binding, the
+    /// loop budget, the dispatch size).
+    Limit,
+    /// Reading results back failed.
+    Readback,
+    /// The library was called out of order or with unprepared inputs.
+    Usage,
+}
+
+/// A device error: its kind and a one-line message.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct GpuError {
+    pub fault: GpuFault,
+    pub message: String,
 }
 
 /// `file: location: message`, e.g. `scene.json: lights[2].attenuation.quadratic: must be >= 0`.

@@ -364,11 +364,6 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
     color.fill(V::splat(s.base));
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
-    let model = if BLINN {
-        SPECULAR_BLINN
-    } else {
-        SPECULAR_PHONG
-    };
     for light in &scene.lights[..first_point] {
         let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
         for (c, f) in color.iter_mut().zip(frames) {
@@ -377,71 +372,12 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
     let scalar = |light: &LightData, spot: bool, p: V, f: &Frame| {
-        V::from_lanes(std::array::from_fn(|i| {
-            let (pi, ni, vi) = (p.lane(i), f.n.lane(i), f.v.lane(i));
-            match (spot, SPECULAR, ATTENUATION, model) {
-                (false, true, true, SPECULAR_BLINN) => {
-                    cpu::point_contribution::<true, true, SPECULAR_BLINN, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (false, true, true, _) => {
-                    cpu::point_contribution::<true, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (false, true, false, SPECULAR_BLINN) => {
-                    cpu::point_contribution::<true, false, SPECULAR_BLINN, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (false, true, false, _) => {
-                    cpu::point_contribution::<true, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (false, false, true, _) => {
-                    cpu::point_contribution::<false, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (false, false, false, _) => {
-                    cpu::point_contribution::<false, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (true, true, true, SPECULAR_BLINN) => {
-                    cpu::spot_contribution::<true, true, SPECULAR_BLINN, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (true, true, true, _) => {
-                    cpu::spot_contribution::<true, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (true, true, false, SPECULAR_BLINN) => {
-                    cpu::spot_contribution::<true, false, SPECULAR_BLINN, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (true, true, false, _) => {
-                    cpu::spot_contribution::<true, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (true, false, true, _) => {
-                    cpu::spot_contribution::<false, true, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-                (true, false, false, _) => {
-                    cpu::spot_contribution::<false, false, SPECULAR_PHONG, NUMERICS_PRECISE>(
-                        s, light, pi, ni, vi,
-                    )
-                }
-            }
-        }))
+        if SPECULAR && BLINN {
+            scalar_lanes::<SPECULAR, ATTENUATION, SPECULAR_BLINN>(s, light, spot, p, f)
+        } else {
+            // Without specular the model is unused: one instantiation serves both.
+            scalar_lanes::<SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
+        }
     };
     for light in &scene.lights[first_point..first_spot] {
         let radiance = V::splat(light.radiance);
@@ -480,6 +416,29 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
             z: gamma(s, c.z),
         };
     }
+}
+
+/// One light at a batch's points through the scalar cpu functions, lane by lane
+/// (for batches whose distances need the scaled path).
+fn scalar_lanes<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+    s: &SceneParams,
+    light: &LightData,
+    spot: bool,
+    p: V,
+    f: &Frame,
+) -> V {
+    V::from_lanes(std::array::from_fn(|i| {
+        let (pi, ni, vi) = (p.lane(i), f.n.lane(i), f.v.lane(i));
+        if spot {
+            cpu::spot_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE>(
+                s, light, pi, ni, vi,
+            )
+        } else {
+            cpu::point_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE>(
+                s, light, pi, ni, vi,
+            )
+        }
+    }))
 }
 
 type TileFn = fn(&PackedScene, &[V], &[V], &mut [V]);

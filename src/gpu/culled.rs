@@ -12,7 +12,7 @@ use super::{
     storage_entry, whole, Gpu, SceneBuffers, POINT_BYTES,
 };
 use crate::cull::{self, Bins, CullOptions, CullScene, LightLists, ListRange};
-use crate::error::{one_line, Error, Result};
+use crate::error::{one_line, Error, GpuFault, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::{Features, Kernel};
@@ -44,6 +44,70 @@ impl Gpu {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let [lists_layout, shade_layout, tile_layout] = self.culled_layouts();
+        let list = |entry| {
+            build_pipeline(
+                &self.device,
+                Some(&lists_layout),
+                "cull_lists.wgsl",
+                wgsl::CULL_LISTS,
+                entry,
+                &[],
+            )
+        };
+        let (count, write) = (list(wgsl::CULL_COUNT_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
+        let mut constants = specialization(Kernel::Specialized, &features)
+            .map(|f| f.overrides())
+            .unwrap_or_default();
+        constants.push(("NUMERICS", 0.0));
+        let shade_entry = |entry| {
+            build_pipeline(
+                &self.device,
+                Some(&shade_layout),
+                "listed.wgsl",
+                wgsl::LISTED,
+                entry,
+                &constants,
+            )
+        };
+        let (shade, shade_tiles) = (
+            shade_entry(wgsl::LISTED_ENTRY),
+            shade_entry(wgsl::TILED_ENTRY),
+        );
+        let tile_bounds = build_pipeline(
+            &self.device,
+            Some(&tile_layout),
+            "cull_lists.wgsl",
+            wgsl::CULL_LISTS,
+            wgsl::CULL_TILE_BOUNDS_ENTRY,
+            &[],
+        );
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::gpu(
+                GpuFault::Validation,
+                format!(
+                    "building the culling pipelines failed: {}",
+                    one_line(&e.to_string())
+                ),
+            ));
+        }
+        let built = Arc::new(CulledPipelines {
+            lists_layout,
+            shade_layout,
+            tile_layout,
+            count,
+            write,
+            tile_bounds,
+            shade,
+            shade_tiles,
+        });
+        cache.insert(features, built.clone());
+        Ok(built)
+    }
+
+    /// The bind-group layouts of the list passes, culled shading and the
+    /// tile-bounds pass (bindings as in cull_lists.wgsl and listed.wgsl).
+    fn culled_layouts(&self) -> [wgpu::BindGroupLayout; 3] {
         let lists_layout = self
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -93,61 +157,7 @@ impl Gpu {
                     layout_entry(9, wgpu::BufferBindingType::Uniform, 16),
                 ],
             });
-        let list = |entry| {
-            build_pipeline(
-                &self.device,
-                Some(&lists_layout),
-                "cull_lists.wgsl",
-                wgsl::CULL_LISTS,
-                entry,
-                &[],
-            )
-        };
-        let (count, write) = (list(wgsl::CULL_COUNT_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
-        let mut constants = specialization(Kernel::Specialized, &features)
-            .map(|f| f.overrides())
-            .unwrap_or_default();
-        constants.push(("NUMERICS", 0.0));
-        let shade_entry = |entry| {
-            build_pipeline(
-                &self.device,
-                Some(&shade_layout),
-                "listed.wgsl",
-                wgsl::LISTED,
-                entry,
-                &constants,
-            )
-        };
-        let (shade, shade_tiles) = (
-            shade_entry(wgsl::LISTED_ENTRY),
-            shade_entry(wgsl::TILED_ENTRY),
-        );
-        let tile_bounds = build_pipeline(
-            &self.device,
-            Some(&tile_layout),
-            "cull_lists.wgsl",
-            wgsl::CULL_LISTS,
-            wgsl::CULL_TILE_BOUNDS_ENTRY,
-            &[],
-        );
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "building the culling pipelines failed: {}",
-                one_line(&e.to_string())
-            )));
-        }
-        let built = Arc::new(CulledPipelines {
-            lists_layout,
-            shade_layout,
-            tile_layout,
-            count,
-            write,
-            tile_bounds,
-            shade,
-            shade_tiles,
-        });
-        cache.insert(features, built.clone());
-        Ok(built)
+        [lists_layout, shade_layout, tile_layout]
     }
 
     /// Uploads a scene and its binned points for culled shading at `options`;
@@ -161,13 +171,15 @@ impl Gpu {
         options: &CullOptions,
     ) -> Result<CulledJob<'g>> {
         if !bins.uniform() || bins.order.len() != points.len() {
-            return Err(Error::Gpu(
+            return Err(Error::gpu(
+                GpuFault::Usage,
                 "culled gpu shading needs the points binned by cull::bin_points".to_string(),
             ));
         }
         if scene.model.is_some() {
             // Bins bound world-space points: move the vertices first.
-            return Err(Error::Gpu(
+            return Err(Error::gpu(
+                GpuFault::Usage,
                 "culled gpu shading needs world-space points: apply the model matrix with model::to_world first".to_string(),
             ));
         }
@@ -233,10 +245,13 @@ impl Gpu {
         let (tx, ty) = (gbuffer.width.div_ceil(side), gbuffer.height.div_ceil(side));
         let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
         if tx > per_dim || ty > per_dim {
-            return Err(Error::Gpu(format!(
+            return Err(Error::gpu(
+                GpuFault::Limit,
+                format!(
                 "a {}x{} G-buffer has more tiles a side than this device dispatches ({per_dim})",
                 gbuffer.width, gbuffer.height
-            )));
+            ),
+            ));
         }
         // Surface texels per tile: each tile's weight in the mean list length.
         let mut weights = vec![0u32; (tx * ty) as usize];
@@ -275,9 +290,11 @@ impl Gpu {
         let n = inputs[0].len();
         let limit = self.chunk_points();
         if n > limit {
-            return Err(Error::Gpu(format!(
+            return Err(Error::gpu(
+                GpuFault::Limit,format!(
                 "culled gpu shading takes at most {limit} points or texels at once on this device (one chunk); {n} given"
-            )));
+            )
+            ));
         }
         let bin_count = weights.len();
         let what = format!("uploading {n} points for culling");
@@ -308,34 +325,7 @@ impl Gpu {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let peaks: Vec<LightPeaks> = cs
-                .channel_peaks
-                .iter()
-                .map(|p| LightPeaks {
-                    diffuse: [p.diffuse[0], p.diffuse[1], p.diffuse[2], 0.0].map(|x| x as f32),
-                    specular: [p.specular[0], p.specular[1], p.specular[2], 0.0].map(|x| x as f32),
-                })
-                .collect();
-            let counts = cs.packed.params.counts;
-            let params = CullParams {
-                budget: [
-                    options.epsilon as f32,
-                    (1.0 / cull::SUM_MARGIN) as f32,
-                    GPU_COS_MARGIN,
-                    options.distance_scale as f32,
-                ],
-                ranges: [
-                    counts[0],
-                    counts[0] + counts[1],
-                    cs.packed.lights.len() as u32,
-                    bin_count as u32,
-                ],
-            };
-            let cull_params = self.filled_buffer(
-                "cull params",
-                bytemuck::bytes_of(&params),
-                wgpu::BufferUsages::UNIFORM,
-            );
+            let (peaks, cull_params) = self.cull_constants(&cs, options, bin_count);
             let image_size = match mode {
                 Mode::Texel { width, height } => [width, height, 0, 0],
                 Mode::Vertex { .. } => [0; 4],
@@ -345,53 +335,13 @@ impl Gpu {
                 bytemuck::cast_slice(&image_size),
                 wgpu::BufferUsages::UNIFORM,
             );
-            let peaks = storage("light peaks", bytemuck::cast_slice(&peaks.max_len1()), none);
-            let (bounds, prepass) = match bounds {
-                Bounds::Uploaded(b) => (
-                    storage("bin bounds", bytemuck::cast_slice(&b.max_len1()), none),
-                    None,
-                ),
-                Bounds::Tiles(tiles) => {
-                    let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("tile bounds"),
-                        size: u64::from(tiles.max(1)) * std::mem::size_of::<BinBounds>() as u64,
-                        usage: wgpu::BufferUsages::STORAGE,
-                        mapped_at_creation: false,
-                    });
-                    let group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("lightbench tile bounds"),
-                        layout: &pipelines.tile_layout,
-                        entries: &[
-                            whole(6, &buffer),
-                            whole(7, &positions),
-                            whole(8, &normals),
-                            whole(9, &image),
-                        ],
-                    });
-                    (buffer, Some((group, shade_grid)))
-                }
-            };
-            let meta_bytes = (bin_count.max(1) * 16) as u64;
-            let bin_lists = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("bin lists"),
-                size: meta_bytes,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let meta_staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("bin lists readback"),
-                size: meta_bytes,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("colors readback"),
-                size: (n.max(1) as u64) * POINT_BYTES,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
+            let (bounds, prepass) = self.bounds_buffer(
+                bounds,
+                &pipelines,
+                [&positions, &normals, &image],
+                shade_grid,
+            );
+            let (bin_lists, meta_staging, staging) = self.list_and_readback_buffers(bin_count, n);
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
             // One invocation per bin, 64 to a workgroup.
             let bin_grid = balanced_grid(bin_count.div_ceil(64).max(1) as u32, per_dim);
@@ -420,7 +370,127 @@ impl Gpu {
             })
         })
     }
+
+    /// The lights' peaks (storage) and the culling budget and ranges (uniform).
+    fn cull_constants(
+        &self,
+        cs: &CullScene,
+        options: &CullOptions,
+        bin_count: usize,
+    ) -> (wgpu::Buffer, wgpu::Buffer) {
+        let peaks: Vec<LightPeaks> = cs
+            .channel_peaks
+            .iter()
+            .map(|p| LightPeaks {
+                diffuse: [p.diffuse[0], p.diffuse[1], p.diffuse[2], 0.0].map(|x| x as f32),
+                specular: [p.specular[0], p.specular[1], p.specular[2], 0.0].map(|x| x as f32),
+            })
+            .collect();
+        let counts = cs.packed.params.counts;
+        let params = CullParams {
+            budget: [
+                options.epsilon as f32,
+                (1.0 / cull::SUM_MARGIN) as f32,
+                GPU_COS_MARGIN,
+                options.distance_scale as f32,
+            ],
+            ranges: [
+                counts[0],
+                counts[0] + counts[1],
+                cs.packed.lights.len() as u32,
+                bin_count as u32,
+            ],
+        };
+        (
+            self.filled_buffer(
+                "light peaks",
+                bytemuck::cast_slice(&peaks.max_len1()),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            self.filled_buffer(
+                "cull params",
+                bytemuck::bytes_of(&params),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+        )
+    }
+
+    /// The bins' bounds: uploaded, or (per texel) a buffer the tile-bounds pass
+    /// fills, with that pass's bind group over `inputs` (positions, normals, image size).
+    fn bounds_buffer(
+        &self,
+        bounds: Bounds,
+        pipelines: &CulledPipelines,
+        inputs: [&wgpu::Buffer; 3],
+        shade_grid: (u32, u32),
+    ) -> (wgpu::Buffer, Option<Prepass>) {
+        let [positions, normals, image] = inputs;
+        match bounds {
+            Bounds::Uploaded(b) => (
+                self.filled_buffer(
+                    "bin bounds",
+                    bytemuck::cast_slice(&b.max_len1()),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+                None,
+            ),
+            Bounds::Tiles(tiles) => {
+                let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("tile bounds"),
+                    size: u64::from(tiles.max(1)) * std::mem::size_of::<BinBounds>() as u64,
+                    usage: wgpu::BufferUsages::STORAGE,
+                    mapped_at_creation: false,
+                });
+                let group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("lightbench tile bounds"),
+                    layout: &pipelines.tile_layout,
+                    entries: &[
+                        whole(6, &buffer),
+                        whole(7, positions),
+                        whole(8, normals),
+                        whole(9, image),
+                    ],
+                });
+                (buffer, Some((group, shade_grid)))
+            }
+        }
+    }
+
+    /// The bins' list ranges (written by the list pass, read back for the list
+    /// lengths), and the readback buffers of those ranges and of `n` colors.
+    fn list_and_readback_buffers(
+        &self,
+        bin_count: usize,
+        n: usize,
+    ) -> (wgpu::Buffer, wgpu::Buffer, wgpu::Buffer) {
+        let meta_bytes = (bin_count.max(1) * 16) as u64;
+        let buffer = |label, size, usage| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        (
+            buffer(
+                "bin lists",
+                meta_bytes,
+                U::STORAGE | U::COPY_SRC | U::COPY_DST,
+            ),
+            buffer("bin lists readback", meta_bytes, U::MAP_READ | U::COPY_DST),
+            buffer(
+                "colors readback",
+                (n.max(1) as u64) * POINT_BYTES,
+                U::MAP_READ | U::COPY_DST,
+            ),
+        )
+    }
 }
+
+/// The tile-bounds pass: its bind group and grid.
+type Prepass = (wgpu::BindGroup, (u32, u32));
 
 /// Where the bins' bounds come from.
 enum Bounds {
@@ -477,7 +547,7 @@ pub struct CulledJob<'g> {
     staging: wgpu::Buffer,
     image: wgpu::Buffer,
     /// The tile-bounds pass (per texel), run first by `build_lists`.
-    prepass: Option<(wgpu::BindGroup, (u32, u32))>,
+    prepass: Option<Prepass>,
     list: Option<Lists>,
     mode: Mode,
     /// Points or texels.
@@ -513,6 +583,54 @@ impl CulledJob<'_> {
     pub fn build_lists(&mut self) -> Result<Duration> {
         let gpu = self.gpu;
         let start = Instant::now();
+        let mut ranges = self.count_lists()?;
+        let mut total = 0u64;
+        for r in &mut ranges {
+            r[0] = u32::try_from(total).map_err(|_| {
+                Error::gpu(
+                    GpuFault::Limit,
+                    "the light lists hold more than 2^32 entries".to_string(),
+                )
+            })?;
+            total += u64::from(r[1]) + u64::from(r[2]);
+        }
+        let list_bytes = (total.max(1)) * 4;
+        let limit = gpu.device.limits().max_storage_buffer_binding_size;
+        if list_bytes > limit {
+            return Err(Error::gpu(
+                GpuFault::Limit,format!(
+                "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
+            )
+            ));
+        }
+        gpu.queue
+            .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&ranges.max_len1()));
+        self.ensure_lists(list_bytes)?;
+        let lists = self.list.as_mut().expect("just ensured");
+        gpu.run_pass(
+            "write_lists",
+            &self.pipelines.write,
+            std::iter::once((&lists.lists_group, self.bin_grid)),
+        )?;
+        let points: f64 = self.weights.iter().map(|&w| f64::from(w)).sum();
+        self.mean_list = if points == 0.0 {
+            0.0
+        } else {
+            self.weights
+                .iter()
+                .zip(&ranges)
+                .map(|(&w, r)| f64::from(w) * f64::from(r[1] + r[2]))
+                .sum::<f64>()
+                / points
+        };
+        lists.ranges = ranges;
+        Ok(start.elapsed())
+    }
+
+    /// The tile-bounds pass (per texel) and the count pass: each bin's kept
+    /// point and spot lights, read back (offsets not yet set).
+    fn count_lists(&self) -> Result<Vec<[u32; 4]>> {
+        let gpu = self.gpu;
         // The count pass needs a list binding; an existing (or a one-entry) buffer.
         let placeholder;
         let list_buffer = match &self.list {
@@ -549,78 +667,52 @@ impl CulledJob<'_> {
         gpu.read_mapped(&self.meta_staging, bytes, |data| {
             ranges.extend_from_slice(&bytemuck::cast_slice::<u8, [u32; 4]>(data)[..bins]);
         })?;
-        let mut total = 0u64;
-        for r in &mut ranges {
-            r[0] = u32::try_from(total).map_err(|_| {
-                Error::Gpu("the light lists hold more than 2^32 entries".to_string())
-            })?;
-            total += u64::from(r[1]) + u64::from(r[2]);
-        }
-        let list_bytes = (total.max(1)) * 4;
-        let limit = gpu.device.limits().max_storage_buffer_binding_size;
-        if list_bytes > limit {
-            return Err(Error::Gpu(format!(
-                "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
-            )));
-        }
-        gpu.queue
-            .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&ranges.max_len1()));
+        Ok(ranges)
+    }
+
+    /// A list buffer of at least `list_bytes` and the bind groups over it (the
+    /// last one is kept while it is large enough).
+    fn ensure_lists(&mut self, list_bytes: u64) -> Result<()> {
+        let gpu = self.gpu;
         let reuse = self
             .list
             .as_ref()
             .is_some_and(|l| l.buffer.size() >= list_bytes);
-        if !reuse {
-            let buffer = gpu.scoped("allocating the light lists", || {
-                Ok(gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("light list"),
-                    size: list_bytes,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }))
-            })?;
-            let lists_group = self.lists_group(&buffer);
-            let [b0, b1, b5] = scene_bindings(&self.scene);
-            let shade_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("lightbench culled shading"),
-                layout: &self.pipelines.shade_layout,
-                entries: &[
-                    b0,
-                    b1,
-                    b5,
-                    whole(2, &self.positions),
-                    whole(3, &self.normals),
-                    whole(4, &self.colors),
-                    whole(6, &self.bin_lists),
-                    whole(7, &buffer),
-                    whole(8, &self.image),
-                ],
-            });
-            self.list = Some(Lists {
-                buffer,
-                lists_group,
-                shade_group,
-                ranges: Vec::new(),
-            });
+        if reuse {
+            return Ok(());
         }
-        let lists = self.list.as_mut().expect("just set");
-        gpu.run_pass(
-            "write_lists",
-            &self.pipelines.write,
-            std::iter::once((&lists.lists_group, self.bin_grid)),
-        )?;
-        let points: f64 = self.weights.iter().map(|&w| f64::from(w)).sum();
-        self.mean_list = if points == 0.0 {
-            0.0
-        } else {
-            self.weights
-                .iter()
-                .zip(&ranges)
-                .map(|(&w, r)| f64::from(w) * f64::from(r[1] + r[2]))
-                .sum::<f64>()
-                / points
-        };
-        lists.ranges = ranges;
-        Ok(start.elapsed())
+        let buffer = gpu.scoped("allocating the light lists", || {
+            Ok(gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("light list"),
+                size: list_bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }))
+        })?;
+        let lists_group = self.lists_group(&buffer);
+        let [b0, b1, b5] = scene_bindings(&self.scene);
+        let shade_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("lightbench culled shading"),
+            layout: &self.pipelines.shade_layout,
+            entries: &[
+                b0,
+                b1,
+                b5,
+                whole(2, &self.positions),
+                whole(3, &self.normals),
+                whole(4, &self.colors),
+                whole(6, &self.bin_lists),
+                whole(7, &buffer),
+                whole(8, &self.image),
+            ],
+        });
+        self.list = Some(Lists {
+            buffer,
+            lists_group,
+            shade_group,
+            ranges: Vec::new(),
+        });
+        Ok(())
     }
 
     /// Mean point and spot lights a point is shaded with (after `build_lists`).
@@ -632,7 +724,12 @@ impl CulledJob<'_> {
         self.list
             .as_ref()
             .filter(|l| !l.ranges.is_empty() || self.weights.is_empty())
-            .ok_or_else(|| Error::Gpu("culled job: build_lists has not run".to_string()))
+            .ok_or_else(|| {
+                Error::gpu(
+                    GpuFault::Usage,
+                    "culled job: build_lists has not run".to_string(),
+                )
+            })
     }
 
     /// Shades every point with its bin's list and waits; the wall time.

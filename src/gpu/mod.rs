@@ -28,7 +28,7 @@ pub use roofline::{
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
 pub use vertex::VertexJob;
 
-use crate::error::{one_line, Error, Result};
+use crate::error::{one_line, Error, GpuFault, Result};
 use crate::kernel::features::Features;
 use crate::kernel::layout::{LightData, SceneParams, UNIFORM_LIGHT_CAPACITY};
 use crate::kernel::pack::PackedScene;
@@ -193,7 +193,7 @@ impl Gpu {
             memory_hints: wgpu::MemoryHints::Performance,
             ..Default::default()
         }))
-        .map_err(|e| Error::Gpu(format!("requesting a device failed: {e}")))?;
+        .map_err(|e| Error::gpu(GpuFault::Device, format!("requesting a device failed: {e}")))?;
         Gpu::from_device(device, queue, adapter.get_info())
     }
 
@@ -241,10 +241,13 @@ impl Gpu {
         let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
             .map(|output| texel::bind_group_layout(&device, output));
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "creating the bind group layouts failed: {}",
-                one_line(&e.to_string())
-            )));
+            return Err(Error::gpu(
+                GpuFault::Validation,
+                format!(
+                    "creating the bind group layouts failed: {}",
+                    one_line(&e.to_string())
+                ),
+            ));
         }
         let timestamps = device
             .features()
@@ -346,10 +349,13 @@ impl Gpu {
         let pipeline = build_pipeline(&self.device, Some(layout), label, source, entry, &constants);
         let compile = start.elapsed();
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "building the {label} pipeline failed: {}",
-                one_line(&e.to_string())
-            )));
+            return Err(Error::gpu(
+                GpuFault::Validation,
+                format!(
+                    "building the {label} pipeline failed: {}",
+                    one_line(&e.to_string())
+                ),
+            ));
         }
         cache.insert(
             key,
@@ -397,13 +403,17 @@ impl Gpu {
         if let Err(lost) = self.check_fault() {
             return lost;
         }
-        Error::Gpu(format!("{context}: {}", one_line(&e.to_string())))
+        let fault = match e {
+            wgpu::Error::OutOfMemory { .. } => GpuFault::OutOfMemory,
+            _ => GpuFault::Validation,
+        };
+        Error::gpu(fault, format!("{context}: {}", one_line(&e.to_string())))
     }
 
     fn check_fault(&self) -> Result<()> {
         let slot = self.fault.lock().unwrap_or_else(|p| p.into_inner());
         match slot.as_ref() {
-            Some(message) => Err(Error::Gpu(message.clone())),
+            Some(message) => Err(Error::gpu(GpuFault::Lost, message.clone())),
             None => Ok(()),
         }
     }
@@ -411,7 +421,12 @@ impl Gpu {
     fn wait(&self) -> Result<()> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu(format!("waiting for the device failed: {e}")))?;
+            .map_err(|e| {
+                Error::gpu(
+                    GpuFault::Device,
+                    format!("waiting for the device failed: {e}"),
+                )
+            })?;
         self.check_fault()
     }
 
@@ -440,34 +455,40 @@ impl Gpu {
         let bytes = packed.lights.len() as u64 * std::mem::size_of::<LightData>() as u64;
         let limit = self.device.limits().max_storage_buffer_binding_size;
         if bytes > limit {
-            return Err(Error::Gpu(format!(
+            return Err(Error::gpu(
+                GpuFault::Limit,format!(
                 "{} lights take {} MiB, more than this device's storage binding ({} MiB): use at most {} lights here, or the cpu backend",
                 packed.lights.len(),
                 bytes >> 20,
                 limit >> 20,
                 limit / std::mem::size_of::<LightData>() as u64
-            )));
+            )
+            ));
         }
         // Every kernel runs one loop iteration per light per point; scenes below
         // the smallest known limit (llvmpipe's) skip the probe.
         if packed.lights.len() >= LLVMPIPE_LOOP_BUDGET {
             if let Some(budget) = self.loop_budget()? {
                 if packed.lights.len() > budget as usize {
-                    return Err(Error::Gpu(format!(
+                    return Err(Error::gpu(
+                GpuFault::Limit,format!(
                         "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; use at most {budget} lights here",
                         packed.lights.len(),
                         self.info.name
-                    )));
+                    )
+            ));
                 }
             }
         }
         let limit = self.device.limits().max_storage_buffer_binding_size;
         let light_bytes = (packed.lights.len().max(1) * std::mem::size_of::<LightData>()) as u64;
         if light_bytes > limit {
-            return Err(Error::Gpu(format!(
+            return Err(Error::gpu(
+                GpuFault::Limit,format!(
                 "{} lights need {light_bytes} bytes, more than this device's storage binding limit of {limit} bytes",
                 packed.lights.len()
-            )));
+            )
+            ));
         }
         let mut head = packed.lights[..packed.lights.len().min(UNIFORM_LIGHT_CAPACITY)].to_vec();
         head.resize(UNIFORM_LIGHT_CAPACITY, LightData::default());
@@ -661,12 +682,17 @@ impl Gpu {
         });
         self.wait()?;
         rx.recv()
-            .map_err(|_| Error::Gpu("readback was never completed".into()))?
-            .map_err(|e| Error::Gpu(format!("mapping the readback buffer failed: {e}")))?;
+            .map_err(|_| Error::gpu(GpuFault::Readback, "readback was never completed"))?
+            .map_err(|e| {
+                Error::gpu(
+                    GpuFault::Readback,
+                    format!("mapping the readback buffer failed: {e}"),
+                )
+            })?;
         {
             let view = slice
                 .get_mapped_range()
-                .map_err(|e| Error::Gpu(format!("reading back failed: {e}")))?;
+                .map_err(|e| Error::gpu(GpuFault::Readback, format!("reading back failed: {e}")))?;
             read(&view);
         }
         buffer.unmap();

@@ -8,4 +8,7 @@ pub mod lit_mesh;
 pub mod main_job;
 pub mod plot;
 pub mod sweep;
+pub mod text_bench;
+pub mod text_compare;
 pub mod text_main_job;
+pub mod text_validate;

@@ -25,7 +25,16 @@ fn opt_e(v: Option<f64>) -> String {
     v.map_or_else(|| "n/a".into(), |x| format!("{x:.3e}"))
 }
 
+/// The light-count profile, the size scaling and the roofline.
 fn profiles(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    light_count(job, f)?;
+    size_scaling(job, f)?;
+    roofline(job, f)?;
+    writeln!(f)
+}
+
+/// ns per vertex against the light count, with the fit.
+fn light_count(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     writeln!(
         f,
         "Light-count profile: ns per vertex with L point lights, {} vertices, specialized; fit t = fixed + L·per-light (relative least squares; above 512 lights the kernel reads lights from the storage buffer instead of the uniform array)",
@@ -57,6 +66,11 @@ fn profiles(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         }
     }
     writeln!(f)?;
+    Ok(())
+}
+
+/// ns per vertex-light against the vertex count, with the exponent and cache fit.
+fn size_scaling(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     writeln!(
         f,
         "Size scaling: ns per vertex-light with {} point lights, specialized; fitted exponent of time vs vertices from 1e5 up (1 = linear)",
@@ -115,6 +129,11 @@ fn profiles(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
             "  buffers are 48 bytes a vertex (the cache size is not known here)"
         )?,
     }
+    Ok(())
+}
+
+/// The gpu roofs and each kernel's share of them.
+fn roofline(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     if let (Some(r), Some(fr)) = (&job.roofline, job.copy_fractions()) {
         writeln!(f)?;
         let kinds: Vec<String> = fr
@@ -149,7 +168,6 @@ fn profiles(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
             flops.join(", ")
         )?;
     }
-    writeln!(f)?;
     Ok(())
 }
 
@@ -257,6 +275,17 @@ fn vertex_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
             opt_e(err),
         )?;
     }
+    vertex_ratios(job, f)?;
+    writeln!(f)?;
+    Ok(())
+}
+
+/// Below the per-kind table: fixed costs, directional/point ratios, the
+/// diffuse-only costs and the pipeline compile times.
+fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    let cpu = |p: &PerBackend| Some(p.cpu);
+    let gpu = |p: &PerBackend| p.gpu;
+    let ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a / b);
     let fixed = |m: Option<Measured>| m.map(|m| job.ns_per_point(&m));
     writeln!(
         f,
@@ -315,7 +344,6 @@ fn vertex_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
             compiles.join(", ")
         )?;
     }
-    writeln!(f)?;
     Ok(())
 }
 

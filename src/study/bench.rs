@@ -309,69 +309,6 @@ pub fn check_sample(
     Ok((sample.len(), stats))
 }
 
-impl std::fmt::Display for BenchResult {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let ms = |s: f64| s * 1e3;
-        writeln!(
-            f,
-            "bench: {} points x {} lights ({}), {} ({}), {}",
-            self.points, self.lights, self.features, self.backend, self.device, self.variant
-        )?;
-        let k = &self.kernel_seconds;
-        writeln!(
-            f,
-            "  kernel      median {:.3} ms (min {:.3}, max {:.3}) over {} runs [{}]",
-            ms(k.median),
-            ms(k.min),
-            ms(k.max),
-            self.runs,
-            self.kernel_timer
-        )?;
-        let w = &self.wall_seconds;
-        writeln!(
-            f,
-            "  wall        median {:.3} ms (min {:.3}, max {:.3})",
-            ms(w.median),
-            ms(w.min),
-            ms(w.max)
-        )?;
-        if let (Some(u), Some(r)) = (self.upload_seconds, self.readback_seconds) {
-            writeln!(
-                f,
-                "  upload {:.2} ms, first dispatch {:.2} ms, readback {:.2} ms, pipeline {}",
-                ms(u),
-                ms(self.first_dispatch_seconds.unwrap_or(0.0)),
-                ms(r),
-                self.pipeline_seconds
-                    .map_or_else(|| "cached".to_string(), |p| format!("{:.2} ms", ms(p)))
-            )?;
-        }
-        writeln!(
-            f,
-            "  throughput  {:.1} M vertex-lights/s ({:.1} M points/s)",
-            self.vertex_lights_per_second * 1e-6,
-            self.points_per_second * 1e-6
-        )?;
-        if let (Some(r), Some(c)) = (&self.roofline, self.copy_fraction) {
-            writeln!(
-                f,
-                "  roofline    copy {:.1} GB/s ({:.1} M items/s of 48 B): this kernel runs at {:.1}% of its item rate; fma {:.1} GFLOP/s: one vertex-light takes the time of {} flops",
-                r.copy_bytes_per_second * 1e-9,
-                r.copy_items_per_second * 1e-6,
-                100.0 * c,
-                r.fma_flops_per_second * 1e-9,
-                self.flops_per_vertex_light
-                    .map_or_else(|| "n/a".to_string(), |x| format!("{x:.0}"))
-            )?;
-        }
-        writeln!(
-            f,
-            "  check       {} sampled points within their derived bounds; max abs error vs f64 {:.3e}, max rel {:.3e}",
-            self.sampled_points, self.max_abs_error, self.max_rel_error
-        )
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

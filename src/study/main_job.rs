@@ -243,7 +243,16 @@ impl Workload<'_> {
         gpu: Option<&Gpu>,
         items: &[(Scene, Variant)],
     ) -> Result<Vec<PerBackend>> {
-        let n = self.points.len();
+        let mut pairs = self.measure_cpu(items)?;
+        if let Some(gpu) = gpu {
+            self.measure_gpu(gpu, items, &mut pairs)?;
+        }
+        Ok(pairs)
+    }
+
+    /// The cpu (and, where it applies, cpu-simd) measurements of every item, in
+    /// one interleaved set.
+    fn measure_cpu(&self, items: &[(Scene, Variant)]) -> Result<Vec<PerBackend>> {
         let scenes: Vec<&Scene> = items.iter().map(|(s, _)| s).collect();
         let packed: Vec<(PackedScene, Variant)> = items
             .iter()
@@ -312,9 +321,18 @@ impl Workload<'_> {
                 compile: None,
             });
         }
-        let Some(gpu) = gpu else {
-            return Ok(pairs);
-        };
+        Ok(pairs)
+    }
+
+    /// The gpu measurement of every item, in one interleaved set, into `pairs`.
+    fn measure_gpu(
+        &self,
+        gpu: &Gpu,
+        items: &[(Scene, Variant)],
+        pairs: &mut [PerBackend],
+    ) -> Result<()> {
+        let n = self.points.len();
+        let scenes: Vec<&Scene> = items.iter().map(|(s, _)| s).collect();
         enum Job<'g> {
             Vertex(crate::gpu::VertexJob<'g>),
             Texel(crate::gpu::TexelJob<'g>),
@@ -364,7 +382,7 @@ impl Workload<'_> {
                 compile,
             });
         }
-        Ok(pairs)
+        Ok(())
     }
 
     /// Several domain-cost tables measured in one interleaved set: for each

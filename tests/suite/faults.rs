@@ -2,6 +2,7 @@
 //! a lost device, an allocation the device refuses.
 
 use crate::common::{gpu, random_points, random_scene, rng, within_tolerance};
+use lightbench::error::GpuFault;
 use lightbench::eval::reference;
 use lightbench::Gpu;
 
@@ -73,7 +74,10 @@ fn a_lost_device_is_an_error_and_a_new_context_works() {
     let e = own
         .evaluate(&scene, &points)
         .expect_err("a destroyed device fails");
-    assert!(matches!(e, lightbench::Error::Gpu(_)), "{e}");
+    assert!(
+        matches!(&e, lightbench::Error::Gpu(g) if g.fault == GpuFault::Lost),
+        "{e}"
+    );
     assert_eq!(e.exit_code(), lightbench::error::EXIT_DEVICE);
     assert!(!e.to_string().contains('\n'), "{e}");
     let again = Gpu::new().expect("a new context after the loss");
@@ -92,7 +96,10 @@ fn an_oversized_buffer_is_an_error() {
     let e = g
         .try_create_buffer(limit.saturating_add(1), "too large")
         .expect_err("more than max_buffer_size");
-    assert!(matches!(e, lightbench::Error::Gpu(_)), "{e}");
+    assert!(
+        matches!(&e, lightbench::Error::Gpu(g) if g.fault == GpuFault::Validation),
+        "{e}"
+    );
     // The context still works.
     let mut r = rng(78);
     let scene = random_scene(&mut r);

@@ -2,6 +2,7 @@
 //! device, and device errors as `Err` rather than panics.
 
 use crate::common::{gpu, within_tolerance, Worst};
+use lightbench::error::GpuFault;
 use lightbench::eval::reference;
 use lightbench::input::builtin::{default_scene, torus};
 use lightbench::Gpu;
@@ -120,7 +121,10 @@ fn a_lost_device_is_an_error_not_a_panic() {
     let err = gpu
         .evaluate(&scene, &points)
         .expect_err("evaluating on a destroyed device must fail");
-    assert!(matches!(err, lightbench::Error::Gpu(_)), "{err}");
+    assert!(
+        matches!(&err, lightbench::Error::Gpu(g) if g.fault == GpuFault::Lost),
+        "{err}"
+    );
     assert!(err.to_string().contains("device lost"), "{err}");
     // A new evaluator works again.
     let fresh = Gpu::new().unwrap();
