@@ -9,6 +9,7 @@
 //! grid; images into tiles within `max_texture_dimension_2d`.
 
 mod culled;
+mod faults;
 mod probe;
 mod roofline;
 mod texel;
@@ -62,31 +63,9 @@ pub struct Gpu {
     timestamps: Option<Timestamps>,
     /// Culled shading's pipelines, per specialization.
     culled: Mutex<HashMap<Features, Arc<culled::CulledPipelines>>>,
-    /// A fault to provoke, for the tests of fault handling (`LIGHTBENCH_INJECT_FAULT`).
-    inject: Option<InjectedFault>,
-}
-
-/// Faults the tests provoke through `LIGHTBENCH_INJECT_FAULT`, so that the
-/// command's handling (message, exit status 3, no output file) is tested end to
-/// end on any device: `device-lost` destroys the device before the first
-/// dispatch, `pipeline` builds each pipeline from broken WGSL, `oversized-buffer`
-/// asks for a points buffer one byte over the device's limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum InjectedFault {
-    DeviceLost,
-    Pipeline,
-    OversizedBuffer,
-}
-
-impl InjectedFault {
-    fn from_env() -> Option<InjectedFault> {
-        match std::env::var("LIGHTBENCH_INJECT_FAULT").ok()?.as_str() {
-            "device-lost" => Some(InjectedFault::DeviceLost),
-            "pipeline" => Some(InjectedFault::Pipeline),
-            "oversized-buffer" => Some(InjectedFault::OversizedBuffer),
-            _ => None,
-        }
-    }
+    /// A fault to provoke, for the tests of fault handling (`faults.rs`).
+    #[cfg(feature = "fault-injection")]
+    inject: Option<faults::InjectedFault>,
 }
 
 /// A two-entry timestamp query set and the buffers its ticks are read through.
@@ -284,7 +263,8 @@ impl Gpu {
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
-            inject: InjectedFault::from_env(),
+            #[cfg(feature = "fault-injection")]
+            inject: faults::InjectedFault::from_env(),
         };
         gpu.check_fault()?;
         Ok(gpu)
@@ -339,14 +319,15 @@ impl Gpu {
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();
-        let broken;
-        let source = if self.inject == Some(InjectedFault::Pipeline) {
-            broken = format!("{source}\nthis line is not WGSL");
-            broken.as_str()
-        } else {
-            source
-        };
-        let pipeline = build_pipeline(&self.device, Some(layout), label, source, entry, &constants);
+        let source = self.injected_source(source);
+        let pipeline = build_pipeline(
+            &self.device,
+            Some(layout),
+            label,
+            &source,
+            entry,
+            &constants,
+        );
         let compile = start.elapsed();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::gpu(
@@ -515,22 +496,6 @@ impl Gpu {
                 wgpu::BufferUsages::STORAGE,
             ),
         })
-    }
-
-    /// `device-lost` injection: destroys the device once, before a dispatch.
-    pub(crate) fn inject_before_dispatch(&self) {
-        if self.inject == Some(InjectedFault::DeviceLost) {
-            self.device.destroy();
-        }
-    }
-
-    /// `oversized-buffer` injection: the size a points buffer is created with.
-    pub(crate) fn injected_size(&self, size: u64) -> u64 {
-        if self.inject == Some(InjectedFault::OversizedBuffer) {
-            self.device.limits().max_buffer_size.saturating_add(1)
-        } else {
-            size
-        }
     }
 
     /// A storage buffer of `size` bytes, or [`Error::Gpu`] when the device refuses it
