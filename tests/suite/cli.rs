@@ -12,11 +12,16 @@ use lightbench::Scene;
 
 const POINTS: &str = "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0.5,-0.25,0.2,0.1,1\n-1,-1,0.5,0,1,1\n";
 
+/// The binary, as a user runs it: without the NODEVICE_SELECT that
+/// .cargo/config.toml gives test processes (the binary sets it itself when needed).
+fn command() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lightbench"));
+    c.env_remove("NODEVICE_SELECT");
+    c
+}
+
 fn lightbench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lightbench"))
-        .args(args)
-        .output()
-        .expect("run lightbench")
+    command().args(args).output().expect("run lightbench")
 }
 
 /// `lightbench eval --scene SCENE --points POINTS EXTRA...`.
@@ -366,7 +371,7 @@ fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
     let f = Files::new();
     let scene = f.write("s.json", SCENE);
     let points = f.write("p.csv", POINTS);
-    let o = no_adapter(Command::new(env!("CARGO_BIN_EXE_lightbench")).args([
+    let o = no_adapter(command().args([
         "eval",
         "--scene",
         s(&scene),
@@ -385,7 +390,7 @@ fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
 
     // Asking for the GPU explicitly fails, saying how to get one.
     let out = f.path("out.csv");
-    let o = no_adapter(Command::new(env!("CARGO_BIN_EXE_lightbench")).args([
+    let o = no_adapter(command().args([
         "eval",
         "--scene",
         s(&scene),
@@ -1340,7 +1345,7 @@ fn exit_codes_are_consistent_across_subcommands() {
     );
     let out = |name: &str| f.path(name).to_str().unwrap().to_string();
     let run = |args: &[&str], no_device: bool| {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_lightbench"));
+        let mut cmd = command();
         cmd.args(args);
         if no_device {
             no_adapter(&mut cmd);
@@ -1604,7 +1609,7 @@ fn a_killed_run_leaves_the_old_file_or_the_whole_new_one() {
     let mut outcomes = Vec::new();
     for delay_ms in [50u64, 300, 700, 850, 1000, 1200, 2000] {
         std::fs::write(&out, "old\n").unwrap();
-        let mut child = Command::new(env!("CARGO_BIN_EXE_lightbench"))
+        let mut child = command()
             .args([
                 "eval",
                 "--scene",
@@ -1740,7 +1745,7 @@ fn device_faults_exit_3_with_a_message_and_no_output() {
         ("oversized-buffer", "greater than the maximum buffer size"),
     ] {
         let out = f.path(&format!("{fault}.csv"));
-        let o = Command::new(env!("CARGO_BIN_EXE_lightbench"))
+        let o = command()
             .args([
                 "eval",
                 "--scene",
@@ -1773,6 +1778,34 @@ fn device_faults_exit_3_with_a_message_and_no_output() {
             "{fault}: {err}"
         );
         assert!(!out.exists(), "{fault}: a partial output file");
+    }
+}
+
+/// A successful gpu run prints nothing on stderr, also where no
+/// XDG_RUNTIME_DIR is set (containers, CI runners): Mesa 22.3's device-select
+/// layer would make libwayland print two `error:` lines there.
+#[test]
+fn a_successful_gpu_eval_prints_nothing_on_stderr() {
+    if crate::common::gpu("a quiet gpu eval").is_none() {
+        return;
+    }
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let points = f.write("p.csv", POINTS);
+    let out = f.path("c.csv");
+    for xdg in [false, true] {
+        let mut c = command();
+        c.args(["eval", "--scene", s(&scene), "--points", s(&points)])
+            .args(["--backend", "gpu", "--out", s(&out)]);
+        if xdg {
+            c.env("XDG_RUNTIME_DIR", f.path(""));
+        } else {
+            c.env_remove("XDG_RUNTIME_DIR");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stderr(&o), "", "XDG_RUNTIME_DIR set: {xdg}");
+        assert!(out.is_file());
     }
 }
 
