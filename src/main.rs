@@ -34,8 +34,8 @@ fn main() -> ExitCode {
 /// steers it (`MESA_VK_DEVICE_SELECT`, or `NODEVICE_SELECT` already set). This
 /// runs first in `main`, before any thread exists, so setting the variable is sound.
 fn skip_device_select_layer() {
-    let runtime_dir = std::env::var_os("XDG_RUNTIME_DIR")
-        .is_some_and(|d| std::path::Path::new(&d).is_dir());
+    let runtime_dir =
+        std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
     let steered = ["MESA_VK_DEVICE_SELECT", "NODEVICE_SELECT"]
         .iter()
         .any(|v| std::env::var_os(v).is_some());

@@ -371,15 +371,9 @@ fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
     let f = Files::new();
     let scene = f.write("s.json", SCENE);
     let points = f.write("p.csv", POINTS);
-    let o = no_adapter(command().args([
-        "eval",
-        "--scene",
-        s(&scene),
-        "--points",
-        s(&points),
-    ]))
-    .output()
-    .unwrap();
+    let o = no_adapter(command().args(["eval", "--scene", s(&scene), "--points", s(&points)]))
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("using the cpu backend"),
@@ -1189,6 +1183,9 @@ fn compare_reports_every_pair_and_renders_each_preset() {
 
 #[test]
 fn a_mesh_is_evaluated_and_written_back_lit() {
+    let Some(bunny) = crate::common::shared_data("a lit mesh", "bunny.obj") else {
+        return;
+    };
     let f = Files::new();
     let csv = f.path("bunny.csv");
     let ply = f.path("bunny.ply");
@@ -1197,7 +1194,7 @@ fn a_mesh_is_evaluated_and_written_back_lit() {
         "--scene",
         s(&repo("scenes/default.json")),
         "--mesh",
-        s(&repo("data/bunny.obj")),
+        s(&bunny),
         "--backend",
         "cpu",
         "--out",
@@ -1218,7 +1215,7 @@ fn a_mesh_is_evaluated_and_written_back_lit() {
         "--scene",
         s(&repo("scenes/default.json")),
         "--mesh",
-        s(&repo("data/bunny.obj")),
+        s(&bunny),
         "--backend",
         "cpu",
         "--out",
@@ -1263,14 +1260,14 @@ fn a_mesh_is_evaluated_and_written_back_lit() {
                 "--scene",
                 s(&repo("scenes/default.json")),
                 "--mesh",
-                s(&repo("data/bunny.obj")),
+                s(&bunny),
                 "--lit-mesh",
                 "x.obj",
             ],
             "a lit mesh is written as .ply or .gltf",
         ),
         (
-            vec!["eval", "--mesh", s(&repo("data/bunny.obj"))],
+            vec!["eval", "--mesh", s(&bunny)],
             "--scene: a scene file is required",
         ),
         (

@@ -432,7 +432,10 @@ fn fuzz_points_csv() {
 
 #[test]
 fn fuzz_obj() {
-    let bunny = repo("data/bunny.obj");
+    let Some(path) = crate::common::shared_data("fuzz_obj's seed", "bunny.obj") else {
+        return;
+    };
+    let bunny = std::fs::read(path).unwrap();
     // The bunny's header and first hundred vertices and faces (the whole file per
     // case would make each case slow, not more varied).
     let head: Vec<u8> = String::from_utf8_lossy(&bunny)

@@ -11,6 +11,7 @@ mod culling;
 mod extremes;
 mod faults;
 mod fuzz;
+mod gltf;
 mod gpu;
 mod lecture;
 mod meshes;

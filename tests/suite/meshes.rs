@@ -17,23 +17,11 @@ use lightbench::study::validate;
 use lightbench::Points;
 use serde_json::json;
 
-fn bunny() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bunny.obj")
-}
-
 #[test]
 fn the_bunny_loads_with_its_normals() {
-    let path = bunny();
-    if !path.exists() {
-        // The mesh lives outside the repository (../shared); say so rather than pass.
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "\n*** SKIP the_bunny_loads_with_its_normals: {} not found ***\n",
-            path.display()
-        );
+    let Some(path) = crate::common::shared_data("the bunny", "bunny.obj") else {
         return;
-    }
+    };
     let m = Mesh::from_obj(&path).unwrap();
     assert_eq!(m.points.len(), 13_934);
     assert!(!m.triangles.is_empty());
@@ -107,7 +95,7 @@ fn malformed_obj_files_are_clear_errors() {
 }
 
 /// The little-endian bytes of f32 triples.
-fn f32_bytes(v: &[[f32; 3]]) -> Vec<u8> {
+pub(crate) fn f32_bytes(v: &[[f32; 3]]) -> Vec<u8> {
     v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect()
 }
 
@@ -115,7 +103,7 @@ fn f32_bytes(v: &[[f32; 3]]) -> Vec<u8> {
 /// rotated, non-uniformly scaled, translated parent; a second triangle without
 /// normals; a spot light under a rotated child of the same parent; a scaled point
 /// light; a directional light turned 180°; a camera.
-fn fixture() -> (serde_json::Value, Vec<u8>) {
+pub(crate) fn fixture() -> (serde_json::Value, Vec<u8>) {
     let positions = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let s = std::f32::consts::FRAC_1_SQRT_2;
     let normals = [[s, s, 0.0]; 3];
@@ -165,7 +153,7 @@ fn fixture() -> (serde_json::Value, Vec<u8>) {
     (doc, bin)
 }
 
-fn with_data_uri(mut doc: serde_json::Value, bin: &[u8]) -> serde_json::Value {
+pub(crate) fn with_data_uri(mut doc: serde_json::Value, bin: &[u8]) -> serde_json::Value {
     doc["buffers"][0]["uri"] = json!(format!(
         "data:application/octet-stream;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(bin)
@@ -174,7 +162,7 @@ fn with_data_uri(mut doc: serde_json::Value, bin: &[u8]) -> serde_json::Value {
 }
 
 /// A GLB container: header, JSON chunk (space-padded), BIN chunk (zero-padded).
-fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+pub(crate) fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     let mut j = serde_json::to_vec(doc).unwrap();
     while !j.len().is_multiple_of(4) {
         j.push(b' ');

@@ -132,26 +132,46 @@ pub fn load_gltf(path: &Path) -> Result<GltfImport> {
 
 /// As [`load_gltf`], from the file's bytes; `path` names it in errors and locates
 /// external buffers.
+///
+/// Nodes are visited in document order: the default scene's roots in order, each
+/// depth first with its children in order. Rows (the mesh's vertices) follow that
+/// order, a node's primitives in order; the lights are appended in it; the camera
+/// is the first node's in it that has one.
 pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<GltfImport> {
-    // gltf 1.4 subtracts the 12-byte header from the GLB's declared length
-    // unchecked (an overflow panic for a length below 12): refuse that first.
-    if let Some(length) = bytes
+    check_glb_header(bytes, path)?;
+    let gltf = parse_checked(bytes, path)?;
+    let data = buffer_data(path, &gltf)?;
+    let mut walk = Walk::default();
+    for (node, world) in document_order(&gltf, path)? {
+        walk.node(path, &data, &node, &world)?;
+    }
+    walk.finish(path)
+}
+
+/// gltf 1.4 subtracts the 12-byte header from the GLB's declared length
+/// unchecked (an overflow panic for a length below 12): refuse that first.
+fn check_glb_header(bytes: &[u8], path: &Path) -> Result<()> {
+    let length = bytes
         .strip_prefix(b"glTF")
         .and_then(|rest| rest.get(4..8))
-        .map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]))
-    {
-        if length < 12 {
-            return Err(bad(
-                path,
-                "GLB header",
-                format!("declares {length} bytes, less than the header itself"),
-            ));
-        }
+        .map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]));
+    match length {
+        Some(length) if length < 12 => Err(bad(
+            path,
+            "GLB header",
+            format!("declares {length} bytes, less than the header itself"),
+        )),
+        _ => Ok(()),
     }
+}
+
+/// The document, parsed and validated. It is parsed without validation first:
+/// gltf-json 1.4's validation indexes a primitive's POSITION accessor without a
+/// bounds check (a panic on a bad index), and names a bad light index by its
+/// serde field; those and the lights' own rules are checked here, in the file's
+/// terms, before the crate validates the rest.
+fn parse_checked(bytes: &[u8], path: &Path) -> Result<gltf::Gltf> {
     let invalid = |e: gltf::Error| bad(path, "", format!("not a valid glTF 2.0 file ({e})"));
-    // Parsed without validation first: gltf-json 1.4's validation indexes a
-    // primitive's POSITION accessor without a bounds check (a panic on a bad
-    // index), so that index is checked here before the crate validates the rest.
     let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
     let root = raw.document.into_json();
     for (mi, m) in root.meshes.iter().enumerate() {
@@ -169,15 +189,86 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<GltfImport> {
             }
         }
     }
-    let gltf = gltf::Gltf {
+    check_lights(&root, path)?;
+    Ok(gltf::Gltf {
         document: gltf::Document::from_json(root).map_err(invalid)?,
         blob: raw.blob,
-    };
-    let data = buffer_data(path, &gltf)?;
+    })
+}
+
+/// KHR_lights_punctual's rules: every node's light index exists; color in
+/// [0, 1], intensity >= 0, range > 0; a spot's 0 <= innerConeAngle <
+/// outerConeAngle <= π/2 (as the Khronos validator checks them).
+fn check_lights(root: &gltf::json::Root, path: &Path) -> Result<()> {
+    const EXT: &str = "extensions.KHR_lights_punctual";
+    let lights = root
+        .extensions
+        .as_ref()
+        .and_then(|e| e.khr_lights_punctual.as_ref())
+        .map_or(&[][..], |k| k.lights.as_slice());
+    for (i, node) in root.nodes.iter().enumerate() {
+        let light = node
+            .extensions
+            .as_ref()
+            .and_then(|e| e.khr_lights_punctual.as_ref());
+        if let Some(l) = light.filter(|l| l.light.value() >= lights.len()) {
+            return Err(bad(
+                path,
+                format!("nodes[{i}].{EXT}.light"),
+                format!(
+                    "light {} does not exist (the file defines {})",
+                    l.light.value(),
+                    lights.len()
+                ),
+            ));
+        }
+    }
+    for (i, light) in lights.iter().enumerate() {
+        let at = |field: &str| format!("{EXT}.lights[{i}].{field}");
+        if !light.color.iter().all(|c| (0.0..=1.0).contains(c)) {
+            return Err(bad(path, at("color"), "each channel must be in [0, 1]"));
+        }
+        if !(light.intensity >= 0.0 && light.intensity.is_finite()) {
+            return Err(bad(path, at("intensity"), "must be finite and >= 0"));
+        }
+        if let Some(r) = light.range.filter(|r| !(*r > 0.0 && r.is_finite())) {
+            return Err(bad(path, at("range"), format!("must be > 0 (is {r})")));
+        }
+        if let Some(spot) = &light.spot {
+            let (inner, outer) = (spot.inner_cone_angle, spot.outer_cone_angle);
+            if !(inner >= 0.0) {
+                return Err(bad(
+                    path,
+                    at("spot.innerConeAngle"),
+                    format!("must be >= 0 (is {inner})"),
+                ));
+            }
+            if !(outer <= std::f32::consts::FRAC_PI_2) {
+                return Err(bad(
+                    path,
+                    at("spot.outerConeAngle"),
+                    format!("must be at most π/2 (is {outer})"),
+                ));
+            }
+            if !(inner < outer) {
+                return Err(bad(
+                    path,
+                    at("spot.innerConeAngle"),
+                    format!("must be less than outerConeAngle ({inner} >= {outer})"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every node of the default scene (or the first; without a scene, every node
+/// that is nobody's child) with its world matrix, in document order: roots in
+/// order, each depth first, children in order.
+fn document_order<'a>(gltf: &'a gltf::Gltf, path: &Path) -> Result<Vec<(gltf::Node<'a>, DMat4)>> {
     let roots: Vec<gltf::Node> = match gltf.default_scene().or_else(|| gltf.scenes().next()) {
         Some(scene) => scene.nodes().collect(),
         None => {
-            // No scene: every node that is nobody's child.
             let children: HashSet<usize> = gltf
                 .nodes()
                 .flat_map(|n| n.children().map(|c| c.index()).collect::<Vec<_>>())
@@ -187,12 +278,14 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<GltfImport> {
                 .collect()
         }
     };
-    let mut out = GltfImport::default();
-    let (mut positions, mut normals, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
-    let mut missing_normals = Vec::new();
-    let mut stack: Vec<(gltf::Node, DMat4, usize)> =
-        roots.into_iter().map(|n| (n, DMat4::IDENTITY, 0)).collect();
+    // A stack holding the next nodes in reverse, so they are popped in order.
+    let mut stack: Vec<(gltf::Node, DMat4, usize)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, DMat4::IDENTITY, 0))
+        .collect();
     let mut visited = HashSet::new();
+    let mut order = Vec::new();
     while let Some((node, parent, depth)) = stack.pop() {
         // glTF forbids cycles and shared children; refuse them instead of looping.
         if !visited.insert(node.index()) || depth > 256 {
@@ -203,131 +296,203 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<GltfImport> {
             ));
         }
         let world = parent * node_matrix(&node);
-        let where_ = format!("nodes[{}]", node.index());
         if world.determinant() == 0.0 || !world.is_finite() {
             return Err(bad(
                 path,
-                where_,
+                format!("nodes[{}]", node.index()),
                 "its world transform is singular or not finite",
             ));
         }
+        let children: Vec<gltf::Node> = node.children().collect();
+        stack.extend(children.into_iter().rev().map(|c| (c, world, depth + 1)));
+        order.push((node, world));
+    }
+    Ok(order)
+}
+
+/// What the walk over the nodes has gathered.
+#[derive(Default)]
+struct Walk {
+    out: GltfImport,
+    positions: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    /// Vertices whose primitive has no NORMAL (area-weighted at the end).
+    missing_normals: Vec<usize>,
+}
+
+impl Walk {
+    fn node(
+        &mut self,
+        path: &Path,
+        data: &[Vec<u8>],
+        node: &gltf::Node,
+        world: &DMat4,
+    ) -> Result<()> {
         if let Some(mesh) = node.mesh() {
-            let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
+            let normal_matrix = DMat3::from_mat4(*world).inverse().transpose();
             for prim in mesh.primitives() {
-                let what = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
-                let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
-                    return Err(bad(path, what, "has no POSITION"));
-                };
-                use gltf::accessor::{DataType, Dimensions};
-                check_accessor(
-                    path,
-                    &format!("{what}.POSITION"),
-                    &pos,
-                    &[DataType::F32],
-                    Dimensions::Vec3,
-                )?;
-                let nrm = prim.get(&gltf::Semantic::Normals);
-                if let Some(n) = &nrm {
-                    check_accessor(
-                        path,
-                        &format!("{what}.NORMAL"),
-                        n,
-                        &[DataType::F32],
-                        Dimensions::Vec3,
-                    )?;
-                    if n.count() != pos.count() {
-                        return Err(bad(path, what, "NORMAL and POSITION have different counts"));
-                    }
-                }
-                if let Some(ix) = prim.indices() {
-                    check_accessor(
-                        path,
-                        &format!("{what}.indices"),
-                        &ix,
-                        &[DataType::U8, DataType::U16, DataType::U32],
-                        Dimensions::Scalar,
-                    )?;
-                }
-                let reader = prim.reader(|b| data.get(b.index()).map(Vec::as_slice));
-                let base = positions.len();
-                let count = pos.count();
-                let read_err = || bad(path, what.clone(), "its data could not be read");
-                positions.extend(
-                    reader
-                        .read_positions()
-                        .ok_or_else(read_err)?
-                        .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from)))),
-                );
-                match reader.read_normals() {
-                    Some(ns) => normals
-                        .extend(ns.map(|n| normal_matrix * DVec3::from_array(n.map(f64::from)))),
-                    None => {
-                        missing_normals.extend(base..base + count);
-                        normals.extend(std::iter::repeat_n(DVec3::ZERO, count));
-                    }
-                }
-                if positions.len() != base + count || normals.len() != base + count {
-                    return Err(read_err());
-                }
-                let indices: Vec<u32> = match reader.read_indices() {
-                    Some(ix) => ix.into_u32().collect(),
-                    None => (0..count as u32).collect(),
-                };
-                if prim.mode() == gltf::mesh::Mode::Triangles {
-                    for t in indices.chunks_exact(3) {
-                        if t.iter().any(|&i| i as usize >= count) {
-                            return Err(bad(
-                                path,
-                                what,
-                                "an index refers to a vertex that does not exist",
-                            ));
-                        }
-                        let at = |k: usize| (base + t[k] as usize) as u32;
-                        triangles.push([at(0), at(1), at(2)]);
-                    }
-                }
+                self.primitive(path, data, &mesh, &prim, world, &normal_matrix)?;
             }
         }
+        let fits = |v: DVec3| v.abs().max_element() <= f64::from(f32::MAX);
+        let origin = world.transform_point3(DVec3::ZERO);
+        if (node.light().is_some() || node.camera().is_some()) && !fits(origin) {
+            return Err(bad(
+                path,
+                format!("nodes[{}]", node.index()),
+                "its world position does not fit in f32",
+            ));
+        }
         if let Some(light) = node.light() {
-            out.lights.push(light_json(&light, &world));
+            self.out.lights.push(light_json(&light, world));
         }
-        if let (None, Some(camera)) = (&out.camera, node.camera()) {
-            let p = world.transform_point3(DVec3::ZERO);
-            let d = world.transform_vector3(DVec3::NEG_Z).normalize();
-            out.camera = Some(GltfCamera {
-                position: p.to_array(),
-                direction: d.to_array(),
-                fov_deg: match camera.projection() {
-                    gltf::camera::Projection::Perspective(pp) => {
-                        Some(f64::from(pp.yfov()).to_degrees())
-                    }
-                    gltf::camera::Projection::Orthographic(_) => None,
-                },
-            });
+        if let (None, Some(camera)) = (&self.out.camera, node.camera()) {
+            self.out.camera = Some(gltf_camera(path, node, &camera, world)?);
         }
-        for child in node.children() {
-            stack.push((child, world, depth + 1));
-        }
+        Ok(())
     }
-    if !missing_normals.is_empty() {
-        let computed = area_weighted_normals(&positions, &triangles);
-        for i in missing_normals {
-            normals[i] = computed[i];
+
+    /// One mesh primitive's vertices (in world space) and triangles.
+    fn primitive(
+        &mut self,
+        path: &Path,
+        data: &[Vec<u8>],
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+        world: &DMat4,
+        normal_matrix: &DMat3,
+    ) -> Result<()> {
+        let what = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
+        let count = check_primitive(path, &what, prim)?;
+        let reader = prim.reader(|b| data.get(b.index()).map(Vec::as_slice));
+        let base = self.positions.len();
+        let read_err = || bad(path, what.clone(), "its data could not be read");
+        self.positions.extend(
+            reader
+                .read_positions()
+                .ok_or_else(read_err)?
+                .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from)))),
+        );
+        match reader.read_normals() {
+            Some(ns) => self
+                .normals
+                .extend(ns.map(|n| *normal_matrix * DVec3::from_array(n.map(f64::from)))),
+            None => {
+                self.missing_normals.extend(base..base + count);
+                self.normals.extend(std::iter::repeat_n(DVec3::ZERO, count));
+            }
         }
+        if self.positions.len() != base + count || self.normals.len() != base + count {
+            return Err(read_err());
+        }
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(ix) => ix.into_u32().collect(),
+            None => (0..count as u32).collect(),
+        };
+        if prim.mode() == gltf::mesh::Mode::Triangles {
+            for t in indices.chunks_exact(3) {
+                if t.iter().any(|&i| i as usize >= count) {
+                    return Err(bad(
+                        path,
+                        what,
+                        "an index refers to a vertex that does not exist",
+                    ));
+                }
+                let at = |k: usize| (base + t[k] as usize) as u32;
+                self.triangles.push([at(0), at(1), at(2)]);
+            }
+        }
+        Ok(())
     }
-    if positions.is_empty() && out.lights.is_empty() {
-        return Err(bad(
-            path,
-            "",
-            "the file has no mesh and no lights in its scene",
-        ));
+
+    fn finish(mut self, path: &Path) -> Result<GltfImport> {
+        if !self.missing_normals.is_empty() {
+            let computed = area_weighted_normals(&self.positions, &self.triangles);
+            for &i in &self.missing_normals {
+                self.normals[i] = computed[i];
+            }
+        }
+        if self.positions.is_empty() && self.out.lights.is_empty() {
+            return Err(bad(
+                path,
+                "",
+                "the file has no mesh and no lights in its scene",
+            ));
+        }
+        if !self.positions.is_empty() {
+            self.out.mesh =
+                Mesh::from_parts(path, self.positions, Some(self.normals), self.triangles)?;
+        }
+        Ok(self.out)
     }
-    out.mesh = if positions.is_empty() {
-        Mesh::default()
-    } else {
-        Mesh::from_parts(path, positions, Some(normals), triangles)?
+}
+
+/// A primitive's accessors as the reader needs them: POSITION and NORMAL f32
+/// vec3 of one count, integer scalar indices. Returns the vertex count.
+fn check_primitive(path: &Path, what: &str, prim: &gltf::Primitive) -> Result<usize> {
+    use gltf::accessor::{DataType, Dimensions};
+    let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
+        return Err(bad(path, what, "has no POSITION"));
     };
-    Ok(out)
+    check_accessor(
+        path,
+        &format!("{what}.POSITION"),
+        &pos,
+        &[DataType::F32],
+        Dimensions::Vec3,
+    )?;
+    if let Some(n) = &prim.get(&gltf::Semantic::Normals) {
+        check_accessor(
+            path,
+            &format!("{what}.NORMAL"),
+            n,
+            &[DataType::F32],
+            Dimensions::Vec3,
+        )?;
+        if n.count() != pos.count() {
+            return Err(bad(path, what, "NORMAL and POSITION have different counts"));
+        }
+    }
+    if let Some(ix) = prim.indices() {
+        check_accessor(
+            path,
+            &format!("{what}.indices"),
+            &ix,
+            &[DataType::U8, DataType::U16, DataType::U32],
+            Dimensions::Scalar,
+        )?;
+    }
+    Ok(pos.count())
+}
+
+/// The first camera: its node's origin, looking down its −Z. lightbench lights
+/// with a viewer position, so an orthographic camera (whose view direction is one
+/// constant vector, with no eye point) is refused rather than misread.
+fn gltf_camera(
+    path: &Path,
+    node: &gltf::Node,
+    camera: &gltf::Camera,
+    world: &DMat4,
+) -> Result<GltfCamera> {
+    let fov_deg = match camera.projection() {
+        gltf::camera::Projection::Perspective(pp) => f64::from(pp.yfov()).to_degrees(),
+        gltf::camera::Projection::Orthographic(_) => {
+            return Err(bad(
+                path,
+                format!("nodes[{}].camera", node.index()),
+                format!(
+                    "cameras[{}] is orthographic, and the first camera in document order; lightbench lights with a viewer position (perspective cameras only): put a perspective camera first, or give the view in a scene file",
+                    camera.index()
+                ),
+            ));
+        }
+    };
+    Ok(GltfCamera {
+        position: world.transform_point3(DVec3::ZERO).to_array(),
+        direction: world.transform_vector3(DVec3::NEG_Z).normalize().to_array(),
+        fov_deg: Some(fov_deg),
+    })
 }
 
 /// A KHR_lights_punctual light under a node as a scene-file light: at the node's

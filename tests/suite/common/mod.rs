@@ -301,3 +301,25 @@ pub fn f32_backends(gpu: Option<&lightbench::Gpu>) -> Vec<lightbench::eval::Back
     b.extend(gpu.map(Backend::Gpu));
     b
 }
+
+/// A file of `../shared/data/` (outside data, read in place, never copied into
+/// the repository), or `None` after a loud SKIP when the folder is absent. CI
+/// always has it, so there (`CI` set) a missing file fails the test.
+pub fn shared_data(test: &str, rel: &str) -> Option<std::path::PathBuf> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(rel);
+    if path.exists() {
+        return Some(path);
+    }
+    if std::env::var("CI").is_ok_and(|v| !v.is_empty()) {
+        panic!("{test}: CI is set but {} is missing", path.display());
+    }
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "\n*** SKIP {test}: {} is missing ***\n",
+        path.display()
+    );
+    None
+}
