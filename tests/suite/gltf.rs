@@ -14,7 +14,7 @@ use lightbench::scene::LightSource;
 use serde_json::{json, Value};
 
 use crate::common::shared_data;
-use crate::meshes::{f32_bytes, glb, with_data_uri};
+use crate::meshes::{f32_bytes, with_data_uri};
 
 /// One triangle's positions and indices, shared by every mesh of `doc`.
 fn triangle_bin() -> Vec<u8> {
@@ -362,10 +362,8 @@ fn geometry_camera_light_is_seen_from_its_perspective_camera() {
     let c = import.camera.unwrap();
     // Node 2 ("CameraPersp"), a root: its translation is its world position.
     // The file's numbers are f32; the loader widens them exactly to f64.
-    let want = [4.559937477111816f32, -7.584074020385742, 4.958309173583984];
-    assert_eq!(c.position, want.map(f64::from));
-    assert_eq!(
-        c.fov_deg,
-        Some(f64::from(0.39959648408210363f32).to_degrees())
-    );
+    let json: [f64; 3] = [4.559937477111816, -7.584074020385742, 4.958309173583984];
+    assert_eq!(c.position, json.map(|x| f64::from(x as f32)));
+    let yfov = 0.39959648408210363f64 as f32;
+    assert_eq!(c.fov_deg, Some(f64::from(yfov).to_degrees()));
 }

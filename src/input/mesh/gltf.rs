@@ -223,6 +223,7 @@ fn check_lights(root: &gltf::json::Root, path: &Path) -> Result<()> {
             ));
         }
     }
+    // JSON has no NaN or infinity, so these numbers are finite f32 values.
     for (i, light) in lights.iter().enumerate() {
         let at = |field: &str| format!("{EXT}.lights[{i}].{field}");
         if !light.color.iter().all(|c| (0.0..=1.0).contains(c)) {
@@ -236,21 +237,21 @@ fn check_lights(root: &gltf::json::Root, path: &Path) -> Result<()> {
         }
         if let Some(spot) = &light.spot {
             let (inner, outer) = (spot.inner_cone_angle, spot.outer_cone_angle);
-            if !(inner >= 0.0) {
+            if inner < 0.0 {
                 return Err(bad(
                     path,
                     at("spot.innerConeAngle"),
                     format!("must be >= 0 (is {inner})"),
                 ));
             }
-            if !(outer <= std::f32::consts::FRAC_PI_2) {
+            if outer > std::f32::consts::FRAC_PI_2 {
                 return Err(bad(
                     path,
                     at("spot.outerConeAngle"),
                     format!("must be at most π/2 (is {outer})"),
                 ));
             }
-            if !(inner < outer) {
+            if inner >= outer {
                 return Err(bad(
                     path,
                     at("spot.innerConeAngle"),
