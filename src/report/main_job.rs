@@ -93,11 +93,15 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
             });
         }
     }
+    let kind_axis = format!(
+        "light kind ({} lights of one kind)",
+        r.options.lights_per_kind
+    );
     series_svg(
         &dir.join("kinds.svg"),
         "cost per vertex-light by light kind",
         Axes {
-            x: "light kind",
+            x: &kind_axis,
             y: "ns per vertex-light",
             log_x: false,
             log_y: false,
@@ -122,8 +126,8 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
             r.options.profile_vertices
         ),
         Axes {
-            x: "point lights",
-            y: "ns per vertex",
+            x: "point lights (count, log scale)",
+            y: "ns per vertex (log scale)",
             log_x: true,
             log_y: true,
             x_names: None,
@@ -134,7 +138,7 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
         &dir.join("size.svg"),
         &format!("size scaling, {} point lights", r.options.lights_per_kind),
         Axes {
-            x: "vertices",
+            x: "vertices (count, log scale)",
             y: "ns per vertex-light",
             log_x: true,
             log_y: false,

@@ -85,8 +85,8 @@ pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
         &dir.join(SWEEP_FILES[2]),
         "frame time against light count",
         Axes {
-            x: "lights",
-            y: "frame time (s)",
+            x: "lights (count, log scale)",
+            y: "frame time (s, log scale)",
             log_x: true,
             log_y: true,
             x_names: None,
@@ -99,7 +99,8 @@ pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
         .iter()
         .filter(|r| r.lights == top)
         .map(|r| plot::TradeOff {
-            label: name(&r.epsilon),
+            // The series names the method; the label only ε.
+            label: r.epsilon.map_or(String::new(), |e| format!("ε={e:e}")),
             series: usize::from(r.epsilon.is_some()),
             ns: r.ns_per_vertex_light,
             // Brute force has only rounding error; a log axis needs it positive.
