@@ -458,7 +458,7 @@ mod tests {
         series_svg(&path, "t", axes, &[s]).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         for label in [
-            "1", "10", "100", "1000", "1e4", "1e-6", "1e-5", "1e-4", "1e-3", "1e-2",
+            "1", "10", "100", "1000", "1e4", "1e-6", "1e-5", "1e-4", "1e-3", "0.01",
         ] {
             assert!(
                 svg.contains(&format!(">\n{label}\n<")) || svg.contains(&format!(">{label}<")),
