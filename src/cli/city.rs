@@ -11,7 +11,10 @@ pub(crate) struct CityArgs {
     pub(crate) lights: u64,
     /// Ground vertices.
     #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 26)))]
-    pub(crate) points: u64,
+    pub(crate) vertices: u64,
+    /// The old name of --vertices: refused with a message saying so.
+    #[arg(long, hide = true)]
+    pub(crate) points: Option<String>,
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
     /// The share of lamps that are spot lights pointing down, in [0, 1].
@@ -26,11 +29,20 @@ pub(crate) struct CityArgs {
 }
 
 pub(crate) fn run(args: &CityArgs) -> anyhow::Result<()> {
+    if let Some(n) = &args.points {
+        return Err(super::cli_error(
+            "--points",
+            &format!(
+                "the city's ground size is --vertices {n} (--points names a points file elsewhere)"
+            ),
+        )
+        .into());
+    }
     check_writable(&args.scene_out)?;
     check_writable(&args.points_out)?;
     let (scene, points) = lightbench::input::city::city(&lightbench::input::city::CityOptions {
         lights: args.lights as usize,
-        points: args.points as usize,
+        points: args.vertices as usize,
         seed: args.seed,
         spot_fraction: args.spot_fraction,
     });

@@ -8,6 +8,7 @@ mod agreement;
 mod architecture;
 mod cli;
 mod culling;
+mod docs;
 mod extremes;
 mod faults;
 mod fuzz;
