@@ -55,11 +55,6 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     } else {
         args.presets.clone()
     };
-    let inputs = MeshArgs {
-        mesh: args.mesh.clone(),
-        gltf: args.gltf.clone(),
-        preset: None,
-    };
     let import = match &args.gltf {
         Some(path) => Some(mesh::load_gltf(path)?),
         None => None,
@@ -79,7 +74,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let first = scene_for(presets[0])?;
     let mesh = match (&import, &args.mesh) {
         (Some(i), _) => Some(i.mesh.clone()),
-        (None, Some(_)) => load_scene_mesh(args.scene.as_deref(), &inputs)?.1,
+        (None, Some(path)) => Some(Mesh::from_obj(path)?),
         _ => None,
     };
     let points = match (&mesh, &args.points) {

@@ -7,7 +7,7 @@ use lightbench::eval::display::image_scene;
 use lightbench::eval::{shade_texels, Backend, Colors, Domain};
 use lightbench::input::gbuffer::GBuffer;
 use lightbench::input::mesh::Mesh;
-use lightbench::kernel::features::{Numerics, Variant};
+use lightbench::kernel::features::Numerics;
 use lightbench::kernel::pack::PackedScene;
 use lightbench::numerics::rebase::{load_rebased, Origin};
 use lightbench::report::files::{check_writable, write_atomically, write_colors_csv, CsvFloat};
@@ -172,14 +172,7 @@ fn check_options(args: &EvalArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    if args.backend == Some(BackendArg::CpuSimd) && args.texel.variant() != Variant::default() {
-        return Err(cli_error(
-            "--backend",
-            "cpu-simd has the specialized kernel with precise numerics only",
-        )
-        .into());
-    }
-    Ok(())
+    check_simd_variant(args.backend, args.texel.variant())
 }
 
 /// The scene, the points and (with --mesh or --gltf) the mesh they came from.

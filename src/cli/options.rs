@@ -185,6 +185,22 @@ pub(crate) fn check_backend(choice: Option<BackendArg>, runs: &[BackendArg]) -> 
     }
 }
 
+/// cpu-simd runs the specialized kernel with precise numerics only: any other
+/// choice with it is refused rather than silently replaced.
+pub(crate) fn check_simd_variant(
+    choice: Option<BackendArg>,
+    variant: Variant,
+) -> anyhow::Result<()> {
+    if choice == Some(BackendArg::CpuSimd) && variant != Variant::default() {
+        return Err(cli_error(
+            "--backend",
+            "cpu-simd has the specialized kernel with precise numerics only",
+        )
+        .into());
+    }
+    Ok(())
+}
+
 /// The GPU for a default backend choice: `None`, with a notice, when there is none.
 pub(crate) fn gpu_or_notice() -> Option<Gpu> {
     match Gpu::new() {

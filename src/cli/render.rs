@@ -40,6 +40,7 @@ pub(crate) struct RenderArgs {
 }
 
 pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    check_simd_variant(args.backend, args.texel.variant())?;
     if args.inputs.given() {
         return render_mesh(args);
     }
