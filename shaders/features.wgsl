@@ -19,7 +19,7 @@ override SPECULAR: bool = true;
 // emissive + ambient is non-zero
 override BASE: bool = true;
 // The scene has a model matrix: per-vertex kernels transform positions and normals.
-override HAS_MODEL: bool = true;
+override HAS_MODEL_MATRIX: bool = true;
 override SPECULAR_MODEL: u32 = 2u; // SPECULAR_RUNTIME
 override GAMMA_MODE: u32 = 4u; // GAMMA_RUNTIME
 // Specialized only: the lights are in the uniform array (at most

@@ -14,7 +14,7 @@ fn light_at(i: u32) -> LightData {
     return lights[i];
 }
 
-// The model matrix (HAS_MODEL): an object-space vertex to world space. Per-vertex
+// The model matrix (HAS_MODEL_MATRIX): an object-space vertex to world space. Per-vertex
 // kernels only; G-buffer texels are already in world space.
 fn model_point(s: SceneParams, p: vec3<f32>) -> vec3<f32> {
     return s.model_x.xyz * p.x + s.model_y.xyz * p.y + s.model_z.xyz * p.z + s.model_w.xyz;

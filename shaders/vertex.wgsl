@@ -18,7 +18,7 @@ fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     var p = positions[i].xyz;
     var n = vertex_normal(i);
-    if (HAS_MODEL) {
+    if (HAS_MODEL_MATRIX) {
         p = model_point(params, p);
         n = model_normal(params, n);
     }

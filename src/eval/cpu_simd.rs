@@ -494,7 +494,7 @@ pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
         };
         let mut p: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
         let mut n: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
-        if scene.features.model {
+        if scene.features.model_matrix {
             let s = &scene.params;
             for (p, n) in p.iter_mut().zip(n.iter_mut()) {
                 *p = columns(p, [s.model_x, s.model_y, s.model_z], Some(s.model_w));

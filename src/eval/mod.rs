@@ -159,7 +159,7 @@ pub fn shade_texels(
 /// space, so without the model matrix), background black.
 fn simd_texels(scene: &Scene, gbuffer: &GBuffer) -> Vec<[f32; 3]> {
     let world = Scene {
-        model: None,
+        model_matrix: None,
         ..scene.clone()
     };
     let (points, texels) = crate::cull::gbuffer_points(gbuffer);

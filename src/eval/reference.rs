@@ -201,7 +201,7 @@ fn xyz(v: [f32; 4]) -> DVec3 {
 /// A vertex and its normal in world space: by the scene's model matrix M and the
 /// inverse-transpose of its upper 3×3, in f64.
 pub fn world_vertex(scene: &Scene, p: DVec3, n: DVec3) -> (DVec3, DVec3) {
-    match &scene.model {
+    match &scene.model_matrix {
         Some(m) => (model_point(m, p), normal_matrix(m) * n),
         None => (p, n),
     }

@@ -176,7 +176,7 @@ impl Gpu {
                 "culled gpu shading needs the points binned by cull::bin_points".to_string(),
             ));
         }
-        if scene.model.is_some() {
+        if scene.model_matrix.is_some() {
             // Bins bound world-space points: move the vertices first.
             return Err(Error::gpu(
                 GpuFault::Usage,

@@ -268,7 +268,7 @@ fn parse_row<T: CsvValue>(text: &str) -> std::result::Result<[T; 6], String> {
 /// The scene without its model matrix and the points moved to world space by it
 /// (in f64, rounded to f32): for culling, whose bins bound world-space points.
 pub fn to_world(scene: &crate::scene::Scene, points: &Points) -> (crate::scene::Scene, Points) {
-    let Some(m) = scene.model else {
+    let Some(m) = scene.model_matrix else {
         return (scene.clone(), points.clone());
     };
     let nm = crate::scene::transform::normal_matrix(&m);
@@ -283,7 +283,7 @@ pub fn to_world(scene: &crate::scene::Scene, points: &Points) -> (crate::scene::
     }
     (
         crate::scene::Scene {
-            model: None,
+            model_matrix: None,
             ..scene.clone()
         },
         out,

@@ -142,7 +142,7 @@ pub struct Features {
     /// At most `UNIFORM_LIGHT_CAPACITY` lights: read them from the uniform array.
     pub uniform_lights: bool,
     /// The scene has a model matrix (per-vertex kernels transform their inputs).
-    pub model: bool,
+    pub model_matrix: bool,
 }
 
 impl Features {
@@ -169,7 +169,7 @@ impl Features {
             base: params.base[..3].iter().any(|&c| c != 0.0),
             counts: [params.counts[0], params.counts[1], params.counts[2]],
             uniform_lights: scene.lights.len() <= UNIFORM_LIGHT_CAPACITY,
-            model: scene.model.is_some(),
+            model_matrix: scene.model_matrix.is_some(),
         };
         let mut note = |a: &Attenuation| match *a {
             Attenuation::Polynomial {
@@ -252,7 +252,7 @@ impl Features {
             ),
             ("GAMMA_MODE", f64::from(self.gamma)),
             ("UNIFORM_LIGHTS", b(self.uniform_lights)),
-            ("HAS_MODEL", b(self.model)),
+            ("HAS_MODEL_MATRIX", b(self.model_matrix)),
             ("N_DIRECTIONAL", f64::from(self.counts[0])),
             ("N_POINT", f64::from(self.counts[1])),
             ("N_SPOT", f64::from(self.counts[2])),
@@ -309,7 +309,7 @@ impl Features {
         if self.uniform_lights {
             s.push_str(" uniform");
         }
-        if self.model {
+        if self.model_matrix {
             s.push_str(" model");
         }
         s

@@ -226,7 +226,7 @@ impl PackedScene {
             normal_y: [0.0, 1.0, 0.0, 0.0],
             normal_z: [0.0, 0.0, 1.0, 0.0],
         };
-        let exact_normal_matrix = scene.model.map(|m| {
+        let exact_normal_matrix = scene.model_matrix.map(|m| {
             let n = normal_matrix(&m);
             params.model_x = [m[0], m[1], m[2], 0.0];
             params.model_y = [m[4], m[5], m[6], 0.0];

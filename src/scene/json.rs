@@ -84,7 +84,7 @@ impl Scene {
         if let Some(l) = self.look_at {
             root["look_at"] = v3(l);
         }
-        if let Some(m) = self.model {
+        if let Some(m) = self.model_matrix {
             root["model"] = json!(m);
         }
         serde_json::to_string_pretty(&root).expect("a JSON value serializes")

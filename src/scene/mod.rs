@@ -93,7 +93,7 @@ pub struct Scene {
     pub preset: Preset,
     /// The `model` matrix, column-major: positions by M, normals by the
     /// inverse-transpose of its upper 3×3. `None` is the identity.
-    pub model: Option<[f32; 16]>,
+    pub model_matrix: Option<[f32; 16]>,
 }
 
 /// The defaults of an empty scene file (`{}`).
@@ -109,7 +109,7 @@ impl Default for Scene {
             gamma: Gamma::default(),
             lights: Vec::new(),
             preset: Preset::default(),
-            model: None,
+            model_matrix: None,
         }
     }
 }

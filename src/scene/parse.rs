@@ -401,7 +401,7 @@ fn parse_scene(value: &Value, preset_override: Option<Preset>) -> FieldResult<Sc
         gamma,
         lights,
         preset,
-        model,
+        model_matrix: model,
     })
 }
 

@@ -409,7 +409,7 @@ fn model_scene() -> Scene {
 #[test]
 fn the_model_matrix_moves_vertices_on_every_backend() {
     let scene = model_scene();
-    assert!(scene.model.is_some());
+    assert!(scene.model_matrix.is_some());
     let mut r = crate::common::rng(77);
     let points = crate::common::random_points(&mut r, &Scene::default(), 2000);
     // The reference on the model scene equals the reference of the world-space
@@ -481,7 +481,7 @@ fn the_model_matrix_moves_vertices_on_every_backend() {
     }
     // Without the model the colors differ: the transform is really applied.
     let no_model = Scene {
-        model: None,
+        model_matrix: None,
         ..scene.clone()
     };
     assert_ne!(cpu::evaluate(&no_model, &points), backends[0].1);
@@ -515,7 +515,7 @@ fn singular_and_projective_model_matrices_are_rejected() {
         "m.json",
     )
     .unwrap();
-    assert_eq!(s.model, None);
+    assert_eq!(s.model_matrix, None);
 }
 
 #[test]
@@ -565,7 +565,7 @@ fn points_keep_their_order_through_to_world() {
     p.push([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
     p.push([0.0, 1.0, 0.0], [1.0, 0.0, 0.0]);
     let (s, w) = to_world(&scene, &p);
-    assert!(s.model.is_none());
+    assert!(s.model_matrix.is_none());
     // Rz(30)·S(1,2,0.5)·(1,0,0) + t = (cos 30 + 0.5, sin 30 − 1, 2).
     let c = f64::from(30f32.to_radians().cos());
     let sn = f64::from(30f32.to_radians().sin());

@@ -100,7 +100,7 @@ pub fn shade_binned(
 
 /// Bins, builds the lists and shades, on the cpu.
 pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) -> Culled {
-    if scene.model.is_some() {
+    if scene.model_matrix.is_some() {
         // Bins bound world-space points: move the vertices first (in f64).
         let (scene, points) = to_world(scene, points);
         return evaluate_culled(&scene, &points, options);

@@ -26,7 +26,7 @@ pub fn evaluate_packed(
     let shade = shade_fn(scene, variant);
     let f16 = variant.numerics.f16_vertex_normals();
     // The uber kernel transforms by the identity when there is no model, exactly.
-    let model = scene.features.model;
+    let model = scene.features.model_matrix;
     points
         .positions
         .par_iter()
