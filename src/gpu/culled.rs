@@ -180,7 +180,7 @@ impl Gpu {
             // Bins bound world-space points: move the vertices first.
             return Err(Error::gpu(
                 GpuFault::Usage,
-                "culled gpu shading needs world-space points: apply the model matrix with model::to_world first".to_string(),
+                "culled gpu shading needs world-space points: apply the model matrix with input::points::to_world first".to_string(),
             ));
         }
         let gather = |arr: &[[f32; 4]]| -> Vec<[f32; 4]> {
@@ -248,9 +248,9 @@ impl Gpu {
             return Err(Error::gpu(
                 GpuFault::Limit,
                 format!(
-                "a {}x{} G-buffer has more tiles a side than this device dispatches ({per_dim})",
-                gbuffer.width, gbuffer.height
-            ),
+                    "a {}x{} G-buffer has more tiles a side than this device dispatches ({per_dim})",
+                    gbuffer.width, gbuffer.height
+                ),
             ));
         }
         // Surface texels per tile: each tile's weight in the mean list length.
@@ -291,9 +291,10 @@ impl Gpu {
         let limit = self.chunk_points();
         if n > limit {
             return Err(Error::gpu(
-                GpuFault::Limit,format!(
-                "culled gpu shading takes at most {limit} points or texels at once on this device (one chunk); {n} given"
-            )
+                GpuFault::Limit,
+                format!(
+                    "culled gpu shading takes at most {limit} points or texels at once on this device (one chunk); {n} given"
+                ),
             ));
         }
         let bin_count = weights.len();
@@ -598,9 +599,10 @@ impl CulledJob<'_> {
         let limit = gpu.device.limits().max_storage_buffer_binding_size;
         if list_bytes > limit {
             return Err(Error::gpu(
-                GpuFault::Limit,format!(
-                "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
-            )
+                GpuFault::Limit,
+                format!(
+                    "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
+                ),
             ));
         }
         gpu.queue

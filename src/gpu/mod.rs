@@ -433,17 +433,18 @@ impl Gpu {
     fn upload_scene(&self, scene: &Scene) -> Result<SceneBuffers> {
         let packed = PackedScene::new(scene);
         // The lights are one storage binding: refuse more than fit, by name.
-        let bytes = packed.lights.len() as u64 * std::mem::size_of::<LightData>() as u64;
+        let bytes = packed.lights.len().max(1) as u64 * std::mem::size_of::<LightData>() as u64;
         let limit = self.device.limits().max_storage_buffer_binding_size;
         if bytes > limit {
             return Err(Error::gpu(
-                GpuFault::Limit,format!(
-                "{} lights take {} MiB, more than this device's storage binding ({} MiB): use at most {} lights here, or the cpu backend",
-                packed.lights.len(),
-                bytes >> 20,
-                limit >> 20,
-                limit / std::mem::size_of::<LightData>() as u64
-            )
+                GpuFault::Limit,
+                format!(
+                    "{} lights take {} MiB, more than this device's storage binding ({} MiB): use at most {} lights here, or the cpu backend",
+                    packed.lights.len(),
+                    bytes >> 20,
+                    limit >> 20,
+                    limit / std::mem::size_of::<LightData>() as u64
+                ),
             ));
         }
         // Every kernel runs one loop iteration per light per point; scenes below
@@ -452,24 +453,15 @@ impl Gpu {
             if let Some(budget) = self.loop_budget()? {
                 if packed.lights.len() > budget as usize {
                     return Err(Error::gpu(
-                GpuFault::Limit,format!(
-                        "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; use at most {budget} lights here",
-                        packed.lights.len(),
-                        self.info.name
-                    )
-            ));
+                        GpuFault::Limit,
+                        format!(
+                            "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; use at most {budget} lights here",
+                            packed.lights.len(),
+                            self.info.name
+                        ),
+                    ));
                 }
             }
-        }
-        let limit = self.device.limits().max_storage_buffer_binding_size;
-        let light_bytes = (packed.lights.len().max(1) * std::mem::size_of::<LightData>()) as u64;
-        if light_bytes > limit {
-            return Err(Error::gpu(
-                GpuFault::Limit,format!(
-                "{} lights need {light_bytes} bytes, more than this device's storage binding limit of {limit} bytes",
-                packed.lights.len()
-            )
-            ));
         }
         let mut head = packed.lights[..packed.lights.len().min(UNIFORM_LIGHT_CAPACITY)].to_vec();
         head.resize(UNIFORM_LIGHT_CAPACITY, LightData::default());
