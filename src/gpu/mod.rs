@@ -68,6 +68,21 @@ pub struct Gpu {
     inject: Option<faults::InjectedFault>,
 }
 
+/// The limits that shape the kernels (chunking, tiling, the uniform light array).
+pub fn describe_limits(g: &Gpu) -> String {
+    let l = g.device().limits();
+    let mib = |b: u64| b as f64 / 1048576.0;
+    format!(
+        "storage binding {:.0} MiB, buffer {:.0} MiB, uniform binding {} KiB, {} workgroups per dimension, 2-D textures up to {}, timestamp queries {}",
+        mib(l.max_storage_buffer_binding_size),
+        mib(l.max_buffer_size),
+        l.max_uniform_buffer_binding_size / 1024,
+        l.max_compute_workgroups_per_dimension,
+        l.max_texture_dimension_2d,
+        if g.has_timestamps() { "yes" } else { "no" }
+    )
+}
+
 /// A two-entry timestamp query set and the buffers its ticks are read through.
 struct Timestamps {
     set: wgpu::QuerySet,

@@ -3,5 +3,6 @@
 //! large world coordinates before rounding.
 
 pub mod bounds;
+pub mod fit;
 pub mod rebase;
 pub mod stats;

@@ -253,7 +253,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
             })
         }).collect::<Vec<_>>(),
         "roofline": r.roofline,
-        "last_level_cache": crate::study::main_job::last_level_cache().map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
+        "last_level_cache": r.last_level_cache.map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
         "copy_fraction": r.copy_fractions().map(|v| v.iter().map(|(k, x)| json!({"kind": k.name(), "fraction": x})).collect::<Vec<_>>()),
     })
 }

@@ -103,7 +103,7 @@ fn size_scaling(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
         .collect();
     writeln!(f, "  fitted exponent: {}", exps.join(", "))?;
     let bytes = |n: usize| n as f64 * 48.0;
-    match last_level_cache() {
+    match job.last_level_cache {
         Some((level, size)) => {
             let fit: Vec<String> = job
                 .sizes

@@ -21,8 +21,10 @@ use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::{Kernel, Numerics, Variant};
 use crate::kernel::pack::PackedScene;
+use crate::numerics::fit::{linear_fit, weighted_linear_fit};
 use crate::numerics::stats::ErrorStats;
 use crate::scene::Scene;
+use crate::study::timing::{interleaved, Runner};
 
 #[derive(Debug, Clone)]
 pub struct MainJobOptions {
@@ -133,6 +135,8 @@ pub struct MainJobReport {
     /// The gpu's limits that shape the kernels, and whether it has timestamps.
     pub device_limits: Option<String>,
     pub cpu_threads: usize,
+    /// The largest CPU cache (level, bytes), as sysfs reports it.
+    pub last_level_cache: Option<(u32, u64)>,
     pub vertex_uber: DomainCosts,
     pub vertex: DomainCosts,
     /// Specialized, with the material's specular turned off: directional and point
@@ -180,11 +184,6 @@ pub struct PresetRow {
     pub vs_lecture_mean: f64,
 }
 
-fn median(mut runs: Vec<Duration>) -> Duration {
-    runs.sort();
-    runs[runs.len() / 2]
-}
-
 /// The subsample checked against the reference: every `step`-th point.
 struct Sample {
     step: usize,
@@ -210,29 +209,6 @@ struct Workload<'a> {
     gbuffer: Option<GBuffer>,
     sample: &'a Sample,
     runs: usize,
-}
-
-/// A prepared evaluation: one timed run, and the output of the last run.
-type Runner<'a> = Box<dyn FnMut() -> Result<Duration> + 'a>;
-
-/// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
-/// so drift in the machine's speed affects every scene alike; returns per runner
-/// the warm-up time and the median.
-fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<(Duration, Duration)>> {
-    let firsts = runners
-        .iter_mut()
-        .map(|r| r())
-        .collect::<Result<Vec<_>>>()?;
-    let mut times = vec![Vec::with_capacity(runs); runners.len()];
-    for _ in 0..runs {
-        for (t, r) in times.iter_mut().zip(runners.iter_mut()) {
-            t.push(r()?);
-        }
-    }
-    Ok(firsts
-        .into_iter()
-        .zip(times.into_iter().map(median))
-        .collect())
 }
 
 impl Workload<'_> {
@@ -599,8 +575,9 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     let presets = preset_rows(gpu, &profile)?;
     let report = MainJobReport {
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
-        device_limits: gpu.map(describe_limits),
+        device_limits: gpu.map(crate::gpu::describe_limits),
         cpu_threads: rayon::current_num_threads(),
+        last_level_cache: crate::study::machine::last_level_cache(),
         vertex_uber: tables.uber,
         vertex: tables.specialized,
         diffuse_only: tables.diffuse_only,
@@ -775,80 +752,6 @@ fn many_lights(
     )
 }
 
-/// The limits that shape the kernels (chunking, tiling, the uniform light array).
-pub fn describe_limits(g: &Gpu) -> String {
-    let l = g.device().limits();
-    let mib = |b: u64| b as f64 / 1048576.0;
-    format!(
-        "storage binding {:.0} MiB, buffer {:.0} MiB, uniform binding {} KiB, {} workgroups per dimension, 2-D textures up to {}, timestamp queries {}",
-        mib(l.max_storage_buffer_binding_size),
-        mib(l.max_buffer_size),
-        l.max_uniform_buffer_binding_size / 1024,
-        l.max_compute_workgroups_per_dimension,
-        l.max_texture_dimension_2d,
-        if g.has_timestamps() { "yes" } else { "no" }
-    )
-}
-
-/// The largest CPU cache (level, bytes), from Linux's sysfs.
-pub fn last_level_cache() -> Option<(u32, u64)> {
-    let mut best: Option<(u32, u64)> = None;
-    for i in 0..8 {
-        let dir = format!("/sys/devices/system/cpu/cpu0/cache/index{i}");
-        let read = |f: &str| std::fs::read_to_string(format!("{dir}/{f}")).ok();
-        let (Some(level), Some(size)) = (read("level"), read("size")) else {
-            continue;
-        };
-        let level: u32 = level.trim().parse().ok()?;
-        let size = size.trim();
-        let bytes = match size.strip_suffix('K') {
-            Some(k) => k.parse::<u64>().ok()? * 1024,
-            None => match size.strip_suffix('M') {
-                Some(m) => m.parse::<u64>().ok()? * 1024 * 1024,
-                None => size.parse().ok()?,
-            },
-        };
-        if best.is_none_or(|(l, _)| level > l) {
-            best = Some((level, bytes));
-        }
-    }
-    best
-}
-
-/// Least squares y = a + b·x; returns (a, b).
-pub fn linear_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
-    weighted_linear_fit(points, |_| 1.0)
-}
-
-/// Least squares y = a + b·x with a weight per point.
-pub fn weighted_linear_fit(
-    points: &[(f64, f64)],
-    weight: impl Fn((f64, f64)) -> f64,
-) -> Option<(f64, f64)> {
-    if points.len() < 2 {
-        return None;
-    }
-    let w: Vec<f64> = points.iter().map(|&p| weight(p)).collect();
-    let sw: f64 = w.iter().sum();
-    let mx = points.iter().zip(&w).map(|(p, w)| w * p.0).sum::<f64>() / sw;
-    let my = points.iter().zip(&w).map(|(p, w)| w * p.1).sum::<f64>() / sw;
-    let sxx: f64 = points
-        .iter()
-        .zip(&w)
-        .map(|(p, w)| w * (p.0 - mx) * (p.0 - mx))
-        .sum();
-    let sxy: f64 = points
-        .iter()
-        .zip(&w)
-        .map(|(p, w)| w * (p.0 - mx) * (p.1 - my))
-        .sum();
-    if sxx == 0.0 || !sxx.is_finite() {
-        return None;
-    }
-    let b = sxy / sxx;
-    Some((my - b * mx, b))
-}
-
 impl MainJobReport {
     /// Marginal nanoseconds per point-light of `m` over `baseline`.
     pub fn ns_per_point_light(&self, m: &Measured, baseline: &Measured) -> f64 {
@@ -975,21 +878,5 @@ impl MainJobReport {
                 })
                 .collect(),
         )
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn linear_fit_recovers_a_line_and_refuses_degenerate_input() {
-        let pts: Vec<(f64, f64)> = (0..5)
-            .map(|i| (f64::from(i), 3.0 + 2.0 * f64::from(i)))
-            .collect();
-        let (a, b) = linear_fit(&pts).unwrap();
-        assert!((a - 3.0).abs() < 1e-12 && (b - 2.0).abs() < 1e-12);
-        assert!(linear_fit(&pts[..1]).is_none());
-        assert!(linear_fit(&[(1.0, 1.0), (1.0, 2.0)]).is_none());
     }
 }

@@ -3,7 +3,9 @@
 
 pub mod bench;
 pub mod compare;
+pub mod machine;
 pub mod main_job;
 pub mod rebase;
 pub mod sweep;
+pub mod timing;
 pub mod validate;

@@ -16,6 +16,7 @@ use crate::input::points::Points;
 use crate::kernel::features::Kernel;
 use crate::kernel::pack::PackedScene;
 use crate::scene::{Gamma, Scene};
+use crate::study::timing::{timed, timed_with};
 
 /// Where the lights come from.
 #[derive(Debug, Clone)]
@@ -58,21 +59,6 @@ pub struct SweepRow {
     pub ns_per_vertex_light: f64,
     pub max_abs_error: f64,
     pub sampled_points: usize,
-}
-
-fn median(mut v: Vec<Duration>) -> Duration {
-    v.sort();
-    v[v.len() / 2]
-}
-
-/// `timed_with` for a call timed here by the wall clock, without a warm-up.
-fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Duration) {
-    let clocked = || {
-        let start = Instant::now();
-        let v = f();
-        Ok((v, start.elapsed()))
-    };
-    timed_with(runs, false, clocked).expect("a clocked call cannot fail")
 }
 
 /// The scene and points of one row, with the output transfer set to none: ε and
@@ -126,26 +112,6 @@ fn sampled_error(scene: &Scene, points: &Points, colors: &[[f32; 3]], step: usiz
         })
         .reduce(|| 0.0, f64::max);
     (worst, idx.len())
-}
-
-/// Times `f` `runs` times (after one untimed warm-up call when `warm`), keeping
-/// the last result and the median of the times it reports.
-fn timed_with<T>(
-    runs: usize,
-    warm: bool,
-    mut f: impl FnMut() -> Result<(T, Duration)>,
-) -> Result<(T, Duration)> {
-    if warm {
-        f()?;
-    }
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..runs.max(1) {
-        let (v, t) = f()?;
-        last = Some(v);
-        times.push(t);
-    }
-    Ok((last.expect("at least one run"), median(times)))
 }
 
 /// Runs the sweep on `backend` (cpu or gpu); brute force and culled use the same

@@ -1,0 +1,68 @@
+//! Timing: medians, interleaved runs (so drift in the machine's speed affects
+//! every measured configuration alike), warm-ups.
+
+use std::time::{Duration, Instant};
+
+use crate::error::Result;
+
+/// The median of a non-empty set of runs.
+pub(crate) fn median(mut runs: Vec<Duration>) -> Duration {
+    runs.sort();
+    runs[runs.len() / 2]
+}
+
+/// A prepared evaluation: one timed run, and the output of the last run.
+pub(crate) type Runner<'a> = Box<dyn FnMut() -> Result<Duration> + 'a>;
+
+/// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
+/// so drift in the machine's speed affects every scene alike; returns per runner
+/// the warm-up time and the median.
+pub(crate) fn interleaved(
+    runs: usize,
+    runners: &mut [Runner],
+) -> Result<Vec<(Duration, Duration)>> {
+    let firsts = runners
+        .iter_mut()
+        .map(|r| r())
+        .collect::<Result<Vec<_>>>()?;
+    let mut times = vec![Vec::with_capacity(runs); runners.len()];
+    for _ in 0..runs {
+        for (t, r) in times.iter_mut().zip(runners.iter_mut()) {
+            t.push(r()?);
+        }
+    }
+    Ok(firsts
+        .into_iter()
+        .zip(times.into_iter().map(median))
+        .collect())
+}
+
+/// `timed_with` for a call timed here by the wall clock, without a warm-up.
+pub(crate) fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Duration) {
+    let clocked = || {
+        let start = Instant::now();
+        let v = f();
+        Ok((v, start.elapsed()))
+    };
+    timed_with(runs, false, clocked).expect("a clocked call cannot fail")
+}
+
+/// Times `f` `runs` times (after one untimed warm-up call when `warm`), keeping
+/// the last result and the median of the times it reports.
+pub(crate) fn timed_with<T>(
+    runs: usize,
+    warm: bool,
+    mut f: impl FnMut() -> Result<(T, Duration)>,
+) -> Result<(T, Duration)> {
+    if warm {
+        f()?;
+    }
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let (v, t) = f()?;
+        last = Some(v);
+        times.push(t);
+    }
+    Ok((last.expect("at least one run"), median(times)))
+}
