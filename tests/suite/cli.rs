@@ -35,6 +35,21 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Bad input, as every command reports it: exit status 2 and lightbench's own
+/// one-line `error: ` message containing `needle` (matched by content, never by
+/// counting lines, so a driver's own stderr lines cannot satisfy or break it).
+/// Returns stderr.
+fn assert_bad_input(o: &Output, needle: &str) -> String {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "exit status; stderr: {err}");
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("error: ") && l.contains(needle)),
+        "no `error: …{needle}…` line in: {err}"
+    );
+    err
+}
+
 struct Files {
     dir: tempfile::TempDir,
 }
@@ -415,8 +430,7 @@ fn bad_arguments_exit_with_2() {
         "--backend",
         "tpu",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("invalid value 'tpu'"));
+    assert_bad_input(&o, "invalid value 'tpu'");
     let o = lightbench(&["--vertices", "0"]);
     assert_eq!(o.status.code(), Some(2));
     let o = lightbench(&["--vertices", "many"]);
@@ -617,22 +631,14 @@ fn render_rejects_bad_sizes_and_unwritable_paths_without_writing() {
         lightbench(&args)
     };
     let o = run(&["--width", "0", "--out", s(&out)]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--width"), "{}", stderr(&o));
+    assert_bad_input(&o, "--width");
     let o = run(&["--width", "65536", "--height", "65536", "--out", s(&out)]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("image size 65536x65536 is too large"),
-        "{}",
-        stderr(&o)
-    );
+    assert_bad_input(&o, "image size 65536x65536 is too large");
     let missing = f.path("no/such/dir/img.png");
     let o = run(&["--out", s(&missing)]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    assert_bad_input(&o, "does not exist");
     let o = run(&["--out", s(&out), "--error-map", s(f.dir.path())]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+    assert_bad_input(&o, "is a directory");
     let o = run(&["--out", s(&out), "--workgroup", "12"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!out.exists(), "no output for a rejected command");
@@ -787,8 +793,7 @@ fn validate_checks_a_users_scene_with_its_edge_cases() {
     let bad = f.write("bad.json", r#"{"lights": [{"kind": "point"}]}"#);
     let json = f.path("v.json");
     let o = validate(&["--scene", s(&bad), "--json", s(&json)]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("bad.json: lights[0]"), "{}", stderr(&o));
+    assert_bad_input(&o, "bad.json: lights[0]");
     assert!(!json.exists());
 }
 
@@ -847,12 +852,7 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
     assert!(err(&read_colors(&std::fs::read_to_string(&out).unwrap())) < 1e-5);
     let bad = f.write("bad.csv", "x,y,z,nx,ny,nz\n1,2,x,0,0,1\n");
     let o = eval(&scene, &bad, &["--backend", "cpu", "--rebase", "camera"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("bad.csv: line 2: z: `x` is not a number"),
-        "{}",
-        stderr(&o)
-    );
+    assert_bad_input(&o, "bad.csv: line 2: z: `x` is not a number");
 }
 
 #[test]
@@ -1156,12 +1156,7 @@ fn compare_reports_every_pair_and_renders_each_preset() {
         "--presets",
         "unreal",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("unknown preset \"unreal\""),
-        "{}",
-        stderr(&o)
-    );
+    assert_bad_input(&o, "unknown preset \"unreal\"");
     let wide = f.write(
         "wide.json",
         r#"{"lights":[{"kind":"spot","position":[0,0,1],"direction":[0,0,-1],"outer_deg":120}]}"#,
@@ -1173,11 +1168,9 @@ fn compare_reports_every_pair_and_renders_each_preset() {
         "--presets",
         "lecture,opengl",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("lights[0].outer_deg: the opengl preset allows [0, 90] or 180"),
-        "{}",
-        stderr(&o)
+    assert_bad_input(
+        &o,
+        "lights[0].outer_deg: the opengl preset allows [0, 90] or 180",
     );
 }
 
@@ -1713,12 +1706,7 @@ fn streamed_eval_matches_one_chunk_and_fails_cleanly_midway() {
             "500",
         ],
     );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("bad.csv: line 4002: z: `oops` is not a number"),
-        "{}",
-        stderr(&o)
-    );
+    assert_bad_input(&o, "bad.csv: line 4002: z: `oops` is not a number");
     assert!(!out.exists());
     let leftovers: Vec<_> = std::fs::read_dir(f.dir.path())
         .unwrap()
@@ -1837,12 +1825,7 @@ fn a_folder_with_other_files_is_never_replaced() {
     ] {
         let start = std::time::Instant::now();
         let o = lightbench(&args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(
-            stderr(&o).contains("holds `notes.txt`, which this command did not write"),
-            "{}",
-            stderr(&o)
-        );
+        assert_bad_input(&o, "holds `notes.txt`, which this command did not write");
         assert_eq!(
             std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
             "keep me"
