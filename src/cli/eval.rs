@@ -237,13 +237,13 @@ pub(crate) fn eval_streamed(
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     bar.set_message(label.clone());
-    let _packed = PackedScene::new(scene);
+    let packed = PackedScene::new(scene);
     let variant = args.texel.variant();
     let chunk = args.chunk_points as usize;
     let mut rows = |w: &mut dyn Write| -> anyhow::Result<()> {
         w.write_all(COLORS_HEADER)?;
         while let Some(points) = stream.next_chunk(chunk)? {
-            match ev.evaluate(scene, &points, variant)? {
+            match ev.evaluate_packed(scene, &packed, &points, variant)? {
                 Colors::F64(c) => write_color_rows(w, &c)?,
                 Colors::F32(c) => write_color_rows(w, &c)?,
             }

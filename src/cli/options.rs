@@ -156,13 +156,10 @@ pub(crate) enum BackendArg {
 }
 
 impl BackendArg {
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            BackendArg::Reference => "reference",
-            BackendArg::Cpu => "cpu",
-            BackendArg::CpuSimd => "cpu-simd",
-            BackendArg::Gpu => "gpu",
-        }
+    /// The name on the command line (clap's, from the variant).
+    pub(crate) fn name(self) -> String {
+        self.to_possible_value()
+            .map_or_else(String::new, |v| v.get_name().to_string())
     }
 }
 
@@ -170,7 +167,7 @@ impl BackendArg {
 pub(crate) fn check_backend(choice: Option<BackendArg>, runs: &[BackendArg]) -> anyhow::Result<()> {
     match choice {
         Some(b) if !runs.contains(&b) => {
-            let names: Vec<&str> = runs.iter().map(|b| b.name()).collect();
+            let names: Vec<String> = runs.iter().map(|b| b.name()).collect();
             Err(cli_error(
                 "--backend",
                 &format!(

@@ -57,31 +57,35 @@ impl Backend<'_> {
     /// Per vertex: the colors of every point. cpu-simd ignores `variant` (see
     /// [`Backend::runs`]).
     pub fn evaluate(&self, scene: &Scene, points: &Points, variant: Variant) -> Result<Colors> {
+        self.evaluate_packed(scene, &PackedScene::new(scene), points, variant)
+    }
+
+    /// As [`Backend::evaluate`], with `scene` already packed (`packed` must be
+    /// `PackedScene::new(scene)`): for repeated calls (timed runs, streamed
+    /// chunks), which then pack once.
+    pub fn evaluate_packed(
+        &self,
+        scene: &Scene,
+        packed: &PackedScene,
+        points: &Points,
+        variant: Variant,
+    ) -> Result<Colors> {
         Ok(match self {
             Backend::Reference => Colors::F64(reference::evaluate(scene, points)),
-            Backend::Cpu => Colors::F32(cpu::evaluate_packed(
-                &PackedScene::new(scene),
-                points,
-                variant,
-            )),
-            Backend::CpuSimd => {
-                Colors::F32(cpu_simd::evaluate_packed(&PackedScene::new(scene), points))
-            }
+            Backend::Cpu => Colors::F32(cpu::evaluate_packed(packed, points, variant)),
+            Backend::CpuSimd => Colors::F32(cpu_simd::evaluate_packed(packed, points)),
             Backend::Gpu(gpu) => Colors::F32(gpu.evaluate_with(scene, points, variant)?),
         })
     }
 
-    /// Per vertex, on an f32 backend (not the reference).
+    /// Per vertex as f32 (the reference's values rounded to f32).
     pub fn evaluate_f32(
         &self,
         scene: &Scene,
         points: &Points,
         variant: Variant,
     ) -> Result<Vec<[f32; 3]>> {
-        match self.evaluate(scene, points, variant)? {
-            Colors::F32(c) => Ok(c),
-            Colors::F64(c) => Ok(c.iter().map(|c| c.map(|x| x as f32)).collect()),
-        }
+        Ok(self.evaluate(scene, points, variant)?.into_f32())
     }
 }
 
@@ -110,6 +114,14 @@ impl Colors {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// As f32: the f32 backends' values as they are, the reference's rounded.
+    pub fn into_f32(self) -> Vec<[f32; 3]> {
+        match self {
+            Colors::F32(v) => v,
+            Colors::F64(v) => v.iter().map(|c| c.map(|x| x as f32)).collect(),
+        }
     }
 
     /// Widened to f64 (exact).
