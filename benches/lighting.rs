@@ -18,6 +18,9 @@
 //! and `LIGHTBENCH_NUMERICS=precise,lecture,fast,compensated` (or `all`) narrow
 //! `light_kind` (default: both kernels, precise).
 
+#[path = "../tests/suite/common/skip.rs"]
+mod skip;
+
 use std::time::Duration;
 
 use criterion::measurement::WallTime;
@@ -81,11 +84,13 @@ fn numerics() -> Vec<Numerics> {
         .collect()
 }
 
+/// The GPU, or `None` after the suite's loud SKIP (a panic under
+/// `LIGHTBENCH_REQUIRE_GPU` or `CI`).
 fn gpu() -> Option<Gpu> {
     match Gpu::new() {
         Ok(g) => Some(g),
         Err(e) => {
-            eprintln!("*** SKIP gpu benches: {e} ***");
+            skip::skip("gpu benches", &format!("no GPU: {e}"));
             None
         }
     }

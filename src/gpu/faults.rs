@@ -2,7 +2,9 @@
 //! command's handling of them (one-line message, exit status 3, no output file)
 //! is tested end to end on any device: `device-lost` destroys the device before
 //! the first dispatch, `pipeline` builds each pipeline from broken WGSL,
-//! `oversized-buffer` asks for a points buffer one byte over the device's limit.
+//! `oversized-buffer` asks for a points buffer one byte over the device's limit,
+//! and `loop-budget:N` makes the device report a loop limit of N iterations (as
+//! llvmpipe's 65535), so the refusal is tested on drivers without one.
 //!
 //! The variable is read only with the `fault-injection` feature, which
 //! `cargo test` turns on (the crate's dev-dependency on itself); in other builds
@@ -17,6 +19,7 @@ pub(crate) enum InjectedFault {
     DeviceLost,
     Pipeline,
     OversizedBuffer,
+    LoopBudget(u32),
 }
 
 impl InjectedFault {
@@ -26,12 +29,24 @@ impl InjectedFault {
             "device-lost" => Some(InjectedFault::DeviceLost),
             "pipeline" => Some(InjectedFault::Pipeline),
             "oversized-buffer" => Some(InjectedFault::OversizedBuffer),
-            _ => None,
+            other => other
+                .strip_prefix("loop-budget:")
+                .and_then(|n| n.parse().ok())
+                .map(InjectedFault::LoopBudget),
         }
     }
 }
 
 impl Gpu {
+    /// `loop-budget:N` injection: the loop limit the device reports.
+    pub(crate) fn injected_loop_budget(&self) -> Option<u32> {
+        #[cfg(feature = "fault-injection")]
+        if let Some(InjectedFault::LoopBudget(n)) = self.inject {
+            return Some(n);
+        }
+        None
+    }
+
     fn injected(&self, fault: InjectedFault) -> bool {
         #[cfg(feature = "fault-injection")]
         return self.inject == Some(fault);

@@ -464,7 +464,10 @@ impl Gpu {
         }
         // Every kernel runs one loop iteration per light per point; scenes below
         // the smallest known limit (llvmpipe's) skip the probe.
-        if packed.lights.len() >= LLVMPIPE_LOOP_BUDGET {
+        let smallest_budget = self
+            .injected_loop_budget()
+            .map_or(LLVMPIPE_LOOP_BUDGET, |b| b as usize);
+        if packed.lights.len() > smallest_budget {
             if let Some(budget) = self.loop_budget()? {
                 if packed.lights.len() > budget as usize {
                     return Err(Error::gpu(

@@ -138,6 +138,9 @@ impl Gpu {
     /// The loop iterations one invocation may run in total (`None`: no limit up to
     /// [`LOOP_BUDGET_TRIES`]); probed once, then cached.
     pub fn loop_budget(&self) -> Result<Option<u32>> {
+        if let Some(b) = self.injected_loop_budget() {
+            return Ok(Some(b));
+        }
         if let Some(b) = self.loop_budget.get() {
             return Ok(*b);
         }

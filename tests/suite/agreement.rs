@@ -1,7 +1,8 @@
 //! cpu and gpu against the f64 reference on seeded random scenes.
 
 use crate::common::{
-    gpu, near_hard_cone_edge, random_points, random_scene, random_scene_with_gamma, rng, Worst,
+    gpu, near_hard_cone_edge, paired, random_points, random_scene, random_scene_with_gamma, rng,
+    Worst,
 };
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
@@ -36,12 +37,7 @@ fn check(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32; 3]>) {
     for (seed, (scene, points)) in scenes().iter().enumerate() {
         let expected = reference::evaluate(scene, points);
         let got = evaluate(scene, points);
-        assert_eq!(
-            got.len(),
-            points.len(),
-            "{name}: scene {seed}: wrong row count"
-        );
-        for (i, (g, r)) in got.iter().zip(&expected).enumerate() {
+        for (i, (g, r)) in paired(&format!("{name}: scene {seed}"), &got, &expected) {
             if near_hard_cone_edge(scene, points.positions[i], HARD_EDGE_RAD) {
                 excluded += 1;
                 continue;
@@ -72,6 +68,7 @@ fn check(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32; 3]>) {
         "{name}: {failures} channels outside |a-r| <= 1e-4|r| + 1e-6; worst: {}",
         worst.what
     );
+    worst.assert_within(name);
     // The exclusion must stay an exception, not the way most points pass.
     assert!(
         excluded * 100 < SCENES as usize * POINTS_PER_SCENE,
@@ -104,8 +101,7 @@ const U: f64 = 1.0 / 16_777_216.0;
 /// becomes s·8u relative, and the gamma multiplies relative error by g:
 /// |a − r| <= (1e-4 + g·max(s, 1)·8u)·|r| + 1e-6.
 fn check_conditioned(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32; 3]>) {
-    let mut worst = 0.0f64;
-    let mut worst_what = String::new();
+    let mut worst = Worst::default();
     for seed in 0..20u64 {
         let mut r = rng(500 + seed);
         let mut scene = random_scene_with_gamma(&mut r, 1.0..=2.5);
@@ -121,28 +117,23 @@ fn check_conditioned(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32;
         let points = random_points(&mut r, &scene, 2000);
         let expected = reference::evaluate(&scene, &points);
         let got = evaluate(&scene, &points);
-        for (i, (a, e)) in got.iter().zip(&expected).enumerate() {
+        for (i, (a, e)) in paired(&format!("{name}: seed {seed}"), &got, &expected) {
             if near_hard_cone_edge(&scene, points.positions[i], HARD_EDGE_RAD) {
                 continue;
             }
             for c in 0..3 {
                 let allowed = rel * e[c].abs() + 1e-6;
-                let ratio = (f64::from(a[c]) - e[c]).abs() / allowed;
-                if ratio > worst {
-                    worst = ratio;
-                    worst_what = format!(
-                        "seed {seed} (g {g}, shininess {s}) point {i} channel {c}: {} vs {}",
-                        a[c], e[c]
-                    );
-                }
+                worst.see_allowed(f64::from(a[c]), e[c], allowed, || {
+                    format!("seed {seed} (g {g}, shininess {s}) point {i} channel {c}:")
+                });
             }
         }
     }
-    eprintln!("{name}: decoding gammas, worst error/allowed = {worst:.3}");
-    assert!(
-        worst <= 1.0,
-        "{name}: outside the conditioned bound: {worst_what}"
+    eprintln!(
+        "{name}: decoding gammas, worst error/allowed = {:.3}",
+        worst.ratio
     );
+    worst.assert_within(&format!("{name}: the conditioned bound"));
 }
 
 #[test]

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use crate::common::{max_finite, paired, picture};
 use lightbench::eval::reference;
 
 use lightbench::Points;
@@ -351,8 +352,7 @@ fn eval_on_every_backend_agrees_with_the_reference() {
         );
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
         let got = read_colors(&std::fs::read_to_string(&out).unwrap());
-        assert_eq!(got.len(), points.len(), "{backend}: one row per point");
-        for (i, (g, e)) in got.iter().zip(&expected).enumerate() {
+        for (i, (g, e)) in paired(backend, &got, &expected) {
             for c in 0..3 {
                 if backend == "reference" {
                     // Shortest round-trip f64 output parses back to the same value.
@@ -507,14 +507,28 @@ fn main_job_reports_costs_and_errors() {
         rows.len(),
         2 * lightbench::study::main_job::MANY_LIGHTS.len()
     );
-    for r in rows {
-        if r["epsilon"].as_f64().is_some() {
-            assert!(r["max_abs_error"].as_f64().unwrap() <= 1e-3 + 1e-5, "{r}");
-            assert!(r["mean_lights_per_point"].as_f64().unwrap() < r["lights"].as_f64().unwrap());
-        }
+    // Half the rows are culled (an ε), half brute force (none): both checked.
+    let culled: Vec<_> = rows.iter().filter(|r| !r["epsilon"].is_null()).collect();
+    assert_eq!(
+        culled.len(),
+        lightbench::study::main_job::MANY_LIGHTS.len(),
+        "{rows:?}"
+    );
+    for r in culled {
+        assert_eq!(r["epsilon"].as_f64(), Some(1e-3), "{r}");
+        assert!(r["max_abs_error"].as_f64().unwrap() <= 1e-3 + 1e-5, "{r}");
+        assert!(r["mean_lights_per_point"].as_f64().unwrap() < r["lights"].as_f64().unwrap());
     }
-    let (w, h, _) = lightbench::report::image::read_png(&png).unwrap();
-    assert_eq!((w, h), (1280, 720));
+    // The rendered view, decoded: the default scene's pixels as the quantized
+    // f64 reference gives them.
+    let picture = picture::decode(&png);
+    assert_eq!((picture.width, picture.height), (1280, 720));
+    let exact = picture::assert_view_of(
+        "render.png",
+        &picture,
+        &lightbench::input::builtin::default_scene(),
+    );
+    assert!(exact > 0.95, "only {exact} of the codes exact");
     assert!(out.contains("Rendered view 1280x720 per texel"), "{out}");
     assert!(out.contains("Per texel, specialized"), "{out}");
     assert!(out.contains("cpu uber  cpu spec"), "{out}");
@@ -573,12 +587,15 @@ fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
         s(&map),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let (w, h, rgb) = lightbench::report::image::read_png(&out).unwrap();
-    assert_eq!((w, h), (64, 40));
+    let parsed = Scene::from_json(SCENE, "s.json").unwrap();
+    let picture = picture::decode(&out);
+    assert_eq!((picture.width, picture.height), (64, 40));
     assert!(
-        rgb.iter().any(|c| *c != [0, 0, 0]),
+        picture.rgb.iter().any(|c| *c != [0, 0, 0]),
         "the image is all black"
     );
+    // The reference's own picture: every code exact.
+    assert_eq!(picture::assert_view_of("reference", &picture, &parsed), 1.0);
     // The reference against itself: every surface texel has zero error.
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -615,8 +632,10 @@ fn render_writes_pngs_of_the_requested_size_and_a_zero_self_error_map() {
             "16",
         ]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
-        let (w, h, _) = lightbench::report::image::read_png(&out).unwrap();
-        assert_eq!((w, h), (33, 17), "{backend}");
+        let picture = picture::decode(&out);
+        assert_eq!((picture.width, picture.height), (33, 17), "{backend}");
+        let exact = picture::assert_view_of(backend, &picture, &parsed);
+        assert!(exact > 0.9, "{backend}: only {exact} of the codes exact");
     }
 }
 
@@ -706,7 +725,7 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
         if backend == "reference" {
             assert_eq!(vertex, texel);
         } else {
-            for (i, (v, t)) in vertex.iter().zip(&texel).enumerate() {
+            for (i, (v, t)) in paired(backend, &vertex, &texel) {
                 for c in 0..3 {
                     assert!(
                         crate::common::within_tolerance(t[c] as f32, v[c]),
@@ -831,10 +850,11 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
     let local_points = Points::from_csv(points(0.0).as_bytes(), "local").unwrap();
     let truth = reference::evaluate(&local, &local_points);
     let err = |c: &[[f64; 3]]| {
-        c.iter()
-            .zip(&truth)
-            .flat_map(|(a, b)| (0..3).map(move |i| (a[i] - b[i]).abs() / b[i]))
-            .fold(0.0, f64::max)
+        max_finite(
+            "relative error",
+            paired("rebased colors", c, &truth)
+                .flat_map(|(_, (a, b))| (0..3).map(move |i| (a[i] - b[i]).abs() / b[i])),
+        )
     };
     assert!(err(&got) < 1e-5, "rebased error {}", err(&got));
     // Without rebasing, rounding the inputs at 1e6 to f32 moves the light.
@@ -944,6 +964,8 @@ fn sweep_writes_consistent_rows_within_their_budgets() {
     let rows = rows.as_array().unwrap();
     // Per light count: brute force and one row per ε.
     assert_eq!(rows.len(), 2 * 3);
+    let culled = rows.iter().filter(|r| !r["epsilon"].is_null()).count();
+    assert_eq!(culled, 2 * 2, "two ε per light count: {rows:?}");
     for r in rows {
         let f = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k} in {r}"));
         let work = f("points") * f("lights");
@@ -994,14 +1016,7 @@ fn sweep_and_cull_epsilon_reject_bad_values() {
         ),
     ] {
         let o = lightbench(args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        // One error line naming the argument (a run's header line may precede it).
-        let err = stderr(&o);
-        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
-        assert!(
-            errors.len() == 1 && errors[0].contains(names),
-            "{args:?}: {err}"
-        );
+        assert_bad_input(&o, names);
     }
 }
 
@@ -1038,18 +1053,29 @@ fn eval_with_cull_epsilon_stays_within_it() {
     let scene = Scene::from_file(&scene_path).unwrap();
     let points = Points::from_csv_file(&points_path).unwrap();
     let exact = reference::evaluate(&scene, &points);
-    for (c, e) in colors.iter().zip(&exact) {
+    for (_, (c, e)) in paired("culled eval", &colors, &exact) {
         for k in 0..3 {
             // ε plus the f32 rounding of a sum of 64 terms below 1.
             assert!((c[k] - e[k]).abs() <= 1e-3 + 1e-5, "{c:?} vs {e:?}");
         }
     }
-    let o = eval(
-        &scene_path,
-        &points_path,
-        &["--backend", "gpu", "--cull-epsilon", "1e-3"],
-    );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // Culling runs on the cpu: asking for it on the gpu is bad input, found
+    // before any device work, so the answer is the same with or without an adapter.
+    for no_device in [false, true] {
+        let mut cmd = command();
+        cmd.args([
+            "eval",
+            "--scene",
+            s(&scene_path),
+            "--points",
+            s(&points_path),
+        ])
+        .args(["--backend", "gpu", "--cull-epsilon", "1e-3"]);
+        if no_device {
+            no_adapter(&mut cmd);
+        }
+        assert_bad_input(&cmd.output().unwrap(), "--cull-epsilon");
+    }
 }
 
 #[test]
@@ -1145,8 +1171,17 @@ fn compare_reports_every_pair_and_renders_each_preset() {
     };
     assert!(linear("gltf", "filament") < linear("lecture", "gltf"));
     for name in ["lecture", "gltf", "filament", "opengl"] {
-        let png = dir.join(format!("{name}.png"));
-        assert!(std::fs::metadata(&png).unwrap().len() > 1000, "{name}.png");
+        // The engines' scene under each preset, rendered by the reference.
+        let preset = lightbench::scene::Preset::parse(name).unwrap();
+        let scene =
+            Scene::from_file_with_preset(&repo("scenes/engines.json"), Some(preset)).unwrap();
+        let picture = picture::decode(&dir.join(format!("{name}.png")));
+        assert_eq!((picture.width, picture.height), (640, 360), "{name}");
+        assert_eq!(
+            picture::assert_view_of(name, &picture, &scene),
+            1.0,
+            "{name}"
+        );
     }
     // A preset that does not exist, and a scene the opengl preset cannot read.
     let o = lightbench(&[
@@ -1276,13 +1311,7 @@ fn a_mesh_is_evaluated_and_written_back_lit() {
         ),
     ] {
         let o = lightbench(&args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        let err = stderr(&o);
-        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
-        assert!(
-            errors.len() == 1 && errors[0].contains(needle),
-            "{args:?}: {err}"
-        );
+        assert_bad_input(&o, needle);
         assert!(!nothing.exists());
     }
 }
@@ -1345,21 +1374,19 @@ fn exit_codes_are_consistent_across_subcommands() {
     };
     let (png, csv, dir, json) = (out("r.png"), out("c.csv"), out("sweep"), out("b.json"));
     let (city_s, city_p) = (out("city.json"), out("city.csv"));
-    let cases: Vec<(Vec<&str>, bool, i32)> = vec![
+    let no_gpu = "no GPU adapter found";
+    let bad_camera = "bad.json: camera";
+    // (arguments, without an adapter, exit status, what lightbench's own
+    // `error: ` line must say).
+    let cases: Vec<(Vec<&str>, bool, i32, &str)> = vec![
         (
-            vec![
-                "eval",
-                "--scene",
-                &scene,
-                "--points",
-                &points,
-                "--backend",
-                "cpu",
-                "--out",
-                &csv,
-            ],
+            vec!["eval", "--scene", &scene, "--points", &points]
+                .into_iter()
+                .chain(["--backend", "cpu", "--out", &csv])
+                .collect(),
             false,
             0,
+            "",
         ),
         (
             vec![
@@ -1373,6 +1400,7 @@ fn exit_codes_are_consistent_across_subcommands() {
             ],
             false,
             2,
+            bad_camera,
         ),
         (
             vec![
@@ -1386,45 +1414,35 @@ fn exit_codes_are_consistent_across_subcommands() {
             ],
             true,
             3,
+            no_gpu,
         ),
         (
             vec![
-                "render",
-                "--scene",
-                &scene,
-                "--width",
-                "16",
-                "--height",
-                "9",
-                "--backend",
-                "cpu",
-                "--out",
-                &png,
-            ],
+                "render", "--scene", &scene, "--width", "16", "--height", "9",
+            ]
+            .into_iter()
+            .chain(["--backend", "cpu", "--out", &png])
+            .collect(),
             false,
             0,
+            "",
         ),
         (
             vec!["render", "--scene", &scene, "--width", "0", "--out", &png],
             false,
             2,
+            "--width",
         ),
         (
             vec![
-                "render",
-                "--scene",
-                &scene,
-                "--width",
-                "16",
-                "--height",
-                "9",
-                "--backend",
-                "gpu",
-                "--out",
-                &png,
-            ],
+                "render", "--scene", &scene, "--width", "16", "--height", "9",
+            ]
+            .into_iter()
+            .chain(["--backend", "gpu", "--out", &png])
+            .collect(),
             true,
             3,
+            no_gpu,
         ),
         (
             vec![
@@ -1435,16 +1453,19 @@ fn exit_codes_are_consistent_across_subcommands() {
                 "cpu",
                 "--runs",
                 "1",
-                "--json",
-                &json,
-            ],
+            ]
+            .into_iter()
+            .chain(["--json", &json])
+            .collect(),
             false,
             0,
+            "",
         ),
         (
             vec!["bench", "--vertices", "0", "--backend", "cpu"],
             false,
             2,
+            "--vertices",
         ),
         (
             vec![
@@ -1458,36 +1479,32 @@ fn exit_codes_are_consistent_across_subcommands() {
             ],
             true,
             3,
+            no_gpu,
         ),
         (
-            vec![
-                "validate",
-                "--backend",
-                "cpu",
-                "--numerics",
-                "precise",
-                "--kernel",
-                "specialized",
-            ],
+            vec!["validate", "--backend", "cpu", "--numerics", "precise"]
+                .into_iter()
+                .chain(["--kernel", "specialized"])
+                .collect(),
             false,
             0,
+            "",
         ),
-        (vec!["validate", "--scene", &bad], false, 2),
-        (vec!["validate", "--backend", "gpu"], true, 3),
+        (vec!["validate", "--scene", &bad], false, 2, bad_camera),
+        (vec!["validate", "--backend", "gpu"], true, 3, no_gpu),
         (
-            vec![
-                "validate",
-                "--backend",
-                "cpu",
-                "--numerics",
-                "precise",
-                "--kernel",
-                "specialized",
-                "--plant-attenuation-error",
-                "1e-2",
-            ],
+            vec!["validate", "--backend", "cpu", "--numerics", "precise"]
+                .into_iter()
+                .chain([
+                    "--kernel",
+                    "specialized",
+                    "--plant-attenuation-error",
+                    "1e-2",
+                ])
+                .collect(),
             false,
             1,
+            "results failed their bounds",
         ),
         (
             vec![
@@ -1497,16 +1514,20 @@ fn exit_codes_are_consistent_across_subcommands() {
                 "--lights",
                 "4",
                 "--cull-epsilon",
-                "1e-3",
-                "--backend",
-                "cpu",
-                "--out",
-                &dir,
-            ],
+            ]
+            .into_iter()
+            .chain(["1e-3", "--backend", "cpu", "--out", &dir])
+            .collect(),
             false,
             0,
+            "",
         ),
-        (vec!["sweep", "--lights", "0", "--backend", "cpu"], false, 2),
+        (
+            vec!["sweep", "--lights", "0", "--backend", "cpu"],
+            false,
+            2,
+            "--lights",
+        ),
         (
             vec![
                 "sweep",
@@ -1516,11 +1537,13 @@ fn exit_codes_are_consistent_across_subcommands() {
                 "4",
                 "--backend",
                 "gpu",
-                "--out",
-                &dir,
-            ],
+            ]
+            .into_iter()
+            .chain(["--out", &dir])
+            .collect(),
             true,
             3,
+            no_gpu,
         ),
         (
             vec![
@@ -1531,11 +1554,13 @@ fn exit_codes_are_consistent_across_subcommands() {
                 "64",
                 "--scene-out",
                 &city_s,
-                "--points-out",
-                &city_p,
-            ],
+            ]
+            .into_iter()
+            .chain(["--points-out", &city_p])
+            .collect(),
             false,
             0,
+            "",
         ),
         (
             vec![
@@ -1546,33 +1571,39 @@ fn exit_codes_are_consistent_across_subcommands() {
                 "64",
                 "--spot-fraction",
                 "2",
-                "--scene-out",
-                &city_s,
-                "--points-out",
-                &city_p,
-            ],
+            ]
+            .into_iter()
+            .chain(["--scene-out", &city_s, "--points-out", &city_p])
+            .collect(),
             false,
             2,
+            "--spot-fraction",
         ),
         (
             vec!["compare", "--scene", &scene, "--points", &points],
             false,
             0,
+            "",
         ),
         (
             vec!["compare", "--scene", &bad, "--points", &points],
             false,
             2,
+            bad_camera,
         ),
-        (vec!["--vertices", "0"], false, 2),
+        (vec!["--vertices", "0"], false, 2, "--vertices"),
     ];
-    for (args, no_device, want) in cases {
+    for (args, no_device, want, needle) in cases {
         let (code, err) = run(&args, no_device);
         assert_eq!(code, Some(want), "{args:?}: {err}");
         if want != 0 {
-            // One error line (a run's header may precede it).
-            let errors = err.lines().filter(|l| l.starts_with("error")).count();
-            assert!(errors >= 1, "{args:?}: no error line: {err}");
+            // lightbench's own line, matched by content: a driver's `error:`
+            // lines can neither satisfy nor break this.
+            assert!(
+                err.lines()
+                    .any(|l| l.starts_with("error: ") && l.contains(needle)),
+                "{args:?}: no `error: …{needle}…` line: {err}"
+            );
         }
     }
 }
@@ -1655,17 +1686,14 @@ fn streamed_eval_matches_one_chunk_and_fails_cleanly_midway() {
         ));
     }
     let points = f.write("p.csv", &text);
-    for backend in ["cpu", "reference", "gpu"] {
+    let mut backends = vec!["cpu", "reference"];
+    if crate::common::gpu("streamed gpu eval").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
         let whole = f.path(&format!("whole-{backend}.csv"));
         let chunked = f.path(&format!("chunked-{backend}.csv"));
         let o = eval(&scene, &points, &["--backend", backend, "--out", s(&whole)]);
-        if backend == "gpu"
-            && !o.status.success()
-            && std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() != Ok("1")
-        {
-            eprintln!("*** SKIP streamed gpu eval: {} ***", stderr(&o));
-            continue;
-        }
         assert!(o.status.success(), "{}", stderr(&o));
         let o = eval(
             &scene,
@@ -1721,6 +1749,9 @@ fn streamed_eval_matches_one_chunk_and_fails_cleanly_midway() {
 /// line naming the fault, and no output file.
 #[test]
 fn device_faults_exit_3_with_a_message_and_no_output() {
+    if crate::common::gpu("device faults").is_none() {
+        return;
+    }
     let f = Files::new();
     let scene = f.write("s.json", SCENE);
     let points = f.write("p.csv", POINTS);
@@ -1746,20 +1777,10 @@ fn device_faults_exit_3_with_a_message_and_no_output() {
             .output()
             .unwrap();
         let err = stderr(&o);
-        if err.contains("no GPU adapter found")
-            && std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() != Ok("1")
-        {
-            use std::io::Write;
-            let _ = writeln!(
-                std::io::stderr(),
-                "\n*** SKIP device fault {fault}: no GPU adapter ***\n"
-            );
-            return;
-        }
         assert_eq!(o.status.code(), Some(3), "{fault}: {err}");
-        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
         assert!(
-            errors.len() == 1 && errors[0].contains(needle),
+            err.lines()
+                .any(|l| l.starts_with("error: ") && l.contains(needle)),
             "{fault}: {err}"
         );
         assert!(!out.exists(), "{fault}: a partial output file");
@@ -1836,5 +1857,57 @@ fn a_folder_with_other_files_is_never_replaced() {
             start.elapsed() < std::time::Duration::from_secs(20),
             "{args:?}"
         );
+    }
+}
+
+/// The loop-budget refusal, on every driver: `LIGHTBENCH_INJECT_FAULT=loop-budget:N`
+/// makes the device report a limit of N loop iterations per invocation, as
+/// Mesa 22.3's llvmpipe reports 65535, so a scene of N + 1 lights is refused
+/// (exit 3, the limit named, no output) and one of N lights is evaluated.
+#[test]
+fn a_scene_beyond_the_loop_budget_is_refused_on_any_driver() {
+    if crate::common::gpu("an injected loop budget").is_none() {
+        return;
+    }
+    let f = Files::new();
+    let points = f.write("p.csv", POINTS);
+    let budget = 100;
+    for n in [budget, budget + 1] {
+        let light = r#"{"kind":"directional","direction":[0,-1,-1],"intensity":0.01}"#;
+        let lights = vec![light; n].join(",");
+        let text = format!(r#"{{"gamma":"none","lights":[{lights}]}}"#);
+        let scene = f.write("s.json", &text);
+        let out = f.path(&format!("{n}.csv"));
+        let o = command()
+            .args(["eval", "--scene", s(&scene), "--points", s(&points)])
+            .args(["--backend", "gpu", "--out", s(&out)])
+            .env("LIGHTBENCH_INJECT_FAULT", format!("loop-budget:{budget}"))
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        if n > budget {
+            assert_eq!(o.status.code(), Some(3), "{err}");
+            let needle = format!("{n} lights: this device");
+            assert!(
+                err.lines().any(|l| l.starts_with("error: ")
+                    && l.contains(&needle)
+                    && l.contains(&format!("after {budget} iterations"))),
+                "{err}"
+            );
+            assert!(!out.exists());
+        } else {
+            assert!(o.status.success(), "{err}");
+            let got = read_colors(&std::fs::read_to_string(&out).unwrap());
+            let scene = Scene::from_json(&text, "s.json").unwrap();
+            let expected = reference::evaluate(&scene, &Points::from_csv_file(&points).unwrap());
+            for (_, (g, e)) in paired("at the budget", &got, &expected) {
+                for c in 0..3 {
+                    assert!(
+                        crate::common::within_tolerance(g[c] as f32, e[c]),
+                        "{g:?} vs {e:?}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -12,7 +12,7 @@ use lightbench::scene::{Attenuation, Gamma, Light, LightSource, Material, Scene}
 use lightbench::study::validate;
 use lightbench::Points;
 
-use crate::common::{gpu, random_points, random_scene, rng};
+use crate::common::{gpu, max_finite, paired, random_points, random_scene, rng};
 
 fn dv(p: [f32; 4]) -> DVec3 {
     DVec3::new(p[0].into(), p[1].into(), p[2].into())
@@ -25,14 +25,15 @@ fn dv(p: [f32; 4]) -> DVec3 {
 /// terms add up to at most ε.
 fn excess(scene: &Scene, points: &Points, colors: &[[f32; 3]], epsilon: f64) -> f64 {
     let bounds = validate::case_bounds(scene, points, Numerics::Precise);
-    let mut worst = f64::NEG_INFINITY;
-    for (b, c) in bounds.iter().zip(colors) {
-        for (iv, &x) in b.channels.iter().zip(c) {
-            let x = f64::from(x);
-            worst = worst.max((iv.lo - epsilon) - x).max(x - iv.hi);
-        }
-    }
-    worst
+    max_finite(
+        "culled colors outside their interval",
+        paired("culled colors", &bounds, colors).flat_map(|(_, (b, c))| {
+            b.channels.iter().zip(c).map(move |(iv, &x)| {
+                let x = f64::from(x);
+                ((iv.lo - epsilon) - x).max(x - iv.hi)
+            })
+        }),
+    )
 }
 
 fn many_light_cases() -> Vec<(String, Scene, Points)> {

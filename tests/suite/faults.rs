@@ -1,10 +1,30 @@
 //! Faults and concurrency: one device context used from several threads at once,
 //! a lost device, an allocation the device refuses.
 
-use crate::common::{gpu, random_points, random_scene, rng, within_tolerance};
+use crate::common::{gpu, paired, random_points, random_scene, rng, within_tolerance};
 use lightbench::error::GpuFault;
 use lightbench::eval::reference;
 use lightbench::Gpu;
+use lightbench::{Points, Scene};
+
+/// Every color of `got` within the agreement bound of the f64 reference (points
+/// near a hard cone's edge excepted, where rounding may flip the test).
+fn assert_reference(what: &str, scene: &Scene, points: &Points, got: &[[f32; 3]]) {
+    let want = reference::evaluate(scene, points);
+    for (i, (a, b)) in paired(what, got, &want) {
+        if crate::common::near_hard_cone_edge(scene, points.positions[i], 1e-4) {
+            continue;
+        }
+        for c in 0..3 {
+            assert!(
+                within_tolerance(a[c], b[c]),
+                "{what}: point {i} channel {c}: {} vs {}",
+                a[c],
+                b[c]
+            );
+        }
+    }
+}
 
 /// Four threads evaluate different scenes on one `Gpu` (its device, queue and
 /// pipeline cache) at the same time; every result is checked against the f64
@@ -33,21 +53,7 @@ fn four_threads_share_one_device_context() {
                     // and pipeline builds interleave.
                     for round in 0..3 {
                         let got = g.evaluate(scene, points).expect("evaluate");
-                        let want = reference::evaluate(scene, points);
-                        for (i, (a, b)) in got.iter().zip(&want).enumerate() {
-                            if crate::common::near_hard_cone_edge(scene, points.positions[i], 1e-4)
-                            {
-                                continue;
-                            }
-                            for c in 0..3 {
-                                assert!(
-                                    within_tolerance(a[c], b[c]),
-                                    "thread {t} round {round} point {i} channel {c}: {} vs {}",
-                                    a[c],
-                                    b[c]
-                                );
-                            }
-                        }
+                        assert_reference(&format!("thread {t} round {round}"), scene, points, &got);
                     }
                 })
             })
@@ -82,7 +88,7 @@ fn a_lost_device_is_an_error_and_a_new_context_works() {
     assert!(!e.to_string().contains('\n'), "{e}");
     let again = Gpu::new().expect("a new context after the loss");
     let got = again.evaluate(&scene, &points).expect("works again");
-    assert_eq!(got.len(), points.len());
+    assert_reference("after the loss", &scene, &points, &got);
 }
 
 /// A buffer larger than the device allows is refused with an error the caller
@@ -104,8 +110,10 @@ fn an_oversized_buffer_is_an_error() {
     let mut r = rng(78);
     let scene = random_scene(&mut r);
     let points = random_points(&mut r, &scene, 100);
-    g.evaluate(&scene, &points)
+    let got = g
+        .evaluate(&scene, &points)
         .expect("works after the refusal");
+    assert_reference("after the refusal", &scene, &points, &got);
 }
 
 /// More lights than the device's storage binding holds: a clear error naming the

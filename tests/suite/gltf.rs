@@ -197,9 +197,12 @@ fn the_command_refuses_a_bad_cone_with_exit_2_and_no_output() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    let mine: Vec<&str> = err.lines().filter(|l| l.starts_with("error: ")).collect();
-    assert_eq!(mine.len(), 1, "{err}");
-    assert!(mine[0].contains("spot.innerConeAngle"), "{err}");
+    // Matched by content, not by counting lines.
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("error: ") && l.contains("spot.innerConeAngle")),
+        "{err}"
+    );
     assert!(!out.exists());
 }
 

@@ -14,6 +14,7 @@ fn check_sample(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]], st
     assert_eq!(got.len(), points.len(), "{name}: one color per point");
     let sample = points.every(step);
     let expected = reference::evaluate(scene, &sample);
+    assert!(!expected.is_empty(), "{name}: nothing sampled");
     let mut worst = Worst::default();
     for (k, e) in expected.iter().enumerate() {
         let g = got[k * step];
@@ -35,8 +36,11 @@ fn five_million_points_use_a_2d_grid_and_match_the_reference() {
     let scene = default_scene();
     let points = torus(n);
     let job = gpu.upload(&scene, &points).unwrap();
-    // 5M points at 64 per workgroup need 78,125 workgroups: more than 65,535 in x.
-    assert!(n.div_ceil(64) > gpu.device().limits().max_compute_workgroups_per_dimension as usize);
+    // 5M points need 78,125 workgroups of 64: more than 65,535 in x.
+    let workgroup = lightbench::kernel::wgsl::VERTEX_WORKGROUP as usize;
+    assert!(
+        n.div_ceil(workgroup) > gpu.device().limits().max_compute_workgroups_per_dimension as usize
+    );
     job.dispatch().unwrap();
     let got = job.read().unwrap();
     check_sample("5M", &scene, &points, &got, 997);
@@ -144,5 +148,11 @@ fn roofline_roofs_are_positive_and_consistent() {
     assert!(r.copy_seconds > 0.0 && r.fma_seconds > 0.0, "{r:?}");
     let bytes = r.copy_items as f64 * lightbench::gpu::COPY_BYTES_PER_ITEM;
     assert!((r.copy_bytes_per_second * r.copy_seconds / bytes - 1.0).abs() < 1e-9);
-    assert!(r.fma_flops_per_second > 1e6, "{r:?}");
+    // The rates are the work over the median time (not a speed floor: speed is
+    // for the benchmarks).
+    let flops = r.fma_items as f64
+        * f64::from(lightbench::gpu::FMA_STEPS)
+        * lightbench::gpu::FLOPS_PER_FMA_STEP;
+    assert!((r.fma_flops_per_second * r.fma_seconds / flops - 1.0).abs() < 1e-9);
+    assert!((r.copy_items_per_second * r.copy_seconds / r.copy_items as f64 - 1.0).abs() < 1e-9);
 }

@@ -2,7 +2,8 @@
 //! 8-bit output, workgroup sizes, f16 normals and tiling.
 
 use crate::common::{
-    gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance, Worst,
+    gpu, max_finite, near_hard_cone_edge, paired, random_points, random_scene, rng,
+    within_tolerance, Worst,
 };
 use lightbench::eval::display::quantize;
 use lightbench::eval::reference;
@@ -42,7 +43,7 @@ fn check(name: &str, scene: &Scene, g: &GBuffer, got: &[[f32; 3]], expected: &[[
     let mut worst = Worst::default();
     let mut failures = 0;
     let mut compared = 0;
-    for (i, (v, e)) in got.iter().zip(expected).enumerate() {
+    for (i, (v, e)) in paired(name, got, expected) {
         if g.positions[i][3] == 0.0 {
             assert_eq!(*v, [0.0; 3], "{name}: background texel {i} is not black");
             continue;
@@ -63,6 +64,7 @@ fn check(name: &str, scene: &Scene, g: &GBuffer, got: &[[f32; 3]], expected: &[[
         "{failures} channels outside the bound; worst: {}",
         worst.what
     );
+    worst.assert_within(name);
     compared
 }
 
@@ -80,7 +82,7 @@ fn texel_kernel_matches_vertex_kernel_and_reference_on_identical_inputs() {
         let texel = rgb(gpu.shade_texels(&scene, &g, &float_options()).unwrap());
         let vertex = gpu.evaluate(&scene, &points).unwrap();
         let n = points.len();
-        for (i, (t, v)) in texel[..n].iter().zip(&vertex).enumerate() {
+        for (i, (t, v)) in paired(&format!("scene {seed}"), &texel[..n], &vertex) {
             for c in 0..3 {
                 assert!(
                     within_tolerance(t[c], f64::from(v[c])),
@@ -144,7 +146,7 @@ fn eight_bit_output_is_the_quantized_reference_within_one_lsb() {
         };
         let expected = reference::evaluate_texels(scene, &g);
         let mut exact = 0;
-        for (i, (v, e)) in got.iter().zip(&expected).enumerate() {
+        for (i, (v, e)) in paired(&format!("scene {k}"), &got, &expected) {
             let hit = g.positions[i][3] != 0.0;
             assert_eq!(
                 v[3],
@@ -231,11 +233,11 @@ fn f16_normals_err_only_by_their_rounding() {
     );
     // ...while against the f32 normals the rounding shows.
     let exact = reference::evaluate_texels(&scene, &g);
-    let max = got
-        .iter()
-        .zip(&exact)
-        .flat_map(|(v, e)| (0..3).map(move |c| (f64::from(v[c]) - e[c]).abs()))
-        .fold(0.0, f64::max);
+    let max = max_finite(
+        "f16 against f32 normals",
+        paired("f16", &got, &exact)
+            .flat_map(|(_, (v, e))| (0..3).map(move |c| (f64::from(v[c]) - e[c]).abs())),
+    );
     assert!(
         max > 1e-4,
         "f16 normals should be visibly less exact ({max})"

@@ -14,20 +14,20 @@ use lightbench::Points;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+pub mod compare;
+pub mod picture;
+pub mod skip;
+pub use compare::{max_finite, paired, Worst};
+pub use skip::skip;
+
 /// The GPU shared by every test in this binary (created once), or `None` after a
-/// loud SKIP line. With `LIGHTBENCH_REQUIRE_GPU=1` a missing GPU fails the test.
+/// loud SKIP ([`skip`]: a panic under `LIGHTBENCH_REQUIRE_GPU` or `CI`).
 pub fn gpu(test: &str) -> Option<&'static Gpu> {
     static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
     match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
         Ok(gpu) => Some(gpu),
         Err(e) => {
-            if std::env::var("LIGHTBENCH_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("{test}: LIGHTBENCH_REQUIRE_GPU=1 but no GPU: {e}");
-            }
-            // Straight to the process's stderr: libtest captures `eprintln!` of
-            // passing tests, and a skip must be seen.
-            use std::io::Write;
-            let _ = writeln!(std::io::stderr(), "\n*** SKIP {test}: {e} ***\n");
+            skip(test, &format!("no GPU: {e}"));
             None
         }
     }
@@ -266,33 +266,6 @@ pub fn within_tolerance(a: f32, r: f64) -> bool {
     (f64::from(a) - r).abs() <= 1e-4 * r.abs() + 1e-6
 }
 
-/// The worst channel of one comparison, for the failure message.
-#[derive(Debug, Clone, Default)]
-pub struct Worst {
-    pub ratio: f64,
-    pub what: String,
-}
-
-impl Worst {
-    /// Records the channel if its error/tolerance ratio is the worst seen.
-    pub fn see(&mut self, a: f32, r: f64, what: impl FnOnce() -> String) {
-        let allowed = 1e-4 * r.abs() + 1e-6;
-        let ratio = if a.is_finite() {
-            (f64::from(a) - r).abs() / allowed
-        } else {
-            f64::INFINITY
-        };
-        if ratio > self.ratio || (ratio.is_nan() && !self.ratio.is_nan()) {
-            self.ratio = ratio;
-            self.what = format!(
-                "{} got {a:e}, reference {r:e}, |diff| {:e}, allowed {allowed:e}",
-                what(),
-                (f64::from(a) - r).abs()
-            );
-        }
-    }
-}
-
 /// The f32 backends validate checks: cpu, cpu-simd, and the gpu when there is one.
 #[allow(dead_code)]
 pub fn f32_backends(gpu: Option<&lightbench::Gpu>) -> Vec<lightbench::eval::Backend<'_>> {
@@ -303,8 +276,8 @@ pub fn f32_backends(gpu: Option<&lightbench::Gpu>) -> Vec<lightbench::eval::Back
 }
 
 /// A file of `../shared/data/` (outside data, read in place, never copied into
-/// the repository), or `None` after a loud SKIP when the folder is absent. CI
-/// always has it, so there (`CI` set) a missing file fails the test.
+/// the repository), or `None` after a loud SKIP when the folder is absent
+/// ([`skip`]: a panic under `CI`, which always has it).
 pub fn shared_data(test: &str, rel: &str) -> Option<std::path::PathBuf> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data")
@@ -312,14 +285,6 @@ pub fn shared_data(test: &str, rel: &str) -> Option<std::path::PathBuf> {
     if path.exists() {
         return Some(path);
     }
-    if std::env::var("CI").is_ok_and(|v| !v.is_empty()) {
-        panic!("{test}: CI is set but {} is missing", path.display());
-    }
-    use std::io::Write;
-    let _ = writeln!(
-        std::io::stderr(),
-        "\n*** SKIP {test}: {} is missing ***\n",
-        path.display()
-    );
+    skip(test, &format!("{} is missing", path.display()));
     None
 }
