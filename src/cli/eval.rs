@@ -125,6 +125,10 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let colors = match domain {
         Domain::Vertex => ev.evaluate(&scene, &points, args.texel.variant())?,
         Domain::Texel => {
+            // A G-buffer holds world-space texels: model-space points move there
+            // first (in f64, as culling's bins do), so both domains light the
+            // same world positions.
+            let (scene, points) = lightbench::input::points::to_world(&scene, &points);
             let gbuffer = GBuffer::from_points(&points, args.width);
             let mut colors = shade_texels(ev, &scene, &gbuffer, &args.texel.options())?;
             colors.truncate(points.len());

@@ -266,7 +266,8 @@ fn parse_row<T: CsvValue>(text: &str) -> std::result::Result<[T; 6], String> {
 }
 
 /// The scene without its model matrix and the points moved to world space by it
-/// (in f64, rounded to f32): for culling, whose bins bound world-space points.
+/// (in f64, rounded to f32): for culling, whose bins bound world-space points, and
+/// for G-buffers, which hold world-space texels.
 pub fn to_world(scene: &crate::scene::Scene, points: &Points) -> (crate::scene::Scene, Points) {
     let Some(m) = scene.model_matrix else {
         return (scene.clone(), points.clone());

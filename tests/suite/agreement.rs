@@ -1,11 +1,12 @@
 //! cpu and gpu against the f64 reference on seeded random scenes.
 
 use crate::common::{
-    gpu, near_hard_cone_edge, paired, random_points, random_scene, random_scene_with_gamma, rng,
-    Worst,
+    gpu, near_hard_cone_edge, paired, random_model_matrix, random_points, random_scene,
+    random_scene_with_gamma, rng, Worst,
 };
-use lightbench::eval::cpu;
 use lightbench::eval::reference;
+use lightbench::eval::{cpu, cpu_simd};
+use lightbench::kernel::pack::PackedScene;
 use lightbench::scene::Gamma;
 use lightbench::Points;
 use lightbench::Scene;
@@ -20,8 +21,12 @@ fn scenes() -> Vec<(Scene, Points)> {
     (0..SCENES)
         .map(|seed| {
             let mut r = rng(seed);
-            let scene = random_scene(&mut r);
+            let mut scene = random_scene(&mut r);
             let points = random_points(&mut r, &scene, POINTS_PER_SCENE);
+            // A third of the scenes move their points by a model matrix.
+            if seed % 3 == 2 {
+                scene.model_matrix = Some(random_model_matrix(&mut r));
+            }
             (scene, points)
         })
         .collect()
@@ -79,6 +84,13 @@ fn check(name: &str, evaluate: impl Fn(&Scene, &Points) -> Vec<[f32; 3]>) {
 #[test]
 fn cpu_agrees_with_reference_on_random_scenes() {
     check("cpu", cpu::evaluate);
+}
+
+#[test]
+fn cpu_simd_agrees_with_reference_on_random_scenes() {
+    check("cpu-simd", |scene, points| {
+        cpu_simd::evaluate_packed(&PackedScene::new(scene), points)
+    });
 }
 
 #[test]

@@ -762,12 +762,17 @@ fn validate_passes_on_a_correct_kernel_and_writes_json() {
     let o = validate(&["--json", s(&json)]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{out}\n{}", stderr(&o));
-    assert!(out.contains("within their bounds (39 cases)"), "{out}");
+    let cases = lightbench::input::suite::cases().len();
+    assert!(
+        out.contains(&format!("within their bounds ({cases} cases)")),
+        "{out}"
+    );
     assert!(out.contains("compensated sum"), "probes missing: {out}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let results = report["results"].as_array().unwrap();
-    assert_eq!(results.len(), 39);
+    // cpu, specialized precise: one result per case.
+    assert_eq!(results.len(), cases);
     assert!(results.iter().all(|r| r["verdict"] == "pass"));
 }
 

@@ -12,7 +12,9 @@ use lightbench::scene::{Attenuation, Gamma, Light, LightSource, Material, Scene}
 use lightbench::study::validate;
 use lightbench::Points;
 
-use crate::common::{gpu, max_finite, paired, random_points, random_scene, rng};
+use crate::common::{
+    gpu, max_finite, paired, random_model_matrix, random_points, random_scene, rng, world_points,
+};
 
 fn dv(p: [f32; 4]) -> DVec3 {
     DVec3::new(p[0].into(), p[1].into(), p[2].into())
@@ -53,9 +55,27 @@ fn many_light_cases() -> Vec<(String, Scene, Points)> {
         // ε is a linear-color budget.
         scene.gamma = Gamma::None;
         let points = random_points(&mut r, &scene, 2000);
+        // Half the random scenes move their points by a model matrix (culling's
+        // bins bound the world-space points).
+        if seed % 2 == 1 {
+            scene.model_matrix = Some(random_model_matrix(&mut r));
+        }
         cases.push((format!("random seed {seed}"), scene, points));
     }
     cases
+}
+
+/// [`many_light_cases`] in world space (moved in f64 here), for the tests that
+/// bin, build lists or upload to the gpu themselves: those take world-space
+/// points, as `evaluate_culled` makes them.
+fn world_cases() -> Vec<(String, Scene, Points)> {
+    many_light_cases()
+        .into_iter()
+        .map(|(name, scene, points)| {
+            let (scene, points) = world_points(&scene, &points);
+            (name, scene, points)
+        })
+        .collect()
 }
 
 #[test]
@@ -201,7 +221,7 @@ fn scene_points(scene: &Scene) -> usize {
 
 #[test]
 fn every_light_that_matters_somewhere_in_a_bin_is_in_its_list() {
-    for (name, scene, points) in many_light_cases() {
+    for (name, scene, points) in world_cases() {
         let cs = CullScene::new(&scene);
         let bins = cull::bin_points(&points);
         let lists = cull::build_lists(&cs, &bins, &CullOptions::new(1e-3));
@@ -214,7 +234,7 @@ fn gpu_lists_are_complete_and_its_culled_output_within_epsilon() {
     let Some(gpu) = gpu("gpu culling") else {
         return;
     };
-    for (name, scene, points) in many_light_cases() {
+    for (name, scene, points) in world_cases() {
         let bins = cull::bin_points(&points);
         for epsilon in [1e-2, 1e-3, 1e-5] {
             let mut job = gpu
@@ -269,7 +289,7 @@ fn a_ten_percent_looser_radius_fails_on_the_gpu_too() {
 fn binning_keeps_the_output_order() {
     // ε = 0 skips only lights that add exactly 0, so the culled sum adds the same
     // terms in the same order as the unculled kernel: equal bit for bit.
-    for (name, scene, points) in many_light_cases() {
+    for (name, scene, points) in world_cases() {
         let culled = listed::evaluate_culled(&scene, &points, &CullOptions::new(0.0));
         let full = cpu::evaluate(&scene, &points);
         assert_eq!(culled.colors, full, "{name}");

@@ -1,8 +1,8 @@
 //! Fuzzing every parser a user can feed: scene JSON (mutated files and generated
 //! structures), points CSV, OBJ, glTF and GLB, and the command line's number
 //! parsers. Every case must end in a value or a clean one-line error, never a
-//! panic, within a time bound (which also catches a small file that makes the
-//! parser allocate or loop without end).
+//! panic, within an allocation bound (which catches a small file that makes the
+//! parser allocate for a count it read).
 //!
 //! `cargo test` runs a fast seeded subset (LIGHTBENCH_FUZZ_CASES per target,
 //! default 256); the full run is
@@ -11,7 +11,6 @@
 //! `LIGHTBENCH_FUZZ_SEED` (default 1) so runs are reproducible.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
 
 use lightbench::eval::cpu;
 use lightbench::eval::reference;
@@ -23,9 +22,12 @@ use lightbench::Scene;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-/// Longest a case may take (debug builds are slower; every case here is a small
-/// input, so anything near this is a loop or an allocation blow-up).
-const CASE_LIMIT: Duration = Duration::from_secs(5);
+/// The most a case may allocate at once on its thread. Every input here is a few
+/// kilobytes, and the evaluations behind an accepted scene a few points, so
+/// anything near this is a parser allocating for a count it read (a glTF
+/// `count` of 10^12) instead of refusing it. Counted by the suite's allocator:
+/// deterministic, unlike a wall-clock limit on a busy machine.
+const CASE_BYTES: usize = 64 << 20;
 
 fn cases() -> u32 {
     std::env::var("LIGHTBENCH_FUZZ_CASES")
@@ -51,30 +53,40 @@ fn runner() -> TestRunner {
     )
 }
 
-/// Runs `check` on every generated input, each within [`CASE_LIMIT`]; `check`
-/// says whether the input was accepted (a value) or refused (a clean error).
-fn fuzz<S: Strategy>(name: &str, strategy: S, check: impl Fn(&S::Value) -> bool) {
-    let start = Instant::now();
+/// The floors below are about half the shares accepted at 256 cases with seed 1
+/// (glb: one case; a mutated binary container's lengths rarely stay right, and
+/// its JSON is fuzzed as glTF).
+///
+/// Runs `check` on every generated input, each within [`CASE_BYTES`]; `check`
+/// says whether the input was accepted (a value) or refused (a clean error). At
+/// least `floor` of the cases must be accepted: a generator whose inputs are all
+/// refused never reaches the checks behind the syntax.
+fn fuzz<S: Strategy>(name: &str, floor: f64, strategy: S, check: impl Fn(&S::Value) -> bool) {
     let accepted = std::sync::atomic::AtomicUsize::new(0);
+    let ran = std::sync::atomic::AtomicUsize::new(0);
     runner()
         .run(&strategy, |input| {
-            let t = Instant::now();
-            if check(&input) {
+            let (ok, bytes) = crate::common::alloc::peak_bytes(|| check(&input));
+            ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if ok {
                 accepted.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             }
-            let took = t.elapsed();
-            prop_assert!(took < CASE_LIMIT, "{name}: a case took {took:?}");
+            prop_assert!(bytes < CASE_BYTES, "{name}: a case allocated {bytes} bytes");
             Ok(())
         })
         .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (ran, accepted) = (ran.into_inner(), accepted.into_inner());
     // Straight to stderr so the counts show under `cargo test` too.
     use std::io::Write;
     let _ = writeln!(
         std::io::stderr(),
-        "fuzz {name}: {} cases in {:.2?}, {} accepted, the rest refused with an error",
-        cases(),
-        start.elapsed(),
-        accepted.into_inner()
+        "fuzz {name}: {ran} cases, {accepted} accepted, the rest refused with an error"
+    );
+    assert!(ran >= cases() as usize, "{name}: only {ran} cases ran");
+    let least = (floor * ran as f64).ceil() as usize;
+    assert!(
+        accepted >= least,
+        "{name}: {accepted} of {ran} inputs accepted, below the floor of {least}"
     );
 }
 
@@ -155,15 +167,50 @@ enum Edit {
     Delete(usize, usize),
     Insert(usize, usize),
     Duplicate(usize, usize, usize),
+    /// Replaces the i-th number in the text with a number token: the syntax
+    /// stays valid, so the edit reaches the checks behind it.
+    Number(usize, usize),
+}
+
+/// The tokens of [`TOKENS`] that are numbers.
+fn number_tokens() -> Vec<&'static str> {
+    TOKENS
+        .iter()
+        .copied()
+        .filter(|t| t.parse::<f64>().is_ok() && !t.contains(char::is_whitespace))
+        .collect()
+}
+
+/// The byte ranges of the numbers in `v` (runs of digits, signs, dots and
+/// exponents that start with a digit or a sign).
+fn numbers(v: &[u8]) -> Vec<std::ops::Range<usize>> {
+    let is_part = |b: u8| b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+' | b'e' | b'E');
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let starts = (v[i].is_ascii_digit() || v[i] == b'-')
+            && (i == 0 || !v[i - 1].is_ascii_alphanumeric());
+        if starts {
+            let start = i;
+            while i < v.len() && is_part(v[i]) {
+                i += 1;
+            }
+            out.push(start..i);
+        } else {
+            i += 1;
+        }
+    }
+    out
 }
 
 fn edit() -> impl Strategy<Value = Edit> {
     prop_oneof![
-        (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Edit::Flip(i, b)),
-        (any::<usize>(), 1usize..32).prop_map(|(i, n)| Edit::Delete(i, n)),
-        (any::<usize>(), 0..TOKENS.len()).prop_map(|(i, t)| Edit::Insert(i, t)),
-        (any::<usize>(), 1usize..64, any::<usize>())
+        1 => (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Edit::Flip(i, b)),
+        1 => (any::<usize>(), 1usize..32).prop_map(|(i, n)| Edit::Delete(i, n)),
+        1 => (any::<usize>(), 0..TOKENS.len()).prop_map(|(i, t)| Edit::Insert(i, t)),
+        1 => (any::<usize>(), 1usize..64, any::<usize>())
             .prop_map(|(i, n, at)| Edit::Duplicate(i, n, at)),
+        4 => (any::<usize>(), any::<usize>()).prop_map(|(i, t)| Edit::Number(i, t)),
     ]
 }
 
@@ -197,6 +244,14 @@ fn mutated(seeds: Vec<Vec<u8>>) -> impl Strategy<Value = Vec<u8>> {
                     let piece: Vec<u8> = v[i..end].to_vec();
                     let to = at(to, v.len());
                     v.splice(to..to, piece);
+                }
+                Edit::Number(i, t) => {
+                    let found = numbers(&v);
+                    if !found.is_empty() {
+                        let tokens = number_tokens();
+                        let range = found[i % found.len()].clone();
+                        v.splice(range, tokens[t % tokens.len()].bytes());
+                    }
                 }
             }
         }
@@ -241,9 +296,35 @@ fn use_scene(scene: &Scene) {
     points.push([0.0, 1.0, 0.0], [0.0, 0.0, 0.0]);
     points.push([1e30, -1e-30, 3.0], [1.0, 1.0, 1.0]);
     points.push(scene.camera, [0.0, 0.0, 1.0]);
-    let _ = reference::evaluate(scene, &points);
-    let _ = cpu::evaluate(scene, &points);
-    let _ = lightbench::eval::cpu_simd::evaluate_packed(&packed, &points);
+    let exact = reference::evaluate(scene, &points);
+    let f32_results = [
+        ("cpu", cpu::evaluate(scene, &points)),
+        (
+            "cpu-simd",
+            lightbench::eval::cpu_simd::evaluate_packed(&packed, &points),
+        ),
+    ];
+    // A parsed scene has finite f32 fields, and precise numerics claim every
+    // finite input: no NaN anywhere, and where the exact value fits f32 (below
+    // half its largest value, clear of overflow in the last rounding) a finite
+    // f32 result.
+    for (i, e) in exact.iter().enumerate() {
+        for c in 0..3 {
+            assert!(!e[c].is_nan(), "reference point {i}: NaN for {}", scene.to_json());
+            for (name, got) in &f32_results {
+                let x = got[i][c];
+                assert!(!x.is_nan(), "{name} point {i}: NaN for {}", scene.to_json());
+                if e[c].abs() < f64::from(f32::MAX) / 2.0 {
+                    assert!(
+                        x.is_finite(),
+                        "{name} point {i}: {x} where the reference is {} for {}",
+                        e[c],
+                        scene.to_json()
+                    );
+                }
+            }
+        }
+    }
     let _ = lightbench::cull::CullScene::new(scene);
     let back = Scene::from_json(&scene.to_json(), "back.json").expect("to_json reads back");
     assert_eq!(back.lights, scene.lights, "to_json round trip");
@@ -272,11 +353,26 @@ fn one_line(e: &lightbench::Error) {
 }
 
 #[test]
+fn the_allocation_bound_sees_an_allocation() {
+    let (v, bytes) = crate::common::alloc::peak_bytes(|| vec![1u8; 1 << 20]);
+    assert_eq!(v.len(), 1 << 20);
+    assert!(bytes >= 1 << 20, "{bytes}");
+    // Freed memory is not counted again.
+    let ((), bytes) = crate::common::alloc::peak_bytes(|| ());
+    assert!(bytes < 1 << 10, "{bytes}");
+}
+
+#[test]
 fn fuzz_scene_files() {
-    fuzz("scene json (mutated)", mutated(scene_seeds()), |bytes| {
-        let text = String::from_utf8_lossy(bytes);
-        scene_outcome(Scene::from_json(&text, "fuzz.json"))
-    });
+    fuzz(
+        "scene json (mutated)",
+        0.1,
+        mutated(scene_seeds()),
+        |bytes| {
+            let text = String::from_utf8_lossy(bytes);
+            scene_outcome(Scene::from_json(&text, "fuzz.json"))
+        },
+    );
 }
 
 /// Generated scene structures: valid syntax, every field, values from the whole
@@ -380,11 +476,16 @@ fn fuzz_generated_scenes() {
         prop::collection::vec(light(), 0..6),
         vec3(),
         number(),
-        prop::collection::vec(number(), 14..18),
+        // Mostly a matrix of the right length, so the scene reaches its checks.
+        prop_oneof![
+            3 => prop::collection::vec(plausible(), 16..17),
+            1 => prop::collection::vec(number(), 14..18),
+        ],
         any::<u8>(),
     );
     fuzz(
         "scene json (generated)",
+        0.02,
         strategy,
         |(preset, lights, camera, shininess, matrix, mask)| {
             let mut root = serde_json::json!({"lights": lights, "camera": camera,
@@ -411,6 +512,7 @@ fn fuzz_points_csv() {
     ];
     fuzz(
         "points csv",
+        0.09,
         mutated(seeds),
         |bytes| match Points::from_csv(std::io::Cursor::new(bytes), "fuzz.csv") {
             Ok(p) => {
@@ -451,8 +553,12 @@ fn fuzz_obj() {
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n".to_vec(),
         b"o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\no b\nv 5 5 5\nv 6 5 5\nv 5 6 5\nf -3 -2 -1\n".to_vec(),
     ];
-    fuzz("obj", mutated(seeds), |bytes| {
-        match Mesh::from_obj_reader(&mut std::io::Cursor::new(bytes), Path::new("fuzz.obj")) {
+    fuzz(
+        "obj",
+        0.12,
+        mutated(seeds),
+        |bytes| match Mesh::from_obj_reader(&mut std::io::Cursor::new(bytes), Path::new("fuzz.obj"))
+        {
             Ok(m) => {
                 assert!(m
                     .triangles
@@ -465,8 +571,8 @@ fn fuzz_obj() {
                 one_line(&e);
                 false
             }
-        }
-    });
+        },
+    );
 }
 
 /// A small glTF: a triangle with normals and indices, a light, a camera.
@@ -558,7 +664,7 @@ fn fuzz_gltf() {
     let doc = gltf_with_data_uri();
     let dir = tempfile::tempdir().unwrap();
     let seeds = vec![serde_json::to_vec_pretty(&doc).unwrap()];
-    fuzz("gltf", mutated(seeds), |bytes| {
+    fuzz("gltf", 0.04, mutated(seeds), |bytes| {
         check_gltf(bytes, dir.path())
     });
 }
@@ -630,7 +736,7 @@ fn fuzz_gltf_fields() {
     let doc = gltf_with_data_uri();
     let dir = tempfile::tempdir().unwrap();
     let strategy = prop::collection::vec((0..FIELDS.len(), values()), 1..6);
-    fuzz("gltf fields", strategy, |edits| {
+    fuzz("gltf fields", 0.015, strategy, |edits| {
         let mut d = doc.clone();
         for (field, value) in edits {
             let (parent, key) = FIELDS[*field].rsplit_once('/').unwrap();
@@ -674,7 +780,7 @@ fn glb_seed() -> Vec<u8> {
 #[test]
 fn fuzz_glb() {
     let dir = tempfile::tempdir().unwrap();
-    fuzz("glb", mutated(vec![glb_seed()]), |bytes| {
+    fuzz("glb", 0.002, mutated(vec![glb_seed()]), |bytes| {
         check_gltf(bytes, dir.path())
     });
 }
@@ -686,7 +792,7 @@ fn fuzz_command_line_numbers() {
         "[-+]?[0-9]{0,25}(\\.[0-9]{0,10})?([eE][-+]?[0-9]{1,4})?",
         prop::sample::select(TOKENS.to_vec()).prop_map(String::from),
     ];
-    fuzz("command-line numbers", strategy, |s| {
+    fuzz("command-line numbers", 0.15, strategy, |s| {
         if let Ok(f) = args::fraction(s) {
             assert!((0.0..=1.0).contains(&f));
         }

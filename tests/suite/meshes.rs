@@ -538,10 +538,46 @@ fn the_lit_mesh_round_trips_through_gltf_and_ply() {
     assert_eq!(back.mesh.triangles, m.triangles);
     // COLOR_0 holds the sRGB-decoded 8-bit values: 255 decodes to 1 exactly.
     let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
-    assert_eq!(
-        doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"],
-        json!(2)
-    );
+    let accessor = &doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"]
+        .as_u64()
+        .unwrap() as usize];
+    assert_eq!(accessor["componentType"], json!(5126), "FLOAT");
+    assert_eq!(accessor["type"], json!("VEC3"));
+    assert_eq!(accessor["count"], json!(colors.len()));
+    let view = &doc["bufferViews"][accessor["bufferView"].as_u64().unwrap() as usize];
+    let uri = doc["buffers"][0]["uri"].as_str().unwrap();
+    let data = base64::engine::general_purpose::STANDARD
+        .decode(uri.split_once(";base64,").unwrap().1)
+        .unwrap();
+    let start = view["byteOffset"].as_u64().unwrap_or(0) as usize
+        + accessor["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let floats: Vec<f32> = data[start..start + 12 * colors.len()]
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    // IEC 61966-2-1's decoding, written here: c/12.92 up to 0.04045, else
+    // ((c + 0.055)/1.055)^2.4.
+    let decode = |code: u8| {
+        let c = f64::from(code) / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    for (i, color) in colors.iter().enumerate() {
+        for c in 0..3 {
+            let got = floats[3 * i + c];
+            let want = decode(color[c]);
+            // f32 storage: half an ulp of the value.
+            assert!(
+                (f64::from(got) - want).abs() <= want * f64::from(f32::EPSILON),
+                "vertex {i} channel {c}: COLOR_0 {got} for code {} (want {want})",
+                color[c]
+            );
+        }
+        assert_eq!(floats[3 * i + 2], 1.0, "255 decodes to 1 exactly");
+    }
     let ply = dir.path().join("lit.ply");
     lit_mesh::write_ply(&ply, &m, &colors).unwrap();
     let bytes = std::fs::read(&ply).unwrap();
@@ -580,4 +616,66 @@ fn points_keep_their_order_through_to_world() {
         [-2.0 * sn + 0.5, 2.0 * c - 1.0, 2.0],
         "p1",
     );
+}
+
+/// Normals under a non-uniform scale and a shear, computed by hand: with the
+/// upper 3×3 A = [[1, 1, 0], [0, 2, 0], [0, 0, 4]] (rows; x' = x + y), A⁻¹ =
+/// [[1, −1/2, 0], [0, 1/2, 0], [0, 0, 1/4]], so the normal matrix A⁻ᵀ takes
+/// (1, 0, 0) to (1, −1/2, 0) ∥ (2, −1, 0)/√5 and (1, 1, 1) to (1, 0, 1/4) ∥
+/// (4, 0, 1)/√17. A directional light from L = (1, 1, 1)/√3 with a white diffuse
+/// material and nothing else lights them n·L = 1/√15 and 5/√51; transforming
+/// normals by A itself would give 1/√3 and 2/√6.
+#[test]
+fn normals_follow_the_inverse_transpose_under_scale_and_shear() {
+    let scene = Scene::from_json(
+        r#"{"model": [1,0,0,0, 1,2,0,0, 0,0,4,0, 0.5,-1,2,1], "gamma": "none",
+            "ambient": [0, 0, 0],
+            "material": {"ambient": [0, 0, 0], "diffuse": [1, 1, 1], "specular": [0, 0, 0]},
+            "lights": [{"kind": "directional", "direction": [-1, -1, -1]}]}"#,
+        "sheared.json",
+    )
+    .unwrap();
+    let mut points = Points::with_capacity(2);
+    points.push([0.3, -0.2, 0.1], [1.0, 0.0, 0.0]);
+    points.push([-0.4, 0.6, 0.2], [1.0, 1.0, 1.0]);
+    let want = [1.0 / 15f64.sqrt(), 5.0 / 51f64.sqrt()];
+    let packed = PackedScene::new(&scene);
+    let mut backends: Vec<(&str, Vec<[f64; 3]>)> = vec![
+        ("reference", reference::evaluate(&scene, &points)),
+        (
+            "cpu",
+            cpu::evaluate(&scene, &points)
+                .iter()
+                .map(|c| c.map(f64::from))
+                .collect(),
+        ),
+        (
+            "cpu-simd",
+            cpu_simd::evaluate_packed(&packed, &points)
+                .iter()
+                .map(|c| c.map(f64::from))
+                .collect(),
+        ),
+    ];
+    if let Some(g) = gpu("normals under a shear") {
+        let colors = g.evaluate(&scene, &points).unwrap();
+        backends.push(("gpu", colors.iter().map(|c| c.map(f64::from)).collect()));
+    }
+    for (name, colors) in backends {
+        for (i, (got, want)) in crate::common::paired(name, &colors, &want) {
+            for c in 0..3 {
+                // f32 evaluators: the agreement bound; the f64 reference: 1e-12.
+                let allowed = if name == "reference" {
+                    1e-12
+                } else {
+                    1e-4 * want + 1e-6
+                };
+                assert!(
+                    (got[c] - want).abs() <= allowed,
+                    "{name} point {i} channel {c}: {} vs {want} by hand",
+                    got[c]
+                );
+            }
+        }
+    }
 }

@@ -136,12 +136,16 @@ fn a_planted_attenuation_error_of_1e_minus3_fails_validate_on_every_backend() {
         numerics: vec![Numerics::Precise],
         planted_attenuation_error: Some(1e-3),
     };
-    let report = validate::run(&suite::cases(), &crate::common::f32_backends(g), &options).unwrap();
-    let mut backends: Vec<&str> = report.results.iter().map(|r| r.backend.as_str()).collect();
-    backends.dedup();
-    backends.sort();
-    backends.dedup();
-    for b in backends {
+    let backends = crate::common::f32_backends(g);
+    let report = validate::run(&suite::cases(), &backends, &options).unwrap();
+    // The backends asked for, not those found in the results: one that did not
+    // run must fail here rather than drop out of the check.
+    for b in backends.iter().map(|b| b.describe()) {
+        let b = b.as_str();
+        assert!(
+            report.results.iter().any(|r| r.backend == b),
+            "{b} did not run"
+        );
         let failed: Vec<&str> = report
             .results
             .iter()
@@ -239,6 +243,9 @@ fn every_variant_stays_within_its_bounds_on_random_scenes_without_nan() {
             if let Some(g) = g {
                 backends.push(("gpu", g.evaluate_with(&scene, &points, v).unwrap()));
             }
+            for (name, values) in &backends {
+                assert_eq!(values.len(), bound.len(), "{name} seed {seed}: row count");
+            }
             for (i, b) in bound.iter().enumerate() {
                 for c in 0..3 {
                     let iv = b.channels[c];
@@ -313,11 +320,17 @@ fn a_scene_beyond_the_devices_loop_budget_is_refused_not_truncated() {
 #[test]
 fn the_accumulation_study_shows_the_compensated_sum_ahead_from_256_lights() {
     let g = gpu("accumulation study");
-    let rows = validate::accumulation_study(g, &[16, 256, 4096, 65535]).unwrap();
+    let counts = [16, 256, 4096, 65535];
+    let rows = validate::accumulation_study(g, &counts).unwrap();
+    assert_eq!(rows.len(), counts.len());
+    // Every count is within every known device's loop budget (llvmpipe's 65535),
+    // so with a gpu each row has its gpu result.
     for r in rows {
         let mut pairs = vec![("cpu", r.cpu)];
-        if let Some(gpu) = r.gpu {
-            pairs.push(("gpu", gpu));
+        match (g, r.gpu) {
+            (Some(_), Some(gpu)) => pairs.push(("gpu", gpu)),
+            (Some(_), None) => panic!("n {}: the gpu did not run", r.lights),
+            (None, _) => {}
         }
         for (backend, [naive, compensated]) in pairs {
             // Both within the naive bound; the compensated one within a few u.

@@ -368,7 +368,9 @@ fn presets_choose_transfer_and_specular() {
 /// kq·d²) for positioned lights and 1 for directional ones, spot = (−l·s)^e inside
 /// the cutoff (1 for a cutoff of 180), 0 outside. Per-light ambient colors are 0
 /// (lightbench's scene ambient is global); each light's diffuse and specular colors
-/// are its color × intensity. Clamped to [0, 1] as the fixed-function pipeline does.
+/// are its color × intensity. The pipeline then clamps to [0, 1]; that is left out
+/// here so that an error above 1 shows (clamping is 1-Lipschitz: agreement before
+/// it implies agreement after).
 fn opengl_fixed_function(scene: &Scene, p: DVec3, n: DVec3) -> [f64; 3] {
     let v3 = |a: [f32; 3]| DVec3::new(a[0].into(), a[1].into(), a[2].into());
     let m = &scene.material;
@@ -425,7 +427,7 @@ fn opengl_fixed_function(scene: &Scene, p: DVec3, n: DVec3) -> [f64; 3] {
         let spec = n.dot(h).max(0.0).powf(m.shininess.into());
         c += att * spot * col * (v3(m.diffuse) * ndl + v3(m.specular) * spec);
     }
-    [c.x, c.y, c.z].map(|x| x.clamp(0.0, 1.0))
+    [c.x, c.y, c.z]
 }
 
 /// A random OpenGL 1.x scene of 1–8 lights (the minimum every implementation has).
@@ -474,6 +476,7 @@ fn opengl_scene(seed: u64) -> Scene {
 
 #[test]
 fn the_opengl_preset_reproduces_fixed_function_lighting() {
+    let mut above_one = 0;
     for seed in 0..8 {
         let scene = opengl_scene(seed);
         assert!(scene.lights.len() <= 8 && !scene.lights.is_empty());
@@ -489,7 +492,9 @@ fn the_opengl_preset_reproduces_fixed_function_lighting() {
             points.push(p, n);
         }
         for (backend, colors) in all_backends(&scene, &points) {
+            assert_eq!(colors.len(), points.len(), "{backend}");
             for (i, got) in colors.iter().enumerate() {
+                above_one += got.iter().filter(|&&c| c > 1.0).count();
                 let pos = points.positions[i];
                 // A rounding in cos_t may flip a hard cutoff (1e-5 rad of the edge).
                 if near_hard_cone_edge(&scene, pos, 1e-5) {
@@ -503,7 +508,7 @@ fn the_opengl_preset_reproduces_fixed_function_lighting() {
                     DVec3::new(nn[0].into(), nn[1].into(), nn[2].into()),
                 );
                 for c in 0..3 {
-                    let g = got[c].clamp(0.0, 1.0);
+                    let g = got[c];
                     assert!(
                         within_tolerance(g as f32, want[c]),
                         "seed {seed} {backend} point {i} channel {c}: {g} vs OpenGL {}",
@@ -513,4 +518,9 @@ fn the_opengl_preset_reproduces_fixed_function_lighting() {
             }
         }
     }
+    // Some values are above 1, where a clamp on both sides would hide an error.
+    assert!(
+        above_one > 0,
+        "no value above 1: the comparison never left [0, 1]"
+    );
 }

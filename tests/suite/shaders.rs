@@ -521,6 +521,17 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
     // Compensated: precise plus the correction's select; the others do not have it.
     let compensated = variant(Numerics::Compensated);
     assert!(compensated.functions.contains("sum_add"));
+    for (name, other) in [
+        ("precise", &precise),
+        ("lecture", &lecture),
+        ("fast", &fast),
+    ] {
+        assert!(
+            !other.functions.contains("sum_add"),
+            "{name} reaches the compensated sum: {:?}",
+            other.functions
+        );
+    }
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! Uber and specialized kernels agree (2 ULP) and both match the reference, for
+//! Uber and specialized kernels agree (bit for bit) and both match the reference, for
 //! seeded scenes covering every feature combination.
 
 use crate::common::{gpu, near_hard_cone_edge, random_points, random_scene, rng, within_tolerance};
@@ -102,13 +102,23 @@ fn check_pair(
     specialized: &[[f32; 3]],
 ) -> u64 {
     let expected = reference::evaluate(scene, points);
+    assert!(!points.is_empty(), "{name} seed {seed}: no points");
+    assert_eq!(uber.len(), points.len(), "{name} seed {seed}: uber rows");
+    assert_eq!(
+        specialized.len(),
+        points.len(),
+        "{name} seed {seed}: specialized rows"
+    );
     let mut worst = 0;
     for i in 0..points.len() {
         for c in 0..3 {
             let d = ulps(uber[i][c], specialized[i][c]);
             worst = worst.max(d);
+            // Bit for bit: one WGSL source, the same operations in the same order
+            // (docs/model.md); a driver that contracted one kernel's a·b + c into
+            // an fma and not the other's would show here.
             assert!(
-                d <= 2,
+                d == 0,
                 "{name} seed {seed} [{}], point {i} channel {c}: uber {} vs specialized {} ({d} ulp)",
                 Features::of(scene).describe(),
                 uber[i][c],
@@ -243,4 +253,26 @@ fn more_lights_than_the_uniform_array_holds_use_the_storage_buffer() {
         .evaluate_with(&scene, &points, Kernel::Specialized)
         .unwrap();
     check_pair("gpu storage lights", 99, &scene, &points, &uber, &spec);
+}
+
+/// cpu-simd has one instantiation per feature combination too (specular,
+/// attenuation, specular model as const generics; whole exponents by repeated
+/// squaring): each within the agreement bound of the reference.
+#[test]
+fn cpu_simd_matches_the_reference_on_every_feature_combination() {
+    for (seed, (scene, points)) in combinations().iter().enumerate() {
+        let got = lightbench::eval::cpu_simd::evaluate_packed(&PackedScene::new(scene), points);
+        let expected = reference::evaluate(scene, points);
+        let name = format!("cpu-simd seed {seed} [{}]", Features::of(scene).describe());
+        let mut worst = crate::common::Worst::default();
+        for (i, (g, e)) in crate::common::paired(&name, &got, &expected) {
+            if near_hard_cone_edge(scene, points.positions[i], 1e-4) {
+                continue;
+            }
+            for c in 0..3 {
+                worst.see(g[c], e[c], || format!("point {i} channel {c}:"));
+            }
+        }
+        worst.assert_within(&name);
+    }
 }

@@ -2,8 +2,8 @@
 //! 8-bit output, workgroup sizes, f16 normals and tiling.
 
 use crate::common::{
-    gpu, max_finite, near_hard_cone_edge, paired, random_points, random_scene, rng,
-    within_tolerance, Worst,
+    gpu, max_finite, near_hard_cone_edge, paired, random_model_matrix, random_points, random_scene,
+    rng, within_tolerance, world_points, Worst,
 };
 use lightbench::eval::display::quantize;
 use lightbench::eval::reference;
@@ -75,12 +75,19 @@ fn texel_kernel_matches_vertex_kernel_and_reference_on_identical_inputs() {
     };
     for seed in 0..SCENES {
         let mut r = rng(seed);
-        let scene = random_scene(&mut r);
-        let points = random_points(&mut r, &scene, 1500);
+        let mut model_scene = random_scene(&mut r);
+        let model_points = random_points(&mut r, &model_scene, 1500);
+        // A third of the scenes move their points by a model matrix: the
+        // G-buffer holds them in world space (moved in f64 here), the vertex
+        // kernel moves them itself (in f32).
+        if seed % 3 == 2 {
+            model_scene.model_matrix = Some(random_model_matrix(&mut r));
+        }
+        let vertex = gpu.evaluate(&model_scene, &model_points).unwrap();
+        let (scene, points) = world_points(&model_scene, &model_points);
         // An odd width: the last row is partly background.
         let g = GBuffer::from_points(&points, 37);
         let texel = rgb(gpu.shade_texels(&scene, &g, &float_options()).unwrap());
-        let vertex = gpu.evaluate(&scene, &points).unwrap();
         let n = points.len();
         for (i, (t, v)) in paired(&format!("scene {seed}"), &texel[..n], &vertex) {
             for c in 0..3 {

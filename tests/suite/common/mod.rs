@@ -14,6 +14,7 @@ use lightbench::Points;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+pub mod alloc;
 pub mod compare;
 pub mod picture;
 pub mod skip;
@@ -234,8 +235,12 @@ pub fn random_points(rng: &mut ChaCha8Rng, scene: &Scene, n: usize) -> Points {
 
 /// True when the point is within `tol` radians of a hard spot cone's edge, where a
 /// rounding error in cos_t legitimately flips the cone test.
+/// `p` is in model space: the scene's model matrix (if any) moves it first.
 pub fn near_hard_cone_edge(scene: &Scene, p: [f32; 4], tol: f64) -> bool {
-    let p = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+    let mut p = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+    if let Some(m) = scene.model_matrix {
+        p = glam::DMat4::from_cols_array(&m.map(f64::from)).transform_point3(p);
+    }
     scene.lights.iter().any(|light| match &light.source {
         LightSource::Spot {
             position,
@@ -287,4 +292,41 @@ pub fn shared_data(test: &str, rel: &str) -> Option<std::path::PathBuf> {
     }
     skip(test, &format!("{} is missing", path.display()));
     None
+}
+
+/// A random affine model matrix (column-major): a rotation about a random axis,
+/// a non-uniform scale in [0.5, 2] per axis, a shear and a translation within 1,
+/// so that normals need the inverse-transpose.
+pub fn random_model_matrix(rng: &mut ChaCha8Rng) -> [f32; 16] {
+    let axis = glam::Vec3::from(direction(rng)).normalize();
+    let rotation = glam::Mat4::from_axis_angle(axis, rng.random_range(0.0..std::f32::consts::TAU));
+    let scale = glam::Mat4::from_scale(glam::Vec3::from(
+        [0; 3].map(|_| rng.random_range(0.5..2.0f32)),
+    ));
+    let mut shear = glam::Mat4::IDENTITY;
+    shear.y_axis.x = rng.random_range(-0.5..0.5);
+    let translation = glam::Mat4::from_translation(glam::Vec3::from(in_box(rng, 1.0)));
+    (translation * rotation * shear * scale).to_cols_array()
+}
+
+/// The scene without its model matrix and its points moved to world space by it,
+/// in f64 here (not by the library's `to_world`), rounded to f32: normals by the
+/// inverse-transpose of the upper 3×3.
+pub fn world_points(scene: &Scene, points: &Points) -> (Scene, Points) {
+    let Some(m) = scene.model_matrix else {
+        return (scene.clone(), points.clone());
+    };
+    let m = glam::DMat4::from_cols_array(&m.map(f64::from));
+    let normal = glam::DMat3::from_mat4(m).inverse().transpose();
+    let mut out = Points::with_capacity(points.len());
+    let d = |v: &[f32; 4]| DVec3::new(v[0].into(), v[1].into(), v[2].into());
+    let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+    for (p, n) in points.positions.iter().zip(&points.normals) {
+        out.push(f(m.transform_point3(d(p))), f(normal * d(n)));
+    }
+    let world = Scene {
+        model_matrix: None,
+        ..scene.clone()
+    };
+    (world, out)
 }
