@@ -19,6 +19,8 @@ pub(crate) enum InjectedFault {
     DeviceLost,
     Pipeline,
     OversizedBuffer,
+    // Built only from the environment, which only `fault-injection` reads.
+    #[cfg_attr(not(feature = "fault-injection"), allow(dead_code))]
     LoopBudget(u32),
 }
 

@@ -58,22 +58,85 @@ pub fn write_color_rows<T: CsvFloat>(
 /// the old file or the new one, never a partial file.
 pub fn write_atomically(
     path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+    write: impl FnOnce(&mut BufWriter<TempFile>) -> std::io::Result<()>,
 ) -> Result<()> {
     let label = path.display().to_string();
     let tmp = temp_path(path);
+    let kill = Kill::injected();
     let result = (|| {
-        let file = File::create(&tmp)?;
+        let file = TempFile {
+            file: File::create(&tmp)?,
+            written: 0,
+            kill_after: (kill == Some(Kill::MidWrite)).then_some(KILL_AFTER_BYTES),
+        };
         let mut out = BufWriter::with_capacity(1 << 20, file);
         write(&mut out)?;
-        let file = out.into_inner().map_err(|e| e.into_error())?;
+        let file = out.into_inner().map_err(|e| e.into_error())?.file;
         file.sync_all()?;
+        if kill == Some(Kill::BeforeRename) {
+            std::process::abort();
+        }
         std::fs::rename(&tmp, path)
     })();
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         Error::io(label, e)
     })
+}
+
+/// The temporary file [`write_atomically`] fills. It counts what reaches the
+/// file, so that a test can stop the process midway through the writing.
+pub struct TempFile {
+    file: File,
+    written: u64,
+    kill_after: Option<u64>,
+}
+
+impl Write for TempFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if let Some(k) = self.kill_after {
+            if self.written + buf.len() as u64 >= k {
+                // What a kill leaves: the bytes up to that moment in the
+                // temporary file.
+                let upto = (k - self.written) as usize;
+                self.file.write_all(&buf[..upto])?;
+                self.file.sync_all()?;
+                std::process::abort();
+            }
+        }
+        let n = self.file.write(buf)?;
+        self.written += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+/// Where `LIGHTBENCH_INJECT_FAULT` stops a run that writes a file (the
+/// `fault-injection` feature, on in `cargo test` only): `kill-mid-write` aborts
+/// once [`KILL_AFTER_BYTES`] reached the temporary file, `kill-before-rename`
+/// once it is complete and synced, as a kill at those moments would.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kill {
+    MidWrite,
+    BeforeRename,
+}
+
+/// Bytes written before `kill-mid-write` stops the process.
+pub const KILL_AFTER_BYTES: u64 = 64 << 10;
+
+impl Kill {
+    fn injected() -> Option<Kill> {
+        #[cfg(feature = "fault-injection")]
+        match std::env::var("LIGHTBENCH_INJECT_FAULT").as_deref() {
+            Ok("kill-mid-write") => return Some(Kill::MidWrite),
+            Ok("kill-before-rename") => return Some(Kill::BeforeRename),
+            _ => {}
+        }
+        None
+    }
 }
 
 /// Writes a folder as a whole: `write` fills a temporary folder beside `dir`

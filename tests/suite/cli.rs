@@ -1613,8 +1613,11 @@ fn exit_codes_are_consistent_across_subcommands() {
     }
 }
 
-/// A run killed at any moment leaves the old output file or the complete new
-/// one, never a partial file (outputs are written beside the target and renamed).
+/// A run killed while it writes leaves the old output file, and one that
+/// finishes leaves the whole new one, never a partial file (outputs are written
+/// beside the target and renamed). The kills are deterministic:
+/// `LIGHTBENCH_INJECT_FAULT=kill-mid-write` aborts the process once 64 KiB reached
+/// the temporary file, `kill-before-rename` once it is complete.
 #[test]
 fn a_killed_run_leaves_the_old_file_or_the_whole_new_one() {
     let f = Files::new();
@@ -1622,9 +1625,9 @@ fn a_killed_run_leaves_the_old_file_or_the_whole_new_one() {
     let o = lightbench(&[
         "city",
         "--lights",
-        "16",
+        "4",
         "--vertices",
-        "1048576",
+        "20000",
         "--scene-out",
         s(&scene),
         "--points-out",
@@ -1632,45 +1635,59 @@ fn a_killed_run_leaves_the_old_file_or_the_whole_new_one() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = f.path("out.csv");
-    let mut outcomes = Vec::new();
-    for delay_ms in [50u64, 300, 700, 850, 1000, 1200, 2000] {
+    let run = |fault: Option<&str>| {
         std::fs::write(&out, "old\n").unwrap();
-        let mut child = command()
-            .args([
-                "eval",
-                "--scene",
-                s(&scene),
-                "--points",
-                s(&points),
-                "--backend",
-                "cpu",
-                "--out",
-                s(&out),
-            ])
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
-        let _ = child.kill();
-        let status = child.wait().unwrap();
-        let text = std::fs::read_to_string(&out).unwrap();
-        let outcome = if text == "old\n" {
-            "old"
-        } else {
-            // The whole new file: the header and one row per point.
-            assert_eq!(
-                text.lines().count(),
-                1 + 1_048_576,
-                "killed at {delay_ms} ms: a partial file"
+        let mut c = command();
+        c.args(["eval", "--scene", s(&scene), "--points", s(&points)])
+            .args(["--backend", "cpu", "--out", s(&out)]);
+        if let Some(fault) = fault {
+            c.env("LIGHTBENCH_INJECT_FAULT", fault);
+        }
+        c.output().unwrap()
+    };
+    let temporaries = || -> Vec<PathBuf> {
+        std::fs::read_dir(f.dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.to_string_lossy().contains(".tmp-"))
+            .collect()
+    };
+    // Finished: the whole new file, one row per point, and no temporary left.
+    let o = run(None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let whole = std::fs::read(&out).unwrap();
+    assert!(whole.starts_with(b"r,g,b\n"));
+    assert_eq!(whole.iter().filter(|&&b| b == b'\n').count(), 1 + 20_000);
+    assert!(whole.len() as u64 > 2 * lightbench::report::files::KILL_AFTER_BYTES);
+    assert!(temporaries().is_empty());
+    for fault in ["kill-mid-write", "kill-before-rename"] {
+        let o = run(Some(fault));
+        assert!(!o.status.success(), "{fault}: the run was not stopped");
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            b"old\n",
+            "{fault}: the old file changed"
+        );
+        // The writer was stopped where the fault says: the temporary file a
+        // kill leaves holds a proper prefix of the output, or all of it.
+        let tmp = temporaries();
+        assert_eq!(tmp.len(), 1, "{fault}: {tmp:?}");
+        let partial = std::fs::read(&tmp[0]).unwrap();
+        assert!(
+            whole.starts_with(&partial),
+            "{fault}: not a prefix of the output"
+        );
+        if fault == "kill-mid-write" {
+            assert!(partial.len() as u64 >= lightbench::report::files::KILL_AFTER_BYTES);
+            assert!(
+                partial.len() < whole.len(),
+                "{fault}: the file was complete"
             );
-            assert!(text.starts_with("r,g,b\n"));
-            "new"
-        };
-        outcomes.push((delay_ms, outcome, status.success()));
+        } else {
+            assert_eq!(partial, whole, "{fault}");
+        }
+        std::fs::remove_file(&tmp[0]).unwrap();
     }
-    eprintln!("kill outcomes (delay, file, finished): {outcomes:?}");
-    // The early kills must have hit the run before it finished.
-    assert!(outcomes.iter().any(|(_, o, _)| *o == "old"), "{outcomes:?}");
 }
 
 /// `eval` streams a points CSV in chunks: any chunk size gives the same bytes,
@@ -1849,7 +1866,6 @@ fn a_folder_with_other_files_is_never_replaced() {
             s(&dir),
         ],
     ] {
-        let start = std::time::Instant::now();
         let o = lightbench(&args);
         assert_bad_input(&o, "holds `notes.txt`, which this command did not write");
         assert_eq!(
@@ -1857,10 +1873,11 @@ fn a_folder_with_other_files_is_never_replaced() {
             "keep me"
         );
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        // Refused up front, not after the work.
+        // Refused up front, before any work: nothing measured or printed.
         assert!(
-            start.elapsed() < std::time::Duration::from_secs(20),
-            "{args:?}"
+            o.stdout.is_empty(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stdout)
         );
     }
 }

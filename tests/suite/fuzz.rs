@@ -310,7 +310,11 @@ fn use_scene(scene: &Scene) {
     // f32 result.
     for (i, e) in exact.iter().enumerate() {
         for c in 0..3 {
-            assert!(!e[c].is_nan(), "reference point {i}: NaN for {}", scene.to_json());
+            assert!(
+                !e[c].is_nan(),
+                "reference point {i}: NaN for {}",
+                scene.to_json()
+            );
             for (name, got) in &f32_results {
                 let x = got[i][c];
                 assert!(!x.is_nan(), "{name} point {i}: NaN for {}", scene.to_json());
