@@ -44,7 +44,8 @@ pub(crate) struct TexelArgs {
     /// How the kernel evaluates the formulas (see `lightbench validate`).
     #[arg(long, value_enum, default_value_t = NumericsArg::Precise)]
     pub(crate) numerics: NumericsArg,
-    /// G-buffer normal format (per-texel kernel on the gpu).
+    /// G-buffer normal format, per texel (every backend reads the normals as
+    /// stored: f16 rounds them).
     #[arg(long, value_enum, default_value_t = Normals::F32)]
     pub(crate) normals: Normals,
     /// Per-texel workgroup side (8×8 or 16×16 invocations).

@@ -9,7 +9,7 @@ pub mod reference;
 
 use crate::error::Result;
 use crate::eval::display::quantize;
-use crate::gpu::{Gpu, TexelImage, TexelOptions, TexelOutput};
+use crate::gpu::{Gpu, NormalFormat, TexelImage, TexelOptions, TexelOutput};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::Variant;
@@ -148,12 +148,29 @@ pub fn shade_texels(
     gbuffer: &GBuffer,
     options: &TexelOptions,
 ) -> Result<Colors> {
+    // The CPU backends read the G-buffer as the GPU stores it: with
+    // `rgba16float` normals, each normal rounded to f16.
+    let stored;
+    let gbuffer = match (backend, options.normals) {
+        (Backend::Gpu(_), _) | (_, NormalFormat::Rgba32Float) => gbuffer,
+        (_, NormalFormat::Rgba16Float) => {
+            stored = GBuffer {
+                normals: gbuffer
+                    .normals
+                    .iter()
+                    .map(|n| n.map(|c| half::f16::from_f32(c).to_f32()))
+                    .collect(),
+                ..gbuffer.clone()
+            };
+            &stored
+        }
+    };
     Ok(match backend {
         Backend::Reference => Colors::F64(reference::evaluate_texels(scene, gbuffer)),
         Backend::Cpu => Colors::F32(cpu::evaluate_texels(
             &PackedScene::new(scene),
             gbuffer,
-            options.kernel,
+            Variant::new(options.kernel, options.numerics),
         )),
         Backend::CpuSimd => Colors::F32(simd_texels(scene, gbuffer)),
         Backend::Gpu(gpu) => {

@@ -1933,3 +1933,181 @@ fn a_scene_beyond_the_loop_budget_is_refused_on_any_driver() {
         }
     }
 }
+
+/// `eval` and `render` with each numerics variant, end to end on every backend:
+/// each value inside the variant's derived bound (validate's rules), each pixel's
+/// code inside the codes of its bound's ends (quantizing is monotone). The f16
+/// G-buffer normals (`--normals f16`) are held to the agreement bound of the
+/// reference on f16-rounded normals.
+#[test]
+fn eval_and_render_keep_each_variant_within_its_bound() {
+    use lightbench::kernel::features::Numerics;
+    use lightbench::study::validate::case_bounds;
+    let f = Files::new();
+    let scene_path = f.write("s.json", SCENE);
+    let scene = Scene::from_json(SCENE, "s.json").unwrap();
+    let points = crate::common::random_points(&mut crate::common::rng(21), &scene, 400);
+    let mut csv = Vec::new();
+    points.write_csv(&mut csv).unwrap();
+    let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
+    // The rendered view's covered texels, as points, for their bounds.
+    let (w, h) = (48, 27);
+    let mut shown = scene.clone();
+    if shown.gamma == lightbench::scene::Gamma::None {
+        shown.gamma = lightbench::scene::Gamma::Srgb;
+    }
+    let g = lightbench::input::gbuffer::GBuffer::procedural(&shown, w, h);
+    let mut backends = vec!["cpu"];
+    if crate::common::gpu("variants end to end").is_some() {
+        backends.push("gpu");
+    }
+    for backend in &backends {
+        // Each variant's texel-domain values, to see that the flag was honoured.
+        let mut per_texel = Vec::new();
+        for n in Numerics::ALL {
+            let what = format!("{backend} {}", n.name());
+            let texel_out = f.path(&format!("{backend}-{}-texel.csv", n.name()));
+            let o = eval(
+                &scene_path,
+                &points_path,
+                &[
+                    "--backend",
+                    backend,
+                    "--numerics",
+                    n.name(),
+                    "--domain",
+                    "texel",
+                ]
+                .into_iter()
+                .chain(["--out", s(&texel_out)])
+                .collect::<Vec<_>>(),
+            );
+            assert!(o.status.success(), "{what} texel: {}", stderr(&o));
+            per_texel.push(read_colors(&std::fs::read_to_string(&texel_out).unwrap()));
+            let out = f.path(&format!("{backend}-{}.csv", n.name()));
+            let o = eval(
+                &scene_path,
+                &points_path,
+                &[
+                    "--backend",
+                    backend,
+                    "--numerics",
+                    n.name(),
+                    "--out",
+                    s(&out),
+                ],
+            );
+            assert!(o.status.success(), "{what}: {}", stderr(&o));
+            let got = read_colors(&std::fs::read_to_string(&out).unwrap());
+            let bounds = case_bounds(&scene, &points, n);
+            let mut bounded = 0;
+            for (i, (v, b)) in paired(&what, &got, &bounds) {
+                for c in 0..3 {
+                    if b.channels[c].is_bounded() {
+                        bounded += 1;
+                        assert!(
+                            b.channels[c].contains(v[c]),
+                            "{what}: point {i} channel {c}: {} outside {:?}",
+                            v[c],
+                            b.channels[c]
+                        );
+                    }
+                }
+            }
+            // Out-of-range inputs (a zero normal, a point at the camera) are the
+            // exception.
+            assert!(
+                bounded * 10 > 9 * 3 * got.len(),
+                "{what}: {bounded} bounded"
+            );
+            let png = f.path(&format!("{backend}-{}.png", n.name()));
+            let o = lightbench(&[
+                "render",
+                "--scene",
+                s(&scene_path),
+                "--width",
+                &w.to_string(),
+                "--height",
+                &h.to_string(),
+                "--backend",
+                backend,
+                "--numerics",
+                n.name(),
+                "--out",
+                s(&png),
+            ]);
+            assert!(o.status.success(), "{what} render: {}", stderr(&o));
+            let picture = picture::decode(&png);
+            let (texel_points, texels) = covered(&g);
+            let bounds = case_bounds(&shown, &texel_points, n);
+            for (k, (&t, b)) in paired(&what, &texels, &bounds) {
+                for c in 0..3 {
+                    let iv = b.channels[c];
+                    let code = picture.rgb[t][c];
+                    assert!(
+                        !iv.is_bounded()
+                            || (picture::code(iv.lo)..=picture::code(iv.hi)).contains(&code),
+                        "{what} render: texel {t} (covered {k}) channel {c}: code {code} outside {iv:?}"
+                    );
+                }
+            }
+        }
+        // Precise, lecture and fast round differently: a backend that ran one
+        // variant for all would give equal values.
+        assert_ne!(
+            per_texel[0], per_texel[1],
+            "{backend}: lecture per texel is precise"
+        );
+        assert_ne!(
+            per_texel[0], per_texel[2],
+            "{backend}: fast per texel is precise"
+        );
+    }
+    // f16 G-buffer normals, per texel: the reference on the rounded normals.
+    let mut rounded = points.clone();
+    for n in &mut rounded.normals {
+        *n = n.map(|c| half::f16::from_f32(c).to_f32());
+    }
+    let expected = reference::evaluate(&scene, &rounded);
+    for backend in &backends {
+        let out = f.path(&format!("{backend}-f16.csv"));
+        let o = eval(
+            &scene_path,
+            &points_path,
+            &[
+                "--backend",
+                backend,
+                "--domain",
+                "texel",
+                "--normals",
+                "f16",
+                "--out",
+                s(&out),
+            ],
+        );
+        assert!(o.status.success(), "{backend} f16: {}", stderr(&o));
+        let got = read_colors(&std::fs::read_to_string(&out).unwrap());
+        let mut worst = crate::common::Worst::default();
+        for (i, (v, e)) in paired(backend, &got, &expected) {
+            for c in 0..3 {
+                worst.see(v[c] as f32, e[c], || {
+                    format!("{backend} f16 point {i} channel {c}:")
+                });
+            }
+        }
+        worst.assert_within(&format!("{backend} --normals f16"));
+    }
+}
+
+/// The covered texels of `g` as points, and their indices.
+fn covered(g: &lightbench::input::gbuffer::GBuffer) -> (Points, Vec<usize>) {
+    let mut points = Points::with_capacity(g.positions.len());
+    let mut index = Vec::new();
+    for (t, (p, n)) in g.positions.iter().zip(&g.normals).enumerate() {
+        if p[3] != 0.0 {
+            points.push([p[0], p[1], p[2]], [n[0], n[1], n[2]]);
+            index.push(t);
+        }
+    }
+    (points, index)
+}
