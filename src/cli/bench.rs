@@ -35,6 +35,10 @@ pub(crate) struct BenchArgs {
     /// Also write the result as one JSON object (times in seconds, throughputs per second).
     #[arg(long)]
     pub(crate) json: Option<PathBuf>,
+    /// Self-test of the check: the backend evaluates every attenuation this much
+    /// too large (relative), so the sampled check must fail (exit 1).
+    #[arg(long, hide = true)]
+    pub(crate) plant_attenuation_error: Option<f32>,
 }
 
 pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
@@ -75,6 +79,7 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let options = BenchOptions {
         variant: Variant::new(args.kernel.kernel(), args.numerics.numerics()),
         runs: args.runs as usize,
+        planted_attenuation_error: args.plant_attenuation_error,
         ..BenchOptions::default()
     };
     let result = run_bench(&scene, &label, &points, backend, &options)?;

@@ -204,7 +204,8 @@ pub(crate) fn gpu_or_notice() -> Option<Gpu> {
     match Gpu::new() {
         Ok(gpu) => Some(gpu),
         Err(e) => {
-            eprintln!("lightbench: {e}\nlightbench: using the cpu backend");
+            // One line: the reason (how to get a GPU) and what happens instead.
+            eprintln!("lightbench: {e}; using the cpu backend");
             None
         }
     }

@@ -25,6 +25,9 @@ pub struct BenchOptions {
     pub sample_step: usize,
     /// gpu: also measure the device's copy and fma roofs.
     pub roofline: bool,
+    /// Self-test of the check: every attenuation evaluated this much too large
+    /// (relative; `validate::planted`), checked against the true scene.
+    pub planted_attenuation_error: Option<f32>,
 }
 
 impl Default for BenchOptions {
@@ -34,6 +37,7 @@ impl Default for BenchOptions {
             runs: 10,
             sample_step: 128,
             roofline: true,
+            planted_attenuation_error: None,
         }
     }
 }
@@ -134,9 +138,13 @@ pub fn run_bench(
         _ => {}
     }
     let mut result = empty_result(scene, scene_label, points, backend, options);
+    let timed = match options.planted_attenuation_error {
+        Some(e) => std::borrow::Cow::Owned(crate::study::validate::planted(scene, e)),
+        None => std::borrow::Cow::Borrowed(scene),
+    };
     let colors = match backend {
-        Backend::Gpu(g) => time_gpu(g, scene, points, options, &mut result)?,
-        _ => time_cpu(backend, scene, points, options, &mut result)?,
+        Backend::Gpu(g) => time_gpu(g, &timed, points, options, &mut result)?,
+        _ => time_cpu(backend, &timed, points, options, &mut result)?,
     };
     rates(&mut result, scene, points);
     let what = format!("{} {}", result.backend, result.variant);
@@ -293,6 +301,13 @@ pub fn check_sample(
     step: usize,
     what: &str,
 ) -> Result<(usize, ErrorStats)> {
+    if colors.len() != points.len() {
+        return Err(Error::Check(format!(
+            "{what}: {} colors for {} points",
+            colors.len(),
+            points.len()
+        )));
+    }
     let step = step.max(1);
     let sample = points.every(step);
     let values: Vec<[f32; 3]> = colors.iter().step_by(step).copied().collect();

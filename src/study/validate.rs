@@ -109,7 +109,7 @@ impl Report {
 
 /// Divides every polynomial attenuation coefficient by 1 + e (for the windowed
 /// models, multiplies the intensity): attenuation comes out (1 + e) times too large.
-fn planted(scene: &Scene, e: f32) -> Scene {
+pub(crate) fn planted(scene: &Scene, e: f32) -> Scene {
     let mut s = scene.clone();
     for light in &mut s.lights {
         if let LightSource::Point { attenuation, .. } | LightSource::Spot { attenuation, .. } =

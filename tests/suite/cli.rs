@@ -390,12 +390,18 @@ fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
+    // The notice is one line, saying why and what runs instead.
+    let notice = stderr(&o);
+    assert_eq!(notice.lines().count(), 1, "{notice}");
     assert!(
-        stderr(&o).contains("using the cpu backend"),
-        "{}",
-        stderr(&o)
+        notice.starts_with("lightbench: no GPU adapter found")
+            && notice.trim_end().ends_with("; using the cpu backend"),
+        "{notice}"
     );
-    assert_eq!(read_colors(&String::from_utf8(o.stdout).unwrap()).len(), 3);
+    // The values are the cpu backend's, byte for byte.
+    let cpu = eval(&scene, &points, &["--backend", "cpu"]);
+    assert!(cpu.status.success());
+    assert_eq!(o.stdout, cpu.stdout);
 
     // Asking for the GPU explicitly fails, saying how to get one.
     let out = f.path("out.csv");
@@ -417,6 +423,33 @@ fn without_an_adapter_the_default_backend_is_cpu_with_a_notice() {
     assert!(err.contains("no GPU adapter found"), "{err}");
     assert!(err.contains("apt-get install mesa-vulkan-drivers"), "{err}");
     assert!(!out.exists());
+}
+
+/// With an adapter, the default backend is the gpu, silently: the same bytes as
+/// `--backend gpu`, which differ from the cpu's somewhere (the two round
+/// differently), and nothing on stderr.
+#[test]
+fn with_an_adapter_the_default_backend_is_the_gpu() {
+    if crate::common::gpu("the default backend").is_none() {
+        return;
+    }
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let parsed = Scene::from_json(SCENE, "s.json").unwrap();
+    let points = crate::common::random_points(&mut crate::common::rng(5), &parsed, 2000);
+    let mut csv = Vec::new();
+    points.write_csv(&mut csv).unwrap();
+    let points = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
+    let default = eval(&scene, &points, &[]);
+    assert!(default.status.success(), "{}", stderr(&default));
+    assert_eq!(stderr(&default), "", "no notice when the gpu runs");
+    let gpu = eval(&scene, &points, &["--backend", "gpu"]);
+    let cpu = eval(&scene, &points, &["--backend", "cpu"]);
+    assert_eq!(default.stdout, gpu.stdout, "the default is not the gpu");
+    assert_ne!(
+        gpu.stdout, cpu.stdout,
+        "gpu and cpu gave the same bytes: no evidence"
+    );
 }
 
 #[test]
@@ -843,13 +876,6 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
     let scene = f.write("world.json", &world(1e6));
     let pts = f.write("world.csv", &points(1e6));
     let out = f.path("out.csv");
-    let o = eval(
-        &scene,
-        &pts,
-        &["--backend", "cpu", "--rebase", "camera", "--out", s(&out)],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let got = read_colors(&std::fs::read_to_string(&out).unwrap());
     // The truth: the same scene at the origin, where f32 holds every input closely.
     let local = Scene::from_json(&world(0.0), "local").unwrap();
     let local_points = Points::from_csv(points(0.0).as_bytes(), "local").unwrap();
@@ -861,7 +887,20 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
                 .flat_map(|(_, (a, b))| (0..3).map(move |i| (a[i] - b[i]).abs() / b[i])),
         )
     };
-    assert!(err(&got) < 1e-5, "rebased error {}", err(&got));
+    let mut backends = vec!["cpu"];
+    if crate::common::gpu("--rebase on the gpu").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let o = eval(
+            &scene,
+            &pts,
+            &["--backend", backend, "--rebase", "camera", "--out", s(&out)],
+        );
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let got = read_colors(&std::fs::read_to_string(&out).unwrap());
+        assert!(err(&got) < 1e-5, "{backend}: rebased error {}", err(&got));
+    }
     // Without rebasing, rounding the inputs at 1e6 to f32 moves the light.
     let o = eval(&scene, &pts, &["--backend", "cpu", "--out", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -934,6 +973,42 @@ fn bench_json_fields_are_consistent_on_every_backend() {
     // A bad vertex count is bad input.
     let o = lightbench(&["bench", "--vertices", "0", "--backend", "cpu"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// A timed result outside its bound fails the run: `bench` exits 1 naming the
+/// point, and writes no JSON (the planted error makes every attenuation 1e-3
+/// too large, as validate's self-test does).
+#[test]
+fn bench_exits_1_when_a_sampled_result_is_out_of_bounds() {
+    let f = Files::new();
+    let mut backends = vec!["cpu", "cpu-simd"];
+    if crate::common::gpu("bench's check on the gpu").is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let json = f.path(&format!("{backend}.json"));
+        let o = lightbench(&[
+            "bench",
+            "--vertices",
+            "20000",
+            "--runs",
+            "1",
+            "--backend",
+            backend,
+            "--plant-attenuation-error",
+            "1e-3",
+            "--json",
+            s(&json),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{backend}: {err}");
+        assert!(
+            err.lines()
+                .any(|l| l.starts_with("error: ") && l.contains("is outside its bound")),
+            "{backend}: {err}"
+        );
+        assert!(!json.exists(), "{backend}: a JSON for a failed check");
+    }
 }
 
 #[test]
