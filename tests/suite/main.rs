@@ -19,5 +19,6 @@ mod meshes;
 mod numerics;
 mod presets;
 mod shaders;
+mod simd_baseline;
 mod specialize;
 mod texel;
