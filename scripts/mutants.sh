@@ -52,6 +52,10 @@ mkdir -p "$work"
 rm -rf "$copy"
 mkdir -p "$copy"
 git -C "$repo" archive HEAD | tar -x -C "$copy"
+# The copy lies inside the repository, so cargo reads the repository's
+# .cargo/config.toml too; its own would add the same flags a second time and
+# make every dependency rebuild.
+rm -f "$copy/.cargo/config.toml"
 ln -sfn "$(cd "$repo/../shared" 2>/dev/null && pwd || echo /nonexistent)" "$work/shared"
 export CARGO_TARGET_DIR="$repo/target/mutants/target"
 if [ ! -d "$CARGO_TARGET_DIR/debug" ] && [ -d "$repo/target/debug" ]; then
