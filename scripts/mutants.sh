@@ -21,26 +21,26 @@ copy="$work/lightbench"
 # id | file | text to find (exactly once) | replacement | test prefixes, in order
 mutations() {
     cat <<'EOF'
-wgsl-near|shaders/lighting.wgsl|return num / select(far, near, is_near);|return num / select(far, near * 1.001, is_near);|numerics:: agreement::gpu presets:: lecture::
-wgsl-far|shaders/lighting.wgsl|return num / select(far, near, is_near);|return num / select(far * 1.001, near, is_near);|numerics:: agreement::gpu presets:: lecture::
-wgsl-hard|shaders/lighting.wgsl|return select(0.0, 1.0, cos_t >= light.cone.x);|return select(0.0, 1.0, cos_t > light.cone.x);|numerics:: presets:: extremes::
+wgsl-near|shaders/lighting.wgsl|return num / select(far, near, is_near);|return num / select(far, near * 1.001, is_near);|numerics::case_ numerics:: agreement::gpu presets:: lecture::
+wgsl-far|shaders/lighting.wgsl|return num / select(far, near, is_near);|return num / select(far * 1.001, near, is_near);|numerics::case_ numerics:: agreement::gpu presets:: lecture::
+wgsl-hard|shaders/lighting.wgsl|return select(0.0, 1.0, cos_t >= light.cone.x);|return select(0.0, 1.0, cos_t > light.cone.x);|extremes::a_point_exactly_on_a_hard_cone numerics:: presets:: extremes::
 wgsl-smooth|shaders/lighting.wgsl|    return t * t * (3.0 - 2.0 * t);|    return t * t * (3.0 - 2.002 * t);|numerics:: agreement::gpu presets::
 wgsl-gamma|shaders/lighting.wgsl|    let g = s.gamma.x;|    let g = s.gamma.x * 1.0002;|numerics:: agreement::gpu lecture::
 wgsl-window|shaders/lighting.wgsl|    var w = clamp(1.0 - s2 * s2, 0.0, 1.0);|    var w = clamp(1.0 - 1.01 * s2 * s2, 0.0, 1.0);|numerics:: presets:: agreement::gpu
-cpu-near|src/eval/cpu/lighting.rs|        power(r, orders[0]) / near|        power(r, orders[0]) / (near * 1.001)|numerics:: agreement::cpu_ presets:: lecture::
-cpu-far|src/eval/cpu/lighting.rs|        power(r, orders[1]) / far|        power(r, orders[1]) / (far * 1.001)|numerics:: agreement::cpu_ presets:: lecture::
-cpu-hard|src/eval/cpu/lighting.rs|    if cos_t >= light.cone[0] {|    if cos_t > light.cone[0] {|numerics:: presets:: extremes::
+cpu-near|src/eval/cpu/lighting.rs|        power(r, orders[0]) / near|        power(r, orders[0]) / (near * 1.001)|numerics::case_ numerics:: agreement::cpu_ presets:: lecture::
+cpu-far|src/eval/cpu/lighting.rs|        power(r, orders[1]) / far|        power(r, orders[1]) / (far * 1.001)|numerics::case_ numerics:: agreement::cpu_ presets:: lecture::
+cpu-hard|src/eval/cpu/lighting.rs|    if cos_t >= light.cone[0] {|    if cos_t > light.cone[0] {|extremes::a_point_exactly_on_a_hard_cone numerics:: presets:: extremes::
 cpu-smooth|src/eval/cpu/lighting.rs|    let t = edge_t(light, cos_t);\n    t * t * (3.0 - 2.0 * t)|    let t = edge_t(light, cos_t);\n    t * t * (3.0 - 2.002 * t)|numerics:: agreement::cpu_ presets::
 cpu-gamma|src/eval/cpu/lighting.rs|    let g = s.gamma[0];|    let g = s.gamma[0] * 1.0002;|numerics:: agreement::cpu_ lecture::
 cpu-window|src/eval/cpu/lighting.rs|    let mut w = (1.0 - s2 * s2).clamp(0.0, 1.0);|    let mut w = (1.0 - 1.01 * s2 * s2).clamp(0.0, 1.0);|numerics:: presets:: agreement::cpu_
-simd-near|src/eval/cpu_simd.rs|/ is_near.blend(near, far)|/ is_near.blend(near * f32x8::splat(1.001), far)|numerics:: agreement::cpu_simd presets:: specialize::cpu_simd
-simd-far|src/eval/cpu_simd.rs|/ is_near.blend(near, far)|/ is_near.blend(near, far * f32x8::splat(1.001))|numerics:: agreement::cpu_simd presets:: specialize::cpu_simd
-simd-hard|src/eval/cpu_simd.rs|_ => cos_t.cmp_ge(co).blend(f32x8::ONE, f32x8::ZERO),|_ => cos_t.cmp_gt(co).blend(f32x8::ONE, f32x8::ZERO),|numerics:: presets:: extremes::
+simd-near|src/eval/cpu_simd.rs|/ is_near.blend(near, far)|/ is_near.blend(near * f32x8::splat(1.001), far)|numerics::case_ numerics:: agreement::cpu_simd presets:: specialize::cpu_simd
+simd-far|src/eval/cpu_simd.rs|/ is_near.blend(near, far)|/ is_near.blend(near, far * f32x8::splat(1.001))|numerics::case_ numerics:: agreement::cpu_simd presets:: specialize::cpu_simd
+simd-hard|src/eval/cpu_simd.rs|_ => cos_t.cmp_ge(co).blend(f32x8::ONE, f32x8::ZERO),|_ => cos_t.cmp_gt(co).blend(f32x8::ONE, f32x8::ZERO),|extremes::a_point_exactly_on_a_hard_cone numerics:: presets:: extremes::
 simd-smooth|src/eval/cpu_simd.rs|t * t * (f32x8::splat(3.0) - f32x8::splat(2.0) * t)|t * t * (f32x8::splat(3.0) - f32x8::splat(2.002) * t)|numerics:: agreement::cpu_simd presets:: specialize::cpu_simd
 simd-gamma|src/eval/cpu_simd.rs|            let g = s.gamma[0];|            let g = s.gamma[0] * 1.0002;|numerics:: agreement::cpu_simd specialize::cpu_simd
 simd-window|src/eval/cpu_simd.rs|let mut w = (f32x8::ONE - s2 * s2)|let mut w = (f32x8::ONE - f32x8::splat(1.01) * s2 * s2)|numerics:: presets:: agreement::cpu_simd
 ref-attenuation|src/eval/reference.rs|            1.0 / (kc + kl * d + kq * d * d)|            1.001 / (kc + kl * d + kq * d * d)|lecture:: numerics:: presets:: agreement::
-ref-hard|src/eval/reference.rs|        _ if cos_t >= co => 1.0,|        _ if cos_t > co => 1.0,|numerics:: presets:: extremes:: lecture::
+ref-hard|src/eval/reference.rs|        _ if cos_t >= co => 1.0,|        _ if cos_t > co => 1.0,|extremes::a_point_exactly_on_a_hard_cone numerics:: presets:: extremes:: lecture::
 ref-smooth|src/eval/reference.rs|    t * t * (3.0 - 2.0 * t)|    t * t * (3.0 - 2.002 * t)|lecture:: numerics:: presets:: agreement::
 ref-gamma|src/eval/reference.rs|let (g, a) = (f64::from(exponent), f64::from(scale));|let (g, a) = (f64::from(exponent) * 1.0002, f64::from(scale));|lecture:: numerics:: agreement::
 ref-window|src/eval/reference.rs|(1.0 - (d / r).powi(4)).clamp(0.0, 1.0)|(1.0 - 1.01 * (d / r).powi(4)).clamp(0.0, 1.0)|presets:: numerics:: agreement::
@@ -92,7 +92,9 @@ while IFS='|' read -r id file old new prefixes; do
     mapfile -t all < <(cd "$copy" && "$binary" --list 2>/dev/null | sed -n 's/: test$//p')
     order=()
     for p in $prefixes; do
-        for t in "${all[@]}"; do [[ "$t" == "$p"* ]] && order+=("$t"); done
+        for t in "${all[@]}"; do
+            [[ "$t" == "$p"* && " ${order[*]} " != *" $t "* ]] && order+=("$t")
+        done
     done
     if [ "${MUTANTS_ALL:-0}" = 1 ]; then
         for t in "${all[@]}"; do [[ " ${order[*]} " == *" $t "* ]] || order+=("$t"); done

@@ -39,6 +39,8 @@ pub(crate) struct BenchArgs {
     /// too large (relative), so the sampled check must fail (exit 1).
     #[arg(long, hide = true)]
     pub(crate) plant_attenuation_error: Option<f32>,
+    #[command(flatten)]
+    pub(crate) device: DeviceArgs,
 }
 
 pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
@@ -74,7 +76,7 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
             },
         )
     };
-    let gpu = gpu_for(args.backend)?;
+    let gpu = gpu_for(args.backend, &args.device)?;
     let backend = backend(args.backend, gpu.as_ref());
     let options = BenchOptions {
         variant: Variant::new(args.kernel.kernel(), args.numerics.numerics()),

@@ -60,6 +60,8 @@ pub(crate) struct EvalArgs {
     /// a points CSV): memory is bounded by this, not by the file's length.
     #[arg(long, hide = true, default_value_t = 1 << 22, value_parser = clap::value_parser!(u64).range(1..=(1u64 << 26)))]
     pub(crate) chunk_points: u64,
+    #[command(flatten)]
+    pub(crate) device: DeviceArgs,
 }
 
 pub(crate) fn emit<T: CsvFloat>(out: &Option<PathBuf>, colors: &[[T; 3]]) -> anyhow::Result<()> {
@@ -96,11 +98,11 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             args.inputs.preset,
         )?;
         let points = args.points.as_deref().ok_or_else(missing_points)?;
-        let gpu = gpu_for(args.backend)?;
+        let gpu = gpu_for(args.backend, &args.device)?;
         return eval_streamed(args, &scene, points, backend(args.backend, gpu.as_ref()));
     }
     let (scene, points, mesh) = load_inputs(args, origin)?;
-    let gpu = gpu_for(args.backend)?;
+    let gpu = gpu_for(args.backend, &args.device)?;
     let ev = backend(args.backend, gpu.as_ref());
     if let (Some(path), Some(mesh)) = (&args.lit_mesh, &mesh) {
         // What a viewer shows: the scene's transfer, or sRGB for a linear scene.

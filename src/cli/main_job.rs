@@ -23,6 +23,8 @@ pub(crate) struct MainArgs {
     /// Larger sizes: sizes up to 1e7 vertices, up to 4096 lights in the profile.
     #[arg(long)]
     pub(crate) full: bool,
+    #[command(flatten)]
+    pub(crate) device: DeviceArgs,
 }
 
 pub(crate) fn run(args: &MainArgs) -> anyhow::Result<()> {
@@ -34,7 +36,6 @@ pub(crate) fn run(args: &MainArgs) -> anyhow::Result<()> {
         })
         .into());
     }
-    let gpu = gpu_or_notice();
     let mut options = MainJobOptions {
         vertices: args.vertices as usize,
         runs: args.runs as usize,
@@ -55,6 +56,7 @@ pub(crate) fn run(args: &MainArgs) -> anyhow::Result<()> {
     // replaced as a whole once every file is written.
     let files = lightbench::report::main_job::REPORT_FILES;
     lightbench::report::files::check_replaceable(&args.report, &files)?;
+    let gpu = gpu_or_notice(&args.device)?;
     let report = run_main_job(gpu.as_ref(), &options)?;
     lightbench::report::files::write_dir_atomically(&args.report, &files, |tmp| {
         lightbench::report::main_job::write_report(&report, tmp)

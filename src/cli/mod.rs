@@ -1,9 +1,11 @@
 //! The command line: one file per subcommand (its arguments and its run), the
 //! argument groups they share (`options`) and input helpers (`inputs`).
 
+mod adapters;
 mod bench;
 mod city;
 mod compare;
+mod diff;
 mod eval;
 mod inputs;
 mod main_job;
@@ -58,6 +60,12 @@ pub(crate) enum Command {
     /// How far the presets' light models differ on one scene: max and mean
     /// difference per pair (f64 reference), and with --render an image per preset.
     Compare(compare::CompareArgs),
+    /// Compare two runs of one workload (report.json, bench --json or report
+    /// folders): every metric side by side with a verdict from both runs' spreads.
+    /// Exit code 1 when something got slower or less accurate beyond --threshold.
+    Diff(diff::DiffArgs),
+    /// List every adapter wgpu finds, with the index --adapter takes.
+    Adapters,
 }
 
 /// A bad command-line value: `command line: LOCATION: MESSAGE`, exit status 2.
@@ -97,6 +105,8 @@ impl Cli {
             Some(Command::Sweep(args)) => sweep::run(args),
             Some(Command::City(args)) => city::run(args),
             Some(Command::Compare(args)) => compare::run(args),
+            Some(Command::Diff(args)) => diff::run(args),
+            Some(Command::Adapters) => adapters::run(),
             None => main_job::run(&self.main),
         }
     }

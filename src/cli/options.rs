@@ -4,9 +4,10 @@ use super::*;
 use clap::builder::TypedValueParser;
 use clap::{Args, ValueEnum};
 use lightbench::eval::{Backend, Domain};
-use lightbench::gpu::{NormalFormat, TexelOptions};
+use lightbench::gpu::{AdapterChoice, NormalFormat, TexelOptions};
 use lightbench::kernel::features::{Kernel, Numerics, Variant};
 use lightbench::scene::Preset;
+use lightbench::Error;
 use lightbench::Gpu;
 use std::path::PathBuf;
 
@@ -199,25 +200,61 @@ pub(crate) fn check_simd_variant(
     Ok(())
 }
 
+/// The adapter option every GPU command takes.
+#[derive(Args, Clone, Default)]
+pub(crate) struct DeviceArgs {
+    /// The adapter, by index or by part of its name (`lightbench adapters` lists
+    /// them) [default: wgpu's choice, honouring WGPU_ADAPTER_NAME and WGPU_BACKEND].
+    #[arg(long, value_name = "INDEX|NAME")]
+    pub(crate) adapter: Option<String>,
+}
+
+impl DeviceArgs {
+    /// The choice, refusing `all` (the main job's alone).
+    pub(crate) fn choice(&self) -> Result<AdapterChoice, Error> {
+        match self.adapter.as_deref() {
+            None => Ok(AdapterChoice::Default),
+            Some("all") => Err(cli_error(
+                "--adapter",
+                "all measures every adapter in turn, in the main job only: choose one here",
+            )),
+            Some(s) => Ok(AdapterChoice::parse(s)),
+        }
+    }
+
+    fn gpu(&self) -> Result<Gpu, Error> {
+        Gpu::with_adapter(&self.choice()?)
+    }
+}
+
 /// The GPU for a default backend choice: `None`, with a notice, when there is none.
-pub(crate) fn gpu_or_notice() -> Option<Gpu> {
-    match Gpu::new() {
+pub(crate) fn gpu_or_notice(device: &DeviceArgs) -> anyhow::Result<Option<Gpu>> {
+    // A named adapter that does not exist is bad input, not a reason to fall back.
+    device.choice()?;
+    Ok(match device.gpu() {
         Ok(gpu) => Some(gpu),
+        Err(e @ Error::Input(_)) => return Err(e.into()),
         Err(e) => {
             // One line: the reason (how to get a GPU) and what happens instead.
             eprintln!("lightbench: {e}; using the cpu backend");
             None
         }
-    }
+    })
 }
 
 /// The GPU a backend choice needs: required for `gpu`, tried for the default
 /// (`None`), not made for the others.
-pub(crate) fn gpu_for(choice: Option<BackendArg>) -> anyhow::Result<Option<Gpu>> {
+pub(crate) fn gpu_for(
+    choice: Option<BackendArg>,
+    device: &DeviceArgs,
+) -> anyhow::Result<Option<Gpu>> {
     Ok(match choice {
-        Some(BackendArg::Gpu) => Some(Gpu::new()?),
-        None => gpu_or_notice(),
-        Some(_) => None,
+        Some(BackendArg::Gpu) => Some(device.gpu()?),
+        None => gpu_or_notice(device)?,
+        Some(_) => {
+            device.choice()?;
+            None
+        }
     })
 }
 

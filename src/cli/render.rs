@@ -37,6 +37,8 @@ pub(crate) struct RenderArgs {
     pub(crate) error_map: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) texel: TexelArgs,
+    #[command(flatten)]
+    pub(crate) device: DeviceArgs,
 }
 
 pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
@@ -58,7 +60,7 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         args.scene.as_deref().ok_or_else(no_scene)?,
         args.inputs.preset,
     )?;
-    let gpu = gpu_for(args.backend)?;
+    let gpu = gpu_for(args.backend, &args.device)?;
     let ev = backend(args.backend, gpu.as_ref());
     let (scene, encoding) = image_scene(&scene);
     let gbuffer = GBuffer::procedural(&scene, args.width, args.height);
@@ -97,7 +99,7 @@ pub(crate) fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
     let mesh = mesh.expect("a mesh with --mesh or --gltf");
-    let gpu = gpu_for(args.backend)?;
+    let gpu = gpu_for(args.backend, &args.device)?;
     let ev = backend(args.backend, gpu.as_ref());
     let (shown, encoding) = image_scene(&scene);
     let colors = vertex_colors(ev, &shown, &mesh.points, args.texel.variant())?;

@@ -45,6 +45,8 @@ pub(crate) struct SweepArgs {
     /// G-buffer ⌈√N⌉ wide (the city's ground grid), culled by 16×16 tiles.
     #[arg(long, value_enum, default_value_t = DomainArg::Vertex)]
     pub(crate) domain: DomainArg,
+    #[command(flatten)]
+    pub(crate) device: DeviceArgs,
 }
 
 pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
@@ -80,7 +82,7 @@ pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
         runs: args.runs as usize,
         sample: args.sample as usize,
     };
-    let gpu = gpu_for(args.backend)?;
+    let gpu = gpu_for(args.backend, &args.device)?;
     let backend = backend(args.backend, gpu.as_ref());
     let name = match &gpu {
         Some(g) => format!("gpu ({})", describe_adapter(g.adapter_info())),
@@ -88,8 +90,9 @@ pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
     };
     eprintln!("lightbench sweep: {name}, specialized/precise, output transfer none (errors in linear color)");
     let rows = sweep::run(&input, backend, &options, |r| println!("{}", format_row(r)))?;
+    let provenance = lightbench::study::provenance::Provenance::now("sweep", backend.gpu());
     lightbench::report::files::write_dir_atomically(&args.out, &SWEEP_FILES, |tmp| {
-        write(tmp, &rows)
+        write(tmp, &provenance, &rows)
     })?;
     eprintln!("lightbench sweep: wrote {}", args.out.display());
     Ok(())

@@ -6,7 +6,6 @@ use lightbench::eval::Backend;
 use lightbench::gpu::describe_adapter;
 use lightbench::report::files::check_writable;
 use lightbench::study::validate::ValidateOptions;
-use lightbench::Gpu;
 use lightbench::Scene;
 use std::path::PathBuf;
 
@@ -41,6 +40,8 @@ pub(crate) struct ValidateArgs {
     /// large (relative), so validate must fail.
     #[arg(long, hide = true)]
     pub(crate) plant_attenuation_error: Option<f32>,
+    #[command(flatten)]
+    pub(crate) device: DeviceArgs,
 }
 
 /// `validate` found results outside their bounds (exit code 1).
@@ -77,9 +78,9 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let gpu = if !want(BackendArg::Gpu) {
         None
     } else if args.backend.contains(&BackendArg::Gpu) {
-        Some(Gpu::new()?)
+        gpu_for(Some(BackendArg::Gpu), &args.device)?
     } else {
-        gpu_or_notice()
+        gpu_or_notice(&args.device)?
     };
     let mut backends = Vec::new();
     for (arg, b) in [

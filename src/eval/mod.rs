@@ -29,8 +29,16 @@ pub enum Backend<'g> {
     Gpu(&'g Gpu),
 }
 
-impl Backend<'_> {
+impl<'g> Backend<'g> {
     /// The name the command line uses.
+    /// The device, for the gpu backend.
+    pub fn gpu(&self) -> Option<&'g Gpu> {
+        match self {
+            Backend::Gpu(g) => Some(g),
+            _ => None,
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Backend::Reference => "reference",

@@ -158,6 +158,56 @@ pub(crate) fn balanced_grid(groups: u32, per_dim: u32) -> (u32, u32) {
     (groups.div_ceil(y), y)
 }
 
+/// Which adapter to use: wgpu's default (honouring `WGPU_BACKEND`,
+/// `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`), or one of [`adapters`] by index or by
+/// a case-insensitive part of its name (the first that matches).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum AdapterChoice {
+    Default,
+    Index(usize),
+    Name(String),
+}
+
+impl AdapterChoice {
+    /// `INDEX` or `NAME`, as `--adapter` takes it.
+    pub fn parse(s: &str) -> AdapterChoice {
+        match s.trim().parse::<usize>() {
+            Ok(i) => AdapterChoice::Index(i),
+            Err(_) => AdapterChoice::Name(s.trim().to_string()),
+        }
+    }
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// Every adapter wgpu finds, in its order (the indices `--adapter` takes).
+pub fn adapters() -> Vec<wgpu::Adapter> {
+    pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all()))
+}
+
+/// One line per adapter: index, name, backend, type, driver and its version,
+/// key limits and timestamp support.
+pub fn describe_adapters(list: &[wgpu::Adapter]) -> Vec<String> {
+    list.iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let l = a.limits();
+            let timestamps = a.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+            format!(
+                "{i}: {}; storage binding {} MiB, buffer {} MiB, {} workgroups per dimension, {} invocations per workgroup, timestamp queries {}",
+                describe_adapter(&a.get_info()),
+                l.max_storage_buffer_binding_size >> 20,
+                l.max_buffer_size >> 20,
+                l.max_compute_workgroups_per_dimension,
+                l.max_compute_invocations_per_workgroup,
+                if timestamps { "yes" } else { "no" }
+            )
+        })
+        .collect()
+}
+
 /// llvmpipe's total loop iterations per invocation (gallivm's loop limiter).
 const LLVMPIPE_LOOP_BUDGET: usize = 65535;
 
@@ -165,8 +215,7 @@ impl Gpu {
     /// Creates an adapter and device, honouring `WGPU_BACKEND`, `WGPU_ADAPTER_NAME`
     /// and `WGPU_POWER_PREF`.
     pub fn new() -> Result<Gpu> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance = instance();
         let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
             &instance, None,
         ))
@@ -174,6 +223,46 @@ impl Gpu {
             detail: format!(" ({e})"),
         })?;
         Gpu::from_adapter(&adapter)
+    }
+
+    /// Creates a device on the chosen adapter. An index or a name that matches
+    /// none is bad input naming `lightbench adapters`; with no adapter at all, the
+    /// error is [`Error::NoAdapter`].
+    pub fn with_adapter(choice: &AdapterChoice) -> Result<Gpu> {
+        let list = match choice {
+            AdapterChoice::Default => return Gpu::new(),
+            _ => adapters(),
+        };
+        if list.is_empty() {
+            return Err(Error::NoAdapter {
+                detail: String::new(),
+            });
+        }
+        let found = match choice {
+            AdapterChoice::Index(i) => list.get(*i),
+            AdapterChoice::Name(name) => {
+                let name = name.to_lowercase();
+                list.iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&name))
+            }
+            AdapterChoice::Default => unreachable!(),
+        };
+        match found {
+            Some(adapter) => Gpu::from_adapter(adapter),
+            None => Err(Error::input(
+                "command line",
+                "--adapter",
+                format!(
+                    "{}: no such adapter among the {} found (`lightbench adapters` lists them)",
+                    match choice {
+                        AdapterChoice::Index(i) => i.to_string(),
+                        AdapterChoice::Name(n) => format!("{n:?}"),
+                        AdapterChoice::Default => unreachable!(),
+                    },
+                    list.len()
+                ),
+            )),
+        }
     }
 
     /// Creates a device on the caller's adapter, with the adapter's own limits

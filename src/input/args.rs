@@ -24,6 +24,22 @@ pub fn epsilon(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A relative threshold, written `5%` or `0.05` (`diff --threshold`): finite,
+/// in [0, 10].
+pub fn threshold(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let value = match t.strip_suffix('%') {
+        Some(p) => p.trim().parse::<f64>().map(|x| x / 100.0),
+        None => t.parse::<f64>(),
+    };
+    match value {
+        Ok(x) if x.is_finite() && (0.0..=10.0).contains(&x) => Ok(x),
+        _ => Err(format!(
+            "{s:?} is not a threshold (a share such as 5% or 0.05, at most 1000%)"
+        )),
+    }
+}
+
 /// A preset's name (`--preset`, `--presets`).
 pub fn preset(s: &str) -> Result<Preset, String> {
     Preset::parse(s).ok_or_else(|| format!("unknown preset {s:?} (expected {})", Preset::names()))

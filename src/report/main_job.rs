@@ -222,7 +222,10 @@ pub fn report_json(r: &MainJobReport) -> Value {
         })
         .collect::<serde_json::Map<_, _>>()
         .into();
-    json!({
+    let mut doc = serde_json::to_value(&r.provenance).expect("provenance serializes");
+    let body = json!({
+        "workload": r.workload,
+        "metrics": r.metrics(),
         "device": r.device,
         "device_limits": r.device_limits,
         "cpu_threads": r.cpu_threads,
@@ -255,7 +258,12 @@ pub fn report_json(r: &MainJobReport) -> Value {
         "roofline": r.roofline,
         "last_level_cache": r.last_level_cache.map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
         "copy_fraction": r.copy_fractions().map(|v| v.iter().map(|(k, x)| json!({"kind": k.name(), "fraction": x})).collect::<Vec<_>>()),
-    })
+    });
+    // The provenance's fields first, then the report's.
+    if let (Value::Object(head), Value::Object(body)) = (&mut doc, body) {
+        head.extend(body);
+    }
+    doc
 }
 
 fn csv_rows(r: &MainJobReport) -> Vec<String> {

@@ -10,5 +10,6 @@ pub mod plot;
 pub mod sweep;
 pub mod text_bench;
 pub mod text_compare;
+pub mod text_diff;
 pub mod text_main_job;
 pub mod text_validate;

@@ -5,6 +5,7 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::report::files::write_atomically;
 use crate::report::plot::{self, Axes, Series};
+use crate::study::provenance::Provenance;
 use crate::study::sweep::SweepRow;
 
 /// One line per row, for the terminal and the report.
@@ -35,9 +36,11 @@ pub const SWEEP_FILES: [&str; 4] = [
 
 /// Writes `sweep.json`, `sweep.csv`, `time_vs_lights.svg` and `error_vs_time.svg`
 /// into `dir` (each atomically).
-pub fn write(dir: &Path, rows: &[SweepRow]) -> Result<()> {
+pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
-    let json = serde_json::to_string_pretty(rows).expect("rows serialize");
+    let mut doc = serde_json::to_value(provenance).expect("provenance serializes");
+    doc["rows"] = serde_json::to_value(rows).expect("rows serialize");
+    let json = serde_json::to_string_pretty(&doc).expect("rows serialize");
     write_atomically(&dir.join(SWEEP_FILES[0]), |w| {
         std::io::Write::write_all(w, json.as_bytes())
     })?;

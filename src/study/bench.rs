@@ -6,6 +6,8 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::study::metrics::Metric;
+
 use crate::error::{Error, Result};
 use crate::eval::{reference, Backend};
 use crate::gpu::{describe_adapter, Gpu, Roofline};
@@ -65,6 +67,11 @@ impl Spread {
 /// One bench run's results. Times are in seconds, throughputs per second.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
+    /// The schema, build, machine, adapter and date (docs/schema.md).
+    #[serde(flatten)]
+    pub provenance: crate::study::provenance::Provenance,
+    /// What was computed, for `lightbench diff`.
+    pub workload: crate::study::provenance::WorkloadId,
     /// Where the scene came from.
     pub scene: String,
     /// What the scene uses (the specialized kernel's features).
@@ -109,6 +116,8 @@ pub struct BenchResult {
     /// The fma kernel's flops/s over this kernel's vertex-lights/s: how many flops of
     /// fma time one vertex-light takes.
     pub flops_per_vertex_light: Option<f64>,
+    /// The comparable numbers above, flat, for `lightbench diff`.
+    pub metrics: Vec<Metric>,
 }
 
 /// Times `scene` over `points` on one backend and checks the results.
@@ -152,7 +161,22 @@ pub fn run_bench(
     result.sampled_points = sampled;
     result.max_abs_error = stats.max_abs;
     result.max_rel_error = stats.max_rel;
+    result.metrics = result.comparable();
     Ok(result)
+}
+
+impl BenchResult {
+    /// The kernel's and the call's times with their spreads, and the sample's
+    /// errors, for `lightbench diff`.
+    fn comparable(&self) -> Vec<Metric> {
+        let t = |name: &str, s: &Spread| Metric::time(name, "seconds", s.min, s.median, s.max);
+        vec![
+            t("kernel_seconds", &self.kernel_seconds),
+            t("wall_seconds", &self.wall_seconds),
+            Metric::error("max_abs_error", "abs", self.max_abs_error),
+            Metric::error("max_rel_error", "rel", self.max_rel_error),
+        ]
+    }
 }
 
 /// The result before timing: what was run, nothing measured.
@@ -178,6 +202,14 @@ fn empty_result(
         _ => format!("{} rayon threads", rayon::current_num_threads()),
     };
     BenchResult {
+        provenance: crate::study::provenance::Provenance::now("bench", backend.gpu()),
+        workload: crate::study::provenance::WorkloadId::new(
+            "bench",
+            scene,
+            points,
+            &options.variant.name(),
+        ),
+        metrics: Vec::new(),
         scene: scene_label.to_string(),
         features: Features::of(scene).describe(),
         points: points.len(),

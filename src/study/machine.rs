@@ -24,3 +24,18 @@ pub fn last_level_cache() -> Option<(u32, u64)> {
     }
     best
 }
+
+/// The CPU's model name, from Linux's /proc/cpuinfo (`None` elsewhere).
+pub fn cpu_model() -> Option<String> {
+    let text = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    text.lines()
+        .find_map(|l| l.strip_prefix("model name"))
+        .and_then(|rest| rest.split_once(':'))
+        .map(|(_, name)| name.trim().to_string())
+        .filter(|name| !name.is_empty())
+}
+
+/// The threads this process may run on.
+pub fn cpu_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

@@ -72,6 +72,9 @@ impl Default for MainJobOptions {
 pub struct Measured {
     /// Median wall time of one evaluation of all points.
     pub median: Duration,
+    /// The fastest and slowest of the timed runs.
+    pub min: Duration,
+    pub max: Duration,
     /// Error against the reference (on the subsample, or on every texel of a render).
     pub error: ErrorStats,
     /// gpu: the first (warm-up) dispatch, which pays the driver's shader JIT.
@@ -130,6 +133,10 @@ pub struct RenderReport {
 
 #[derive(Debug, Clone)]
 pub struct MainJobReport {
+    /// The schema, build, machine, adapter and date (docs/schema.md).
+    pub provenance: crate::study::provenance::Provenance,
+    /// What was computed, for `lightbench diff`.
+    pub workload: crate::study::provenance::WorkloadId,
     pub options: MainJobOptions,
     pub device: Option<String>,
     /// The gpu's limits that shape the kernels, and whether it has timestamps.
@@ -277,9 +284,11 @@ impl Workload<'_> {
         let mut pairs: Vec<PerBackend> = cpu_times
             .iter()
             .zip(scenes.iter().zip(&outputs))
-            .map(|(&(_, median), (scene, out))| PerBackend {
+            .map(|(t, (scene, out))| PerBackend {
                 cpu: Measured {
-                    median,
+                    median: t.median,
+                    min: t.min,
+                    max: t.max,
                     error: self.sample.error(scene, &out.borrow()),
                     first: None,
                     compile: None,
@@ -289,9 +298,11 @@ impl Workload<'_> {
             })
             .collect();
         for (k, &i) in simd_index.iter().enumerate() {
-            let (_, median) = cpu_times[items.len() + k];
+            let t = cpu_times[items.len() + k];
             pairs[i].simd = Some(Measured {
-                median,
+                median: t.median,
+                min: t.min,
+                max: t.max,
                 error: self.sample.error(scenes[i], &simd_outputs[i].borrow()),
                 first: None,
                 compile: None,
@@ -338,7 +349,7 @@ impl Workload<'_> {
             .collect();
         let gpu_times = interleaved(self.runs, &mut runners)?;
         drop(runners);
-        for ((pair, job), (&(first, median), scene)) in pairs
+        for ((pair, job), (t, scene)) in pairs
             .iter_mut()
             .zip(&jobs)
             .zip(gpu_times.iter().zip(&scenes))
@@ -352,9 +363,11 @@ impl Workload<'_> {
                 }
             };
             pair.gpu = Some(Measured {
-                median,
+                median: t.median,
+                min: t.min,
+                max: t.max,
                 error: self.sample.error(scene, &out),
-                first: Some(first),
+                first: Some(t.first),
                 compile,
             });
         }
@@ -407,7 +420,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
     let (measured, f16_normals, evaluator) = match gpu {
         Some(gpu) => {
             let job = gpu.upload_texels(&scene, &gbuffer, &TexelOptions::default())?;
-            let [(first, median)] = interleaved(options.runs, &mut [Box::new(|| job.dispatch())])?
+            let [t] = interleaved(options.runs, &mut [Box::new(|| job.dispatch())])?
                 .try_into()
                 .expect("one runner");
             let out = job.read()?.rgb().expect("float output");
@@ -418,9 +431,11 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
             let half = gpu.shade_texels(&scene, &gbuffer, &f16)?;
             let f16_error = error(&half.rgb().expect("float output"));
             let m = Measured {
-                median,
+                median: t.median,
+                min: t.min,
+                max: t.max,
                 error: error(&out),
-                first: Some(first),
+                first: Some(t.first),
                 compile: job.compile_time(),
             };
             (m, Some(f16_error), Backend::Gpu(gpu))
@@ -435,12 +450,14 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
                 *out.borrow_mut() = v;
                 Ok(t)
             };
-            let [(_, median)] = interleaved(options.runs, &mut [Box::new(run)])?
+            let [t] = interleaved(options.runs, &mut [Box::new(run)])?
                 .try_into()
                 .expect("one runner");
             let out = out.into_inner();
             let m = Measured {
-                median,
+                median: t.median,
+                min: t.min,
+                max: t.max,
                 error: error(&out),
                 first: None,
                 compile: None,
@@ -573,7 +590,21 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     let many_lights = many_lights(gpu, &options)?;
     step("light models of other systems");
     let presets = preset_rows(gpu, &profile)?;
+    let workload = crate::study::provenance::WorkloadId {
+        settings: serde_json::json!({
+            "lights_per_kind": options.lights_per_kind,
+            "sample_step": options.sample_step,
+            "texel_width": options.texel_width,
+            "render_size": [options.render_size.0, options.render_size.1],
+            "profile_vertices": options.profile_vertices,
+            "profile_lights": options.profile_lights,
+            "sizes": options.sizes,
+        }),
+        ..crate::study::provenance::WorkloadId::new("main_job", &base, &points, "all")
+    };
     let report = MainJobReport {
+        provenance: crate::study::provenance::Provenance::now("main_job", gpu),
+        workload,
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         device_limits: gpu.map(crate::gpu::describe_limits),
         cpu_threads: rayon::current_num_threads(),

@@ -3,8 +3,11 @@
 
 pub mod bench;
 pub mod compare;
+pub mod diff;
 pub mod machine;
 pub mod main_job;
+pub mod metrics;
+pub mod provenance;
 pub mod rebase;
 pub mod sweep;
 pub mod timing;

@@ -14,13 +14,20 @@ pub(crate) fn median(mut runs: Vec<Duration>) -> Duration {
 /// A prepared evaluation: one timed run, and the output of the last run.
 pub(crate) type Runner<'a> = Box<dyn FnMut() -> Result<Duration> + 'a>;
 
+/// One runner's times: the warm-up run, and the fastest, median and slowest of
+/// the timed runs (the spread `lightbench diff` judges a change against).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Runs {
+    pub first: Duration,
+    pub min: Duration,
+    pub median: Duration,
+    pub max: Duration,
+}
+
 /// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
 /// so drift in the machine's speed affects every scene alike; returns per runner
-/// the warm-up time and the median.
-pub(crate) fn interleaved(
-    runs: usize,
-    runners: &mut [Runner],
-) -> Result<Vec<(Duration, Duration)>> {
+/// the warm-up time and the spread of the timed runs.
+pub(crate) fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<Runs>> {
     let firsts = runners
         .iter_mut()
         .map(|r| r())
@@ -33,7 +40,16 @@ pub(crate) fn interleaved(
     }
     Ok(firsts
         .into_iter()
-        .zip(times.into_iter().map(median))
+        .zip(times)
+        .map(|(first, mut t)| {
+            t.sort();
+            Runs {
+                first,
+                min: t[0],
+                median: t[t.len() / 2],
+                max: t[t.len() - 1],
+            }
+        })
         .collect())
 }
 

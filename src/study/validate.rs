@@ -93,6 +93,9 @@ pub struct CaseResult {
 /// Everything `validate` found.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// The schema, build, machine, adapter and date (docs/schema.md).
+    #[serde(flatten)]
+    pub provenance: crate::study::provenance::Provenance,
     pub backends: Vec<(String, Behaviour)>,
     pub results: Vec<CaseResult>,
     pub cases: usize,
@@ -366,7 +369,9 @@ pub fn run(cases: &[Case], backends: &[Backend], options: &ValidateOptions) -> R
             }
         }
     }
+    let gpu = backends.iter().find_map(|b| b.gpu());
     Ok(Report {
+        provenance: crate::study::provenance::Provenance::now("validate", gpu),
         backends: behaviours,
         results,
         cases: cases.len(),

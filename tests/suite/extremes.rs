@@ -248,3 +248,63 @@ fn the_cases_exercise_what_they_claim() {
     assert_eq!(lit("huge colors")[0], f64::INFINITY);
     assert_eq!(lit("light at the point")[0], 0.0);
 }
+
+/// A point exactly on a hard cone is lit (the lecture's `>` test of the angle:
+/// only a larger angle is dark), in every evaluator. Worked by hand: a spot at
+/// the origin with outer 60° (cos 0.5 in f64, exactly 0.5 in f32) and axis
+/// normalize(√3, −1, 0), whose f32 y is exactly −1/2; the point (0, −2, 0) lies
+/// straight below, so the ray's f32 direction is exactly (0, −1, 0) (2·(1/√4)
+/// is exact) and cos_t = 0.5 = cos(outer) exactly. With a white light, a white
+/// diffuse material facing it (normal +y) and nothing else, the point's value is
+/// n·l = 1; the point one f32 step to the side, (2⁻²², −2, 0), is outside: 0.
+#[test]
+fn a_point_exactly_on_a_hard_cone_is_lit_everywhere() {
+    let scene = Scene::from_json(
+        r#"{"gamma": "none", "ambient": [0, 0, 0],
+            "material": {"ambient": [0, 0, 0], "diffuse": [1, 1, 1], "specular": [0, 0, 0]},
+            "lights": [{"kind": "spot", "position": [0, 0, 0],
+                        "direction": [1.7320508075688772, -1, 0], "outer_deg": 60,
+                        "attenuation": {"constant": 1}}]}"#,
+        "edge.json",
+    )
+    .unwrap();
+    let mut points = Points::with_capacity(2);
+    points.push([0.0, -2.0, 0.0], [0.0, 1.0, 0.0]);
+    // Away from the axis's side: the angle grows past 60°.
+    points.push([-(2.0f32.powi(-22)), -2.0, 0.0], [0.0, 1.0, 0.0]);
+    let want = [1.0, 0.0];
+    let packed = PackedScene::new(&scene);
+    let mut results: Vec<(String, Vec<[f64; 3]>)> =
+        vec![("reference".into(), reference::evaluate(&scene, &points))];
+    let widen = |v: Vec<[f32; 3]>| v.iter().map(|c| c.map(f64::from)).collect::<Vec<_>>();
+    for kernel in [Kernel::Uber, Kernel::Specialized] {
+        results.push((
+            format!("cpu {kernel:?}"),
+            widen(cpu::evaluate_packed(&packed, &points, kernel)),
+        ));
+    }
+    results.push((
+        "cpu-simd".into(),
+        widen(lightbench::eval::cpu_simd::evaluate_packed(
+            &packed, &points,
+        )),
+    ));
+    if let Some(g) = crate::common::gpu("a point on a hard cone, gpu") {
+        for kernel in [Kernel::Uber, Kernel::Specialized] {
+            let v = g.evaluate_with(&scene, &points, kernel).unwrap();
+            results.push((format!("gpu {kernel:?}"), widen(v)));
+        }
+    }
+    for (name, colors) in results {
+        for (i, (got, want)) in crate::common::paired(&name, &colors, &want) {
+            for c in 0..3 {
+                // Lit: n·l = 1 within an f32 rounding of the normalizations.
+                assert!(
+                    (got[c] - want).abs() <= 1e-6,
+                    "{name} point {i} channel {c}: {} (want {want})",
+                    got[c]
+                );
+            }
+        }
+    }
+}
