@@ -54,6 +54,9 @@ pub(crate) fn run(args: &MainArgs) -> anyhow::Result<()> {
     }
     // Before any work: the folder must be new or a report's own. It is
     // replaced as a whole once every file is written.
+    if args.device.adapter.as_deref() == Some("all") {
+        return every_adapter(args, &options);
+    }
     let files = lightbench::report::main_job::REPORT_FILES;
     lightbench::report::files::check_replaceable(&args.report, &files)?;
     let gpu = gpu_or_notice(&args.device)?;
@@ -67,6 +70,36 @@ pub(crate) fn run(args: &MainArgs) -> anyhow::Result<()> {
         "report: {}/ ({})",
         args.report.display(),
         lightbench::report::main_job::REPORT_FILES.join(", ")
+    );
+    Ok(())
+}
+
+/// `--adapter all`: the main job on each adapter in turn, compared side by side
+/// in `adapters.md`, every report whole in `adapters.json`.
+fn every_adapter(args: &MainArgs, options: &MainJobOptions) -> anyhow::Result<()> {
+    use lightbench::report::adapters::{write, ADAPTER_FILES};
+    lightbench::report::files::check_replaceable(&args.report, &ADAPTER_FILES)?;
+    let list = lightbench::gpu::adapters();
+    if list.is_empty() {
+        return Err(Error::NoAdapter {
+            detail: String::new(),
+        }
+        .into());
+    }
+    let mut reports = Vec::new();
+    for (i, line) in lightbench::gpu::describe_adapters(&list).iter().enumerate() {
+        eprintln!("lightbench: adapter {line}");
+        let gpu = lightbench::Gpu::from_adapter(&list[i])?;
+        reports.push(run_main_job(Some(&gpu), options)?);
+    }
+    lightbench::report::files::write_dir_atomically(&args.report, &ADAPTER_FILES, |tmp| {
+        write(tmp, &reports)
+    })?;
+    print!("{}", lightbench::report::adapters::markdown(&reports));
+    println!(
+        "report: {}/ ({})",
+        args.report.display(),
+        ADAPTER_FILES.join(", ")
     );
     Ok(())
 }

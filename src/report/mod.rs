@@ -2,6 +2,7 @@
 //! CSV colors and atomic writes. Reports take a study's data and write it; they
 //! measure nothing.
 
+pub mod adapters;
 pub mod files;
 pub mod image;
 pub mod lit_mesh;

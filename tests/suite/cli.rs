@@ -497,6 +497,13 @@ fn main_job_reports_costs_and_errors() {
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let with_gpu = crate::common::gpu("report.json's gpu fields").is_some();
+    assert_schema(
+        "report.json",
+        &json,
+        &["Every output", "`workload`", "report.json"],
+        with_gpu,
+    );
     for key in [
         "light_kind",
         "profiles",
@@ -516,6 +523,37 @@ fn main_job_reports_costs_and_errors() {
         out.contains("Light-count profile") && out.contains("fitted exponent"),
         "{out}"
     );
+    // The report against itself: every metric the same, exit 0; against a
+    // bench output: another kind of file, exit 2.
+    let o = lightbench(&["diff", s(&dir), s(&dir.join("report.json"))]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}{}", stderr(&o));
+    let metrics = json["metrics"].as_array().unwrap().len();
+    assert!(metrics > 100, "{metrics} metrics");
+    assert!(
+        text.contains(&format!(
+            "{metrics} metrics at a 5% threshold: {metrics} same"
+        )),
+        "{text}"
+    );
+    let bench = f.path("bench.json");
+    let o = lightbench(
+        &[
+            "bench",
+            "--vertices",
+            "1000",
+            "--runs",
+            "1",
+            "--backend",
+            "cpu",
+        ]
+        .into_iter()
+        .chain(["--json", s(&bench)])
+        .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = lightbench(&["diff", s(&dir), s(&bench)]);
+    assert_bad_input(&o, "a bench output against a main_job output");
     let png = dir.join("render.png");
     let svg = dir.join("numerics.svg");
     // The error-against-run-time table and plot: every variant on the cpu.
@@ -803,6 +841,12 @@ fn validate_passes_on_a_correct_kernel_and_writes_json() {
     assert!(out.contains("compensated sum"), "probes missing: {out}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_schema(
+        "validate --json",
+        &report,
+        &["Every output", "validate --json"],
+        true,
+    );
     let results = report["results"].as_array().unwrap();
     // cpu, specialized precise: one result per case.
     assert_eq!(results.len(), cases);
@@ -944,6 +988,12 @@ fn bench_json_fields_are_consistent_on_every_backend() {
         assert!(out.contains("M vertex-lights/s"), "{out}");
         let r: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_schema(
+            &format!("bench --json ({backend})"),
+            &r,
+            &["Every output", "`workload`", "bench --json"],
+            true,
+        );
         let num = |k: &str| {
             r[k].as_f64()
                 .unwrap_or_else(|| panic!("{backend}: no {k}: {r}"))
@@ -1039,9 +1089,10 @@ fn sweep_writes_consistent_rows_within_their_budgets() {
         let text = std::fs::read_to_string(out.join(svg)).unwrap();
         roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{svg}: {e}"));
     }
-    let rows: serde_json::Value =
+    let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
-    let rows = rows.as_array().unwrap();
+    assert_schema("sweep.json", &doc, &["Every output", "sweep.json"], true);
+    let rows = doc["rows"].as_array().unwrap();
     // Per light count: brute force and one row per ε.
     assert_eq!(rows.len(), 2 * 3);
     let culled = rows.iter().filter(|r| !r["epsilon"].is_null()).count();
@@ -2077,14 +2128,12 @@ fn eval_and_render_keep_each_variant_within_its_bound() {
             let bounds = case_bounds(&scene, &points, n);
             let mut bounded = 0;
             for (i, (v, b)) in paired(&what, &got, &bounds) {
-                for c in 0..3 {
-                    if b.channels[c].is_bounded() {
+                for (c, (iv, x)) in b.channels.iter().zip(v).enumerate() {
+                    if iv.is_bounded() {
                         bounded += 1;
                         assert!(
-                            b.channels[c].contains(v[c]),
-                            "{what}: point {i} channel {c}: {} outside {:?}",
-                            v[c],
-                            b.channels[c]
+                            iv.contains(*x),
+                            "{what}: point {i} channel {c}: {x} outside {iv:?}"
                         );
                     }
                 }
@@ -2185,4 +2234,243 @@ fn covered(g: &lightbench::input::gbuffer::GBuffer) -> (Points, Vec<usize>) {
         }
     }
     (points, index)
+}
+
+/// The `## ` sections of docs/schema.md whose heading starts with one of
+/// `sections`: their fields (the first column's path), `<backend>` as written.
+fn documented(sections: &[&str]) -> std::collections::BTreeSet<String> {
+    let doc = std::fs::read_to_string(repo("docs/schema.md")).unwrap();
+    let mut out = std::collections::BTreeSet::new();
+    let mut on = false;
+    for line in doc.lines() {
+        if let Some(h) = line.strip_prefix("## ") {
+            on = sections.iter().any(|s| h.starts_with(s));
+            continue;
+        }
+        if !on {
+            continue;
+        }
+        if let Some(rest) = line.strip_prefix("| `") {
+            let field = rest.split('`').next().unwrap();
+            out.insert(field.to_string());
+        }
+    }
+    assert!(!out.is_empty(), "no fields documented for {sections:?}");
+    out
+}
+
+/// Every leaf path of `v`: `.` between fields, `[]` into arrays that hold
+/// objects or arrays (an array of numbers is one leaf), a null as its own leaf,
+/// and the backends' keys of `profiles` as `<backend>`.
+fn written(v: &serde_json::Value, path: &str, out: &mut std::collections::BTreeSet<String>) {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) if !m.is_empty() => {
+            for (k, x) in m {
+                let key = if path == "profiles" {
+                    "<backend>"
+                } else {
+                    k.as_str()
+                };
+                let p = if path.is_empty() {
+                    key.to_string()
+                } else {
+                    format!("{path}.{key}")
+                };
+                written(x, &p, out);
+            }
+        }
+        Value::Array(a) if a.iter().any(|x| x.is_object() || x.is_array()) => {
+            for x in a {
+                written(x, &format!("{path}[]"), out);
+            }
+        }
+        _ => {
+            out.insert(path.to_string());
+        }
+    }
+}
+
+/// A written path is documented when a documented path equals it or leads to
+/// it (a documented leaf covers what is under it), and a documented path is
+/// written when a written path equals it, lies under it, or is a null above it.
+fn assert_schema(what: &str, v: &serde_json::Value, sections: &[&str], complete: bool) {
+    let docs = documented(sections);
+    let mut paths = std::collections::BTreeSet::new();
+    written(v, "", &mut paths);
+    let under = |a: &str, b: &str| {
+        a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["))
+    };
+    let undocumented: Vec<&String> = paths
+        .iter()
+        .filter(|p| !docs.iter().any(|d| under(p, d) || under(d, p)))
+        .collect();
+    assert!(
+        undocumented.is_empty(),
+        "{what}: fields missing from docs/schema.md: {undocumented:?}"
+    );
+    if complete {
+        let unwritten: Vec<&String> = docs
+            .iter()
+            .filter(|d| !paths.iter().any(|p| under(p, d) || under(d, p)))
+            .collect();
+        assert!(
+            unwritten.is_empty(),
+            "{what}: documented in docs/schema.md but not written: {unwritten:?}"
+        );
+    }
+    assert_eq!(v["schema_version"], 1, "{what}");
+    assert_eq!(v["tool_version"], env!("CARGO_PKG_VERSION"), "{what}");
+    let date = v["date"]
+        .as_str()
+        .unwrap_or_else(|| panic!("{what}: no date"));
+    assert!(
+        date.len() == 20 && date.ends_with('Z') && date.as_bytes()[10] == b'T',
+        "{what}: date {date}"
+    );
+}
+
+/// `diff` refuses what it cannot compare, before judging anything: another
+/// workload (exit 2, naming the field), a file without a schema or of another
+/// version, a bad threshold; and `--adapter` refuses an adapter that does not
+/// exist, pointing to `lightbench adapters`.
+#[test]
+fn diff_and_adapter_refuse_what_does_not_match() {
+    let f = Files::new();
+    let bench = |name: &str, extra: &[&str]| {
+        let out = f.path(name);
+        let mut args = vec!["bench", "--runs", "2", "--backend", "cpu"];
+        if !extra.contains(&"--vertices") {
+            args.extend(["--vertices", "1000"]);
+        }
+        args.extend_from_slice(extra);
+        args.extend(["--json", s(&out)]);
+        let o = lightbench(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        out
+    };
+    let scene = f.write("s.json", SCENE);
+    let (a, b) = (
+        bench("a.json", &[]),
+        bench("b.json", &["--scene", s(&scene)]),
+    );
+    let o = lightbench(&["diff", s(&a), s(&b)]);
+    assert_bad_input(&o, "another workload than OLD's (scene: ");
+    let c = bench("c.json", &["--vertices", "2000"]);
+    let o = lightbench(&["diff", s(&a), s(&c)]);
+    assert_bad_input(&o, "another workload than OLD's (points: 1000 vs 2000)");
+    let d = bench("d.json", &["--numerics", "fast"]);
+    let o = lightbench(&["diff", s(&a), s(&d)]);
+    assert_bad_input(&o, "(variant: specialized/precise vs specialized/fast)");
+    // A file without a schema (compare's JSON), and one of a later version.
+    let cmp = f.path("cmp.json");
+    let o = lightbench(&["compare", "--scene", s(&scene), "--json", s(&cmp)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = lightbench(&["diff", s(&a), s(&cmp)]);
+    assert_bad_input(&o, "cmp.json: schema_version: missing");
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&a).unwrap()).unwrap();
+    v["schema_version"] = serde_json::json!(2);
+    let later = f.write("later.json", &v.to_string());
+    let o = lightbench(&["diff", s(&a), s(&later)]);
+    assert_bad_input(
+        &o,
+        "later.json: schema_version: 2, but this lightbench reads version 1",
+    );
+    let o = lightbench(&["diff", s(&a), s(&a), "--threshold", "five"]);
+    assert_bad_input(&o, "--threshold");
+    // The same file: the same, exit 0, and the JSON and Markdown forms written.
+    let (json, md) = (f.path("diff.json"), f.path("diff.md"));
+    let o = lightbench(
+        &["diff", s(&a), s(&a), "--threshold", "0.1"]
+            .into_iter()
+            .chain(["--json", s(&json), "--markdown", s(&md)])
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(out["threshold"], serde_json::json!(0.1));
+    let rows = out["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4, "{out}");
+    assert!(rows.iter().all(|r| r["verdict"] == "same"), "{out}");
+    let md = std::fs::read_to_string(&md).unwrap();
+    assert!(
+        md.starts_with("# lightbench diff\n") && md.contains("| `kernel_seconds` | seconds |"),
+        "{md}"
+    );
+    // Adapters: an index or a name that matches none is bad input.
+    let points = f.write("p.csv", POINTS);
+    if crate::common::gpu("--adapter").is_some() {
+        let o = lightbench(&["adapters"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stdout).starts_with("0: "),
+            "{o:?}"
+        );
+        for bad in ["99", "no-such-gpu"] {
+            let o = eval(&scene, &points, &["--backend", "gpu", "--adapter", bad]);
+            assert_bad_input(&o, "no such adapter among the");
+            assert!(stderr(&o).contains("`lightbench adapters` lists them"));
+        }
+        let o = eval(&scene, &points, &["--backend", "gpu", "--adapter", "0"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = eval(&scene, &points, &["--backend", "gpu", "--adapter", "all"]);
+    assert_bad_input(&o, "--adapter: all measures every adapter in turn");
+}
+
+/// The main job on every adapter: one column per adapter in adapters.md, one
+/// whole report per adapter in adapters.json, in `lightbench adapters` order.
+#[test]
+fn the_main_job_compares_every_adapter() {
+    if crate::common::gpu("--adapter all").is_none() {
+        return;
+    }
+    let f = Files::new();
+    let dir = f.path("all");
+    let o = lightbench(
+        &[
+            "--adapter",
+            "all",
+            "--quick",
+            "--vertices",
+            "20000",
+            "--runs",
+            "1",
+        ]
+        .into_iter()
+        .chain(["--report", s(&dir)])
+        .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let listed = String::from_utf8(lightbench(&["adapters"]).stdout).unwrap();
+    let lines: Vec<&str> = listed.lines().collect();
+    assert!(!lines.is_empty(), "{listed}");
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("adapters.json")).unwrap()).unwrap();
+    assert_schema(
+        "adapters.json",
+        &doc,
+        &["Every output", "adapters.json"],
+        false,
+    );
+    let reports = doc["adapters"].as_array().unwrap();
+    assert_eq!(reports.len(), lines.len());
+    for (i, (r, line)) in reports.iter().zip(&lines).enumerate() {
+        let name = r["adapter"]["name"].as_str().unwrap();
+        assert!(
+            line.starts_with(&format!("{i}: {name} (")),
+            "{line} vs {name}"
+        );
+        assert_eq!(r["schema_version"], 1);
+    }
+    let md = std::fs::read_to_string(dir.join("adapters.md")).unwrap();
+    let header = md.lines().find(|l| l.starts_with("| | ")).unwrap();
+    assert_eq!(header.matches(" | ").count(), lines.len(), "{md}");
+    for row in [
+        "directional/point",
+        "point, share of the copy roof",
+        "default scene, max abs error (gpu)",
+    ] {
+        assert!(md.contains(&format!("| {row} |")), "{md}");
+    }
 }

@@ -297,12 +297,11 @@ fn a_point_exactly_on_a_hard_cone_is_lit_everywhere() {
     }
     for (name, colors) in results {
         for (i, (got, want)) in crate::common::paired(&name, &colors, &want) {
-            for c in 0..3 {
+            for (c, x) in got.iter().enumerate() {
                 // Lit: n·l = 1 within an f32 rounding of the normalizations.
                 assert!(
-                    (got[c] - want).abs() <= 1e-6,
-                    "{name} point {i} channel {c}: {} (want {want})",
-                    got[c]
+                    (x - want).abs() <= 1e-6,
+                    "{name} point {i} channel {c}: {x} (want {want})"
                 );
             }
         }

@@ -663,7 +663,7 @@ fn normals_follow_the_inverse_transpose_under_scale_and_shear() {
     }
     for (name, colors) in backends {
         for (i, (got, want)) in crate::common::paired(name, &colors, &want) {
-            for c in 0..3 {
+            for (c, x) in got.iter().enumerate() {
                 // f32 evaluators: the agreement bound; the f64 reference: 1e-12.
                 let allowed = if name == "reference" {
                     1e-12
@@ -671,9 +671,8 @@ fn normals_follow_the_inverse_transpose_under_scale_and_shear() {
                     1e-4 * want + 1e-6
                 };
                 assert!(
-                    (got[c] - want).abs() <= allowed,
-                    "{name} point {i} channel {c}: {} vs {want} by hand",
-                    got[c]
+                    (x - want).abs() <= allowed,
+                    "{name} point {i} channel {c}: {x} vs {want} by hand"
                 );
             }
         }

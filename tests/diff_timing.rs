@@ -1,0 +1,74 @@
+//! `lightbench diff` on real timings: two runs of one configuration are not
+//! called slower, and the same configuration with lavapipe held to one thread
+//! (`LP_NUM_THREADS=1`) is. A test binary of its own, so that cargo runs it
+//! after the suite, with the machine to itself: the suite's tests run in
+//! parallel and would make the timings as noisy as they are.
+
+#[path = "suite/common/skip.rs"]
+mod skip;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn lightbench(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lightbench"));
+    c.args(args).env_remove("NODEVICE_SELECT");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run lightbench")
+}
+
+/// A gpu bench of a million vertices on lavapipe, written to `json`.
+fn bench(json: &Path, env: &[(&str, &str)]) {
+    let o = lightbench(
+        &[
+            "bench",
+            "--backend",
+            "gpu",
+            "--adapter",
+            "llvmpipe",
+            "--vertices",
+            "1048576",
+            "--runs",
+            "10",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        env,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn diff_calls_one_thread_slower_and_a_rerun_not() {
+    let adapters = lightbench(&["adapters"], &[]);
+    if !String::from_utf8_lossy(&adapters.stdout).contains("llvmpipe") {
+        skip::skip("diff on lavapipe timings", "no llvmpipe adapter");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, one) = (
+        dir.path().join("a.json"),
+        dir.path().join("b.json"),
+        dir.path().join("one.json"),
+    );
+    bench(&a, &[]);
+    bench(&one, &[("LP_NUM_THREADS", "1")]);
+    bench(&b, &[]);
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let same = lightbench(&["diff", &s(&a), &s(&b)], &[]);
+    let text = String::from_utf8_lossy(&same.stdout);
+    assert_eq!(same.status.code(), Some(0), "{text}");
+    assert!(!text.contains("SLOWER"), "{text}");
+    let slower = lightbench(&["diff", &s(&a), &s(&one)], &[]);
+    let text = String::from_utf8_lossy(&slower.stdout);
+    assert_eq!(slower.status.code(), Some(1), "{text}");
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("kernel_seconds") && l.ends_with("SLOWER")),
+        "{text}"
+    );
+    let err = String::from_utf8_lossy(&slower.stderr);
+    assert!(err.contains("slower or less accurate beyond 5%"), "{err}");
+}
