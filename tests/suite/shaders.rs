@@ -226,6 +226,8 @@ struct Reachable {
     pow: bool,
     /// Every math builtin evaluated, by naga's name (`Acos`, `Exp2`, ...).
     math: std::collections::BTreeSet<String>,
+    /// The functions in which a `select` is evaluated.
+    selects: std::collections::BTreeSet<String>,
 }
 
 fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)]) -> Reachable {
@@ -247,6 +249,7 @@ fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)
         functions: Default::default(),
         pow: false,
         math: Default::default(),
+        selects: Default::default(),
     };
     let ep = module
         .entry_points
@@ -282,9 +285,15 @@ fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut 
         let returns = match statement {
             S::Emit(range) => {
                 for e in range.clone() {
-                    if let naga::Expression::Math { fun, .. } = f.expressions[e] {
-                        r.pow |= fun == naga::MathFunction::Pow;
-                        r.math.insert(format!("{fun:?}"));
+                    match f.expressions[e] {
+                        naga::Expression::Math { fun, .. } => {
+                            r.pow |= fun == naga::MathFunction::Pow;
+                            r.math.insert(format!("{fun:?}"));
+                        }
+                        naga::Expression::Select { .. } => {
+                            r.selects.insert(f.name.clone().unwrap_or_default());
+                        }
+                        _ => {}
                     }
                 }
                 false
@@ -519,17 +528,24 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
     assert!(fast.math.contains("Exp2") && fast.math.contains("Log2"));
     assert!(fast.functions.contains("poly_pow") && !fast.functions.contains("safe_normalize"));
     // Compensated: precise plus the correction's select; the others do not have it.
+    // Every variant calls sum_add; only compensated evaluates its correction
+    // (the select that drops it once the sum is infinite).
     let compensated = variant(Numerics::Compensated);
     assert!(compensated.functions.contains("sum_add"));
+    assert!(
+        compensated.selects.contains("sum_add"),
+        "{:?}",
+        compensated.selects
+    );
     for (name, other) in [
         ("precise", &precise),
         ("lecture", &lecture),
         ("fast", &fast),
     ] {
         assert!(
-            !other.functions.contains("sum_add"),
-            "{name} reaches the compensated sum: {:?}",
-            other.functions
+            !other.selects.contains("sum_add"),
+            "{name} evaluates the compensated sum's correction: {:?}",
+            other.selects
         );
     }
 }
