@@ -142,8 +142,16 @@ impl MainJobReport {
                 Some(e) => format!("culled {e:e}"),
                 None => "brute force".to_string(),
             };
+            let name = format!("many_lights/{}/{what}", row.lights);
+            out.push(Metric::time(
+                format!("{name}/frame"),
+                "seconds",
+                row.frame_seconds_min,
+                row.frame_seconds,
+                row.frame_seconds_max,
+            ));
             out.push(Metric::error(
-                format!("many_lights/{}/{what}/max_abs_error", row.lights),
+                format!("{name}/max_abs_error"),
                 "abs",
                 row.max_abs_error,
             ));

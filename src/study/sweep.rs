@@ -49,8 +49,12 @@ pub struct SweepRow {
     pub list_seconds: f64,
     /// The lighting pass.
     pub shade_seconds: f64,
-    /// Both: the cost of a frame.
+    /// Both: the cost of a frame (medians).
     pub frame_seconds: f64,
+    /// The fastest and slowest frame: the lists' and the shading's fastest (or
+    /// slowest) runs added.
+    pub frame_seconds_min: f64,
+    pub frame_seconds_max: f64,
     /// Sorting the points into bins, once per point set (not part of a frame).
     pub binning_seconds: f64,
     /// Point and spot lights evaluated per point, on average.
@@ -232,11 +236,13 @@ impl Frame {
             points: points.len(),
             epsilon: None,
             list_seconds: 0.0,
-            shade_seconds: shade.as_secs_f64(),
-            frame_seconds: shade.as_secs_f64(),
+            shade_seconds: shade.median.as_secs_f64(),
+            frame_seconds: shade.median.as_secs_f64(),
+            frame_seconds_min: shade.min.as_secs_f64(),
+            frame_seconds_max: shade.max.as_secs_f64(),
             binning_seconds: 0.0,
             mean_lights_per_point: cullable as f64,
-            ns_per_vertex_light: shade.as_secs_f64() * 1e9 / self.work(),
+            ns_per_vertex_light: shade.median.as_secs_f64() * 1e9 / self.work(),
             max_abs_error: err,
             sampled_points: sampled,
         })
@@ -279,14 +285,16 @@ impl Frame {
             }
         };
         let (err, sampled) = sampled_error(scene, points, &colors, self.step);
-        let frame = list_time + shade;
+        let frame = list_time.median + shade.median;
         Ok(SweepRow {
             lights: self.lights,
             points: points.len(),
             epsilon: Some(epsilon),
-            list_seconds: list_time.as_secs_f64(),
-            shade_seconds: shade.as_secs_f64(),
+            list_seconds: list_time.median.as_secs_f64(),
+            shade_seconds: shade.median.as_secs_f64(),
             frame_seconds: frame.as_secs_f64(),
+            frame_seconds_min: (list_time.min + shade.min).as_secs_f64(),
+            frame_seconds_max: (list_time.max + shade.max).as_secs_f64(),
             binning_seconds: binning.as_secs_f64(),
             mean_lights_per_point: mean,
             ns_per_vertex_light: frame.as_secs_f64() * 1e9 / self.work(),

@@ -5,12 +5,6 @@ use std::time::{Duration, Instant};
 
 use crate::error::Result;
 
-/// The median of a non-empty set of runs.
-pub(crate) fn median(mut runs: Vec<Duration>) -> Duration {
-    runs.sort();
-    runs[runs.len() / 2]
-}
-
 /// A prepared evaluation: one timed run, and the output of the last run.
 pub(crate) type Runner<'a> = Box<dyn FnMut() -> Result<Duration> + 'a>;
 
@@ -22,6 +16,19 @@ pub(crate) struct Runs {
     pub min: Duration,
     pub median: Duration,
     pub max: Duration,
+}
+
+impl Runs {
+    /// The spread of a non-empty set of timed runs after a warm-up of `first`.
+    fn of(first: Duration, mut times: Vec<Duration>) -> Runs {
+        times.sort();
+        Runs {
+            first,
+            min: times[0],
+            median: times[times.len() / 2],
+            max: times[times.len() - 1],
+        }
+    }
 }
 
 /// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
@@ -41,20 +48,12 @@ pub(crate) fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<Run
     Ok(firsts
         .into_iter()
         .zip(times)
-        .map(|(first, mut t)| {
-            t.sort();
-            Runs {
-                first,
-                min: t[0],
-                median: t[t.len() / 2],
-                max: t[t.len() - 1],
-            }
-        })
+        .map(|(first, t)| Runs::of(first, t))
         .collect())
 }
 
 /// `timed_with` for a call timed here by the wall clock, without a warm-up.
-pub(crate) fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Duration) {
+pub(crate) fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Runs) {
     let clocked = || {
         let start = Instant::now();
         let v = f();
@@ -63,16 +62,14 @@ pub(crate) fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, Duration) {
     timed_with(runs, false, clocked).expect("a clocked call cannot fail")
 }
 
-/// Times `f` `runs` times (after one untimed warm-up call when `warm`), keeping
-/// the last result and the median of the times it reports.
+/// Times `f` `runs` times (after one warm-up call when `warm`), keeping the last
+/// result and the spread of the times it reports.
 pub(crate) fn timed_with<T>(
     runs: usize,
     warm: bool,
     mut f: impl FnMut() -> Result<(T, Duration)>,
-) -> Result<(T, Duration)> {
-    if warm {
-        f()?;
-    }
+) -> Result<(T, Runs)> {
+    let first = if warm { f()?.1 } else { Duration::ZERO };
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..runs.max(1) {
@@ -80,5 +77,5 @@ pub(crate) fn timed_with<T>(
         last = Some(v);
         times.push(t);
     }
-    Ok((last.expect("at least one run"), median(times)))
+    Ok((last.expect("at least one run"), Runs::of(first, times)))
 }

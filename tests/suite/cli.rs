@@ -1106,6 +1106,11 @@ fn sweep_writes_consistent_rows_within_their_budgets() {
             (f("frame_seconds") - f("list_seconds") - f("shade_seconds")).abs() <= 1e-9,
             "{r}"
         );
+        assert!(
+            f("frame_seconds_min") <= f("frame_seconds")
+                && f("frame_seconds") <= f("frame_seconds_max"),
+            "{r}"
+        );
         assert!(f("mean_lights_per_point") <= f("lights"), "{r}");
         if let Some(eps) = r["epsilon"].as_f64() {
             // Plus f32 rounding: far below these budgets for values below 1.
