@@ -30,7 +30,6 @@ pub enum Backend<'g> {
 }
 
 impl<'g> Backend<'g> {
-    /// The name the command line uses.
     /// The device, for the gpu backend.
     pub fn gpu(&self) -> Option<&'g Gpu> {
         match self {
@@ -39,6 +38,7 @@ impl<'g> Backend<'g> {
         }
     }
 
+    /// The name the command line uses.
     pub fn name(&self) -> &'static str {
         match self {
             Backend::Reference => "reference",

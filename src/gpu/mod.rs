@@ -238,31 +238,28 @@ impl Gpu {
                 detail: String::new(),
             });
         }
-        let found = match choice {
-            AdapterChoice::Index(i) => list.get(*i),
+        let (found, asked) = match choice {
+            AdapterChoice::Index(i) => (list.get(*i), i.to_string()),
             AdapterChoice::Name(name) => {
-                let name = name.to_lowercase();
-                list.iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&name))
+                let lower = name.to_lowercase();
+                let found = list
+                    .iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&lower));
+                (found, format!("{name:?}"))
             }
-            AdapterChoice::Default => unreachable!(),
+            AdapterChoice::Default => (None, String::new()),
         };
-        match found {
-            Some(adapter) => Gpu::from_adapter(adapter),
-            None => Err(Error::input(
+        let adapter = found.ok_or_else(|| {
+            Error::input(
                 "command line",
                 "--adapter",
                 format!(
-                    "{}: no such adapter among the {} found (`lightbench adapters` lists them)",
-                    match choice {
-                        AdapterChoice::Index(i) => i.to_string(),
-                        AdapterChoice::Name(n) => format!("{n:?}"),
-                        AdapterChoice::Default => unreachable!(),
-                    },
+                    "{asked}: no such adapter among the {} found (`lightbench adapters` lists them)",
                     list.len()
                 ),
-            )),
-        }
+            )
+        })?;
+        Gpu::from_adapter(adapter)
     }
 
     /// Creates a device on the caller's adapter, with the adapter's own limits

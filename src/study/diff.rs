@@ -249,34 +249,37 @@ mod tests {
     #[test]
     fn a_time_is_slower_only_beyond_the_threshold_and_the_noise() {
         let old = time(0.9, 1.0, 1.1);
-        // 20% slower, ranges apart: slower.
-        assert_eq!(
-            time_verdict(&old, &time(1.15, 1.2, 1.3), 0.05),
-            Verdict::Slower
-        );
-        // 20% slower by the median, but the new fastest run is inside the old range.
-        assert_eq!(
-            time_verdict(&old, &time(1.05, 1.2, 1.3), 0.05),
-            Verdict::Unclear
-        );
-        // 3%: within the threshold.
-        assert_eq!(
-            time_verdict(&old, &time(1.02, 1.03, 1.04), 0.05),
-            Verdict::Same
-        );
-        assert_eq!(
-            time_verdict(&old, &time(0.5, 0.6, 0.7), 0.05),
-            Verdict::Faster
-        );
-        assert_eq!(
-            time_verdict(&old, &time(0.5, 0.6, 0.95), 0.05),
-            Verdict::Unclear
-        );
-        // A median within 1 + t is the same, whatever the ranges.
-        assert_eq!(
-            time_verdict(&old, &time(1.2, 1.04, 1.3), 0.05),
-            Verdict::Same
-        );
+        for ((min, median, max), want, why) in [
+            (
+                (1.15, 1.2, 1.3),
+                Verdict::Slower,
+                "20% slower, ranges apart",
+            ),
+            (
+                (1.05, 1.2, 1.3),
+                Verdict::Unclear,
+                "20% slower, new fastest in the old range",
+            ),
+            (
+                (1.02, 1.03, 1.04),
+                Verdict::Same,
+                "3%: within the threshold",
+            ),
+            ((0.5, 0.6, 0.7), Verdict::Faster, "40% faster, ranges apart"),
+            (
+                (0.5, 0.6, 0.95),
+                Verdict::Unclear,
+                "40% faster, new slowest in the old range",
+            ),
+            (
+                (1.2, 1.04, 1.3),
+                Verdict::Same,
+                "a median within 1 + t, whatever the range",
+            ),
+        ] {
+            let got = time_verdict(&old, &time(min, median, max), 0.05);
+            assert_eq!(got, want, "{why}");
+        }
     }
 
     #[test]

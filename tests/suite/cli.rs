@@ -71,6 +71,15 @@ impl Files {
     fn path(&self, name: &str) -> PathBuf {
         self.dir.path().join(name)
     }
+
+    /// `points` as a points CSV (which round-trips f32 exactly).
+    fn points(&self, name: &str, points: &Points) -> PathBuf {
+        let path = self.path(name);
+        let mut csv = Vec::new();
+        points.write_csv(&mut csv).unwrap();
+        std::fs::write(&path, csv).unwrap();
+        path
+    }
 }
 
 fn s(p: &Path) -> &str {
@@ -332,9 +341,7 @@ fn eval_on_every_backend_agrees_with_the_reference() {
     let mut r = crate::common::rng(7);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
     let points = crate::common::random_points(&mut r, &scene, 500);
-    let mut csv = Vec::new();
-    points.write_csv(&mut csv).unwrap();
-    let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
+    let points_path = f.points("p.csv", &points);
     // The CSV round-trips the f32 points exactly.
     assert_eq!(Points::from_csv_file(&points_path).unwrap(), points);
     let expected = reference::evaluate(&scene, &points);
@@ -437,9 +444,7 @@ fn with_an_adapter_the_default_backend_is_the_gpu() {
     let scene = f.write("s.json", SCENE);
     let parsed = Scene::from_json(SCENE, "s.json").unwrap();
     let points = crate::common::random_points(&mut crate::common::rng(5), &parsed, 2000);
-    let mut csv = Vec::new();
-    points.write_csv(&mut csv).unwrap();
-    let points = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
+    let points = f.points("p.csv", &points);
     let default = eval(&scene, &points, &[]);
     assert!(default.status.success(), "{}", stderr(&default));
     assert_eq!(stderr(&default), "", "no notice when the gpu runs");
@@ -745,9 +750,7 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
     let scene_path = f.write("s.json", SCENE);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
     let points = crate::common::random_points(&mut crate::common::rng(9), &scene, 300);
-    let mut csv = Vec::new();
-    points.write_csv(&mut csv).unwrap();
-    let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
+    let points_path = f.points("p.csv", &points);
     let mut backends = vec!["reference", "cpu"];
     if crate::common::gpu("eval_texel_domain").is_some() {
         backends.push("gpu");
@@ -2078,15 +2081,10 @@ fn eval_and_render_keep_each_variant_within_its_bound() {
     let scene_path = f.write("s.json", SCENE);
     let scene = Scene::from_json(SCENE, "s.json").unwrap();
     let points = crate::common::random_points(&mut crate::common::rng(21), &scene, 400);
-    let mut csv = Vec::new();
-    points.write_csv(&mut csv).unwrap();
-    let points_path = f.write("p.csv", std::str::from_utf8(&csv).unwrap());
+    let points_path = f.points("p.csv", &points);
     // The rendered view's covered texels, as points, for their bounds.
     let (w, h) = (48, 27);
-    let mut shown = scene.clone();
-    if shown.gamma == lightbench::scene::Gamma::None {
-        shown.gamma = lightbench::scene::Gamma::Srgb;
-    }
+    let shown = picture::shown(&scene);
     let g = lightbench::input::gbuffer::GBuffer::procedural(&shown, w, h);
     let mut backends = vec!["cpu"];
     if crate::common::gpu("variants end to end").is_some() {

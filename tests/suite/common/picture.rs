@@ -49,6 +49,16 @@ pub fn decode(path: &Path) -> Picture {
     }
 }
 
+/// The scene as a picture shows it: a linear scene sRGB-encoded (README,
+/// `render`), every other transfer its own.
+pub fn shown(scene: &Scene) -> Scene {
+    let mut shown = scene.clone();
+    if shown.gamma == Gamma::None {
+        shown.gamma = Gamma::Srgb;
+    }
+    shown
+}
+
 /// round(clamp(v, 0, 1) · 255), as a UNORM store does.
 pub fn code(v: f64) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0).round() as u8
@@ -61,10 +71,7 @@ pub fn code(v: f64) -> u8 {
 /// is shown sRGB-encoded (README, `render`). Pixels within 1e-4 rad of a hard
 /// cone's edge are left out. Returns the share of exact codes.
 pub fn assert_view_of(what: &str, picture: &Picture, scene: &Scene) -> f64 {
-    let mut shown = scene.clone();
-    if shown.gamma == Gamma::None {
-        shown.gamma = Gamma::Srgb;
-    }
+    let shown = shown(scene);
     match shown.gamma {
         Gamma::Srgb => assert!(picture.srgb, "{what}: no sRGB chunk"),
         Gamma::Power { exponent, .. } => {
