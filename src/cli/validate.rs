@@ -40,6 +40,16 @@ pub(crate) struct ValidateArgs {
     /// large (relative), so validate must fail.
     #[arg(long, hide = true)]
     pub(crate) plant_attenuation_error: Option<f32>,
+    /// Validate your own WGSL light function instead of the built-in kernels:
+    /// `fn user_light(light: UserLight, material: UserMaterial, p, n, v) -> vec3<f32>`
+    /// (docs/light-fns.md), run on the gpu over the suite and --scene, against
+    /// the f64 reference of the same models.
+    #[arg(long, value_name = "FILE.wgsl", conflicts_with_all = ["backend", "numerics", "kernel", "plant_attenuation_error"])]
+    pub(crate) light_fn: Option<PathBuf>,
+    /// With --light-fn: the allowed error, relative to |reference| [default: 4×
+    /// the half-width of the built-in precise kernel's derived bound].
+    #[arg(long, requires = "light_fn", value_parser = lightbench::input::args::threshold)]
+    pub(crate) tolerance: Option<f64>,
     #[command(flatten)]
     pub(crate) device: DeviceArgs,
 }
@@ -74,6 +84,41 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             None => (None, None),
         }
     };
+    let (suite, own) = cases(args, user.as_ref(), user_mesh);
+    if let Some(path) = &args.light_fn {
+        // The file is checked before any device work: a mistake is bad input.
+        let f = lightbench::kernel::user::LightFn::load(path)?;
+        // The suite's cases in the preset's models, the engines scene under it,
+        // and the user's own scene.
+        let preset = args
+            .inputs
+            .preset
+            .or(user.as_ref().map(|s| s.preset))
+            .unwrap_or(lightbench::scene::Preset::Lecture);
+        let mut cases = lightbench::study::light_fn::cases_for(preset, suite);
+        cases.extend(own);
+        let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
+        println!(
+            "validate {}: gpu {}",
+            f.path,
+            describe_adapter(gpu.adapter_info())
+        );
+        let report = lightbench::study::light_fn::run(&cases, &gpu, &f, args.tolerance)?;
+        print!("{}", lightbench::report::text_validate::light_fn(&report));
+        if let Some(json) = &args.json {
+            write_json(json, &report)?;
+        }
+        let failed = report.failed();
+        if failed > 0 {
+            return Err(lightbench::Error::Check(format!(
+                "validate: {failed} of {} cases of {} failed (listed above)",
+                report.results.len(),
+                f.path
+            ))
+            .into());
+        }
+        return Ok(());
+    }
     let want = |b: BackendArg| args.backend.is_empty() || args.backend.contains(&b);
     let gpu = if !want(BackendArg::Gpu) {
         None
@@ -106,29 +151,10 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         options.kernels = args.kernel.iter().map(|k| k.kernel()).collect();
         options.kernels.dedup();
     }
-    let mut cases = if args.no_suite {
-        Vec::new()
-    } else {
-        lightbench::study::validate::suite_cases()
-    };
-    if let Some(scene) = &user {
-        cases.push(lightbench::study::validate::scene_case(
-            scene,
-            args.samples as usize,
-        ));
-        if let Some(mesh) = user_mesh {
-            cases.push(lightbench::input::suite::Case {
-                name: "mesh",
-                what: "the user's scene at the mesh's vertices",
-                scene: scene.clone(),
-                points: mesh.points,
-                exact: None,
-            });
-        }
-    }
     if let Some(g) = &gpu {
         println!("validate: gpu {}", describe_adapter(g.adapter_info()));
     }
+    let cases: Vec<_> = suite.into_iter().chain(own).collect();
     let report = lightbench::study::validate::run(&cases, &backends, &options)?;
     print!("{report}");
     if let Some(json) = &args.json {
@@ -143,4 +169,38 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// The built-in suite (unless --no-suite), and apart from it the user's scene
+/// with its edge points and, with a mesh, at the mesh's vertices.
+fn cases(
+    args: &ValidateArgs,
+    user: Option<&lightbench::Scene>,
+    mesh: Option<lightbench::input::mesh::Mesh>,
+) -> (
+    Vec<lightbench::input::suite::Case>,
+    Vec<lightbench::input::suite::Case>,
+) {
+    let suite = if args.no_suite {
+        Vec::new()
+    } else {
+        lightbench::study::validate::suite_cases()
+    };
+    let mut cases = Vec::new();
+    if let Some(scene) = user {
+        cases.push(lightbench::study::validate::scene_case(
+            scene,
+            args.samples as usize,
+        ));
+        if let Some(mesh) = mesh {
+            cases.push(lightbench::input::suite::Case {
+                name: "mesh",
+                what: "the user's scene at the mesh's vertices",
+                scene: scene.clone(),
+                points: mesh.points,
+                exact: None,
+            });
+        }
+    }
+    (suite, cases)
 }

@@ -13,6 +13,7 @@ mod faults;
 mod probe;
 mod roofline;
 mod texel;
+mod user_fn;
 mod vertex;
 
 use std::collections::HashMap;
@@ -27,6 +28,7 @@ pub use roofline::{
     Roofline, RooflineJob, RooflineKernel, COPY_BYTES_PER_ITEM, FLOPS_PER_FMA_STEP, FMA_STEPS,
 };
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
+pub use user_fn::UserFnJob;
 pub use vertex::VertexJob;
 
 use crate::error::{one_line, Error, GpuFault, Result};

@@ -5,4 +5,5 @@
 pub mod features;
 pub mod layout;
 pub mod pack;
+pub mod user;
 pub mod wgsl;

@@ -116,3 +116,22 @@ pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("probe", PROBE),
     ("listed", LISTED),
 ];
+
+/// What lightbench puts before a user's light function: the kernels' types,
+/// overrides, lighting functions and scene bindings, then the interface
+/// (`shaders/user_types.wgsl`).
+pub const USER_PREFIX: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/user_types.wgsl"),
+);
+/// The interface alone, as users read it.
+pub const USER_TYPES: &str = include_str!("../../shaders/user_types.wgsl");
+/// What follows a user's light function: the harness kernel, entry point
+/// [`USER_ENTRY`].
+pub const USER_HARNESS: &str = include_str!("../../shaders/user_vertex.wgsl");
+pub const USER_ENTRY: &str = "shade_user";
+/// The function a user's file defines.
+pub const USER_FUNCTION: &str = "user_light";

@@ -144,3 +144,61 @@ fn failures(report: &Report, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     }
     Ok(())
 }
+
+/// `validate --light-fn`'s table: per case the user's error beside the built-in
+/// precise kernel's, the counts that fail, and the first failure.
+pub fn light_fn(r: &crate::study::light_fn::LightFnReport) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let tolerance = match r.tolerance {
+        Some(t) => format!("{t:e} relative"),
+        None => format!("{}x the precise kernel's derived bound", r.bound_factor),
+    };
+    let _ = writeln!(s, "tolerance: {tolerance}");
+    let _ = writeln!(
+        s,
+        "{:<24} {:>7} {:>11} {:>11} {:>10} {:>4} {:>4} {:>6} {:>6}   {:>11} {:>11}",
+        "case",
+        "verdict",
+        "max abs",
+        "max rel",
+        "max ulp",
+        "nan",
+        "inf",
+        "!inf",
+        "beyond",
+        "precise abs",
+        "precise rel"
+    );
+    for c in &r.results {
+        let _ = writeln!(
+            s,
+            "{:<24} {:>7} {:>11.3e} {:>11.3e} {:>10} {:>4} {:>4} {:>6} {:>6}   {:>11.3e} {:>11.3e}",
+            c.case,
+            if c.pass { "pass" } else { "FAIL" },
+            c.max_abs,
+            c.max_rel,
+            c.max_ulp,
+            c.nan,
+            c.inf,
+            c.missed_inf,
+            c.beyond,
+            c.builtin_max_abs,
+            c.builtin_max_rel
+        );
+    }
+    for c in r.results.iter().filter(|c| !c.pass) {
+        if let Some(f) = &c.failure {
+            let _ = writeln!(s, "  {}: {f}", c.case);
+        }
+    }
+    let failed = r.failed();
+    let _ = writeln!(
+        s,
+        "{}: {} of {} cases pass",
+        r.function,
+        r.results.len() - failed,
+        r.results.len()
+    );
+    s
+}

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod compare;
 pub mod diff;
+pub mod light_fn;
 pub mod machine;
 pub mod main_job;
 pub mod metrics;

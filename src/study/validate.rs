@@ -135,7 +135,7 @@ pub(crate) fn planted(scene: &Scene, e: f32) -> Scene {
     s
 }
 
-fn ulp_distance(a: f32, b: f32) -> u64 {
+pub(crate) fn ulp_distance(a: f32, b: f32) -> u64 {
     if !a.is_finite() || !b.is_finite() {
         return if a == b { 0 } else { u64::MAX };
     }

@@ -2477,3 +2477,98 @@ fn the_main_job_compares_every_adapter() {
         assert!(md.contains(&format!("| {row} |")), "{md}");
     }
 }
+
+/// `validate --light-fn`: the examples get the verdicts their comments state, a
+/// copy of the lecture's function 0.1% too bright fails, and a file with a
+/// mistake is bad input naming the user's own line, before any device work.
+#[test]
+fn validate_judges_a_users_light_function() {
+    let f = Files::new();
+    let example = |name: &str| s(&repo(&format!("examples/light-fns/{name}"))).to_string();
+    let light_fn = |file: &str, extra: &[&str]| {
+        let mut args = vec!["validate", "--light-fn", file];
+        args.extend_from_slice(extra);
+        lightbench(&args)
+    };
+    // Bad files are refused before the device is asked for, so this half needs none.
+    let broken = f.write(
+        "broken.wgsl",
+        "// line 1\nfn user_light(light: UserLight, material: UserMaterial, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0) +;\n}\n",
+    );
+    let misnamed = f.write(
+        "misnamed.wgsl",
+        "fn user_lights(light: UserLight, material: UserMaterial, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {\n    return p;\n}\n",
+    );
+    for (file, needle) in [
+        (&broken, "broken.wgsl: line 3, column "),
+        (&misnamed, "misnamed.wgsl: user_light: the file defines no `user_light` (there is a `user_lights`)"),
+    ] {
+        let mut cmd = command();
+        cmd.args(["validate", "--light-fn", s(file)]);
+        no_adapter(&mut cmd);
+        let o = cmd.output().unwrap();
+        assert_bad_input(&o, needle);
+        assert!(o.stdout.is_empty(), "work was done: {}", String::from_utf8_lossy(&o.stdout));
+    }
+    if crate::common::gpu("validate --light-fn").is_none() {
+        return;
+    }
+    let verdict = |o: &Output| {
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        let last = out
+            .lines()
+            .find(|l| l.ends_with(" cases pass"))
+            .unwrap_or("")
+            .to_string();
+        (o.status.code(), out, last)
+    };
+    let json = f.path("fn.json");
+    let (code, out, last) = verdict(&light_fn(&example("lecture.wgsl"), &["--json", s(&json)]));
+    assert_eq!(code, Some(0), "{out}");
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let n = report["results"].as_array().unwrap().len();
+    assert!(n > 30, "{n} cases");
+    assert!(last.ends_with(&format!(": {n} of {n} cases pass")), "{out}");
+    assert_schema(
+        "validate --light-fn --json",
+        &report,
+        &["Every output", "validate --light-fn"],
+        true,
+    );
+    let (code, out, _) = verdict(&light_fn(&example("gltf.wgsl"), &["--preset", "gltf"]));
+    assert_eq!(code, Some(0), "{out}");
+    // The naive one: a NaN on the lights themselves, nothing else.
+    let o = light_fn(&example("naive_inverse_square.wgsl"), &["--preset", "gltf"]);
+    let (code, out, _) = verdict(&o);
+    assert_eq!(code, Some(1), "{out}");
+    assert!(
+        out.contains("engines scene               FAIL") && out.contains(": NaN\n"),
+        "{out}"
+    );
+    assert!(stderr(&o).contains("validate: 1 of "), "{}", stderr(&o));
+    // LearnOpenGL's unguarded polynomial: 0·inf at d = 1e30.
+    let scene = example("inner-equals-outer.json");
+    let o = light_fn(
+        &example("learnopengl_cone.wgsl"),
+        &["--preset", "learnopengl", "--scene", &scene],
+    );
+    let (code, out, _) = verdict(&o);
+    assert_eq!(code, Some(1), "{out}");
+    assert!(
+        out.contains("  d=1e30: point 0") && out.contains("NaN"),
+        "{out}"
+    );
+    // 0.1% too bright: beyond the tolerance, and beyond a relative 1e-4 too.
+    let text = std::fs::read_to_string(repo("examples/light-fns/lecture.wgsl")).unwrap();
+    let bright = text.replace(
+        "return light.radiance.rgb * att * response;",
+        "return light.radiance.rgb * att * response * 1.001;",
+    );
+    assert_ne!(bright, text);
+    let bright = f.write("bright.wgsl", &bright);
+    for extra in [&[][..], &["--tolerance", "1e-4"]] {
+        let (code, out, _) = verdict(&light_fn(s(&bright), extra));
+        assert_eq!(code, Some(1), "{extra:?}: {out}");
+        assert!(out.contains(" beyond "), "{extra:?}: {out}");
+    }
+}

@@ -566,3 +566,65 @@ fn roofline_kernels_share_the_vertex_workgroup_size() {
         .iter()
         .any(|(_, o)| o.name.as_deref() == Some(wgsl::ROOFLINE_FMA_STEPS)));
 }
+
+/// The light-function harness around the lecture example validates, its entry
+/// point has the vertex kernel's workgroup, and `UserLight`/`UserMaterial`
+/// agree with their Rust mirrors.
+#[test]
+fn the_light_function_harness_validates_and_its_structs_match_rust() {
+    use lightbench::kernel::user::{UserLight, UserMaterial};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/light-fns/lecture.wgsl");
+    let f = lightbench::kernel::user::LightFn::load(&path).unwrap();
+    let module = validate("user harness", &f.source);
+    let entry = module
+        .entry_points
+        .iter()
+        .find(|e| e.name == wgsl::USER_ENTRY)
+        .expect("the harness's entry point");
+    assert_eq!(entry.workgroup_size, [wgsl::VERTEX_WORKGROUP, 1, 1]);
+    assert_eq!(u32_constant(&module, "USER_LIGHT_VERSION"), 1);
+    assert_eq!(
+        wgsl_layout(&module, "UserLight"),
+        rust_layout!(UserLight {
+            position,
+            direction,
+            radiance,
+            attenuation,
+            cone,
+            spot,
+            kind
+        })
+    );
+    assert_eq!(
+        wgsl_layout(&module, "UserMaterial"),
+        rust_layout!(UserMaterial {
+            ambient,
+            diffuse,
+            specular,
+            emissive,
+            model
+        })
+    );
+    // The interface's codes are the ones the Rust side packs.
+    for (name, value) in [
+        ("USER_DIRECTIONAL", 0),
+        ("USER_POINT", 1),
+        ("USER_SPOT", 2),
+        ("USER_EDGE_HARD", lightbench::scene::cone::Edge::Hard as u32),
+        (
+            "USER_EDGE_SMOOTHSTEP",
+            lightbench::scene::cone::Edge::Smoothstep as u32,
+        ),
+        (
+            "USER_EDGE_LINEAR",
+            lightbench::scene::cone::Edge::Linear as u32,
+        ),
+        (
+            "USER_EDGE_SQUARED",
+            lightbench::scene::cone::Edge::Squared as u32,
+        ),
+    ] {
+        assert_eq!(u32_constant(&module, name), value, "{name}");
+    }
+}

@@ -1,0 +1,217 @@
+//! `validate --light-fn`: a user's WGSL light function on the device, case by
+//! case, against the f64 reference of the same models, beside the built-in
+//! precise kernel.
+//!
+//! A channel fails on a NaN, on an infinity where the reference fits f32, on a
+//! finite value where the reference overflows f32 (a missed +inf), or beyond its
+//! tolerance: `--tolerance REL` times |reference|, or by default
+//! [`BOUND_FACTOR`] times the half-width of the built-in precise kernel's
+//! derived bound about the reference (a function that rounds differently from
+//! ours gets that much room; one that is wrong by a visible amount does not).
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::gpu::Gpu;
+use crate::input::suite::Case;
+use crate::kernel::features::{Kernel, Numerics, Variant};
+use crate::kernel::user::LightFn;
+use crate::numerics::stats::ErrorStats;
+use crate::study::provenance::Provenance;
+use crate::study::validate::{case_bounds, ulp_distance};
+
+/// The default tolerance's factor over the precise kernel's bound.
+pub const BOUND_FACTOR: f64 = 4.0;
+
+/// One case's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct LightFnResult {
+    pub case: String,
+    pub pass: bool,
+    pub channels: usize,
+    pub max_abs: f64,
+    pub max_rel: f64,
+    pub max_ulp: u64,
+    pub nan: usize,
+    /// Infinite where the reference fits f32.
+    pub inf: usize,
+    /// Finite where the reference overflows f32 (+inf expected).
+    pub missed_inf: usize,
+    /// Channels beyond their tolerance.
+    pub beyond: usize,
+    /// Channels the precise rules cannot bound (not judged by the default).
+    pub unbounded: usize,
+    /// The first failing channel, to reproduce it.
+    pub failure: Option<String>,
+    /// The built-in specialized precise kernel on the same points.
+    pub builtin_max_abs: f64,
+    pub builtin_max_rel: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LightFnReport {
+    #[serde(flatten)]
+    pub provenance: Provenance,
+    /// The user's file.
+    pub function: String,
+    /// `--tolerance REL`, or `None` for the default.
+    pub tolerance: Option<f64>,
+    pub bound_factor: f64,
+    pub results: Vec<LightFnResult>,
+}
+
+impl LightFnReport {
+    pub fn failed(&self) -> usize {
+        self.results.iter().filter(|r| !r.pass).count()
+    }
+}
+
+/// Runs `f` on every case on `gpu`.
+pub fn run(
+    cases: &[Case],
+    gpu: &Gpu,
+    f: &LightFn,
+    tolerance: Option<f64>,
+) -> Result<LightFnReport> {
+    let precise = Variant::new(Kernel::Specialized, Numerics::Precise);
+    let mut results = Vec::new();
+    for case in cases {
+        let values = gpu.evaluate_light_fn(f, &case.scene, &case.points)?;
+        let reference = crate::eval::reference::evaluate(&case.scene, &case.points);
+        let builtin = gpu.evaluate_with(&case.scene, &case.points, precise)?;
+        let bounds = case_bounds(&case.scene, &case.points, Numerics::Precise);
+        let mut r = judge(case, &values, &reference, &bounds, tolerance);
+        let b = ErrorStats::compare(&reference, &builtin);
+        (r.builtin_max_abs, r.builtin_max_rel) = (b.max_abs, b.max_rel);
+        results.push(r);
+    }
+    Ok(LightFnReport {
+        provenance: Provenance::now("validate", Some(gpu)),
+        function: f.path.clone(),
+        tolerance,
+        bound_factor: BOUND_FACTOR,
+        results,
+    })
+}
+
+fn judge(
+    case: &Case,
+    values: &[[f32; 3]],
+    reference: &[[f64; 3]],
+    bounds: &[crate::numerics::bounds::PointBound],
+    tolerance: Option<f64>,
+) -> LightFnResult {
+    let mut r = LightFnResult {
+        case: case.name.to_string(),
+        pass: true,
+        channels: 0,
+        max_abs: 0.0,
+        max_rel: 0.0,
+        max_ulp: 0,
+        nan: 0,
+        inf: 0,
+        missed_inf: 0,
+        beyond: 0,
+        unbounded: 0,
+        failure: None,
+        builtin_max_abs: 0.0,
+        builtin_max_rel: 0.0,
+    };
+    for (i, ((v, e), b)) in values.iter().zip(reference).zip(bounds).enumerate() {
+        for c in 0..3 {
+            r.channels += 1;
+            let (x, want) = (v[c], e[c]);
+            let overflows = want.abs() > f64::from(f32::MAX);
+            let problem = if x.is_nan() {
+                r.nan += 1;
+                Some("NaN".to_string())
+            } else if overflows {
+                let ok = x.is_infinite() && x.signum() as f64 == want.signum();
+                (!ok).then(|| {
+                    r.missed_inf += 1;
+                    format!("{x:e} where the value overflows f32 (+inf expected)")
+                })
+            } else if x.is_infinite() {
+                r.inf += 1;
+                Some(format!("{x} where the reference is {want:e}"))
+            } else {
+                let err = (f64::from(x) - want).abs();
+                r.max_abs = r.max_abs.max(err);
+                if want.abs() >= 1e-6 {
+                    r.max_rel = r.max_rel.max(err / want.abs());
+                }
+                r.max_ulp = r.max_ulp.max(ulp_distance(x, want as f32));
+                let iv = b.channels[c];
+                let allowed = match tolerance {
+                    Some(t) => Some(t * want.abs()),
+                    None if iv.is_bounded() => Some(BOUND_FACTOR * iv.radius_about(want)),
+                    None => {
+                        r.unbounded += 1;
+                        None
+                    }
+                };
+                allowed.filter(|a| err > *a).map(|a| {
+                    r.beyond += 1;
+                    format!("{x:e} vs reference {want:e}: error {err:e} beyond {a:e}")
+                })
+            };
+            if let Some(p) = problem {
+                r.pass = false;
+                if r.failure.is_none() {
+                    let pos = case.points.positions[i];
+                    let n = case.points.normals[i];
+                    r.failure = Some(format!(
+                        "point {i} (position {:?}, normal {:?}) channel {c}: {p}",
+                        &pos[..3],
+                        &n[..3]
+                    ));
+                }
+            }
+        }
+    }
+    r
+}
+
+/// The cases a light function of `preset`'s models is judged on: the suite's
+/// cases whose every light uses the preset's attenuation model and a hard cutoff
+/// or the preset's spot edge, then the engines scene (`scenes/engines.json`)
+/// under the preset, at random points and its lights' edge points.
+pub fn cases_for(preset: crate::scene::Preset, suite: Vec<Case>) -> Vec<Case> {
+    use crate::scene::{LightSource, SpotProfile};
+    use std::mem::discriminant;
+    let engines = crate::input::builtin::engines_scene(preset);
+    let mut attenuations = Vec::new();
+    let mut profiles = vec![discriminant(&SpotProfile::Hard)];
+    for l in &engines.lights {
+        match &l.source {
+            LightSource::Point { attenuation, .. } => attenuations.push(discriminant(attenuation)),
+            LightSource::Spot {
+                attenuation, cone, ..
+            } => {
+                attenuations.push(discriminant(attenuation));
+                profiles.push(discriminant(&cone.profile));
+            }
+            LightSource::Directional { .. } => {}
+        }
+    }
+    let fits = |case: &Case| {
+        case.scene.lights.iter().all(|l| match &l.source {
+            LightSource::Directional { .. } => true,
+            LightSource::Point { attenuation, .. } => {
+                attenuations.contains(&discriminant(attenuation))
+            }
+            LightSource::Spot {
+                attenuation, cone, ..
+            } => {
+                attenuations.contains(&discriminant(attenuation))
+                    && profiles.contains(&discriminant(&cone.profile))
+            }
+        })
+    };
+    let mut cases: Vec<Case> = suite.into_iter().filter(fits).collect();
+    let mut engines_case = crate::study::validate::scene_case(&engines, 1024);
+    engines_case.name = "engines scene";
+    engines_case.what = "scenes/engines.json under the preset: random and edge points";
+    cases.push(engines_case);
+    cases
+}
