@@ -1,7 +1,7 @@
 // The lecture's light sources as a user would write them: Phong (or Blinn)
 // diffuse and specular, attenuation 1/(k0 + k1 d + k2 d^2), a hard spot cutoff
 // or a smoothstep edge and a cone exponent. Judged under the lecture preset:
-// `lightbench validate --light-fn examples/light-fns/lecture.wgsl` passes.
+// `lightbench validate --light-fn examples/light-fns/lecture.wgsl` passes (40 cases).
 //
 // It calls two helpers of the kernels' own (shaders/lighting.wgsl, which
 // lightbench puts before this file): `unit`, a normalization that stays finite

@@ -175,7 +175,8 @@ fn judge(
 /// The cases a light function of `preset`'s models is judged on: the suite's
 /// cases whose every light uses the preset's attenuation model and a hard cutoff
 /// or the preset's spot edge, then the engines scene (`scenes/engines.json`)
-/// under the preset, at random points and its lights' edge points.
+/// under the preset, at random points and its lights' edge points, and four
+/// random variations of it.
 pub fn cases_for(preset: crate::scene::Preset, suite: Vec<Case>) -> Vec<Case> {
     use crate::scene::{LightSource, SpotProfile};
     use std::mem::discriminant;
@@ -213,5 +214,6 @@ pub fn cases_for(preset: crate::scene::Preset, suite: Vec<Case>) -> Vec<Case> {
     engines_case.name = "engines scene";
     engines_case.what = "scenes/engines.json under the preset: random and edge points";
     cases.push(engines_case);
+    cases.extend(crate::study::validate::random_cases(&engines, 4, 512));
     cases
 }

@@ -418,6 +418,68 @@ fn offset(p: [f64; 3], d: [f64; 3], t: f64) -> [f64; 3] {
     [p[0] + d[0] * t, p[1] + d[1] * t, p[2] + d[2] * t]
 }
 
+/// The names of [`random_cases`]' scenes.
+const RANDOM_CASES: [&str; 4] = [
+    "random scene 1",
+    "random scene 2",
+    "random scene 3",
+    "random scene 4",
+];
+
+/// Up to four seeded random variations of `base`, with its light models: each
+/// light moved within 1, its intensity scaled by 0.25–2, its direction turned,
+/// a spot's outer angle moved by up to ±5° (its inner angle with it), the camera
+/// moved within 2; each as a [`scene_case`] of `samples` random points and its
+/// edge points.
+pub fn random_cases(base: &Scene, count: usize, samples: usize) -> Vec<Case> {
+    let mut rng = Sampler(0x2545_f491_4f6c_dd1d);
+    RANDOM_CASES
+        .iter()
+        .take(count)
+        .map(|name| {
+            let mut scene = base.clone();
+            fn jitter(rng: &mut Sampler, p: &mut [f32; 3], by: f64) {
+                for c in p.iter_mut() {
+                    *c = (f64::from(*c) + rng.range(-by, by)) as f32;
+                }
+            }
+            jitter(&mut rng, &mut scene.camera, 2.0);
+            for light in &mut scene.lights {
+                light.intensity = (f64::from(light.intensity) * rng.range(0.25, 2.0)) as f32;
+                let turn = f32x3(rng.direction()).map(|c| 0.3 * c);
+                match &mut light.source {
+                    LightSource::Directional { direction } => {
+                        for (d, t) in direction.iter_mut().zip(turn) {
+                            *d += t;
+                        }
+                    }
+                    LightSource::Point { position, .. } => jitter(&mut rng, position, 1.0),
+                    LightSource::Spot {
+                        position,
+                        direction,
+                        cone,
+                        ..
+                    } => {
+                        jitter(&mut rng, position, 1.0);
+                        for (d, t) in direction.iter_mut().zip(turn) {
+                            *d += t;
+                        }
+                        let shift = rng.range(-5.0, 5.0) as f32;
+                        cone.outer_deg = (cone.outer_deg + shift).clamp(1.0, 89.0);
+                        if let Some(inner) = &mut cone.inner_deg {
+                            *inner = (*inner + shift).clamp(0.0, cone.outer_deg);
+                        }
+                    }
+                }
+            }
+            let mut case = scene_case(&scene, samples);
+            case.name = name;
+            case.what = "a random variation of the preset's scene";
+            case
+        })
+        .collect()
+}
+
 /// A user scene's case: `samples` random points in the box around its camera and
 /// lights, plus its own edge cases: points on and beside every spot cone's edges,
 /// at d = 0, 1e-6 and 1e-3 from every positioned light, and lit at grazing
