@@ -2541,11 +2541,11 @@ fn validate_judges_a_users_light_function() {
     let o = light_fn(&example("naive_inverse_square.wgsl"), &["--preset", "gltf"]);
     let (code, out, _) = verdict(&o);
     assert_eq!(code, Some(1), "{out}");
-    assert!(
-        out.contains("engines scene               FAIL") && out.contains(": NaN\n"),
-        "{out}"
-    );
-    assert!(stderr(&o).contains("validate: 1 of "), "{}", stderr(&o));
+    assert!(out.contains("engines scene               FAIL"), "{out}");
+    let failures: Vec<&str> = out.lines().filter(|l| l.starts_with("  ")).collect();
+    assert!(!failures.is_empty(), "{out}");
+    assert!(failures.iter().all(|l| l.ends_with(": NaN")), "{out}");
+    assert!(stderr(&o).contains("cases of "), "{}", stderr(&o));
     // LearnOpenGL's unguarded polynomial: 0·inf at d = 1e30.
     let scene = example("inner-equals-outer.json");
     let o = light_fn(
