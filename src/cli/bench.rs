@@ -39,6 +39,11 @@ pub(crate) struct BenchArgs {
     /// too large (relative), so the sampled check must fail (exit 1).
     #[arg(long, hide = true)]
     pub(crate) plant_attenuation_error: Option<f32>,
+    /// Time your own WGSL light function (docs/light-fns.md) beside the built-in
+    /// specialized precise kernel, per light kind of the scene, on the gpu; every
+    /// result is checked as `validate --light-fn` checks it.
+    #[arg(long, value_name = "FILE.wgsl", conflicts_with_all = ["kernel", "numerics", "plant_attenuation_error"])]
+    pub(crate) light_fn: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) device: DeviceArgs,
 }
@@ -51,6 +56,18 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if let Some(json) = &args.json {
         check_writable(json)?;
     }
+    // A light function is checked before anything is read or made.
+    let light_fn = match &args.light_fn {
+        Some(path) => {
+            if args.backend.is_some_and(|b| b != BackendArg::Gpu) {
+                return Err(
+                    cli_error("--light-fn", "a light function runs on the gpu backend").into(),
+                );
+            }
+            Some(lightbench::kernel::user::LightFn::load(path)?)
+        }
+        None => None,
+    };
     let (scene, label, points) = if args.inputs.given() {
         let (scene, mesh) = load_scene_mesh(args.scene.as_deref(), &args.inputs)?;
         let source = args.inputs.mesh.as_ref().or(args.inputs.gltf.as_ref());
@@ -76,6 +93,16 @@ pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
             },
         )
     };
+    if let Some(f) = &light_fn {
+        let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
+        let r =
+            lightbench::study::light_fn::bench(&gpu, f, &scene, &points, args.runs as usize, None)?;
+        print!("{}", lightbench::report::text_bench::light_fn(&r));
+        if let Some(json) = &args.json {
+            write_json(json, &r)?;
+        }
+        return Ok(());
+    }
     let gpu = gpu_for(args.backend, &args.device)?;
     let backend = backend(args.backend, gpu.as_ref());
     let options = BenchOptions {

@@ -76,7 +76,7 @@ impl Kind {
         }
     }
 
-    fn matches(self, source: &LightSource) -> bool {
+    pub fn matches(self, source: &LightSource) -> bool {
         match (self, source) {
             (Kind::Directional, LightSource::Directional { .. }) => true,
             (Kind::Point, LightSource::Point { .. }) => true,

@@ -66,3 +66,36 @@ impl fmt::Display for BenchResult {
         )
     }
 }
+
+/// `bench --light-fn`'s table: per light kind, the user's function beside the
+/// built-in specialized precise kernel.
+pub fn light_fn(r: &crate::study::light_fn::LightFnBench) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} points, {} lights per kind, median of {} interleaved runs; ns per vertex-light over the scene without lights",
+        r.function, r.points, r.lights_per_kind, r.runs
+    );
+    let _ = writeln!(
+        s,
+        "{:<16} {:>12} {:>12} {:>7}   {:>12}",
+        "kind", "yours", "built-in", "ratio", "your max abs"
+    );
+    for k in &r.kinds {
+        let _ = writeln!(
+            s,
+            "{:<16} {:>12.3} {:>12.3} {:>7.2}   {:>12.3e}",
+            k.kind,
+            k.user_ns_per_vertex_light,
+            k.builtin_ns_per_vertex_light,
+            k.ratio,
+            k.user_check.max_abs
+        );
+    }
+    let _ = writeln!(
+        s,
+        "(every result checked: the built-in one against its derived bound, yours as validate --light-fn does)"
+    );
+    s
+}

@@ -217,3 +217,136 @@ pub fn cases_for(preset: crate::scene::Preset, suite: Vec<Case>) -> Vec<Case> {
     cases.extend(crate::study::validate::random_cases(&engines, 4, 512));
     cases
 }
+
+/// One light kind's cost: the user's function and the built-in specialized
+/// precise kernel, ns per vertex-light over the same scene without lights.
+#[derive(Debug, Clone, Serialize)]
+pub struct KindCost {
+    pub kind: &'static str,
+    pub user_ns_per_vertex_light: f64,
+    pub builtin_ns_per_vertex_light: f64,
+    /// user / built-in.
+    pub ratio: f64,
+    /// The user's sampled result against the reference: every case passed.
+    pub user_check: LightFnResult,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LightFnBench {
+    #[serde(flatten)]
+    pub provenance: Provenance,
+    pub function: String,
+    pub points: usize,
+    pub lights_per_kind: usize,
+    pub runs: usize,
+    pub kinds: Vec<KindCost>,
+}
+
+/// Lights of each kind in `bench --light-fn`'s scenes.
+pub const BENCH_LIGHTS: usize = 8;
+
+/// Times `f` beside the built-in specialized precise kernel on each light kind
+/// of `base` (`BENCH_LIGHTS` copies of its light of that kind, and the scene
+/// without lights for the fixed cost), in one interleaved set of `runs`, and
+/// checks every result on every `step`-th point: the built-in one against its
+/// derived bound (`bench`'s check), the user's against the tolerance of
+/// `validate --light-fn`. A wrong result fails the run.
+pub fn bench(
+    gpu: &Gpu,
+    f: &LightFn,
+    base: &crate::scene::Scene,
+    points: &crate::input::points::Points,
+    runs: usize,
+    tolerance: Option<f64>,
+) -> Result<LightFnBench> {
+    use crate::input::builtin::{single_kind_scene, Kind};
+    use crate::study::timing::{interleaved, Runner};
+    let precise = Variant::new(Kernel::Specialized, Numerics::Precise);
+    let dark = crate::scene::Scene {
+        lights: Vec::new(),
+        ..base.clone()
+    };
+    // The kinds the scene has (a scene of point lights times point lights only).
+    let present: Vec<Kind> = Kind::ALL
+        .into_iter()
+        .filter(|k| base.lights.iter().any(|l| k.matches(&l.source)))
+        .collect();
+    if present.is_empty() {
+        return Err(crate::error::Error::input(
+            "command line",
+            "--scene",
+            "the scene has no lights to time",
+        ));
+    }
+    let mut scenes = vec![dark];
+    scenes.extend(
+        present
+            .iter()
+            .map(|k| single_kind_scene(base, *k, BENCH_LIGHTS)),
+    );
+    let user: Vec<_> = scenes
+        .iter()
+        .map(|s| gpu.upload_light_fn(f, s, points))
+        .collect::<Result<_>>()?;
+    let builtin: Vec<_> = scenes
+        .iter()
+        .map(|s| gpu.upload_with(s, points, precise))
+        .collect::<Result<_>>()?;
+    let mut runners: Vec<Runner> = Vec::new();
+    for (u, b) in user.iter().zip(&builtin) {
+        runners.push(Box::new(move || u.dispatch()));
+        runners.push(Box::new(move || b.dispatch()));
+    }
+    let times = interleaved(runs.max(1), &mut runners)?;
+    drop(runners);
+    let step = 64;
+    let sample = points.every(step);
+    let per = |t: std::time::Duration, base: std::time::Duration| {
+        (t.as_secs_f64() - base.as_secs_f64()) * 1e9 / (points.len() * BENCH_LIGHTS) as f64
+    };
+    let mut kinds = Vec::new();
+    for (k, kind) in present.iter().enumerate() {
+        let i = k + 1;
+        let scene = &scenes[i];
+        let colors = builtin[i].read()?;
+        crate::study::bench::check_sample(scene, points, &colors, precise, step, "built-in")?;
+        let mine: Vec<[f32; 3]> = user[i].read()?.into_iter().step_by(step).collect();
+        let case = Case {
+            name: kind.name(),
+            what: "bench --light-fn's sample",
+            scene: scene.clone(),
+            points: sample.clone(),
+            exact: None,
+        };
+        let reference = crate::eval::reference::evaluate(scene, &sample);
+        let bounds = case_bounds(scene, &sample, Numerics::Precise);
+        let check = judge(&case, &mine, &reference, &bounds, tolerance);
+        if !check.pass {
+            return Err(crate::error::Error::Check(format!(
+                "{} on the {} scene: {}",
+                f.path,
+                kind.name(),
+                check.failure.as_deref().unwrap_or("failed")
+            )));
+        }
+        let (u, b) = (
+            per(times[2 * i].median, times[0].median),
+            per(times[2 * i + 1].median, times[1].median),
+        );
+        kinds.push(KindCost {
+            kind: kind.name(),
+            user_ns_per_vertex_light: u,
+            builtin_ns_per_vertex_light: b,
+            ratio: u / b,
+            user_check: check,
+        });
+    }
+    Ok(LightFnBench {
+        provenance: Provenance::now("bench", Some(gpu)),
+        function: f.path.clone(),
+        points: points.len(),
+        lights_per_kind: BENCH_LIGHTS,
+        runs: runs.max(1),
+        kinds,
+    })
+}

@@ -2571,4 +2571,49 @@ fn validate_judges_a_users_light_function() {
         assert_eq!(code, Some(1), "{extra:?}: {out}");
         assert!(out.contains(" beyond "), "{extra:?}: {out}");
     }
+    // bench --light-fn: every kind of the built-in scene timed beside the
+    // built-in kernel, each result checked; the bright copy fails that check.
+    let json = f.path("bench-fn.json");
+    let o = lightbench(
+        &[
+            "bench",
+            "--light-fn",
+            &example("lecture.wgsl"),
+            "--vertices",
+            "4096",
+        ]
+        .into_iter()
+        .chain(["--runs", "2", "--json", s(&json)])
+        .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_schema(
+        "bench --light-fn --json",
+        &r,
+        &["Every output", "bench --light-fn"],
+        true,
+    );
+    let kinds = r["kinds"].as_array().unwrap();
+    assert_eq!(kinds.len(), 4, "{r}");
+    for k in kinds {
+        assert_eq!(k["user_check"]["pass"], true, "{k}");
+        let ratio = k["ratio"].as_f64().unwrap();
+        let (u, b) = (
+            k["user_ns_per_vertex_light"].as_f64().unwrap(),
+            k["builtin_ns_per_vertex_light"].as_f64().unwrap(),
+        );
+        assert!((ratio - u / b).abs() <= 1e-12 * ratio.abs(), "{k}");
+    }
+    let o = lightbench(&[
+        "bench",
+        "--light-fn",
+        s(&bright),
+        "--vertices",
+        "4096",
+        "--runs",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("beyond"), "{}", stderr(&o));
 }
