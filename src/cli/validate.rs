@@ -46,6 +46,11 @@ pub(crate) struct ValidateArgs {
     /// the f64 reference of the same models.
     #[arg(long, value_name = "FILE.wgsl", conflicts_with_all = ["backend", "numerics", "kernel", "plant_attenuation_error"])]
     pub(crate) light_fn: Option<PathBuf>,
+    /// Measure each WGSL builtin the kernels use (pow, exp2, log2, inverseSqrt,
+    /// sqrt, acos, cos, normalize, length, smoothstep, division, ldexp, frexp)
+    /// on the gpu against f64, beside the WGSL specification's allowance.
+    #[arg(long, conflicts_with_all = ["light_fn", "scene", "backend", "numerics", "kernel", "plant_attenuation_error"])]
+    pub(crate) wgsl_builtins: bool,
     /// With --light-fn: the allowed error, relative to |reference| [default: 4×
     /// the half-width of the built-in precise kernel's derived bound].
     #[arg(long, requires = "light_fn", value_parser = lightbench::input::args::threshold)]
@@ -84,6 +89,19 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             None => (None, None),
         }
     };
+    if args.wgsl_builtins {
+        let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
+        println!(
+            "validate --wgsl-builtins: gpu {}",
+            describe_adapter(gpu.adapter_info())
+        );
+        let report = lightbench::study::builtins::run(&gpu)?;
+        print!("{}", lightbench::report::text_validate::builtins(&report));
+        if let Some(json) = &args.json {
+            write_json(json, &report)?;
+        }
+        return Ok(());
+    }
     let (suite, own) = cases(args, user.as_ref(), user_mesh);
     if let Some(path) = &args.light_fn {
         // The file is checked before any device work: a mistake is bad input.

@@ -8,6 +8,7 @@
 //! chunks within the storage-binding and buffer limits, each dispatched as a 2-D
 //! grid; images into tiles within `max_texture_dimension_2d`.
 
+mod builtins;
 mod culled;
 mod faults;
 mod probe;

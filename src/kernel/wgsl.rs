@@ -95,8 +95,15 @@ pub const CULL_WRITE_ENTRY: &str = "write_lists";
 /// Per-texel culling's tile bounds, in the same module.
 pub const CULL_TILE_BOUNDS_ENTRY: &str = "tile_bounds";
 
+/// Each WGSL builtin the kernels use, from a buffer (`validate --wgsl-builtins`),
+/// entry point [`BUILTINS_ENTRY`], the builtin chosen by [`BUILTINS_OVERRIDE`].
+pub const BUILTINS: &str = include_str!("../../shaders/builtins.wgsl");
+pub const BUILTINS_ENTRY: &str = "eval_builtin";
+pub const BUILTINS_OVERRIDE: &str = "BUILTIN";
+
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
+    ("builtins", BUILTINS),
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),

@@ -202,3 +202,47 @@ pub fn light_fn(r: &crate::study::light_fn::LightFnReport) -> String {
     );
     s
 }
+
+/// `validate --wgsl-builtins`' table: per builtin its error on the device in ULP
+/// and absolute, the largest share of its allowance used, and the findings.
+pub fn builtins(r: &crate::study::builtins::BuiltinsReport) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<12} {:>7} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8}  allowance (WGSL)",
+        "builtin", "judged", "max ULP", "mean ULP", "max abs", "mean abs", "used", "findings"
+    );
+    for b in &r.rows {
+        let _ = writeln!(
+            s,
+            "{:<12} {:>7} {:>10.3} {:>10.3} {:>10.3e} {:>10.3e} {:>9.3} {:>8}  {}",
+            b.name,
+            b.judged,
+            b.max_ulp,
+            b.mean_ulp,
+            b.max_abs,
+            b.mean_abs,
+            b.worst_share,
+            b.findings,
+            b.allowance
+        );
+    }
+    let findings: Vec<_> = r.rows.iter().filter(|b| b.findings > 0).collect();
+    if findings.is_empty() {
+        let _ = writeln!(
+            s,
+            "every sample within its allowance (used: the largest error over its allowance)"
+        );
+    }
+    for b in findings {
+        let _ = writeln!(
+            s,
+            "finding: {}: {} samples beyond the allowance; worst {}",
+            b.name,
+            b.findings,
+            b.worst.as_deref().unwrap_or("")
+        );
+    }
+    s
+}

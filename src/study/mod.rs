@@ -2,6 +2,7 @@
 //! never formats or writes files (that is [`crate::report`]).
 
 pub mod bench;
+pub mod builtins;
 pub mod compare;
 pub mod diff;
 pub mod light_fn;

@@ -2617,3 +2617,64 @@ fn validate_judges_a_users_light_function() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("beyond"), "{}", stderr(&o));
 }
+
+/// `validate --wgsl-builtins`: every builtin the kernels use, judged on the
+/// device over dense samples and edge cases, written as JSON with its schema.
+#[test]
+fn validate_measures_each_wgsl_builtin_on_the_device() {
+    if crate::common::gpu("--wgsl-builtins").is_none() {
+        return;
+    }
+    let f = Files::new();
+    let json = f.path("builtins.json");
+    let o = lightbench(&["validate", "--wgsl-builtins", "--json", s(&json)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_schema(
+        "validate --wgsl-builtins --json",
+        &r,
+        &["Every output", "validate --wgsl-builtins"],
+        true,
+    );
+    let names: Vec<&str> = r["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "pow",
+            "exp2",
+            "log2",
+            "inverseSqrt",
+            "sqrt",
+            "acos",
+            "cos",
+            "normalize",
+            "length",
+            "smoothstep",
+            "division",
+            "ldexp",
+            "frexp"
+        ]
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    for b in r["rows"].as_array().unwrap() {
+        // Most samples are in the specified range (pow: its x > 0 draws).
+        assert!(b["judged"].as_u64().unwrap() > 10_000, "{b}");
+        let (max, share) = (
+            b["max_ulp"].as_f64().unwrap(),
+            b["worst_share"].as_f64().unwrap(),
+        );
+        assert!(max.is_finite() && share >= 0.0, "{b}");
+        // A finding is printed with its worst sample.
+        if b["findings"].as_u64().unwrap() > 0 {
+            assert!(
+                out.contains(&format!("finding: {}:", b["name"].as_str().unwrap())),
+                "{out}"
+            );
+        }
+    }
+}
