@@ -325,7 +325,7 @@ pub fn judge(b: &Builtin, inputs: &[[f32; 4]], outputs: &[[f32; 4]]) -> BuiltinR
     };
     let (mut sum_ulp, mut sum_abs) = (0.0, 0.0);
     for (a, got) in inputs.iter().zip(outputs) {
-        for c in 0..b.components {
+        for (c, &value) in got.iter().enumerate().take(b.components) {
             let exact_of = |v: [f32; 4]| (b.exact)(v.map(f64::from), c);
             let e = exact_of(*a);
             let Some(allowed) = (b.allowed)(a.map(f64::from), e) else {
@@ -334,7 +334,7 @@ pub fn judge(b: &Builtin, inputs: &[[f32; 4]], outputs: &[[f32; 4]]) -> BuiltinR
             if !e.is_finite() || e.abs() > f64::from(f32::MAX) {
                 continue;
             }
-            let x = f64::from(got[c]);
+            let x = f64::from(value);
             let mut err = (x - e).abs();
             // A subnormal input may be flushed: the result may be the flushed
             // input's, and where that is not finite, anything.
@@ -368,8 +368,7 @@ pub fn judge(b: &Builtin, inputs: &[[f32; 4]], outputs: &[[f32; 4]]) -> BuiltinR
             if share > r.worst_share || r.worst.is_none() && err > 0.0 {
                 r.worst_share = r.worst_share.max(share);
                 r.worst = Some(format!(
-                    "input {:?}: {} vs exact {e:e} ({in_ulp:.2} ULP, allowance {allowed:e})",
-                    a, got[c]
+                    "input {a:?}: {value} vs exact {e:e} ({in_ulp:.2} ULP, allowance {allowed:e})"
                 ));
             }
         }
