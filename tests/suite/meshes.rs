@@ -212,7 +212,7 @@ fn check_import(path: &std::path::Path) {
     got.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let mut all: Vec<[f64; 3]> = want.iter().chain(&want2).copied().collect();
     all.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    for (g, w) in got.iter().zip(&all) {
+    for (_, (g, w)) in crate::common::paired("vertices", &got, &all) {
         near(*g, *w, "vertex");
     }
     // Normals by the inverse-transpose: (Rz·S)^-T n = Rz·S^-1 n; S^-1 (1,1,0)/√2 =
@@ -442,7 +442,7 @@ fn the_model_matrix_moves_vertices_on_every_backend() {
     // spot is smooth); points whose transformed input rounding matters are within
     // the bound below.
     for (name, colors) in &backends {
-        for (i, (g, e)) in colors.iter().zip(&expected).enumerate() {
+        for (i, (g, e)) in crate::common::paired(name, colors, &expected) {
             for c in 0..3 {
                 assert!(
                     within_tolerance(g[c], e[c]),
@@ -464,7 +464,7 @@ fn the_model_matrix_moves_vertices_on_every_backend() {
                 numerics,
             ),
         );
-        for (i, (b, g)) in bounds.iter().zip(&got).enumerate() {
+        for (i, (b, g)) in crate::common::paired("bounds", &bounds, &got) {
             for c in 0..3 {
                 assert!(
                     b.channels[c].contains(g[c].into()),

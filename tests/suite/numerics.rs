@@ -26,7 +26,7 @@ fn check_case(name: &str) {
     let case = case(name);
     if let Some(exact) = &case.exact {
         let r = reference::evaluate(&case.scene, &case.points);
-        for (i, (r, e)) in r.iter().zip(exact).enumerate() {
+        for (i, (r, e)) in crate::common::paired(name, &r, exact) {
             for c in 0..3 {
                 // The f64 textbook formulas on these inputs round only in the 16th digit.
                 let ok = if e[c].is_infinite() {
@@ -280,7 +280,7 @@ fn the_precise_bound_is_tight_where_nothing_is_ill_conditioned() {
     let case = case("k=1e-30");
     let b = validate::case_bounds(&case.scene, &case.points, Numerics::Precise);
     let r = reference::evaluate(&case.scene, &case.points);
-    for (b, r) in b.iter().zip(&r) {
+    for (_, (b, r)) in crate::common::paired("k=1e-30", &b, &r) {
         for (iv, &r) in b.channels.iter().zip(r) {
             let rel = iv.radius_about(r) / r;
             assert!(rel < 1e-5, "relative half-width {rel:e}");
@@ -325,7 +325,17 @@ fn the_accumulation_study_shows_the_compensated_sum_ahead_from_256_lights() {
     assert_eq!(rows.len(), counts.len());
     // Every count is within every known device's loop budget (llvmpipe's 65535),
     // so with a gpu each row has its gpu result.
-    for r in rows {
+    for (r, &n) in rows.iter().zip(&counts) {
+        assert_eq!(r.lights, n);
+        // Higham's γ(n) = n·u/(1 − n·u), u = 2^-24, computed here: the naive sum
+        // of n positive terms is within γ(n − 1)·Σx ≤ γ(n)·Σx in any order.
+        let nu = n as f64 / 16_777_216.0;
+        let gamma = nu / (1.0 - nu);
+        assert!(
+            (r.naive_bound - gamma).abs() <= 1e-12 * gamma,
+            "n {n}: the study's bound {:e} is not γ(n) = {gamma:e}",
+            r.naive_bound
+        );
         let mut pairs = vec![("cpu", r.cpu)];
         match (g, r.gpu) {
             (Some(_), Some(gpu)) => pairs.push(("gpu", gpu)),
@@ -335,9 +345,8 @@ fn the_accumulation_study_shows_the_compensated_sum_ahead_from_256_lights() {
         for (backend, [naive, compensated]) in pairs {
             // Both within the naive bound; the compensated one within a few u.
             assert!(
-                naive <= r.naive_bound,
-                "{backend} n {}: {naive:e}",
-                r.lights
+                naive <= gamma,
+                "{backend} n {n}: {naive:e} above γ(n) {gamma:e}"
             );
             assert!(
                 compensated <= 4.0 * bounds::U,
