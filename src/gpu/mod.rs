@@ -714,6 +714,73 @@ impl Gpu {
         Ok(PassTime { wall, device })
     }
 
+    /// Runs a standalone module that reads binding 0 and writes binding 1 (the
+    /// probes): `input` in, `output_bytes` back, one dispatch of `grid`.
+    fn run_in_out(
+        &self,
+        program: &InOut,
+        input: &[u8],
+        output_bytes: u64,
+        grid: (u32, u32),
+    ) -> Result<Vec<u8>> {
+        let (pipeline, bind_group, output, staging) =
+            self.scoped(&format!("building {}", program.what), || {
+                let pipeline = self.auto_pipeline(
+                    program.what,
+                    program.source,
+                    program.entry,
+                    program.constants,
+                );
+                let input = self.filled_buffer("probe in", input, wgpu::BufferUsages::STORAGE);
+                let buffer = |label, usage| {
+                    self.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(label),
+                        size: output_bytes,
+                        usage,
+                        mapped_at_creation: false,
+                    })
+                };
+                let output = buffer(
+                    "probe out",
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                );
+                let staging = buffer(
+                    "probe readback",
+                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                );
+                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(program.what),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: input.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: output.as_entire_binding(),
+                        },
+                    ],
+                });
+                Ok((pipeline, bind_group, output, staging))
+            })?;
+        self.run_pass(
+            program.what,
+            &pipeline,
+            std::iter::once((&bind_group, grid)),
+        )?;
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some(program.what),
+            });
+        encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, output_bytes);
+        self.submit_and_wait(program.what, encoder.finish())?;
+        let mut out = Vec::with_capacity(output_bytes as usize);
+        self.read_mapped(&staging, output_bytes, |b| out.extend_from_slice(b))?;
+        Ok(out)
+    }
+
     /// A pipeline for `entry` of a standalone module (the probes), with its bind
     /// group layout derived from the shader; call inside an error scope.
     fn auto_pipeline(
@@ -762,6 +829,15 @@ impl Gpu {
         buffer.unmap();
         Ok(())
     }
+}
+
+/// A standalone module for [`Gpu::run_in_out`]: what it is (for messages), its
+/// source, entry point and override values.
+pub(crate) struct InOut<'a> {
+    pub what: &'a str,
+    pub source: &'a str,
+    pub entry: &'a str,
+    pub constants: &'a [(&'a str, f64)],
 }
 
 /// A compute pipeline for `entry` of `source`; `layout: None` derives the bind

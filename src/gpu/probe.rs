@@ -152,62 +152,16 @@ impl Gpu {
 
     /// Runs one entry point of probe.wgsl on `inputs`; returns its 8 outputs.
     fn run_probe(&self, entry: &str, inputs: &[f32]) -> Result<[f32; 8]> {
-        self.scoped("running the device probe", || {
-            let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
-            let pipeline = self.auto_pipeline("probe.wgsl", wgsl::PROBE, entry, &constants);
-            let input = self.filled_buffer(
-                "probe in",
-                bytemuck::cast_slice(inputs),
-                wgpu::BufferUsages::STORAGE,
-            );
-            let bytes = 8 * 4;
-            let output = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("probe out"),
-                size: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("probe readback"),
-                size: bytes,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("probe"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: input.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: output.as_entire_binding(),
-                    },
-                ],
-            });
-            let mut encoder = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("probe"),
-                });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("probe"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.dispatch_workgroups(1, 1, 1);
-            }
-            encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
-            self.submit_and_wait("the device probe", encoder.finish())?;
-            let mut out = [0f32; 8];
-            self.read_mapped(&staging, bytes, |b| {
-                out.copy_from_slice(bytemuck::cast_slice(b))
-            })?;
-            Ok(out)
-        })
+        let constants = [("NUMERICS", f64::from(NUMERICS_COMPENSATED))];
+        let program = super::InOut {
+            what: "the device probe",
+            source: wgsl::PROBE,
+            entry,
+            constants: &constants,
+        };
+        let bytes = self.run_in_out(&program, bytemuck::cast_slice(inputs), 8 * 4, (1, 1))?;
+        let mut out = [0f32; 8];
+        out.copy_from_slice(bytemuck::cast_slice(&bytes));
+        Ok(out)
     }
 }
