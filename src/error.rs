@@ -19,13 +19,11 @@ pub enum Error {
     /// Bad user input: a scene field, a points row, a command-line value.
     #[error("{0}")]
     Input(InputError),
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", printable(file))]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// Reading or writing a file failed. The message holds the system's reason,
+    /// which is therefore not also a `source` (the binary prints an error with
+    /// its chain, and the reason would show twice).
+    #[error("{}: {cause}", printable(file))]
+    Io { file: String, cause: std::io::Error },
     /// No GPU adapter could be found.
     #[error(
         "no GPU adapter found{detail}; install a Vulkan driver (on headless Linux, Mesa's lavapipe: \
@@ -75,7 +73,7 @@ impl Error {
     pub(crate) fn io(file: impl Into<String>, source: std::io::Error) -> Self {
         Error::Io {
             file: file.into(),
-            source,
+            cause: source,
         }
     }
 }

@@ -221,9 +221,9 @@ pub(crate) fn eval_streamed(
 ) -> anyhow::Result<()> {
     use lightbench::report::files::{write_color_rows, COLORS_HEADER};
     let label = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+    let file = std::fs::File::open(path).map_err(|cause| Error::Io {
         file: label.clone(),
-        source,
+        cause,
     })?;
     let total = file.metadata().map(|m| m.len()).unwrap_or(0);
     let mut stream = lightbench::input::points::PointsStream::new(

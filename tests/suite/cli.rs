@@ -313,7 +313,8 @@ fn a_missing_file_is_a_clear_error() {
         err.starts_with(&format!("error: {}: ", missing.display())),
         "{err}"
     );
-    assert!(err.contains("No such file"), "{err}");
+    // The system's reason, once (not again from the error's chain).
+    assert_eq!(err.matches("No such file").count(), 1, "{err}");
 }
 
 /// Parses an `r,g,b` CSV.
