@@ -90,22 +90,10 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         }
     };
     if args.wgsl_builtins {
-        let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
-        println!(
-            "validate --wgsl-builtins: gpu {}",
-            describe_adapter(gpu.adapter_info())
-        );
-        let report = lightbench::study::builtins::run(&gpu)?;
-        print!("{}", lightbench::report::text_validate::builtins(&report));
-        if let Some(json) = &args.json {
-            write_json(json, &report)?;
-        }
-        return Ok(());
+        return builtins(args);
     }
     let (suite, own) = cases(args, user.as_ref(), user_mesh);
     if let Some(path) = &args.light_fn {
-        // The file is checked before any device work: a mistake is bad input.
-        let f = lightbench::kernel::user::LightFn::load(path)?;
         // The suite's cases in the preset's models, the engines scene under it,
         // and the user's own scene.
         let preset = args
@@ -115,27 +103,7 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
             .unwrap_or(lightbench::scene::Preset::Lecture);
         let mut cases = lightbench::study::light_fn::cases_for(preset, suite);
         cases.extend(own);
-        let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
-        println!(
-            "validate {}: gpu {}",
-            f.path,
-            describe_adapter(gpu.adapter_info())
-        );
-        let report = lightbench::study::light_fn::run(&cases, &gpu, &f, args.tolerance)?;
-        print!("{}", lightbench::report::text_validate::light_fn(&report));
-        if let Some(json) = &args.json {
-            write_json(json, &report)?;
-        }
-        let failed = report.failed();
-        if failed > 0 {
-            return Err(lightbench::Error::Check(format!(
-                "validate: {failed} of {} cases of {} failed (listed above)",
-                report.results.len(),
-                f.path
-            ))
-            .into());
-        }
-        return Ok(());
+        return light_fn(args, path, &cases);
     }
     let want = |b: BackendArg| args.backend.is_empty() || args.backend.contains(&b);
     let gpu = if !want(BackendArg::Gpu) {
@@ -221,4 +189,51 @@ fn cases(
         }
     }
     (suite, cases)
+}
+
+/// `--wgsl-builtins`: every builtin on the gpu against its allowance.
+fn builtins(args: &ValidateArgs) -> anyhow::Result<()> {
+    let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
+    println!(
+        "validate --wgsl-builtins: gpu {}",
+        describe_adapter(gpu.adapter_info())
+    );
+    let report = lightbench::study::builtins::run(&gpu)?;
+    print!("{}", lightbench::report::text_validate::builtins(&report));
+    if let Some(json) = &args.json {
+        write_json(json, &report)?;
+    }
+    Ok(())
+}
+
+/// `--light-fn`: the user's function on the gpu over `cases`; exit 1 when a
+/// case fails.
+fn light_fn(
+    args: &ValidateArgs,
+    path: &std::path::Path,
+    cases: &[lightbench::input::suite::Case],
+) -> anyhow::Result<()> {
+    // The file is checked before any device work: a mistake is bad input.
+    let f = lightbench::kernel::user::LightFn::load(path)?;
+    let gpu = gpu_for(Some(BackendArg::Gpu), &args.device)?.expect("the gpu");
+    println!(
+        "validate {}: gpu {}",
+        f.path,
+        describe_adapter(gpu.adapter_info())
+    );
+    let report = lightbench::study::light_fn::run(cases, &gpu, &f, args.tolerance)?;
+    print!("{}", lightbench::report::text_validate::light_fn(&report));
+    if let Some(json) = &args.json {
+        write_json(json, &report)?;
+    }
+    let failed = report.failed();
+    if failed > 0 {
+        return Err(lightbench::Error::Check(format!(
+            "validate: {failed} of {} cases of {} failed (listed above)",
+            report.results.len(),
+            f.path
+        ))
+        .into());
+    }
+    Ok(())
 }

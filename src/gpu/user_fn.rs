@@ -42,13 +42,6 @@ impl Gpu {
             ));
         }
         self.scoped(&format!("building {}", f.path), || {
-            let packed = PackedScene::new(scene);
-            let mut lights = user_lights(scene);
-            // A zero-size binding is invalid: a scene without lights binds one slot
-            // the harness never reads (it loops over the scene's light count).
-            if lights.is_empty() {
-                lights.push(bytemuck::Zeroable::zeroed());
-            }
             let model = (scene.model_matrix.is_some()) as u32 as f64;
             let pipeline = self.auto_pipeline(
                 &f.path,
@@ -57,34 +50,8 @@ impl Gpu {
                 &[("HAS_MODEL_MATRIX", model)],
             );
             let storage = wgpu::BufferUsages::STORAGE;
-            let params = self.filled_buffer(
-                "user params",
-                bytemuck::bytes_of(&packed.params),
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let light_buffer =
-                self.filled_buffer("user lights", bytemuck::cast_slice(&lights), storage);
-            let material = self.filled_buffer(
-                "user material",
-                bytemuck::bytes_of(&user_material(scene)),
-                wgpu::BufferUsages::UNIFORM,
-            );
+            let inputs = self.user_inputs(scene, points);
             let rows = n.max(1);
-            let pad = |v: &[[f32; 4]]| {
-                let mut v = v.to_vec();
-                v.resize(rows, [0.0; 4]);
-                v
-            };
-            let positions = self.filled_buffer(
-                "user positions",
-                bytemuck::cast_slice(&pad(&points.positions)),
-                storage,
-            );
-            let normals = self.filled_buffer(
-                "user normals",
-                bytemuck::cast_slice(&pad(&points.normals)),
-                storage,
-            );
             let bytes = rows as u64 * POINT_BYTES;
             let output = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("user colors"),
@@ -108,12 +75,12 @@ impl Gpu {
                 label: Some("user light function"),
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &[
-                    entry(0, &params),
-                    entry(2, &positions),
-                    entry(3, &normals),
+                    entry(0, &inputs.params),
+                    entry(2, &inputs.positions),
+                    entry(3, &inputs.normals),
                     entry(4, &output),
-                    entry(6, &light_buffer),
-                    entry(7, &material),
+                    entry(6, &inputs.lights),
+                    entry(7, &inputs.material),
                 ],
             });
             let groups = (rows as u32).div_ceil(wgsl::VERTEX_WORKGROUP);
@@ -143,6 +110,59 @@ impl Gpu {
         let job = self.upload_light_fn(f, scene, points)?;
         job.dispatch()?;
         job.read()
+    }
+}
+
+/// The harness's inputs on the device.
+struct UserInputs {
+    params: wgpu::Buffer,
+    lights: wgpu::Buffer,
+    material: wgpu::Buffer,
+    positions: wgpu::Buffer,
+    normals: wgpu::Buffer,
+}
+
+impl Gpu {
+    /// The scene's constants, the user's lights and material, and the points
+    /// (one row at least: a zero-size binding is invalid); inside an error scope.
+    fn user_inputs(&self, scene: &Scene, points: &Points) -> UserInputs {
+        let packed = PackedScene::new(scene);
+        let mut lights = user_lights(scene);
+        // A scene without lights binds one slot the harness never reads (it
+        // loops over the scene's light count).
+        if lights.is_empty() {
+            lights.push(bytemuck::Zeroable::zeroed());
+        }
+        let storage = wgpu::BufferUsages::STORAGE;
+        let rows = points.len().max(1);
+        let pad = |v: &[[f32; 4]]| {
+            let mut v = v.to_vec();
+            v.resize(rows, [0.0; 4]);
+            v
+        };
+        UserInputs {
+            params: self.filled_buffer(
+                "user params",
+                bytemuck::bytes_of(&packed.params),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            lights: self.filled_buffer("user lights", bytemuck::cast_slice(&lights), storage),
+            material: self.filled_buffer(
+                "user material",
+                bytemuck::bytes_of(&user_material(scene)),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            positions: self.filled_buffer(
+                "user positions",
+                bytemuck::cast_slice(&pad(&points.positions)),
+                storage,
+            ),
+            normals: self.filled_buffer(
+                "user normals",
+                bytemuck::cast_slice(&pad(&points.normals)),
+                storage,
+            ),
+        }
     }
 }
 
