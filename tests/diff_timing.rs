@@ -40,6 +40,12 @@ fn bench(json: &Path, env: &[(&str, &str)]) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// This VM's speed drifts between identical runs by up to 40%
+/// (docs/measurements.md), so a rerun is judged at a 50% threshold: not slower,
+/// in every attempt. One thread against two (about 1.6× on lavapipe) is judged
+/// at the default 5%: slower, in one of up to three attempts of the three runs,
+/// the best of several as every timing here. A `diff` whose verdicts were
+/// wrong would fail every attempt.
 #[test]
 fn diff_calls_one_thread_slower_and_a_rerun_not() {
     let adapters = lightbench(&["adapters"], &[]);
@@ -53,22 +59,28 @@ fn diff_calls_one_thread_slower_and_a_rerun_not() {
         dir.path().join("b.json"),
         dir.path().join("one.json"),
     );
-    bench(&a, &[]);
-    bench(&one, &[("LP_NUM_THREADS", "1")]);
-    bench(&b, &[]);
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let same = lightbench(&["diff", &s(&a), &s(&b)], &[]);
-    let text = String::from_utf8_lossy(&same.stdout);
-    assert_eq!(same.status.code(), Some(0), "{text}");
-    assert!(!text.contains("SLOWER"), "{text}");
-    let slower = lightbench(&["diff", &s(&a), &s(&one)], &[]);
-    let text = String::from_utf8_lossy(&slower.stdout);
-    assert_eq!(slower.status.code(), Some(1), "{text}");
-    assert!(
-        text.lines()
-            .any(|l| l.starts_with("kernel_seconds") && l.ends_with("SLOWER")),
-        "{text}"
-    );
-    let err = String::from_utf8_lossy(&slower.stderr);
-    assert!(err.contains("slower or less accurate beyond 5%"), "{err}");
+    let mut seen = Vec::new();
+    for _ in 0..3 {
+        bench(&a, &[]);
+        bench(&one, &[("LP_NUM_THREADS", "1")]);
+        bench(&b, &[]);
+        let same = lightbench(&["diff", &s(&a), &s(&b), "--threshold", "50%"], &[]);
+        let text = String::from_utf8_lossy(&same.stdout);
+        assert_eq!(same.status.code(), Some(0), "a rerun: {text}");
+        assert!(!text.contains("SLOWER"), "a rerun: {text}");
+        let slower = lightbench(&["diff", &s(&a), &s(&one)], &[]);
+        let text = String::from_utf8_lossy(&slower.stdout).into_owned();
+        let called = text
+            .lines()
+            .any(|l| l.starts_with("kernel_seconds") && l.ends_with("SLOWER"));
+        if called {
+            assert_eq!(slower.status.code(), Some(1), "{text}");
+            let err = String::from_utf8_lossy(&slower.stderr);
+            assert!(err.contains("slower or less accurate beyond 5%"), "{err}");
+            return;
+        }
+        seen.push(text);
+    }
+    panic!("one thread was never called slower:\n{}", seen.join("\n"));
 }
