@@ -40,11 +40,11 @@ pub struct UserMaterial {
     pub model: [u32; 4],
 }
 
+/// `v` normalized in f64 and rounded, as `PackedScene` packs the kernels' own
+/// directions (a scene's directions are non-zero: the parser refuses zero).
 fn unit(v: [f32; 3]) -> [f32; 4] {
-    let d = v.map(f64::from);
-    let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-    let u = if len > 0.0 { d.map(|c| c / len) } else { d };
-    [u[0] as f32, u[1] as f32, u[2] as f32, 0.0]
+    let u = glam::DVec3::from(v.map(f64::from)).normalize();
+    [u.x as f32, u.y as f32, u.z as f32, 0.0]
 }
 
 fn xyz0(v: [f32; 3]) -> [f32; 4] {

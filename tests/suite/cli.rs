@@ -72,6 +72,16 @@ impl Files {
         self.dir.path().join(name)
     }
 
+    /// [`SCENE`] as `s.json` and `n` seeded random points of it as `p.csv`:
+    /// (scene file, scene, points, points file).
+    fn scene_and_points(&self, seed: u64, n: usize) -> (PathBuf, Scene, Points, PathBuf) {
+        let scene_path = self.write("s.json", SCENE);
+        let scene = Scene::from_json(SCENE, "s.json").unwrap();
+        let points = crate::common::random_points(&mut crate::common::rng(seed), &scene, n);
+        let points_path = self.points("p.csv", &points);
+        (scene_path, scene, points, points_path)
+    }
+
     /// `points` as a points CSV (which round-trips f32 exactly).
     fn points(&self, name: &str, points: &Points) -> PathBuf {
         let path = self.path(name);
@@ -442,10 +452,7 @@ fn with_an_adapter_the_default_backend_is_the_gpu() {
         return;
     }
     let f = Files::new();
-    let scene = f.write("s.json", SCENE);
-    let parsed = Scene::from_json(SCENE, "s.json").unwrap();
-    let points = crate::common::random_points(&mut crate::common::rng(5), &parsed, 2000);
-    let points = f.points("p.csv", &points);
+    let (scene, _, _, points) = f.scene_and_points(5, 2000);
     let default = eval(&scene, &points, &[]);
     assert!(default.status.success(), "{}", stderr(&default));
     assert_eq!(stderr(&default), "", "no notice when the gpu runs");
@@ -748,10 +755,7 @@ fn render_rejects_bad_sizes_and_unwritable_paths_without_writing() {
 #[test]
 fn eval_texel_domain_matches_vertex_domain_number_for_number() {
     let f = Files::new();
-    let scene_path = f.write("s.json", SCENE);
-    let scene = Scene::from_json(SCENE, "s.json").unwrap();
-    let points = crate::common::random_points(&mut crate::common::rng(9), &scene, 300);
-    let points_path = f.points("p.csv", &points);
+    let (scene_path, _, points, points_path) = f.scene_and_points(9, 300);
     let mut backends = vec!["reference", "cpu"];
     if crate::common::gpu("eval_texel_domain").is_some() {
         backends.push("gpu");
@@ -2079,10 +2083,7 @@ fn eval_and_render_keep_each_variant_within_its_bound() {
     use lightbench::kernel::features::Numerics;
     use lightbench::study::validate::case_bounds;
     let f = Files::new();
-    let scene_path = f.write("s.json", SCENE);
-    let scene = Scene::from_json(SCENE, "s.json").unwrap();
-    let points = crate::common::random_points(&mut crate::common::rng(21), &scene, 400);
-    let points_path = f.points("p.csv", &points);
+    let (scene_path, scene, points, points_path) = f.scene_and_points(21, 400);
     // The rendered view's covered texels, as points, for their bounds.
     let (w, h) = (48, 27);
     let shown = picture::shown(&scene);
