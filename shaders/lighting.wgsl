@@ -453,9 +453,11 @@ fn gamma_srgb(c: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b));
 }
 
-// The output transfer: from the GAMMA_MODE override, or from SceneParams in the
-// uber kernel. Branches test the override itself so they fold.
-fn apply_gamma(s: SceneParams, c: vec3<f32>) -> vec3<f32> {
+// The exposure, then the output transfer: from the GAMMA_MODE override, or from
+// SceneParams in the uber kernel. Branches test the override itself so they fold.
+// The factor is 1.0 without an exposure, and x * 1.0 is exact: no value changes.
+fn apply_gamma(s: SceneParams, linear: vec3<f32>) -> vec3<f32> {
+    let c = linear * s.gamma.w;
     if (GAMMA_MODE == GAMMA_RUNTIME) {
         if (s.modes.y == GAMMA_POWER) {
             return gamma_power(s, c);

@@ -54,7 +54,8 @@ struct SceneParams {
     diffuse: vec4<f32>,
     // rgb: specular color, w: shininess
     specular: vec4<f32>,
-    // x: exponent, y: scale (GAMMA_POWER), z: 1.0 (the compensated sum's opaque one)
+    // x: exponent, y: scale (GAMMA_POWER), z: 1.0 (the compensated sum's opaque one),
+    // w: the exposure's factor (1.0 without one)
     gamma: vec4<f32>,
     // x: SPECULAR_*, y: GAMMA_*, z: light count
     modes: vec4<u32>,

@@ -3,15 +3,17 @@
 use super::*;
 use clap::Args;
 use lightbench::eval::display::image_scene;
-use lightbench::eval::{shade_texels_8bit, Backend};
+use lightbench::eval::Backend;
 use lightbench::gpu::TexelOptions;
 use lightbench::input::gbuffer::GBuffer;
 use lightbench::input::mesh::{self, Mesh};
+use lightbench::input::view::ViewSource;
 use lightbench::kernel::features::Variant;
 use lightbench::report::files::check_writable;
-use lightbench::report::image::write_png;
+use lightbench::report::image::write_png_with_text;
 use lightbench::report::lit_mesh;
 use lightbench::scene::Preset;
+use lightbench::study::picture::{light_picture, mesh_gbuffer};
 use lightbench::Points;
 use lightbench::Scene;
 use std::path::{Path, PathBuf};
@@ -93,10 +95,27 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let report = compare::compare(&colors);
     print!("{report}");
     if let Some(final_dir) = &args.render {
+        let drawn = match &mesh {
+            None => Drawn::BuiltIn,
+            Some(mesh) => Drawn::Mesh {
+                mesh,
+                gpu: Box::new(mesh_gpu()?),
+                source: view_source(
+                    args.scene.as_deref(),
+                    import.as_ref().is_some_and(|i| i.camera.is_some()),
+                )?,
+                what: args
+                    .gltf
+                    .as_ref()
+                    .or(args.mesh.as_ref())
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+            },
+        };
         let names = compare_files();
         let ours: Vec<&str> = names.iter().map(String::as_str).collect();
         lightbench::report::files::write_dir_atomically(final_dir, &ours, |dir| {
-            render_presets(dir, final_dir, &colors, mesh.as_ref())
+            render_presets(dir, final_dir, &colors, &drawn)
         })?;
     }
     if let Some(json) = &args.json {
@@ -113,29 +132,70 @@ pub(crate) fn compare_files() -> Vec<String> {
         .collect()
 }
 
-/// `compare --render`: an image of the built-in view per preset and, with a mesh,
-/// the lit mesh per preset, into `dir` (which becomes `final_dir`).
+/// What `compare --render` draws: the built-in view, or a mesh rasterized on
+/// the GPU from the view its inputs give.
+pub(crate) enum Drawn<'a> {
+    BuiltIn,
+    Mesh {
+        mesh: &'a Mesh,
+        gpu: Box<lightbench::gpu::Gpu>,
+        source: ViewSource,
+        what: String,
+    },
+}
+
+/// `compare --render`: a picture per preset (the built-in view, or the mesh)
+/// lit by the reference, with each preset's exposure, and with a mesh the lit
+/// mesh per preset (PLY), into `dir` (which becomes `final_dir`).
 pub(crate) fn render_presets(
     dir: &Path,
     final_dir: &Path,
     colors: &[lightbench::study::compare::PresetColors],
-    mesh: Option<&Mesh>,
+    drawn: &Drawn,
 ) -> anyhow::Result<()> {
-    let (w, h) = (640, 360);
+    let size = (640, 360);
+    let options = TexelOptions::default();
     for c in colors {
-        let (view, encoding) = image_scene(&c.scene);
-        let g = GBuffer::procedural(&view, w, h);
-        let rgb = shade_texels_8bit(Backend::Reference, &view, &g, &TexelOptions::default())?;
+        let (lit, g) = match drawn {
+            Drawn::BuiltIn => {
+                let (view, _) = image_scene(&c.scene);
+                (c.scene.clone(), GBuffer::procedural(&view, size.0, size.1))
+            }
+            Drawn::Mesh {
+                mesh,
+                gpu,
+                source,
+                what,
+            } => {
+                let world = mesh.in_world(&c.scene);
+                let (lit, g, _) =
+                    mesh_gbuffer(gpu, &c.scene, &world, *source, size, &options, what)?;
+                (lit, g)
+            }
+        };
+        let picture = light_picture(Backend::Reference, &lit, g, &options)?;
         let png = format!("{}.png", c.preset.name());
-        write_png(&dir.join(&png), w, h, &rgb, encoding)?;
-        println!("wrote {}", final_dir.join(png).display());
-        if let Some(m) = mesh {
-            let shown = vertex_colors(Backend::Reference, &view, &m.points, Variant::default())?;
+        write_png_with_text(
+            &dir.join(&png),
+            size,
+            &picture.rgb,
+            picture.encoding,
+            &picture.text_chunks(),
+        )?;
+        println!(
+            "wrote {} (exposure: {})",
+            final_dir.join(png).display(),
+            picture.exposure.describe()
+        );
+        if let Drawn::Mesh { mesh, .. } = drawn {
+            let (shown, _) = image_scene(&picture.scene);
+            let colors =
+                vertex_colors(Backend::Reference, &shown, &mesh.points, Variant::default())?;
             let ply = format!("{}.ply", c.preset.name());
             lit_mesh::write_ply(
                 &dir.join(&ply),
-                &m.in_world(&c.scene),
-                &displayed_8bit(&shown),
+                &mesh.in_world(&c.scene),
+                &displayed_8bit(&colors),
             )?;
             println!("wrote {}", final_dir.join(ply).display());
         }

@@ -3,6 +3,7 @@
 use super::*;
 use lightbench::eval::Backend;
 use lightbench::input::mesh::{self, Mesh};
+use lightbench::input::view::ViewSource;
 use lightbench::kernel::features::Variant;
 use lightbench::report::lit_mesh;
 use lightbench::Error;
@@ -16,9 +17,20 @@ pub(crate) fn load_scene_mesh(
     scene: Option<&Path>,
     m: &MeshArgs,
 ) -> anyhow::Result<(Scene, Option<Mesh>)> {
+    let (scene, mesh, _) = load_scene_mesh_view(scene, m)?;
+    Ok((scene, mesh))
+}
+
+/// As [`load_scene_mesh`], and where a picture's camera comes from: the scene's
+/// when the scene file names `camera` or `look_at` or the glTF file has a
+/// camera, else the default framing.
+pub(crate) fn load_scene_mesh_view(
+    scene: Option<&Path>,
+    m: &MeshArgs,
+) -> anyhow::Result<(Scene, Option<Mesh>, ViewSource)> {
     if let Some(path) = &m.gltf {
         let import = mesh::load_gltf(path)?;
-        let scene = mesh::scene_with_gltf(scene, &import, path, m.preset)?;
+        let lit = mesh::scene_with_gltf(scene, &import, path, m.preset)?;
         if import.mesh.points.is_empty() {
             return Err(Error::Input(lightbench::InputError {
                 file: path.display().to_string(),
@@ -27,14 +39,34 @@ pub(crate) fn load_scene_mesh(
             })
             .into());
         }
-        return Ok((scene, Some(import.mesh)));
+        let source = view_source(scene, import.camera.is_some())?;
+        return Ok((lit, Some(import.mesh), source));
     }
-    let scene = Scene::from_file_with_preset(scene.ok_or_else(no_scene)?, m.preset)?;
+    let path = scene.ok_or_else(no_scene)?;
+    let lit = Scene::from_file_with_preset(path, m.preset)?;
     let mesh = match &m.mesh {
         Some(path) => Some(Mesh::from_obj(path)?),
         None => None,
     };
-    Ok((scene, mesh))
+    Ok((lit, mesh, view_source(Some(path), false)?))
+}
+
+/// Where a mesh picture's camera comes from: the scene's when the scene file
+/// names `camera` or `look_at`, or the glTF file has a camera; else the
+/// default framing.
+pub(crate) fn view_source(scene: Option<&Path>, gltf_camera: bool) -> anyhow::Result<ViewSource> {
+    let named = match scene {
+        Some(p) => {
+            let v = Scene::json_of_file(p)?;
+            v.get("camera").is_some() || v.get("look_at").is_some()
+        }
+        None => false,
+    };
+    Ok(if named || gltf_camera {
+        ViewSource::Scene
+    } else {
+        ViewSource::Framed
+    })
 }
 
 /// 8-bit displayed colors of per-vertex results, for a lit mesh.
@@ -100,4 +132,22 @@ pub(crate) fn read_points(path: &Path) -> anyhow::Result<Points> {
         .into());
     }
     Ok(Points::from_csv_file(path)?)
+}
+
+/// A missing adapter, said in terms of a mesh picture (which needs the GPU).
+pub(crate) fn no_raster_gpu(e: Error) -> Error {
+    match e {
+        Error::NoAdapter { detail } => Error::NoAdapter {
+            detail: format!(
+                "{detail} (a picture of a mesh is rasterized on the GPU; a lit mesh, .ply or .gltf, needs none)"
+            ),
+        },
+        other => other,
+    }
+}
+
+/// The GPU that rasterizes a mesh picture: the default adapter (WGPU_BACKEND
+/// and WGPU_ADAPTER_NAME choose), or exit 3 saying why it is needed.
+pub(crate) fn mesh_gpu() -> anyhow::Result<lightbench::gpu::Gpu> {
+    Ok(lightbench::gpu::Gpu::new().map_err(no_raster_gpu)?)
 }

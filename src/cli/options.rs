@@ -222,7 +222,7 @@ impl DeviceArgs {
         }
     }
 
-    fn gpu(&self) -> Result<Gpu, Error> {
+    pub(crate) fn gpu(&self) -> Result<Gpu, Error> {
         Gpu::with_adapter(&self.choice()?)
     }
 }

@@ -4,11 +4,13 @@ use super::*;
 use clap::Args;
 use lightbench::eval::display::image_scene;
 use lightbench::eval::reference;
-use lightbench::eval::{shade_texels, shade_texels_8bit, Backend};
+use lightbench::eval::{shade_texels, Backend};
 use lightbench::gpu::{describe_adapter, TexelOptions};
 use lightbench::input::gbuffer::{check_size, GBuffer};
+use lightbench::input::view::{ViewSource, FRAMING_ELEVATION_DEG};
 use lightbench::report::files::check_writable;
-use lightbench::report::image::{write_png, ErrorMap};
+use lightbench::report::image::{write_png, write_png_with_text, ErrorMap};
+use lightbench::study::picture::{light_picture, mesh_gbuffer, Picture};
 use lightbench::Scene;
 use std::path::{Path, PathBuf};
 
@@ -44,17 +46,17 @@ pub(crate) struct RenderArgs {
 pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     check_simd_variant(args.backend, args.texel.variant())?;
     if args.inputs.given() {
+        let out = args.out.clone().unwrap_or_else(|| PathBuf::from("lit.ply"));
+        if is_png(&out) {
+            return render_mesh_picture(args, &out);
+        }
         return render_mesh(args);
     }
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("render.png"));
-    check_writable(&out)?;
-    if let Some(map) = &args.error_map {
-        check_writable(map)?;
-    }
-    check_size(args.width, args.height, "command line")?;
+    check_outputs(args, &out)?;
     let options = args.texel.options();
     let scene = Scene::from_file_with_preset(
         args.scene.as_deref().ok_or_else(no_scene)?,
@@ -62,27 +64,101 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     )?;
     let gpu = gpu_for(args.backend, &args.device)?;
     let ev = backend(args.backend, gpu.as_ref());
-    let (scene, encoding) = image_scene(&scene);
-    let gbuffer = GBuffer::procedural(&scene, args.width, args.height);
+    let (shown, _) = image_scene(&scene);
+    let gbuffer = GBuffer::procedural(&shown, args.width, args.height);
+    let picture = light_picture(ev, &scene, gbuffer, &options)?;
+    write_picture(args, &out, &picture, ev, gpu.as_ref(), &options)
+}
+
+fn is_png(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+}
+
+/// Before any work: the outputs can be written and the size is within limits.
+fn check_outputs(args: &RenderArgs, out: &Path) -> anyhow::Result<()> {
+    check_writable(out)?;
+    if let Some(map) = &args.error_map {
+        check_writable(map)?;
+    }
+    check_size(args.width, args.height, "command line")?;
+    Ok(())
+}
+
+/// Prints what was lit and how, writes the PNG (exposure in its text chunks)
+/// and the error map when asked.
+fn write_picture(
+    args: &RenderArgs,
+    out: &Path,
+    picture: &Picture,
+    ev: Backend,
+    gpu: Option<&lightbench::gpu::Gpu>,
+    options: &TexelOptions,
+) -> anyhow::Result<()> {
+    let g = &picture.gbuffer;
     let device = gpu
-        .as_ref()
         .map(|g| format!(" on {}", describe_adapter(g.adapter_info())))
         .unwrap_or_default();
     println!(
         "render: {}x{}, {} of {} texels covered, backend {}{device}",
-        args.width,
-        args.height,
-        gbuffer.covered(),
-        gbuffer.len(),
+        g.width,
+        g.height,
+        g.covered(),
+        g.len(),
         ev.name()
     );
-    let rgb = shade_texels_8bit(ev, &scene, &gbuffer, &options)?;
-    write_png(&out, args.width, args.height, &rgb, encoding)?;
-    println!("wrote {} ({encoding:?}-encoded 8-bit RGB)", out.display());
+    println!("exposure: {}", picture.exposure.describe());
+    write_png_with_text(
+        out,
+        (g.width, g.height),
+        &picture.rgb,
+        picture.encoding,
+        &picture.text_chunks(),
+    )?;
+    println!(
+        "wrote {} ({:?}-encoded 8-bit RGB)",
+        out.display(),
+        picture.encoding
+    );
     if let Some(path) = &args.error_map {
-        write_error_map(path, ev, &scene, &gbuffer, &options)?;
+        write_error_map(path, ev, &picture.scene, g, options)?;
     }
     Ok(())
+}
+
+/// `render --mesh/--gltf --out X.png`: the mesh rasterized on the GPU into a
+/// G-buffer, lit per texel by the backend.
+fn render_mesh_picture(args: &RenderArgs, out: &Path) -> anyhow::Result<()> {
+    check_outputs(args, out)?;
+    let options = args.texel.options();
+    let (scene, mesh, source) = load_scene_mesh_view(args.scene.as_deref(), &args.inputs)?;
+    let mesh = mesh.expect("a mesh with --mesh or --gltf");
+    let what = mesh_label(args);
+    let gpu = args.device.gpu().map_err(no_raster_gpu)?;
+    let ev = backend(args.backend, Some(&gpu));
+    let world = mesh.in_world(&scene);
+    let size = (args.width, args.height);
+    let (lit, gbuffer, _) = mesh_gbuffer(&gpu, &scene, &world, source, size, &options, &what)?;
+    if source == ViewSource::Framed {
+        println!(
+            "view: the scene gives no camera; framing the model from +z, {FRAMING_ELEVATION_DEG} degrees up, at ({:.4}, {:.4}, {:.4})",
+            lit.camera[0], lit.camera[1], lit.camera[2]
+        );
+    }
+    let picture = light_picture(ev, &lit, gbuffer, &options)?;
+    write_picture(args, out, &picture, ev, Some(&gpu), &options)
+}
+
+/// The inputs, as errors name them.
+fn mesh_label(args: &RenderArgs) -> String {
+    let mesh = args.inputs.gltf.as_ref().or(args.inputs.mesh.as_ref());
+    match (&args.scene, mesh) {
+        (Some(s), Some(m)) => format!("{} + {}", s.display(), m.display()),
+        (None, Some(m)) => m.display().to_string(),
+        (Some(s), None) => s.display().to_string(),
+        (None, None) => "command line".into(),
+    }
 }
 
 /// `render --mesh/--gltf`: the mesh lit per vertex, written with its colors.
@@ -93,7 +169,7 @@ pub(crate) fn render_mesh(args: &RenderArgs) -> anyhow::Result<()> {
     if args.error_map.is_some() {
         return Err(cli_error(
             "--error-map",
-            "maps the built-in view's texels; not with a mesh",
+            "maps a picture's texels: give --out a .png to render the mesh's picture",
         )
         .into());
     }

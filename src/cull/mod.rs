@@ -199,7 +199,9 @@ impl Peaks {
 
     pub fn new(scene: &Scene, specular: bool, light: &ExactLight) -> Peaks {
         let m = &scene.material;
-        let r = |c: usize| light.radiance[c].abs();
+        // ε is judged on exposed radiance, what the transfer receives.
+        let exposure = f64::from(scene.exposure_scale());
+        let r = |c: usize| light.radiance[c].abs() * exposure;
         Peaks {
             diffuse: std::array::from_fn(|c| r(c) * f64::from(m.diffuse[c]).abs()),
             specular: std::array::from_fn(|c| {

@@ -317,7 +317,8 @@ fn spot_factor(light: &LightData, cos_t: f32x8) -> f32x8 {
 }
 
 #[inline(always)]
-fn gamma(s: &SceneParams, c: f32x8) -> f32x8 {
+fn gamma(s: &SceneParams, linear: f32x8) -> f32x8 {
+    let c = linear * f32x8::splat(s.gamma[3]);
     match s.modes[1] {
         GAMMA_POWER => {
             let g = s.gamma[0];

@@ -191,7 +191,7 @@ pub fn shade_point(scene: &Scene, p: DVec3, n_raw: DVec3) -> DVec3 {
     for light in &scene.lights {
         color += light_contribution(scene, light, p, n, v);
     }
-    apply_gamma(&scene.gamma, color)
+    apply_gamma(&scene.gamma, color * f64::from(scene.exposure_scale()))
 }
 
 fn xyz(v: [f32; 4]) -> DVec3 {

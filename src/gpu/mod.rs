@@ -12,6 +12,7 @@ mod builtins;
 mod culled;
 mod faults;
 mod probe;
+mod raster;
 mod roofline;
 mod texel;
 mod user_fn;
@@ -66,6 +67,8 @@ pub struct Gpu {
     timestamps: Option<Timestamps>,
     /// Culled shading's pipelines, per specialization.
     culled: Mutex<HashMap<Features, Arc<culled::CulledPipelines>>>,
+    /// The G-buffer pass's pipelines, per normal format.
+    raster: Mutex<HashMap<NormalFormat, Arc<raster::RasterPipeline>>>,
     /// A fault to provoke, for the tests of fault handling (`faults.rs`).
     #[cfg(feature = "fault-injection")]
     inject: Option<faults::InjectedFault>,
@@ -367,6 +370,7 @@ impl Gpu {
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
+            raster: Mutex::new(HashMap::new()),
             #[cfg(feature = "fault-injection")]
             inject: faults::InjectedFault::from_env(),
         };

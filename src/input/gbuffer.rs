@@ -9,6 +9,7 @@ use glam::DVec3;
 
 use crate::error::{Error, Result};
 use crate::input::points::Points;
+use crate::input::view::View;
 use crate::scene::Scene;
 
 /// Largest image side `render` accepts; tiling handles anything up to it.
@@ -47,16 +48,18 @@ pub fn check_size(width: u32, height: u32, what: &str) -> Result<()> {
     Ok(())
 }
 
-struct Sphere {
-    center: DVec3,
-    radius: f64,
+/// An analytic sphere of the ray-cast view.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    pub center: DVec3,
+    pub radius: f64,
 }
 
 /// The procedural view's geometry: a ground plane at y = −1 and four spheres on it.
 const GROUND_Y: f64 = -1.0;
 /// The ground ends this far from the camera (a far plane), so no texel holds an
 /// absurdly distant point.
-const FAR: f64 = 200.0;
+const FAR: f64 = crate::input::view::PROCEDURAL_FAR;
 
 fn spheres() -> [Sphere; 4] {
     let s = |x, y, z, radius| Sphere {
@@ -99,20 +102,27 @@ impl GBuffer {
     }
 
     /// The built-in view from the scene's camera toward `look_at` with `fov_deg`
-    /// (vertical), square pixels, rays through texel centres.
+    /// (vertical), square pixels, rays through texel centres ([`View::ray`]).
     pub fn procedural(scene: &Scene, width: u32, height: u32) -> GBuffer {
-        let eye = DVec3::from_array(scene.camera.map(f64::from));
-        let forward = scene.view_direction();
-        let up_hint = if forward.cross(DVec3::Y).length_squared() < 1e-12 {
-            DVec3::NEG_Z
-        } else {
-            DVec3::Y
-        };
-        let right = forward.cross(up_hint).normalize();
-        let up = right.cross(forward);
-        let half = (f64::from(scene.fov_deg).to_radians() / 2.0).tan();
-        let aspect = f64::from(width) / f64::from(height);
-        let spheres = spheres();
+        GBuffer::ray_cast(
+            &View::of_scene(scene),
+            &spheres(),
+            Some(GROUND_Y),
+            width,
+            height,
+        )
+    }
+
+    /// Spheres (and a ground plane at `ground_y`, up to [`FAR`]) ray-cast in f64
+    /// from `view`: the analytic G-buffer.
+    pub fn ray_cast(
+        view: &View,
+        spheres: &[Sphere],
+        ground_y: Option<f64>,
+        width: u32,
+        height: u32,
+    ) -> GBuffer {
+        let eye = view.eye;
         let n = width as usize * height as usize;
         let mut g = GBuffer {
             width,
@@ -126,20 +136,18 @@ impl GBuffer {
             .zip(g.normals.par_chunks_mut(width as usize))
             .enumerate()
             .for_each(|(j, (prow, nrow))| {
-                let y = (1.0 - 2.0 * (j as f64 + 0.5) / f64::from(height)) * half;
                 for (i, (p, nn)) in prow.iter_mut().zip(nrow.iter_mut()).enumerate() {
-                    let x = (2.0 * (i as f64 + 0.5) / f64::from(width) - 1.0) * half * aspect;
-                    let dir = (forward + x * right + y * up).normalize();
+                    let dir = view.ray(i as u32, j as u32, width, height);
                     let mut best: Option<(f64, DVec3)> = None;
-                    for s in &spheres {
+                    for s in spheres {
                         if let Some(t) = hit_sphere(s, eye, dir) {
                             if best.is_none_or(|(bt, _)| t < bt) {
                                 best = Some((t, (eye + t * dir - s.center) / s.radius));
                             }
                         }
                     }
-                    if dir.y < 0.0 {
-                        let t = (GROUND_Y - eye.y) / dir.y;
+                    if let Some(ground) = ground_y.filter(|_| dir.y < 0.0) {
+                        let t = (ground - eye.y) / dir.y;
                         if t > 0.0 && t < FAR && best.is_none_or(|(bt, _)| t < bt) {
                             best = Some((t, DVec3::Y));
                         }

@@ -9,3 +9,4 @@ pub mod gbuffer;
 pub mod mesh;
 pub mod points;
 pub mod suite;
+pub mod view;

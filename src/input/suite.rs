@@ -460,6 +460,29 @@ pub fn cases() -> Vec<Case> {
             points: points(&[(ORIGIN, UP)]),
             exact: Some(vec![LIT]),
         },
+        Case {
+            name: "exposure 1/4",
+            what: "an exposure scale of 0.25 on base + diffuse: a quarter of each channel",
+            scene: scene(
+                "exposure 1/4",
+                r#""exposure": {"scale": 0.25},"#,
+                r#"{"kind": "directional", "direction": [0, 0, -1]}"#,
+            ),
+            points: points(&[(ORIGIN, UP)]),
+            // LIT / 4, exact in binary.
+            exact: Some(vec![[0.1875, 0.25, 0.15625]]),
+        },
+        Case {
+            name: "EV100 under sRGB",
+            what: "a 5000 cd glTF light at 2 m, EV100 9.7 (Bevy's default), then sRGB",
+            scene: scene(
+                "EV100 under sRGB",
+                r#""preset": "gltf", "gamma": "srgb", "exposure": {"ev100": 9.7}, "ambient": [0, 0, 0],"#,
+                r#"{"kind": "point", "position": [0.5, 0, 2], "intensity": 5000}"#,
+            ),
+            points: points(&[(ORIGIN, UP), ([1.0, 0.0, 0.0], UP), ([3.0, 1.0, 0.0], UP)]),
+            exact: None,
+        },
     ];
     v.shrink_to_fit();
     v

@@ -86,7 +86,8 @@ pub struct SceneParams {
     /// rgb: material specular. w: shininess.
     pub specular: [f32; 4],
     /// x: gamma exponent, y: gamma scale (for `GAMMA_POWER`), z: 1.0, the opaque
-    /// one of the compensated sum (`sum_add` in lighting.wgsl). w: unused.
+    /// one of the compensated sum (`sum_add` in lighting.wgsl), w: the exposure's
+    /// factor (1 without one), applied before the transfer.
     pub gamma: [f32; 4],
     /// x: `SPECULAR_*`, y: `GAMMA_*`, z: light count, w: unused.
     pub modes: [u32; 4],
@@ -142,6 +143,15 @@ pub struct LightPeaks {
     pub specular: [f32; 4],
 }
 
+/// The G-buffer pass's constants (`gbuffer.wgsl` `RasterParams`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct RasterParams {
+    /// World to clip space, column-major (glam's `to_cols_array_2d`).
+    pub clip_from_world: [[f32; 4]; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<RasterParams>() == 64);
 const _: () = assert!(std::mem::size_of::<CullParams>() == 32);
 const _: () = assert!(std::mem::size_of::<BinBounds>() == 64);
 const _: () = assert!(std::mem::size_of::<LightPeaks>() == 32);

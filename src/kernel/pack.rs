@@ -196,10 +196,11 @@ impl PackedScene {
     pub fn new(scene: &Scene) -> PackedScene {
         let m = &scene.material;
         let base = dvec3(m.emissive) + dvec3(scene.ambient) * dvec3(m.ambient);
+        let exposure = scene.exposure_scale();
         let (gamma, gamma_mode) = match scene.gamma {
-            Gamma::Power { exponent, scale } => ([exponent, scale, 1.0, 0.0], GAMMA_POWER),
-            Gamma::None => ([0.0, 0.0, 1.0, 0.0], GAMMA_NONE),
-            Gamma::Srgb => ([0.0, 0.0, 1.0, 0.0], GAMMA_SRGB),
+            Gamma::Power { exponent, scale } => ([exponent, scale, 1.0, exposure], GAMMA_POWER),
+            Gamma::None => ([0.0, 0.0, 1.0, exposure], GAMMA_NONE),
+            Gamma::Srgb => ([0.0, 0.0, 1.0, exposure], GAMMA_SRGB),
         };
         let specular_mode = match scene.specular_model {
             SpecularModel::Phong => SPECULAR_PHONG,

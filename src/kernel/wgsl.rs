@@ -112,6 +112,7 @@ pub const ALL: &[(&str, &str)] = &[
     ("roofline", ROOFLINE),
     ("listed", LISTED),
     ("cull_lists", CULL_LISTS),
+    ("gbuffer", GBUFFER),
 ];
 
 /// The modules built from the lighting sources (they set every feature override).
@@ -142,3 +143,9 @@ pub const USER_HARNESS: &str = include_str!("../../shaders/user_vertex.wgsl");
 pub const USER_ENTRY: &str = "shade_user";
 /// The function a user's file defines.
 pub const USER_FUNCTION: &str = "user_light";
+
+/// The G-buffer rasterization pass (`gpu::raster`): entry points
+/// [`GBUFFER_VERTEX_ENTRY`] and [`GBUFFER_FRAGMENT_ENTRY`].
+pub const GBUFFER: &str = include_str!("../../shaders/gbuffer.wgsl");
+pub const GBUFFER_VERTEX_ENTRY: &str = "gbuffer_vertex";
+pub const GBUFFER_FRAGMENT_ENTRY: &str = "gbuffer_fragment";

@@ -891,6 +891,8 @@ pub struct BoundScene {
     pub blinn: bool,
     pub gamma_mode: u32,
     pub gamma: [f64; 2],
+    /// The exposure's factor, applied (one f32 rounding) before the transfer.
+    pub exposure: f64,
     pub lights: Vec<BoundLight>,
     /// Any light has a non-trivial attenuation (else the kernels skip it).
     pub attenuation: bool,
@@ -912,6 +914,7 @@ impl BoundScene {
             blinn: s.modes[0] == SPECULAR_BLINN,
             gamma_mode: s.modes[1],
             gamma: [s.gamma[0].into(), s.gamma[1].into()],
+            exposure: s.gamma[3].into(),
             lights: packed
                 .lights
                 .iter()
@@ -1002,7 +1005,13 @@ fn gamma_pow(numerics: Numerics, x: Iv, g: f64) -> Iv {
     pow0(numerics, x, g, numerics == Numerics::Fast)
 }
 
-fn apply_gamma(numerics: Numerics, s: &BoundScene, c: V3) -> V3 {
+fn apply_gamma(numerics: Numerics, s: &BoundScene, linear: V3) -> V3 {
+    // x * 1 is exact: without an exposure the bound is the linear one.
+    let c = if s.exposure == 1.0 {
+        linear
+    } else {
+        scale(Iv::point(s.exposure), linear)
+    };
     match s.gamma_mode {
         GAMMA_POWER => {
             let [g, a] = s.gamma;

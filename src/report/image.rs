@@ -14,6 +14,18 @@ pub fn write_png(
     rgb: &[[u8; 3]],
     encoding: PngEncoding,
 ) -> Result<()> {
+    write_png_with_text(path, (width, height), rgb, encoding, &[])
+}
+
+/// As [`write_png`], with `(keyword, text)` pairs in tEXt chunks (Latin-1
+/// keywords of 1–79 characters, as PNG requires).
+pub fn write_png_with_text(
+    path: &Path,
+    (width, height): (u32, u32),
+    rgb: &[[u8; 3]],
+    encoding: PngEncoding,
+    text: &[(&str, String)],
+) -> Result<()> {
     assert_eq!(rgb.len(), width as usize * height as usize, "image size");
     write_atomically(path, |w| {
         let mut encoder = png::Encoder::new(w, width, height);
@@ -22,6 +34,11 @@ pub fn write_png(
         match encoding {
             PngEncoding::Srgb => encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual),
             PngEncoding::Power(g) => encoder.set_source_gamma(png::ScaledFloat::new(g)),
+        }
+        for (keyword, value) in text {
+            encoder
+                .add_text_chunk(keyword.to_string(), value.clone())
+                .map_err(std::io::Error::other)?;
         }
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
         writer

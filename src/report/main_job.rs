@@ -257,6 +257,14 @@ pub fn report_json(r: &MainJobReport) -> Value {
         }).collect::<Vec<_>>(),
         "roofline": r.roofline,
         "last_level_cache": r.last_level_cache.map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
+        "render": {
+            "width": r.render.width,
+            "height": r.render.height,
+            "covered": r.render.covered,
+            "backend": r.render.backend,
+            "exposure": r.render.exposure.describe(),
+            "exposure_scale": r.render.exposure.scale(),
+        },
         "copy_fraction": r.copy_fractions().map(|v| v.iter().map(|(k, x)| json!({"kind": k.name(), "fraction": x})).collect::<Vec<_>>()),
     });
     // The provenance's fields first, then the report's.

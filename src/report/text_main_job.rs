@@ -557,5 +557,6 @@ fn render(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "; with rgba16float normals: {:.3e}", h.max_abs)?;
     }
     writeln!(f)?;
+    writeln!(f, "  exposure: {}", r.exposure.describe())?;
     Ok(())
 }

@@ -87,6 +87,14 @@ impl Scene {
         if let Some(m) = self.model_matrix {
             root["model"] = json!(m);
         }
+        match self.exposure {
+            Some(Exposure::Ev100(e)) => root["exposure"] = json!({"ev100": e}),
+            Some(Exposure::Scale(s)) => root["exposure"] = json!({"scale": s}),
+            None => {}
+        }
+        if let Some(n) = self.near {
+            root["near"] = json!(n);
+        }
         serde_json::to_string_pretty(&root).expect("a JSON value serializes")
     }
 }

@@ -55,6 +55,15 @@ impl Preset {
         }
     }
 
+    /// Whether the preset's lights are in photometric units (candela and lux),
+    /// whose pictures need an exposure to be anything but white.
+    pub fn photometric(self) -> bool {
+        matches!(
+            self,
+            Preset::Gltf | Preset::Filament | Preset::Bevy | Preset::ThreeJs
+        )
+    }
+
     pub fn parse(s: &str) -> Option<Preset> {
         Preset::ALL.into_iter().find(|p| p.name() == s)
     }
@@ -94,6 +103,36 @@ pub struct Scene {
     /// The `model` matrix, column-major: positions by M, normals by the
     /// inverse-transpose of its upper 3×3. `None` is the identity.
     pub model_matrix: Option<[f32; 16]>,
+    /// Scales linear radiance before the output transfer; `None` (the file has no
+    /// `exposure`) is a scale of 1. See [`Exposure`].
+    pub exposure: Option<Exposure>,
+    /// Near clipping plane of rendered meshes (scene units, > 0); `None` lets
+    /// the renderer choose one from the model's bounding box.
+    pub near: Option<f32>,
+}
+
+/// A camera's exposure: linear radiance times [`Exposure::scale`], before the
+/// output transfer, in every evaluator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Exposure {
+    /// Photometric exposure at ISO 100, as Filament (`Exposure::exposure` in
+    /// filament/src/Exposure.cpp) and Bevy (`Exposure::exposure` in bevy_render's
+    /// camera) define it: scale = 1 / (1.2 · 2^EV100), 1.2 · 2^EV100 being the
+    /// luminance that saturates the sensor.
+    Ev100(f32),
+    /// A plain factor (three.js's `toneMappingExposure` without tone mapping).
+    Scale(f32),
+}
+
+impl Exposure {
+    /// The factor the evaluators multiply by: computed in f64, rounded to f32 once,
+    /// so the reference and the f32 paths apply the same number.
+    pub fn scale(self) -> f32 {
+        match self {
+            Exposure::Ev100(ev) => (1.0 / (1.2 * f64::from(ev).exp2())) as f32,
+            Exposure::Scale(s) => s,
+        }
+    }
 }
 
 /// The defaults of an empty scene file (`{}`).
@@ -110,6 +149,8 @@ impl Default for Scene {
             lights: Vec::new(),
             preset: Preset::default(),
             model_matrix: None,
+            exposure: None,
+            near: None,
         }
     }
 }
@@ -378,6 +419,11 @@ impl SpotCone {
 }
 
 impl Scene {
+    /// The exposure's factor: 1 without `exposure`.
+    pub fn exposure_scale(&self) -> f32 {
+        self.exposure.map_or(1.0, Exposure::scale)
+    }
+
     /// The unit view direction of rendered views: toward `look_at`, or −z.
     pub fn view_direction(&self) -> glam::DVec3 {
         let c = glam::DVec3::from_array(self.camera.map(f64::from));

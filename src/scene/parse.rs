@@ -341,6 +341,8 @@ fn parse_scene(value: &Value, preset_override: Option<Preset>) -> FieldResult<Sc
             "material",
             "specular_model",
             "gamma",
+            "exposure",
+            "near",
             "lights",
         ],
     )
@@ -383,6 +385,14 @@ fn parse_scene(value: &Value, preset_override: Option<Preset>) -> FieldResult<Sc
         None => models.gamma,
         Some(v) => parse_gamma(v, "gamma")?,
     };
+    let exposure = match root.get("exposure") {
+        None => None,
+        Some(v) => Some(parse_exposure(v, "exposure")?),
+    };
+    let near = match root.get("near") {
+        None => None,
+        Some(v) => Some(number(v, "near", Check::Positive)?),
+    };
     let lights = parse_lights(&root, preset, &models)?;
     if preset == Preset::OpenGl && material.shininess > 128.0 {
         // glMaterial GL_SHININESS accepts [0, 128].
@@ -402,6 +412,8 @@ fn parse_scene(value: &Value, preset_override: Option<Preset>) -> FieldResult<Sc
         lights,
         preset,
         model_matrix: model,
+        exposure,
+        near,
     })
 }
 
@@ -549,6 +561,32 @@ fn parse_gamma(value: &Value, path: &str) -> FieldResult<Gamma> {
             ),
         ),
     }
+}
+
+/// `{"ev100": E}` or `{"scale": S}`: exactly one, giving a positive, finite,
+/// normal f32 factor (so neither an image of zeros nor of infinities).
+fn parse_exposure(value: &Value, path: &str) -> FieldResult<Exposure> {
+    let expected = "expected {\"ev100\": E} or {\"scale\": S}";
+    let Value::Object(map) = value else {
+        return fail(path, format!("{expected}, found {}", show(value)));
+    };
+    let e = Obj::new(value, path, &["ev100", "scale"])?;
+    let exposure = match (e.get("ev100"), e.get("scale")) {
+        (Some(v), None) => Exposure::Ev100(number(v, &e.child("ev100"), Check::Finite)?),
+        (None, Some(v)) => Exposure::Scale(number(v, &e.child("scale"), Check::Positive)?),
+        _ => {
+            let found = if map.is_empty() { "neither" } else { "both" };
+            return fail(path, format!("{expected}: one of the two, found {found}"));
+        }
+    };
+    let scale = exposure.scale();
+    if !scale.is_normal() {
+        return fail(
+            path,
+            format!("gives the factor {scale:e}, outside f32's normal range (EV100 must lie within about ±125)"),
+        );
+    }
+    Ok(exposure)
 }
 
 const ATTENUATION_MODELS: &str = "\"polynomial\", \"inverse_square\", \"windowed\" or \"threejs\"";
@@ -897,8 +935,44 @@ mod tests {
     }
 
     #[test]
+    fn exposure_is_one_of_ev100_or_scale_and_a_normal_factor() {
+        let scene = |j: &str| Scene::from_json(j, "s.json").unwrap();
+        assert_eq!(scene("{}").exposure_scale(), 1.0);
+        assert_eq!(
+            scene(r#"{"exposure": {"scale": 0.5}}"#).exposure_scale(),
+            0.5
+        );
+        // Bevy's arrangement of the formula, 2^-EV100 / 1.2: EV100 0 is 1/1.2, and
+        // each stop halves it.
+        let ev = |e: f64| scene(&format!(r#"{{"exposure": {{"ev100": {e}}}}}"#)).exposure_scale();
+        assert_eq!(ev(0.0), (1.0 / 1.2) as f32);
+        // EV100 is read as f32, as every scene number is.
+        assert_eq!(ev(9.7), ((-f64::from(9.7f32)).exp2() / 1.2) as f32);
+        assert_eq!(ev(-3.0), (8.0 / 1.2) as f32);
+        assert_eq!(
+            err(r#"{"exposure": {"ev100": 1, "scale": 2}}"#),
+            r#"s.json: exposure: expected {"ev100": E} or {"scale": S}: one of the two, found both"#
+        );
+        assert_eq!(
+            err(r#"{"exposure": {}}"#),
+            r#"s.json: exposure: expected {"ev100": E} or {"scale": S}: one of the two, found neither"#
+        );
+        assert_eq!(
+            err(r#"{"exposure": {"scale": 0}}"#),
+            "s.json: exposure.scale: must be > 0"
+        );
+        assert_eq!(
+            err(r#"{"exposure": 2}"#),
+            r#"s.json: exposure: expected {"ev100": E} or {"scale": S}, found 2"#
+        );
+        assert!(err(r#"{"exposure": {"ev100": 200}}"#)
+            .starts_with("s.json: exposure: gives the factor"));
+        assert_eq!(err(r#"{"near": -1}"#), "s.json: near: must be > 0");
+    }
+
+    #[test]
     fn every_model_round_trips_through_to_json() {
-        let text = r#"{"model": [2,0,0,0, 0,1,0,0, 0,0,1,0, 1,2,3,1], "gamma": "srgb",
+        let text = r#"{"model": [2,0,0,0, 0,1,0,0, 0,0,1,0, 1,2,3,1], "gamma": "srgb", "exposure": {"ev100": 3}, "near": 0.5,
             "specular_model": "blinn", "lights": [
             {"kind": "point", "position": [0,1,0], "attenuation": {"model": "inverse_square"}},
             {"kind": "point", "position": [0,1,0], "attenuation": {"model": "inverse_square", "range": 3}},

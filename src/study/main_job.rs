@@ -24,6 +24,7 @@ use crate::kernel::pack::PackedScene;
 use crate::numerics::fit::{linear_fit, weighted_linear_fit};
 use crate::numerics::stats::ErrorStats;
 use crate::scene::Scene;
+use crate::study::picture::{choose_exposure, ExposureChoice};
 use crate::study::timing::{interleaved, Runner};
 
 #[derive(Debug, Clone)]
@@ -129,6 +130,8 @@ pub struct RenderReport {
     /// The view as displayed: 8-bit codes, row-major, and how they are encoded.
     pub image: Vec<[u8; 3]>,
     pub encoding: PngEncoding,
+    /// The exposure the view was lit with (`study::picture::choose_exposure`).
+    pub exposure: ExposureChoice,
 }
 
 #[derive(Debug, Clone)]
@@ -413,8 +416,13 @@ impl Workload<'_> {
 
 fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Result<RenderReport> {
     let (width, height) = options.render_size;
-    let (scene, encoding) = image_scene(base);
+    let (mut scene, encoding) = image_scene(base);
     let gbuffer = GBuffer::procedural(&scene, width, height);
+    let chooser = gpu.map_or(Backend::Cpu, Backend::Gpu);
+    let exposure = choose_exposure(chooser, base, &gbuffer, &TexelOptions::default())?;
+    if let ExposureChoice::Auto { scale, .. } = exposure {
+        scene.exposure = Some(crate::scene::Exposure::Scale(scale));
+    }
     let expected = reference::evaluate_texels(&scene, &gbuffer);
     let error = |rgb: &[[f32; 3]]| ErrorStats::compare(&expected, rgb);
     let (measured, f16_normals, evaluator) = match gpu {
@@ -476,6 +484,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
         f16_normals,
         image,
         encoding,
+        exposure,
     })
 }
 

@@ -9,6 +9,7 @@ pub mod light_fn;
 pub mod machine;
 pub mod main_job;
 pub mod metrics;
+pub mod picture;
 pub mod provenance;
 pub mod rebase;
 pub mod sweep;

@@ -25,6 +25,8 @@ pub mod input {
     pub mod points;
     #[path = "SRC/input/suite.rs"]
     pub mod suite;
+    #[path = "SRC/input/view.rs"]
+    pub mod view;
 }
 pub mod kernel {
     #[path = "SRC/kernel/features.rs"]

@@ -133,7 +133,7 @@ fn unknown_fields_are_rejected_by_name() {
     );
     assert_scene_rejected(
         r#"{"camra":[0,0,0]}"#,
-        "camra: unknown field (expected one of: preset, model, camera, look_at, fov_deg, ambient, material, specular_model, gamma, lights)",
+        "camra: unknown field (expected one of: preset, model, camera, look_at, fov_deg, ambient, material, specular_model, gamma, exposure, near, lights)",
     );
     assert_scene_rejected(
         r#"{"lights":[{"kind":"directional","direction":[0,0,-1],"attenuation":{}}]}"#,

@@ -126,6 +126,8 @@ suite_tests! {
     case_windowed_near => "windowed near",
     case_inverse_square_overflow => "inverse-square overflow",
     case_threejs_decay_0 => "three.js decay 0",
+    case_exposure_quarter => "exposure 1/4",
+    case_ev100_srgb => "EV100 under sRGB",
 }
 
 #[test]

@@ -3,7 +3,9 @@
 
 use std::mem::{offset_of, size_of};
 
-use lightbench::kernel::layout::{self, BinBounds, CullParams, LightData, LightPeaks, SceneParams};
+use lightbench::kernel::layout::{
+    self, BinBounds, CullParams, LightData, LightPeaks, RasterParams, SceneParams,
+};
 use lightbench::kernel::wgsl;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
@@ -151,6 +153,11 @@ fn struct_layouts_match_naga() {
     assert_eq!(
         wgsl_layout(&cull, "LightPeaks"),
         rust_layout!(LightPeaks { diffuse, specular })
+    );
+    let raster = validate("gbuffer", wgsl::GBUFFER);
+    assert_eq!(
+        wgsl_layout(&raster, "RasterParams"),
+        rust_layout!(RasterParams { clip_from_world })
     );
 }
 

@@ -478,7 +478,8 @@ pub fn gamma_srgb<const N: u32>(c: Vec3) -> Vec3 {
 }
 
 /// The output transfer, chosen once per point (a predicted branch on the CPU).
-pub fn apply_gamma<const N: u32>(s: &SceneParams, c: Vec3) -> Vec3 {
+pub fn apply_gamma<const N: u32>(s: &SceneParams, linear: Vec3) -> Vec3 {
+    let c = linear * s.gamma[3];
     match s.modes[1] {
         GAMMA_POWER => gamma_power::<N>(s, c),
         GAMMA_SRGB => gamma_srgb::<N>(c),

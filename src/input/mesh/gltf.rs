@@ -476,8 +476,19 @@ fn gltf_camera(
     camera: &gltf::Camera,
     world: &DMat4,
 ) -> Result<GltfCamera> {
-    let fov_deg = match camera.projection() {
-        gltf::camera::Projection::Perspective(pp) => f64::from(pp.yfov()).to_degrees(),
+    let (fov_deg, znear) = match camera.projection() {
+        gltf::camera::Projection::Perspective(pp) => {
+            let znear = f64::from(pp.znear());
+            // glTF 2.0 (5.13, camera.perspective.znear): "MUST be greater than zero".
+            if !(znear > 0.0 && znear.is_finite()) {
+                return Err(bad(
+                    path,
+                    format!("cameras[{}].perspective.znear", camera.index()),
+                    format!("is {znear}; glTF requires a near plane greater than zero"),
+                ));
+            }
+            (f64::from(pp.yfov()).to_degrees(), znear)
+        }
         gltf::camera::Projection::Orthographic(_) => {
             return Err(bad(
                 path,
@@ -493,6 +504,7 @@ fn gltf_camera(
         position: world.transform_point3(DVec3::ZERO).to_array(),
         direction: world.transform_vector3(DVec3::NEG_Z).normalize().to_array(),
         fov_deg: Some(fov_deg),
+        znear: Some(znear),
     })
 }
 
@@ -565,6 +577,9 @@ pub fn scene_with_gltf(
             );
             if let Some(fov) = c.fov_deg.filter(|f| *f > 0.0 && *f < 180.0) {
                 map.insert("fov_deg".into(), json!(fov));
+            }
+            if let Some(znear) = c.znear {
+                map.entry("near").or_insert_with(|| json!(znear));
             }
         }
         map.entry("preset").or_insert_with(|| json!("gltf"));

@@ -42,6 +42,8 @@ pub struct GltfCamera {
     pub direction: [f64; 3],
     /// Vertical field of view of a perspective camera, degrees.
     pub fov_deg: Option<f64>,
+    /// Its near plane (`perspective.znear`), > 0.
+    pub znear: Option<f64>,
 }
 
 fn bad(file: &Path, what: impl Into<String>, message: impl Into<String>) -> Error {
@@ -97,6 +99,17 @@ impl Mesh {
     }
 
     /// The mesh as a scene's model matrix places it (for lit-mesh output).
+    /// The axis-aligned box around the vertices of its triangles (f64), or `None`
+    /// without triangles.
+    pub fn triangle_bounds(&self) -> Option<(DVec3, DVec3)> {
+        let mut corners = self.triangles.iter().flatten().map(|&i| {
+            let p = self.points.positions[i as usize];
+            DVec3::new(p[0].into(), p[1].into(), p[2].into())
+        });
+        let first = corners.next()?;
+        Some(corners.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+    }
+
     pub fn in_world(&self, scene: &crate::scene::Scene) -> Mesh {
         Mesh {
             points: crate::input::points::to_world(scene, &self.points).1,
