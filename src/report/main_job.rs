@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 
 use crate::error::{Error, Result};
 use crate::report::files::write_atomically;
-use crate::report::image::write_png;
+use crate::report::image::write_png_with_text;
 use crate::report::plot::{error_time_svg, series_svg, Axes, Series, TradeOff};
 use crate::study::main_job::{MainJobReport, Measured};
 
@@ -43,12 +43,12 @@ pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
     write_tables(r, dir)?;
     write_plots(r, dir)?;
     let v = &r.render;
-    write_png(
+    write_png_with_text(
         &dir.join("render.png"),
-        v.width,
-        v.height,
+        (v.width, v.height),
         &v.image,
         v.encoding,
+        &crate::study::picture::text_chunks(&v.exposure, v.preset),
     )
 }
 

@@ -132,6 +132,7 @@ pub struct RenderReport {
     pub encoding: PngEncoding,
     /// The exposure the view was lit with (`study::picture::choose_exposure`).
     pub exposure: ExposureChoice,
+    pub preset: crate::scene::Preset,
 }
 
 #[derive(Debug, Clone)]
@@ -485,6 +486,7 @@ fn render_view(gpu: Option<&Gpu>, base: &Scene, options: &MainJobOptions) -> Res
         image,
         encoding,
         exposure,
+        preset: base.preset,
     })
 }
 

@@ -11,9 +11,10 @@ use crate::gpu::TexelOptions;
 use crate::input::gbuffer::GBuffer;
 use crate::input::mesh::Mesh;
 use crate::input::view::{mesh_view, View, ViewSource};
-use crate::scene::{Exposure, Gamma, Scene};
+use crate::scene::{Exposure, Gamma, Preset, Scene};
 
-/// The share of covered texels whose luminance auto exposure maps to at most 1.
+/// The share of covered texels whose brightest channel auto exposure maps to at
+/// most 1.
 pub const AUTO_EXPOSURE_PERCENTILE: f64 = 0.99;
 
 /// The exposure a picture was lit with, and why.
@@ -24,8 +25,11 @@ pub enum ExposureChoice {
     /// No `exposure` under a non-photometric preset: a scale of 1.
     Unit,
     /// No `exposure` under a photometric preset: the scale that maps the
-    /// [`AUTO_EXPOSURE_PERCENTILE`] of covered texels' luminance to 1.
-    Auto { scale: f32, luminance: f64 },
+    /// [`AUTO_EXPOSURE_PERCENTILE`] of covered texels' brightest linear channel
+    /// to 1. Engines meter luminance and then tone-map; lightbench clamps each
+    /// channel at 1 with no tone curve, so it meters the channel that clips first:
+    /// at most 1% of covered texels then saturate.
+    Auto { scale: f32, brightest: f64 },
     /// Auto exposure found no lit texel (all black, or nothing covered): scale 1.
     AutoUnlit,
 }
@@ -47,8 +51,8 @@ impl ExposureChoice {
             }
             ExposureChoice::Scene(Exposure::Scale(s)) => format!("scale {s:e}, from the scene"),
             ExposureChoice::Unit => "scale 1 (no exposure in the scene)".into(),
-            ExposureChoice::Auto { scale, luminance } => format!(
-                "scale {scale:e}, automatic: the {}th percentile of covered texels' luminance, {luminance:.4e}, maps to 1",
+            ExposureChoice::Auto { scale, brightest } => format!(
+                "scale {scale:e}, automatic: the {}th percentile of covered texels' brightest channel, {brightest:.4e}, maps to 1",
                 AUTO_EXPOSURE_PERCENTILE * 100.0
             ),
             ExposureChoice::AutoUnlit => {
@@ -56,11 +60,6 @@ impl ExposureChoice {
             }
         }
     }
-}
-
-/// Rec. 709 luminance (sRGB's primaries, IEC 61966-2-1) of linear RGB.
-pub fn luminance(c: [f64; 3]) -> f64 {
-    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
 }
 
 /// The nearest-rank `p` quantile (0 < p ≤ 1) of the finite values, or `None`
@@ -96,16 +95,16 @@ pub fn choose_exposure(
         ..scene.clone()
     };
     let values = shade_texels(backend, &linear, gbuffer, options)?.to_f64();
-    let lum: Vec<f64> = values
+    let brightest: Vec<f64> = values
         .iter()
         .zip(&gbuffer.positions)
         .filter(|(_, p)| p[3] != 0.0)
-        .map(|(c, _)| luminance(*c))
+        .map(|(c, _)| c[0].max(c[1]).max(c[2]))
         .collect();
-    Ok(match quantile(lum, AUTO_EXPOSURE_PERCENTILE) {
+    Ok(match quantile(brightest, AUTO_EXPOSURE_PERCENTILE) {
         Some(l) if l > 0.0 && ((1.0 / l) as f32).is_normal() => ExposureChoice::Auto {
             scale: (1.0 / l) as f32,
-            luminance: l,
+            brightest: l,
         },
         _ => ExposureChoice::AutoUnlit,
     })
@@ -127,19 +126,24 @@ pub struct Picture {
 impl Picture {
     /// The PNG tEXt chunks that say how the picture was made.
     pub fn text_chunks(&self) -> Vec<(&'static str, String)> {
-        vec![
-            (
-                "Software",
-                format!("lightbench {}", env!("CARGO_PKG_VERSION")),
-            ),
-            ("lightbench:exposure", self.exposure.describe()),
-            (
-                "lightbench:exposure-scale",
-                format!("{:e}", self.exposure.scale()),
-            ),
-            ("lightbench:preset", self.scene.preset.name().into()),
-        ]
+        text_chunks(&self.exposure, self.scene.preset)
     }
+}
+
+/// The PNG tEXt chunks of a picture lit with `exposure` under `preset`.
+pub fn text_chunks(exposure: &ExposureChoice, preset: Preset) -> Vec<(&'static str, String)> {
+    vec![
+        (
+            "Software",
+            format!("lightbench {}", env!("CARGO_PKG_VERSION")),
+        ),
+        ("lightbench:exposure", exposure.describe()),
+        (
+            "lightbench:exposure-scale",
+            format!("{:e}", exposure.scale()),
+        ),
+        ("lightbench:preset", preset.name().into()),
+    ]
 }
 
 /// Lights `gbuffer` with `scene` on `backend`, exposure chosen by
@@ -204,7 +208,5 @@ mod tests {
         assert_eq!(quantile(v, 1.0), Some(100.0));
         assert_eq!(quantile(vec![f64::NAN, 2.0], 0.5), Some(2.0));
         assert_eq!(quantile(vec![f64::NAN], 0.5), None);
-        // Rec. 709's weights sum to 1: white keeps its value.
-        assert!((luminance([3.0; 3]) - 3.0).abs() < 1e-12);
     }
 }

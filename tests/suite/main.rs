@@ -17,6 +17,7 @@ mod gpu;
 mod lecture;
 mod meshes;
 mod numerics;
+mod pictures;
 mod presets;
 mod shaders;
 mod simd_baseline;

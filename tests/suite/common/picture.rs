@@ -16,6 +16,17 @@ pub struct Picture {
     pub srgb: bool,
     /// The gAMA chunk's value (PNG's "file gamma": the encoding exponent).
     pub gamma: Option<f32>,
+    /// The tEXt chunks, (keyword, text).
+    pub text: Vec<(String, String)>,
+}
+
+impl Picture {
+    pub fn text(&self, keyword: &str) -> Option<&str> {
+        self.text
+            .iter()
+            .find(|(k, _)| k == keyword)
+            .map(|(_, t)| t.as_str())
+    }
 }
 
 /// Decodes `path` with the `png` crate directly.
@@ -24,9 +35,18 @@ pub fn decode(path: &Path) -> Picture {
     let mut reader = png::Decoder::new(std::io::BufReader::new(file))
         .read_info()
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let (srgb, gamma) = {
+    let (srgb, gamma, text) = {
         let info = reader.info();
-        (info.srgb.is_some(), info.gama_chunk.map(|g| g.into_value()))
+        let text = info
+            .uncompressed_latin1_text
+            .iter()
+            .map(|t| (t.keyword.clone(), t.text.clone()))
+            .collect();
+        (
+            info.srgb.is_some(),
+            info.gama_chunk.map(|g| g.into_value()),
+            text,
+        )
     };
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let frame = reader.next_frame(&mut buf).unwrap();
@@ -46,6 +66,7 @@ pub fn decode(path: &Path) -> Picture {
         rgb,
         srgb,
         gamma,
+        text,
     }
 }
 
@@ -88,6 +109,7 @@ pub fn assert_view_of(what: &str, picture: &Picture, scene: &Scene) -> f64 {
         Gamma::None => unreachable!(),
     }
     let g = GBuffer::procedural(&shown, picture.width, picture.height);
+    let shown = exposed_as_recorded(what, picture, &shown, &g);
     let expected = reference::evaluate_texels(&shown, &g);
     let (mut exact, mut excluded) = (0usize, 0usize);
     for (i, (got, want)) in super::paired(what, &picture.rgb, &expected) {
@@ -112,4 +134,45 @@ pub fn assert_view_of(what: &str, picture: &Picture, scene: &Scene) -> f64 {
         "{what}: {excluded} pixels excluded"
     );
     exact as f64 / (3 * (picture.rgb.len() - excluded)) as f64
+}
+
+/// `scene` with the exposure the picture records, after checking that it is the
+/// one the picture should have: the scene's own; else, under a photometric
+/// preset, the scale that maps the 99th percentile (nearest rank) of covered
+/// texels' brightest linear channel to 1, computed here from the f64 reference
+/// (within 1e-4 relative: the agreement bound of the f32 backend that chose it);
+/// else 1.
+pub fn exposed_as_recorded(what: &str, picture: &Picture, scene: &Scene, g: &GBuffer) -> Scene {
+    let recorded: f64 = picture
+        .text("lightbench:exposure-scale")
+        .unwrap_or_else(|| panic!("{what}: no exposure chunk"))
+        .parse()
+        .unwrap_or_else(|e| panic!("{what}: exposure chunk: {e}"));
+    let expected = match scene.exposure {
+        Some(e) => f64::from(e.scale()),
+        None if scene.preset.photometric() => {
+            let linear = Scene {
+                gamma: Gamma::None,
+                ..scene.clone()
+            };
+            let mut brightest: Vec<f64> = reference::evaluate_texels(&linear, g)
+                .iter()
+                .zip(&g.positions)
+                .filter(|(_, p)| p[3] != 0.0)
+                .map(|(c, _)| c[0].max(c[1]).max(c[2]))
+                .collect();
+            brightest.sort_by(f64::total_cmp);
+            let rank = (0.99 * brightest.len() as f64).ceil() as usize;
+            1.0 / brightest[rank.max(1) - 1]
+        }
+        None => 1.0,
+    };
+    assert!(
+        (recorded - expected).abs() <= 1e-4 * expected,
+        "{what}: exposure {recorded:e}, expected {expected:e}"
+    );
+    Scene {
+        exposure: Some(lightbench::scene::Exposure::Scale(recorded as f32)),
+        ..scene.clone()
+    }
 }
