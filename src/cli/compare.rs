@@ -33,8 +33,9 @@ pub(crate) struct CompareArgs {
     pub(crate) mesh: Option<PathBuf>,
     #[arg(long)]
     pub(crate) gltf: Option<PathBuf>,
-    /// Folder for an image per preset (the built-in view, 640x360, PNG) and, with
-    /// a mesh, the lit mesh per preset (PLY).
+    /// Folder for a picture per preset (640x360 PNG: the built-in view, or with a
+    /// mesh the mesh rasterized on the GPU) and, with a mesh, the lit mesh per
+    /// preset (PLY). Photometric presets get an automatic exposure.
     #[arg(long)]
     pub(crate) render: Option<PathBuf>,
     /// Also write the comparison as JSON.

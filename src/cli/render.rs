@@ -1,4 +1,4 @@
-//! `lightbench render`: the built-in view as a PNG, or a lit mesh.
+//! `lightbench render`: the built-in view or a mesh as a PNG, or a lit mesh.
 
 use super::*;
 use clap::Args;
@@ -19,8 +19,9 @@ pub(crate) struct RenderArgs {
     /// Scene file (JSON); its camera, look_at and fov_deg frame the view.
     #[arg(long)]
     pub(crate) scene: Option<PathBuf>,
-    /// With --mesh or --gltf the mesh is lit per vertex and written as --out
-    /// (.ply or .gltf with vertex colors) instead of the built-in view's PNG.
+    /// With --mesh or --gltf and --out X.png: a picture of the mesh, rasterized
+    /// on the GPU and lit per texel; with --out .ply or .gltf: the mesh lit per
+    /// vertex, with its vertex colors.
     #[command(flatten)]
     pub(crate) inputs: MeshArgs,
     #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..))]
@@ -28,7 +29,8 @@ pub(crate) struct RenderArgs {
     #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..))]
     pub(crate) height: u32,
     /// Output PNG (8-bit, encoded with the scene's gamma, or sRGB for a linear
-    /// scene); with a mesh, .ply or .gltf [default: render.png, or lit.ply with a mesh].
+    /// scene; the exposure in its text chunks); with a mesh, .png, .ply or .gltf
+    /// [default: render.png, or lit.ply with a mesh].
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Backend [default: gpu when an adapter exists, else cpu].
