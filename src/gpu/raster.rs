@@ -11,7 +11,7 @@ use crate::input::view::View;
 use crate::kernel::layout::RasterParams;
 use crate::kernel::wgsl;
 
-use super::texel::NormalFormat;
+use super::texel::{NormalFormat, TexelOptions};
 
 const POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -128,22 +128,19 @@ struct TileTargets {
 }
 
 impl Gpu {
-    /// The tile side of the G-buffer pass: the device's largest 2D texture.
-    pub fn raster_tile_side(&self) -> u32 {
-        self.device.limits().max_texture_dimension_2d.max(1)
-    }
-
     /// Rasterizes `mesh` (world space) from `view` into a `width` × `height`
     /// G-buffer: nearest surface per texel centre, background w = 0. Normals are
-    /// stored as `normals` says, and read back as stored (f16-rounded for
-    /// `Rgba16Float`).
+    /// stored as `options.normals` says, and read back as stored (f16-rounded
+    /// for `Rgba16Float`). Tiles are at most `options.max_tile` and the device's
+    /// largest 2D texture a side, as the texel kernels' are.
     pub fn rasterize(
         &self,
         mesh: &Mesh,
         view: &View,
         (width, height): (u32, u32),
-        normals: NormalFormat,
+        options: &TexelOptions,
     ) -> Result<GBuffer> {
+        let normals = options.normals;
         if mesh.triangles.is_empty() {
             return Err(Error::gpu(
                 GpuFault::Validation,
@@ -154,7 +151,7 @@ impl Gpu {
         self.scoped(&what, || {
             let pipeline = self.raster_pipeline(normals);
             let (positions, normals_buf, indices) = self.upload_mesh(mesh);
-            let side = self.raster_tile_side();
+            let side = self.tile_side(options);
             let n = width as usize * height as usize;
             let mut g = GBuffer {
                 width,

@@ -193,7 +193,7 @@ pub fn mesh_gbuffer(
         lit.camera = f(view.eye);
         lit.look_at = Some(f(view.eye + view.forward));
     }
-    let gbuffer = gpu.rasterize(world, &view, size, options.normals)?;
+    let gbuffer = gpu.rasterize(world, &view, size, options)?;
     Ok((lit, gbuffer, view))
 }
 

@@ -526,6 +526,12 @@ fn main_job_reports_costs_and_errors() {
     ] {
         assert!(!json[key].is_null(), "report.json has no {key}");
     }
+    // The default scene is the lecture's: no exposure, a scale of 1, said so.
+    assert_eq!(json["render"]["exposure_scale"], 1.0);
+    assert!(json["render"]["exposure"]
+        .as_str()
+        .unwrap()
+        .starts_with("scale 1 (no exposure"));
     let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
     assert!(csv.starts_with("section,backend,variant,parameter,value,unit,max_abs_error\n"));
     assert!(

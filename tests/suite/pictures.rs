@@ -92,12 +92,11 @@ fn compare_sphere(
     mesh: &Mesh,
     view: &View,
     (w, h): (u32, u32),
+    raster_options: &TexelOptions,
 ) -> SphereError {
     let rho = largest_circumradius(mesh);
     let r_min = (1.0 - rho * rho).sqrt();
-    let raster = g
-        .rasterize(mesh, view, (w, h), NormalFormat::Rgba32Float)
-        .unwrap();
+    let raster = g.rasterize(mesh, view, (w, h), raster_options).unwrap();
     let sphere = Sphere {
         center: DVec3::ZERO,
         radius: 1.0,
@@ -214,7 +213,13 @@ fn a_rasterized_sphere_matches_the_analytic_sphere_within_the_tessellation_bound
     let mut coarse_error = 0.0;
     let mut fine_bound = f64::INFINITY;
     for (segments, rings) in [(16, 8), (64, 32), (256, 128)] {
-        let found = compare_sphere(g, &uv_sphere(segments, rings), &view, size);
+        let found = compare_sphere(
+            g,
+            &uv_sphere(segments, rings),
+            &view,
+            size,
+            &TexelOptions::default(),
+        );
         // Most of the disc (about 7,000 texels) is away from the silhouette.
         assert!(
             found.compared > 5000,
@@ -233,6 +238,44 @@ fn a_rasterized_sphere_matches_the_analytic_sphere_within_the_tessellation_bound
         coarse_error > fine_bound,
         "coarse {coarse_error:e}, fine bound {fine_bound:e}"
     );
+    // In tiles of 37 texels (odd, so tiles end mid-sphere), each rasterized with
+    // its own projection, the same bounds hold; f16 normals are stored as the
+    // f32 ones rounded.
+    let tiled = TexelOptions {
+        max_tile: 37,
+        ..TexelOptions::default()
+    };
+    let found = compare_sphere(g, &uv_sphere(64, 32), &view, size, &tiled);
+    assert!(found.compared > 5000, "tiled: compared {}", found.compared);
+    let mesh = uv_sphere(64, 32);
+    let f32_normals = g
+        .rasterize(&mesh, &view, size, &TexelOptions::default())
+        .unwrap();
+    let f16 = TexelOptions {
+        normals: NormalFormat::Rgba16Float,
+        ..TexelOptions::default()
+    };
+    let f16_normals = g.rasterize(&mesh, &view, size, &f16).unwrap();
+    assert_eq!(f16_normals.positions, f32_normals.positions);
+    // Vulkan leaves the rounding of a float written to a 16-bit float attachment
+    // to the implementation, to nearest even or toward zero ("Floating-Point
+    // Format Conversions"); lavapipe truncates. Either is the stored value.
+    for (k, (a, b)) in paired("f16 normals", &f16_normals.normals, &f32_normals.normals) {
+        for c in 0..3 {
+            let nearest = half::f16::from_f32(b[c]);
+            let toward_zero = if nearest.to_f32().abs() > b[c].abs() {
+                half::f16::from_bits(nearest.to_bits() - 1)
+            } else {
+                nearest
+            };
+            assert!(
+                a[c] == nearest.to_f32() || a[c] == toward_zero.to_f32(),
+                "texel {k} channel {c}: {} from {}",
+                a[c],
+                b[c]
+            );
+        }
+    }
 }
 
 #[test]
