@@ -40,6 +40,14 @@ fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
     let n = unit(n_raw);
     let v = unit(s.camera.xyz - p);
     var color = base_sum(s);
+    light_loops(&color, s, p, n, v);
+    return apply_gamma(s, color.s);
+}
+
+// Every light of the bound scene into `color`, in packed order. A pass of a
+// split loop (vertex_pass.wgsl) binds a window of the lights as its scene and
+// carries `color` from the pass before.
+fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
     if (SPECIALIZED) {
         // A loop per kind (no per-light branch on kind), bounds fixed at compile time.
         let first_point = N_DIRECTIONAL;
@@ -47,23 +55,22 @@ fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
         let end = first_spot + N_SPOT;
         if (HAS_DIRECTIONAL) {
             for (var i = 0u; i < first_point; i += 1u) {
-                sum_add(&color, directional_contribution(s, light_at(i), n, v), s.gamma.z);
+                sum_add(color, directional_contribution(s, light_at(i), n, v), s.gamma.z);
             }
         }
         if (HAS_POINT) {
             for (var i = first_point; i < first_spot; i += 1u) {
-                sum_add(&color, point_contribution(s, light_at(i), p, n, v), s.gamma.z);
+                sum_add(color, point_contribution(s, light_at(i), p, n, v), s.gamma.z);
             }
         }
         if (HAS_SPOT) {
             for (var i = first_spot; i < end; i += 1u) {
-                sum_add(&color, spot_contribution(s, light_at(i), p, n, v), s.gamma.z);
+                sum_add(color, spot_contribution(s, light_at(i), p, n, v), s.gamma.z);
             }
         }
     } else {
         for (var i = 0u; i < s.modes.z; i += 1u) {
-            sum_add(&color, light_contribution(s, lights[i], p, n, v), s.gamma.z);
+            sum_add(color, light_contribution(s, lights[i], p, n, v), s.gamma.z);
         }
     }
-    return apply_gamma(s, color.s);
 }

@@ -20,6 +20,10 @@ pub(crate) struct CityArgs {
     /// The share of lamps that are spot lights pointing down, in [0, 1].
     #[arg(long, default_value_t = 0.0, value_parser = lightbench::input::args::fraction)]
     pub(crate) spot_fraction: f64,
+    /// streets: lamps along streets with polynomial tails; grid: one lamp per
+    /// unit cell, jittered, 0.3 above flat ground, windowed with range 3.
+    #[arg(long, value_enum, default_value_t = super::LayoutArg::Streets)]
+    pub(crate) layout: super::LayoutArg,
     /// Scene file to write (JSON).
     #[arg(long)]
     pub(crate) scene_out: PathBuf,
@@ -45,6 +49,7 @@ pub(crate) fn run(args: &CityArgs) -> anyhow::Result<()> {
         points: args.vertices as usize,
         seed: args.seed,
         spot_fraction: args.spot_fraction,
+        layout: args.layout.layout(),
     });
     let json = scene.to_json();
     write_atomically(&args.points_out, |w| points.write_csv(w))?;

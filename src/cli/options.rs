@@ -136,6 +136,22 @@ impl DomainArg {
     }
 }
 
+/// The city generator's layouts (`input::city::CityLayout`).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum LayoutArg {
+    Streets,
+    Grid,
+}
+
+impl LayoutArg {
+    pub(crate) fn layout(self) -> lightbench::input::city::CityLayout {
+        match self {
+            LayoutArg::Streets => lightbench::input::city::CityLayout::Streets,
+            LayoutArg::Grid => lightbench::input::city::CityLayout::Grid,
+        }
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum Normals {
     /// rgba32float

@@ -19,7 +19,7 @@ pub(crate) struct SweepArgs {
     #[arg(long, default_value = "1048576", value_parser = lightbench::input::args::vertex_count,
           conflicts_with = "points")]
     pub(crate) vertices: usize,
-    /// Light counts, comma-separated.
+    /// Light counts, comma-separated (up to 1048576).
     #[arg(long, value_delimiter = ',', default_value = "1,4,16,64,256,1024,4096",
           value_parser = clap::value_parser!(u64).range(1..=(1u64 << 20)))]
     pub(crate) lights: Vec<u64>,
@@ -29,6 +29,14 @@ pub(crate) struct SweepArgs {
     /// Seed of the city generator.
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
+    /// The city's lamps: streets (polynomial tails) or grid (one windowed lamp,
+    /// range 3, per unit cell, 0.3 above flat ground).
+    #[arg(long, value_enum, default_value_t = LayoutArg::Streets)]
+    pub(crate) layout: LayoutArg,
+    /// Brute force estimated above this (seconds, or 90s, 2m) is estimated from a
+    /// subsample of the points, not run, and marked as an estimate.
+    #[arg(long, default_value = "60", value_parser = lightbench::input::args::seconds)]
+    pub(crate) brute_budget: std::time::Duration,
     /// Timed runs per configuration (the median is reported).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub(crate) runs: u64,
@@ -66,6 +74,7 @@ pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
         None => SweepInput::City {
             points: args.vertices,
             seed: args.seed,
+            layout: args.layout.layout(),
         },
         Some(path) => SweepInput::Scene {
             scene: Box::new(Scene::from_file(path)?),
@@ -81,6 +90,7 @@ pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
         epsilons: args.cull_epsilon.clone(),
         runs: args.runs as usize,
         sample: args.sample as usize,
+        brute_budget: args.brute_budget,
     };
     let gpu = gpu_for(args.backend, &args.device)?;
     let backend = backend(args.backend, gpu.as_ref());

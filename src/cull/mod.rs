@@ -38,6 +38,9 @@ use crate::kernel::layout::{ATTENUATION_WINDOWED, LIGHT_SPOT};
 use crate::kernel::pack::{ExactLight, PackedScene};
 use crate::scene::Scene;
 
+pub mod tree;
+pub use tree::LightTree;
+
 /// Points per bin (`CULL_BIN_POINTS` in listed.wgsl, checked by tests/shaders.rs).
 /// Measured on the city at 4096 lamps over 1M points, ε = 1e-3 (lavapipe / cpu,
 /// frame time): 128: 6.3 lights a point, 1.77 s (lists 1.65 s) on the gpu; 256:
@@ -545,6 +548,8 @@ pub struct CullScene {
     pub channel_peaks: Vec<Peaks>,
     /// Index of the first point light in `packed.lights`.
     pub first_point: usize,
+    /// The light hierarchy, built on first use (the cpu's list building).
+    tree: std::sync::OnceLock<LightTree>,
 }
 
 impl CullScene {
@@ -561,7 +566,13 @@ impl CullScene {
             packed,
             channel_peaks,
             first_point,
+            tree: std::sync::OnceLock::new(),
         }
+    }
+
+    /// The hierarchy over the cullable lights, built once.
+    pub fn tree(&self) -> &LightTree {
+        self.tree.get_or_init(|| LightTree::new(self))
     }
 
     /// Point and spot lights: the ones culling may skip.
@@ -585,10 +596,25 @@ impl CullScene {
     }
 }
 
-/// Builds every bin's list on the cpu (bounds in f64).
+/// Builds every bin's list on the cpu (bounds in f64) through the light
+/// hierarchy ([`tree`]): time about O(kept + log L) per bin.
 pub fn build_lists(scene: &CullScene, bins: &Bins, options: &CullOptions) -> LightLists {
-    let first_spot = scene.first_point + scene.packed.params.counts[1] as usize;
-    let per_bin: Vec<(f64, Vec<u32>, u32)> = (0..bins.len())
+    let tree = scene.tree();
+    let per_bin: Vec<(f64, Vec<u32>)> = (0..bins.len())
+        .into_par_iter()
+        .map(|b| {
+            let (kept, tau, _) = tree.list(scene, &bins.boxes[b], &bins.normals[b], options);
+            (tau, kept)
+        })
+        .collect();
+    assemble(scene, per_bin)
+}
+
+/// Builds every bin's list by bounding every light at every bin and choosing
+/// the threshold from the ladder, as the gpu does ([`choose_threshold`]): time
+/// O(L) per bin. The hierarchy's yardstick.
+pub fn build_lists_flat(scene: &CullScene, bins: &Bins, options: &CullOptions) -> LightLists {
+    let per_bin: Vec<(f64, Vec<u32>)> = (0..bins.len())
         .into_par_iter()
         .map(|b| {
             let bounds = scene.bounds(bins, b, options);
@@ -599,13 +625,22 @@ pub fn build_lists(scene: &CullScene, bins: &Bins, options: &CullOptions) -> Lig
                 .filter(|&(_, &c)| c > tau || c.is_nan())
                 .map(|(k, _)| (scene.first_point + k) as u32)
                 .collect();
-            let points = kept.iter().filter(|&&i| (i as usize) < first_spot).count() as u32;
-            (tau, kept, points)
+            (tau, kept)
         })
         .collect();
+    assemble(scene, per_bin)
+}
+
+/// Per-bin thresholds and ascending kept lists into one [`LightLists`].
+fn assemble(scene: &CullScene, per_bin: Vec<(f64, Vec<u32>)>) -> LightLists {
+    let first_spot = scene.first_point + scene.packed.params.counts[1] as usize;
+    let per_bin = per_bin.into_iter().map(|(tau, kept)| {
+        let points = kept.iter().filter(|&&i| (i as usize) < first_spot).count() as u32;
+        (tau, kept, points)
+    });
     let mut lists = LightLists {
-        thresholds: Vec::with_capacity(per_bin.len()),
-        ranges: Vec::with_capacity(per_bin.len()),
+        thresholds: Vec::new(),
+        ranges: Vec::new(),
         lights: Vec::new(),
     };
     for (tau, kept, points) in per_bin {

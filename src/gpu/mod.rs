@@ -55,6 +55,8 @@ pub struct Gpu {
     info: wgpu::AdapterInfo,
     /// Indexed by `f16_vertex_normals` (0: f32 normals, 1: f16).
     vertex_layouts: [wgpu::BindGroupLayout; 2],
+    /// The same with a split loop's pass info and carried sums (vertex_pass.wgsl).
+    vertex_pass_layouts: [wgpu::BindGroupLayout; 2],
     texel_layouts: [wgpu::BindGroupLayout; 2],
     /// Pipelines built on first use and reused, with the time building took.
     pipelines: Mutex<HashMap<PipelineKey, Built>>,
@@ -130,6 +132,8 @@ pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum PipelineKey {
     Vertex(Option<Features>, Numerics),
+    /// One pass of a split per-vertex light loop.
+    VertexPass(Option<Features>, Numerics),
     Texel(TexelOutput, u32, Option<Features>, Numerics),
 }
 
@@ -324,6 +328,21 @@ impl Gpu {
                 ],
             })
         });
+        let vertex_pass_layouts = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench vertex pass"),
+                entries: &[
+                    params,
+                    lights,
+                    uniform_lights,
+                    storage_entry(2, true, POINT_BYTES as usize),
+                    storage_entry(3, true, normal_bytes as usize),
+                    storage_entry(4, false, POINT_BYTES as usize),
+                    layout_entry(6, wgpu::BufferBindingType::Uniform, 16),
+                    storage_entry(7, false, 2 * POINT_BYTES as usize),
+                ],
+            })
+        });
         let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
             .map(|output| texel::bind_group_layout(&device, output));
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -363,6 +382,7 @@ impl Gpu {
             queue,
             info,
             vertex_layouts,
+            vertex_pass_layouts,
             texel_layouts,
             pipelines: Mutex::new(HashMap::new()),
             fault,
@@ -406,6 +426,19 @@ impl Gpu {
                     wgsl::VERTEX
                 },
                 wgsl::VERTEX_ENTRY,
+                f,
+                None,
+                numerics,
+            ),
+            PipelineKey::VertexPass(f, numerics) => (
+                &self.vertex_pass_layouts[usize::from(numerics.f16_vertex_normals())],
+                "vertex_pass.wgsl",
+                if numerics.f16_vertex_normals() {
+                    wgsl::VERTEX_PASS_F16_NORMALS
+                } else {
+                    wgsl::VERTEX_PASS
+                },
+                wgsl::VERTEX_PASS_ENTRY,
                 f,
                 None,
                 numerics,
@@ -468,6 +501,9 @@ impl Gpu {
                 };
                 let name = match k {
                     PipelineKey::Vertex(f, n) => format!("vertex {}/{}", what(f), n.name()),
+                    PipelineKey::VertexPass(f, n) => {
+                        format!("vertex pass {}/{}", what(f), n.name())
+                    }
                     PipelineKey::Texel(o, side, f, n) => {
                         format!("texel {o:?} {side}x{side} {}/{}", what(f), n.name())
                     }
@@ -566,7 +602,7 @@ impl Gpu {
                     return Err(Error::gpu(
                         GpuFault::Limit,
                         format!(
-                            "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; use at most {budget} lights here",
+                            "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; per vertex the brute-force loop is split into passes, but this kernel is not: use at most {budget} lights here, or the cpu backend",
                             packed.lights.len(),
                             self.info.name
                         ),
@@ -599,6 +635,22 @@ impl Gpu {
                 wgpu::BufferUsages::STORAGE,
             ),
         })
+    }
+
+    /// The most lights one pass of a light loop may visit here: `None` when
+    /// `lights` fit one pass (fewer than the smallest known budget, or the
+    /// device stops no loop), else the device's loop budget.
+    fn loop_window(&self, lights: usize) -> Result<Option<usize>> {
+        let smallest_budget = self
+            .injected_loop_budget()
+            .map_or(LLVMPIPE_LOOP_BUDGET, |b| b as usize);
+        if lights <= smallest_budget {
+            return Ok(None);
+        }
+        Ok(self
+            .loop_budget()?
+            .map(|b| (b as usize).max(1))
+            .filter(|&b| lights > b))
     }
 
     /// A storage buffer of `size` bytes, or [`Error::Gpu`] when the device refuses it

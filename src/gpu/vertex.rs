@@ -49,6 +49,8 @@ impl Gpu {
     }
 
     /// As [`Gpu::upload`], with the chosen kernel (its pipeline built on first use).
+    /// Where the device stops loops before the scene's last light, the light loop
+    /// is split into passes over windows of the packed lights ([`VertexJob::passes`]).
     pub fn upload_with<'g>(
         &'g self,
         scene: &Scene,
@@ -58,64 +60,20 @@ impl Gpu {
         let variant = variant.into();
         let what = format!("uploading {} points", points.len());
         self.scoped(&what, || {
-            let scene_buffers = self.upload_scene(scene)?;
-            let key = PipelineKey::Vertex(
-                specialization(variant.kernel, &scene_buffers.features),
-                variant.numerics,
-            );
-            let (pipeline, compile) = self.pipeline(key)?;
-            let chunk_points = self.chunk_points();
-            let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
-            let mut chunks = Vec::new();
-            for start in (0..points.len()).step_by(chunk_points) {
-                let end = (start + chunk_points).min(points.len());
-                let storage = |label, data: &[[f32; 4]]| {
-                    self.filled_buffer(
-                        label,
-                        bytemuck::cast_slice(data),
-                        wgpu::BufferUsages::STORAGE,
-                    )
-                };
-                let positions = storage("positions", &points.positions[start..end]);
-                let normals = if variant.numerics.f16_vertex_normals() {
-                    let packed = f16_normals(&points.normals[start..end]);
-                    self.filled_buffer(
-                        "normals (f16)",
-                        bytemuck::cast_slice(&packed),
-                        wgpu::BufferUsages::STORAGE,
-                    )
-                } else {
-                    storage("normals", &points.normals[start..end])
-                };
-                let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("colors"),
-                    size: self.injected_size((end - start) as u64 * POINT_BYTES),
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                });
-                let [b0, b1, b5] = scene_bindings(&scene_buffers);
-                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("lightbench vertex"),
-                    layout: &self.vertex_layouts
-                        [usize::from(variant.numerics.f16_vertex_normals())],
-                    entries: &[
-                        b0,
-                        b1,
-                        b5,
-                        whole(2, &positions),
-                        whole(3, &normals),
-                        whole(4, &colors),
-                    ],
-                });
-                let groups = (end - start).div_ceil(wgsl::VERTEX_WORKGROUP as usize) as u32;
-                let grid = super::balanced_grid(groups, per_dim);
-                chunks.push(Chunk {
-                    _inputs: [positions, normals],
-                    colors,
-                    bind_group,
-                    points: end - start,
-                    grid,
-                });
+            let windows = match self.loop_window(scene.lights.len())? {
+                None => vec![scene.clone()],
+                Some(window) => light_windows(scene, window),
+            };
+            let split = windows.len() > 1;
+            let chunks = self.upload_chunks(points, variant, split);
+            let mut passes = Vec::with_capacity(windows.len());
+            let mut compile = None;
+            for (k, window) in windows.iter().enumerate() {
+                let info = [u32::from(k == 0), u32::from(k + 1 == windows.len()), 0, 0];
+                let (pass, built) =
+                    self.vertex_pass(window, variant, &chunks, split.then_some(info))?;
+                compile = compile.or(built);
+                passes.push(pass);
             }
             let largest = chunks.iter().map(|c| c.points).max().unwrap_or(0) as u64;
             let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
@@ -126,15 +84,146 @@ impl Gpu {
             });
             Ok(VertexJob {
                 gpu: self,
-                pipeline,
+                passes,
                 compile,
-                _scene: scene_buffers,
                 chunks,
                 staging,
                 len: points.len(),
             })
         })
     }
+
+    /// The points in chunks of at most [`Gpu::chunk_points`], each with its
+    /// output (and, for a split loop, its carried sums).
+    fn upload_chunks(&self, points: &Points, variant: Variant, split: bool) -> Vec<Chunk> {
+        let chunk_points = self.chunk_points();
+        let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
+        let mut chunks = Vec::new();
+        for start in (0..points.len()).step_by(chunk_points) {
+            let end = (start + chunk_points).min(points.len());
+            let storage = |label, data: &[[f32; 4]]| {
+                self.filled_buffer(
+                    label,
+                    bytemuck::cast_slice(data),
+                    wgpu::BufferUsages::STORAGE,
+                )
+            };
+            let positions = storage("positions", &points.positions[start..end]);
+            let normals = if variant.numerics.f16_vertex_normals() {
+                let packed = f16_normals(&points.normals[start..end]);
+                self.filled_buffer(
+                    "normals (f16)",
+                    bytemuck::cast_slice(&packed),
+                    wgpu::BufferUsages::STORAGE,
+                )
+            } else {
+                storage("normals", &points.normals[start..end])
+            };
+            let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("colors"),
+                size: self.injected_size((end - start) as u64 * POINT_BYTES),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let carry = split.then(|| {
+                self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("carried sums"),
+                    size: (end - start) as u64 * 2 * POINT_BYTES,
+                    usage: wgpu::BufferUsages::STORAGE,
+                    mapped_at_creation: false,
+                })
+            });
+            let groups = (end - start).div_ceil(wgsl::VERTEX_WORKGROUP as usize) as u32;
+            chunks.push(Chunk {
+                inputs: [positions, normals],
+                colors,
+                carry,
+                points: end - start,
+                grid: super::balanced_grid(groups, per_dim),
+            });
+        }
+        chunks
+    }
+
+    /// One pass: `scene` (all of the scene's lights, or a window of them)
+    /// uploaded, its pipeline, and a bind group per chunk. `info`: a split
+    /// loop's pass info (first, last), `None` for the one-pass kernel.
+    fn vertex_pass(
+        &self,
+        scene: &Scene,
+        variant: Variant,
+        chunks: &[Chunk],
+        info: Option<[u32; 4]>,
+    ) -> Result<(Pass, Option<Duration>)> {
+        let scene_buffers = self.upload_scene(scene)?;
+        let features = specialization(variant.kernel, &scene_buffers.features);
+        let f16 = usize::from(variant.numerics.f16_vertex_normals());
+        let (key, layout) = match info {
+            None => (
+                PipelineKey::Vertex(features, variant.numerics),
+                &self.vertex_layouts[f16],
+            ),
+            Some(_) => (
+                PipelineKey::VertexPass(features, variant.numerics),
+                &self.vertex_pass_layouts[f16],
+            ),
+        };
+        let (pipeline, compile) = self.pipeline(key)?;
+        let info = info.map(|i| {
+            self.filled_buffer(
+                "pass info",
+                bytemuck::cast_slice(&i),
+                wgpu::BufferUsages::UNIFORM,
+            )
+        });
+        let bind_groups = chunks
+            .iter()
+            .map(|chunk| {
+                let [b0, b1, b5] = scene_bindings(&scene_buffers);
+                let mut entries = vec![
+                    b0,
+                    b1,
+                    b5,
+                    whole(2, &chunk.inputs[0]),
+                    whole(3, &chunk.inputs[1]),
+                    whole(4, &chunk.colors),
+                ];
+                if let (Some(info), Some(carry)) = (&info, &chunk.carry) {
+                    entries.push(whole(6, info));
+                    entries.push(whole(7, carry));
+                }
+                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("lightbench vertex"),
+                    layout,
+                    entries: &entries,
+                })
+            })
+            .collect();
+        Ok((
+            Pass {
+                pipeline,
+                bind_groups,
+                _scene: scene_buffers,
+                _info: info,
+            },
+            compile,
+        ))
+    }
+}
+
+/// The scene's lights in packed order (by kind, stably, as `PackedScene` packs
+/// them) cut into consecutive windows of at most `window`, each a scene of its
+/// own with everything else unchanged.
+fn light_windows(scene: &Scene, window: usize) -> Vec<Scene> {
+    let mut packed = scene.lights.clone();
+    packed.sort_by_key(|l| crate::kernel::pack::kind_order(&l.source));
+    packed
+        .chunks(window.max(1))
+        .map(|lights| Scene {
+            lights: lights.to_vec(),
+            ..scene.clone()
+        })
+        .collect()
 }
 
 /// Normals as pack2x16float pairs: (x, y) and (z, 0), as vertex_normals_f16.wgsl reads them.
@@ -147,19 +236,27 @@ fn f16_normals(normals: &[[f32; 4]]) -> Vec<[u32; 2]> {
 }
 
 struct Chunk {
-    _inputs: [wgpu::Buffer; 2],
+    inputs: [wgpu::Buffer; 2],
     colors: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
+    /// A split loop's running sums, two vec4 per point.
+    carry: Option<wgpu::Buffer>,
     points: usize,
     grid: (u32, u32),
+}
+
+/// One dispatch over every chunk: its scene (or window of lights) and pipeline.
+struct Pass {
+    pipeline: wgpu::ComputePipeline,
+    bind_groups: Vec<wgpu::BindGroup>,
+    _scene: SceneBuffers,
+    _info: Option<wgpu::Buffer>,
 }
 
 /// A scene and point set resident on the device.
 pub struct VertexJob<'g> {
     gpu: &'g Gpu,
-    pipeline: wgpu::ComputePipeline,
+    passes: Vec<Pass>,
     compile: Option<std::time::Duration>,
-    _scene: SceneBuffers,
     chunks: Vec<Chunk>,
     staging: wgpu::Buffer,
     len: usize,
@@ -185,26 +282,54 @@ impl VertexJob<'_> {
         self.chunks.len()
     }
 
-    /// Every chunk's bind group and grid.
-    fn dispatches(&self) -> impl Iterator<Item = (&wgpu::BindGroup, (u32, u32))> {
-        self.chunks
-            .iter()
-            .map(|chunk| (&chunk.bind_group, chunk.grid))
+    /// Passes the light loop is split into: 1 unless the device stops loops
+    /// before the scene's last light.
+    pub fn passes(&self) -> usize {
+        self.passes.len()
     }
 
-    /// Runs the kernel over every chunk and waits for it; returns the wall time from
-    /// submit to completion (data already resident, no readback).
+    /// A pass's bind group and grid per chunk.
+    fn dispatches<'a>(
+        &'a self,
+        pass: &'a Pass,
+    ) -> impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))> {
+        pass.bind_groups
+            .iter()
+            .zip(&self.chunks)
+            .map(|(b, chunk)| (b, chunk.grid))
+    }
+
+    /// Runs the kernel over every chunk (every pass, in light order) and waits
+    /// for it; returns the wall time from submit to completion (data already
+    /// resident, no readback).
     pub fn dispatch(&self) -> Result<Duration> {
-        self.gpu.inject_before_dispatch();
-        self.gpu
-            .run_pass("shade_vertices", &self.pipeline, self.dispatches())
+        Ok(self.dispatch_passes(false)?.wall)
     }
 
     /// As [`VertexJob::dispatch`], also with the device's own pass time where it has
     /// timestamp queries.
     pub fn dispatch_timed(&self) -> Result<super::PassTime> {
-        self.gpu
-            .run_pass_timed("shade_vertices", &self.pipeline, self.dispatches(), true)
+        self.dispatch_passes(true)
+    }
+
+    /// Every pass in order, their times added.
+    fn dispatch_passes(&self, timed: bool) -> Result<super::PassTime> {
+        self.gpu.inject_before_dispatch();
+        let mut total = super::PassTime {
+            wall: Duration::ZERO,
+            device: Some(Duration::ZERO),
+        };
+        for pass in &self.passes {
+            let t = self.gpu.run_pass_timed(
+                "shade_vertices",
+                &pass.pipeline,
+                self.dispatches(pass),
+                timed,
+            )?;
+            total.wall += t.wall;
+            total.device = total.device.zip(t.device).map(|(a, b)| a + b);
+        }
+        Ok(total)
     }
 
     /// Reads the colors of the last dispatch back, in input order.

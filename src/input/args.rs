@@ -41,6 +41,21 @@ pub fn threshold(s: &str) -> Result<f64, String> {
 }
 
 /// A preset's name (`--preset`, `--presets`).
+/// A duration: plain seconds (`60`, `0.5`) or humantime's form (`90s`, `2m`,
+/// `1h 30m`); > 0.
+pub fn seconds(s: &str) -> Result<std::time::Duration, String> {
+    let d = match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 && x < 1e9 => std::time::Duration::from_secs_f64(x),
+        Ok(x) => return Err(format!("{x} seconds: expected a positive time")),
+        Err(_) => humantime::parse_duration(s.trim())
+            .map_err(|e| format!("{s:?}: expected seconds or a time such as 90s or 2m ({e})"))?,
+    };
+    if d.is_zero() {
+        return Err(format!("{s:?}: expected a positive time"));
+    }
+    Ok(d)
+}
+
 pub fn preset(s: &str) -> Result<Preset, String> {
     Preset::parse(s).ok_or_else(|| format!("unknown preset {s:?} (expected {})", Preset::names()))
 }

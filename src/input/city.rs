@@ -33,6 +33,34 @@ pub struct CityOptions {
     pub seed: u64,
     /// The share of lamps that are spot lights pointing down (60° hard cones).
     pub spot_fraction: f64,
+    pub layout: CityLayout,
+}
+
+/// How the lamps are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CityLayout {
+    /// Along streets every [`BLOCK`] units, [`LAMP_HEIGHT`] above a rippled
+    /// ground, polynomial tails ([`FALLOFF`]): culling needs ε above the tails' sum.
+    #[default]
+    Streets,
+    /// One lamp per cell of a unit grid, jittered within it, [`GRID_HEIGHT`] above
+    /// a flat ground, intensity [`GRID_INTENSITY`], windowed attenuation with range
+    /// [`GRID_RANGE`]: every lamp is exactly dark beyond it (the million-lamp target).
+    Grid,
+}
+
+/// The grid layout's lamp height, intensity and window range.
+pub const GRID_HEIGHT: f32 = 0.3;
+pub const GRID_INTENSITY: f32 = 0.05;
+pub const GRID_RANGE: f32 = 3.0;
+
+impl CityLayout {
+    pub fn name(self) -> &'static str {
+        match self {
+            CityLayout::Streets => "streets",
+            CityLayout::Grid => "grid",
+        }
+    }
 }
 
 /// SplitMix64: a small seedable generator, so scenes are reproducible everywhere.
@@ -67,13 +95,51 @@ fn ground(x: f32, z: f32) -> (f32, [f32; 3]) {
     (y, [-dx, 1.0, -dz])
 }
 
+/// The grid layout's lamps: cell (i, j) of the ⌈√N⌉-wide grid holds lamp
+/// i·side + j at a uniform place within it.
+fn grid_lamps(options: &CityOptions, rng: &mut SplitMix) -> Vec<Light> {
+    let cells = (options.lights as f64).sqrt().ceil().max(1.0) as usize;
+    (0..options.lights)
+        .map(|k| {
+            let (i, j) = (k / cells, k % cells);
+            let x = j as f32 + rng.unit() as f32;
+            let z = i as f32 + rng.unit() as f32;
+            let warm = 0.7 + 0.3 * rng.unit() as f32;
+            Light {
+                color: [1.0, 0.85 * warm, 0.6 * warm],
+                intensity: GRID_INTENSITY,
+                source: LightSource::Point {
+                    position: [x, GRID_HEIGHT, z],
+                    attenuation: Attenuation::Windowed { range: GRID_RANGE },
+                },
+            }
+        })
+        .collect()
+}
+
 /// The scene and its ground mesh.
 pub fn city(options: &CityOptions) -> (Scene, Points) {
     let w = side(options.lights);
     let mut rng = SplitMix(options.seed);
+    let grid = options.layout == CityLayout::Grid;
     let streets = ((w / BLOCK).floor() as usize).max(1);
     let k2 = 1.0 / FALLOFF;
-    let lights = (0..options.lights)
+    let lights = if grid {
+        grid_lamps(options, &mut rng)
+    } else {
+        street_lamps(options, &mut rng, w, streets, k2)
+    };
+    city_scene_and_ground(options, w, lights, grid)
+}
+
+fn street_lamps(
+    options: &CityOptions,
+    rng: &mut SplitMix,
+    w: f32,
+    streets: usize,
+    k2: f32,
+) -> Vec<Light> {
+    (0..options.lights)
         .map(|_| {
             // A random street (x- or z-running), a random place along it.
             let street = (rng.next() % streets as u64) as f32 * BLOCK + BLOCK / 2.0;
@@ -109,7 +175,20 @@ pub fn city(options: &CityOptions) -> (Scene, Points) {
                 source,
             }
         })
-        .collect();
+        .collect()
+}
+
+fn city_scene_and_ground(
+    options: &CityOptions,
+    w: f32,
+    lights: Vec<Light>,
+    flat: bool,
+) -> (Scene, Points) {
+    let w = if flat {
+        (options.lights as f64).sqrt().ceil().max(1.0) as f32
+    } else {
+        w
+    };
     let scene = Scene {
         camera: [w / 2.0, w, w * 1.5],
         look_at: Some([w / 2.0, 0.0, w / 2.0]),
@@ -136,7 +215,11 @@ pub fn city(options: &CityOptions) -> (Scene, Points) {
                 break 'rows;
             }
             let (x, z) = ((j as f32 + 0.5) * step, (i as f32 + 0.5) * step);
-            let (y, n) = ground(x, z);
+            let (y, n) = if flat {
+                (0.0, [0.0, 1.0, 0.0])
+            } else {
+                ground(x, z)
+            };
             points.push([x, y, z], n);
         }
     }
@@ -154,6 +237,7 @@ mod tests {
             points: 1000,
             seed: 7,
             spot_fraction: 0.25,
+            layout: CityLayout::Streets,
         };
         let (a, pa) = city(&o);
         let (b, pb) = city(&o);
@@ -171,5 +255,35 @@ mod tests {
         assert!((4..=28).contains(&spots), "{spots} spots of 64");
         // The scene file it writes reads back to the same scene.
         assert_eq!(Scene::from_json(&a.to_json(), "city.json").unwrap(), a);
+    }
+
+    #[test]
+    fn the_grid_puts_one_jittered_windowed_lamp_in_each_cell_above_flat_ground() {
+        let o = CityOptions {
+            lights: 100,
+            points: 400,
+            seed: 3,
+            spot_fraction: 0.0,
+            layout: CityLayout::Grid,
+        };
+        let (scene, points) = city(&o);
+        for (k, l) in scene.lights.iter().enumerate() {
+            let LightSource::Point {
+                position: [x, y, z],
+                attenuation,
+            } = l.source
+            else {
+                panic!("lamp {k} is not a point light");
+            };
+            assert_eq!((x.floor() as usize, z.floor() as usize), (k % 10, k / 10));
+            assert_eq!(y, GRID_HEIGHT);
+            assert_eq!(attenuation, Attenuation::Windowed { range: GRID_RANGE });
+            assert_eq!(l.intensity, GRID_INTENSITY);
+        }
+        assert!(points
+            .positions
+            .iter()
+            .all(|p| p[1] == 0.0 && p[0] < 10.0 && p[2] < 10.0));
+        assert!(points.normals.iter().all(|n| n[..3] == [0.0, 1.0, 0.0]));
     }
 }

@@ -294,7 +294,10 @@ mod tests {
         // A zero field of view: cot(0) is infinite.
         let v = View::looking(DVec3::new(0.0, 0.0, 5.0), DVec3::NEG_Z, 0.0, 1.0, 10.0);
         let e = v.check(8, 8, "s.json").unwrap_err().to_string();
-        assert_eq!(e, "s.json: camera: the projection is degenerate (not finite or not invertible)");
+        assert_eq!(
+            e,
+            "s.json: camera: the projection is degenerate (not finite or not invertible)"
+        );
         let v = View::looking(DVec3::new(0.0, 0.0, 5.0), DVec3::NEG_Z, 60.0, 1.0, 10.0);
         assert!(v.check(8, 8, "s.json").is_ok());
     }

@@ -86,6 +86,16 @@ pub struct ExactLight {
     pub kind: [u32; 4],
 }
 
+/// The kind code a light is packed under (`LIGHT_*`): lights are packed by it,
+/// stably.
+pub fn kind_order(source: &crate::scene::LightSource) -> u32 {
+    match source {
+        crate::scene::LightSource::Directional { .. } => LIGHT_DIRECTIONAL,
+        crate::scene::LightSource::Point { .. } => LIGHT_POINT,
+        crate::scene::LightSource::Spot { .. } => LIGHT_SPOT,
+    }
+}
+
 impl ExactLight {
     fn new(light: &crate::scene::Light) -> ExactLight {
         let radiance = dvec3(light.color) * f64::from(light.intensity);

@@ -29,6 +29,27 @@ pub const VERTEX_F16_NORMALS: &str = concat!(
     include_str!("../../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_ENTRY: &str = "shade_vertices";
+/// One pass of a per-vertex light loop split across passes, entry point
+/// [`VERTEX_PASS_ENTRY`]; with f32 and with f16 normals.
+pub const VERTEX_PASS: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_pass.wgsl"),
+    include_str!("../../shaders/vertex_normals_f32.wgsl"),
+);
+pub const VERTEX_PASS_F16_NORMALS: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_pass.wgsl"),
+    include_str!("../../shaders/vertex_normals_f16.wgsl"),
+);
+pub const VERTEX_PASS_ENTRY: &str = "shade_vertices_pass";
 /// Must match `VERTEX_WORKGROUP` in vertex.wgsl (checked in tests/shaders.rs).
 pub const VERTEX_WORKGROUP: u32 = 64;
 
@@ -106,6 +127,8 @@ pub const ALL: &[(&str, &str)] = &[
     ("builtins", BUILTINS),
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
+    ("vertex_pass", VERTEX_PASS),
+    ("vertex_pass_f16_normals", VERTEX_PASS_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
     ("probe", PROBE),
@@ -119,6 +142,7 @@ pub const ALL: &[(&str, &str)] = &[
 pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
+    ("vertex_pass", VERTEX_PASS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
     ("probe", PROBE),

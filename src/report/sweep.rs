@@ -10,20 +10,30 @@ use crate::study::sweep::SweepRow;
 
 /// One line per row, for the terminal and the report.
 pub fn format_row(r: &SweepRow) -> String {
-    let what = match r.epsilon {
-        None => "brute force".to_string(),
-        Some(e) => format!("culled ε={e:e}"),
+    let what = series_name(r);
+    let error = if r.estimated {
+        "not measured".to_string()
+    } else {
+        format!("{:.2e}", r.max_abs_error)
     };
     format!(
-        "{:>6} lights  {:<18} frame {:>10.3} ms (lists {:>8.3} ms)  {:>8.1} lights/point  {:>7.3} ns/vertex-light  max error {:.2e}",
+        "{:>7} lights  {:<24} frame {:>10.3} ms (lists {:>8.3} ms)  {:>8.1} lights/point  {:>7.3} ns/vertex-light  max error {error}",
         r.lights,
         what,
         r.frame_seconds * 1e3,
         r.list_seconds * 1e3,
         r.mean_lights_per_point,
         r.ns_per_vertex_light,
-        r.max_abs_error
     )
+}
+
+/// A row's method: brute force (measured or estimated) or culled at its ε.
+fn series_name(r: &SweepRow) -> String {
+    match (r.epsilon, r.estimated) {
+        (None, false) => "brute force".to_string(),
+        (None, true) => "brute force (estimated)".to_string(),
+        (Some(e), _) => format!("culled ε={e:e}"),
+    }
 }
 
 /// The files of a sweep folder.
@@ -46,12 +56,18 @@ pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<(
     })?;
     write_atomically(&dir.join(SWEEP_FILES[1]), |w| {
         use std::io::Write;
-        writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,max_abs_error,sampled_points")?;
+        writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,estimated,max_abs_error,sampled_points")?;
         for r in rows {
             let eps = r.epsilon.map(|e| format!("{e:e}")).unwrap_or_default();
+            // An estimate's error was not measured: an empty field.
+            let err = if r.estimated {
+                String::new()
+            } else {
+                format!("{:e}", r.max_abs_error)
+            };
             writeln!(
                 w,
-                "{},{},{eps},{:e},{:e},{:e},{:e},{},{},{:e},{}",
+                "{},{},{eps},{:e},{:e},{:e},{:e},{},{},{},{err},{}",
                 r.lights,
                 r.points,
                 r.list_seconds,
@@ -60,27 +76,29 @@ pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<(
                 r.binning_seconds,
                 r.mean_lights_per_point,
                 r.ns_per_vertex_light,
-                r.max_abs_error,
+                r.estimated,
                 r.sampled_points
             )?;
         }
         Ok(())
     })?;
-    let mut keys: Vec<Option<f64>> = Vec::new();
+    // One series per method; estimated brute force is a series of its own, so
+    // the plot marks it.
+    let mut keys: Vec<String> = Vec::new();
     for r in rows {
-        if !keys.contains(&r.epsilon) {
-            keys.push(r.epsilon);
+        if !keys.contains(&series_name(r)) {
+            keys.push(series_name(r));
         }
     }
-    let name = |k: &Option<f64>| match k {
-        None => "brute force".to_string(),
-        Some(e) => format!("culled ε={e:e}"),
-    };
     let series = |f: &dyn Fn(&SweepRow) -> (f64, f64)| -> Vec<Series> {
         keys.iter()
             .map(|k| Series {
-                name: name(k),
-                points: rows.iter().filter(|r| r.epsilon == *k).map(f).collect(),
+                name: k.clone(),
+                points: rows
+                    .iter()
+                    .filter(|r| series_name(r) == *k)
+                    .map(f)
+                    .collect(),
             })
             .collect()
     };
@@ -100,7 +118,7 @@ pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<(
     let top = rows.iter().map(|r| r.lights).max().unwrap_or(0);
     let points: Vec<plot::TradeOff> = rows
         .iter()
-        .filter(|r| r.lights == top)
+        .filter(|r| r.lights == top && !r.estimated)
         .map(|r| plot::TradeOff {
             // The series names the method; the label only ε.
             label: r.epsilon.map_or(String::new(), |e| format!("ε={e:e}")),

@@ -781,6 +781,7 @@ fn many_lights(
         &crate::study::sweep::SweepInput::City {
             points: options.profile_vertices.max(1),
             seed: 1,
+            layout: crate::input::city::CityLayout::Streets,
         },
         backend,
         &crate::study::sweep::SweepOptions {
@@ -789,6 +790,7 @@ fn many_lights(
             epsilons: vec![1e-3],
             runs: options.runs.min(3),
             sample: 1024,
+            brute_budget: crate::study::sweep::DEFAULT_BRUTE_BUDGET,
         },
         |_| {},
     )

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::eval::cpu::{self, listed};
 use crate::eval::{reference, Backend, Domain};
 use crate::gpu::TexelOptions;
-use crate::input::city::{city, CityOptions};
+use crate::input::city::{city, CityLayout, CityOptions};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::Kernel;
@@ -22,7 +22,11 @@ use crate::study::timing::{timed, timed_with};
 #[derive(Debug, Clone)]
 pub enum SweepInput {
     /// The city generator: N lamps over a ground of `points` vertices.
-    City { points: usize, seed: u64 },
+    City {
+        points: usize,
+        seed: u64,
+        layout: CityLayout,
+    },
     /// A scene's first N lights over the given points.
     Scene { scene: Box<Scene>, points: Points },
 }
@@ -36,7 +40,19 @@ pub struct SweepOptions {
     pub runs: usize,
     /// Points whose error is measured (spread evenly over the input).
     pub sample: usize,
+    /// Brute force estimated to take longer than this is not run: its time is
+    /// estimated from a run over a subsample of the points, and marked so.
+    pub brute_budget: Duration,
 }
+
+/// `--brute-budget`'s default.
+pub const DEFAULT_BRUTE_BUDGET: Duration = Duration::from_secs(60);
+/// Vertex-lights of the subsample brute force is timed on when it may exceed
+/// the budget (about a second on this project's 2-core machine), between
+/// [`BRUTE_SUBSAMPLE_MIN`] and [`BRUTE_SUBSAMPLE_MAX`] points.
+pub const BRUTE_SUBSAMPLE_WORK: usize = 1 << 26;
+pub const BRUTE_SUBSAMPLE_MIN: usize = 256;
+pub const BRUTE_SUBSAMPLE_MAX: usize = 16384;
 
 /// One configuration's measurements. Times in seconds.
 #[derive(Debug, Clone, Serialize)]
@@ -61,6 +77,10 @@ pub struct SweepRow {
     pub mean_lights_per_point: f64,
     /// Frame time per vertex-light of the brute force (points × lights), ns.
     pub ns_per_vertex_light: f64,
+    /// Brute force only: not run, because it was estimated to exceed the
+    /// budget; its times are the subsample's scaled to every point, and its
+    /// error is not measured (NaN; null in JSON).
+    pub estimated: bool,
     pub max_abs_error: f64,
     pub sampled_points: usize,
 }
@@ -69,11 +89,16 @@ pub struct SweepRow {
 /// the measured errors are in linear color units.
 fn input_for(input: &SweepInput, lights: usize) -> Result<(Scene, Points)> {
     let (mut scene, points) = match input {
-        SweepInput::City { points, seed } => city(&CityOptions {
+        SweepInput::City {
+            points,
+            seed,
+            layout,
+        } => city(&CityOptions {
             lights,
             points: *points,
             seed: *seed,
             spot_fraction: 0.0,
+            layout: *layout,
         }),
         SweepInput::Scene { scene, points } => {
             if scene.lights.len() < lights {
@@ -206,7 +231,65 @@ impl Frame {
         (self.points.len() * self.lights.max(1)) as f64
     }
 
+    /// Brute force's row when it would exceed the budget: timed over an even
+    /// subsample of the points ([`BRUTE_SUBSAMPLE_WORK`] vertex-lights; per
+    /// vertex, in both domains) and scaled to every point. `None` when it fits
+    /// the budget (or is small enough, under 10⁹ vertex-lights, not to need the
+    /// check).
+    fn brute_estimate(&self, backend: Backend, options: &SweepOptions) -> Result<Option<SweepRow>> {
+        let points = &self.points;
+        let size = (BRUTE_SUBSAMPLE_WORK / self.lights.max(1))
+            .clamp(BRUTE_SUBSAMPLE_MIN, BRUTE_SUBSAMPLE_MAX);
+        if self.work() < 1e9 || points.len() <= size {
+            return Ok(None);
+        }
+        let step = points.len().div_ceil(size);
+        let mut sub = Points::with_capacity(size);
+        for i in (0..points.len()).step_by(step) {
+            let (p, n) = (points.positions[i], points.normals[i]);
+            sub.push([p[0], p[1], p[2]], [n[0], n[1], n[2]]);
+        }
+        let packed = PackedScene::new(&self.scene);
+        let t = match backend {
+            Backend::Gpu(gpu) => {
+                let job = gpu.upload(&self.scene, &sub)?;
+                timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?.1
+            }
+            _ => {
+                timed(options.runs, || {
+                    cpu::evaluate_packed(&packed, &sub, Kernel::Specialized)
+                })
+                .1
+            }
+        };
+        let scale = points.len() as f64 / sub.len() as f64;
+        let seconds = |d: Duration| d.as_secs_f64() * scale;
+        if seconds(t.median) <= options.brute_budget.as_secs_f64() {
+            return Ok(None);
+        }
+        let cullable = self.lights - packed.params.counts[0] as usize;
+        Ok(Some(SweepRow {
+            lights: self.lights,
+            points: points.len(),
+            epsilon: None,
+            list_seconds: 0.0,
+            shade_seconds: seconds(t.median),
+            frame_seconds: seconds(t.median),
+            frame_seconds_min: seconds(t.min),
+            frame_seconds_max: seconds(t.max),
+            binning_seconds: 0.0,
+            mean_lights_per_point: cullable as f64,
+            ns_per_vertex_light: seconds(t.median) * 1e9 / self.work(),
+            estimated: true,
+            max_abs_error: f64::NAN,
+            sampled_points: 0,
+        }))
+    }
+
     fn brute_force(&self, backend: Backend, options: &SweepOptions) -> Result<SweepRow> {
+        if let Some(row) = self.brute_estimate(backend, options)? {
+            return Ok(row);
+        }
         let (scene, points, g) = (&self.scene, &self.points, &self.gbuffer);
         let packed = PackedScene::new(scene);
         let texel = self.texels.is_some();
@@ -243,6 +326,7 @@ impl Frame {
             binning_seconds: 0.0,
             mean_lights_per_point: cullable as f64,
             ns_per_vertex_light: shade.median.as_secs_f64() * 1e9 / self.work(),
+            estimated: false,
             max_abs_error: err,
             sampled_points: sampled,
         })
@@ -298,6 +382,7 @@ impl Frame {
             binning_seconds: binning.as_secs_f64(),
             mean_lights_per_point: mean,
             ns_per_vertex_light: frame.as_secs_f64() * 1e9 / self.work(),
+            estimated: false,
             max_abs_error: err,
             sampled_points: sampled,
         })

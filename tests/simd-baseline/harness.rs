@@ -77,6 +77,7 @@ fn main() {
             points: 4096,
             seed,
             spot_fraction: 0.3,
+            layout: input::city::CityLayout::Streets,
         });
         cases.push((format!("city {seed}"), s, p));
     }

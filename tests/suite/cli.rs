@@ -1178,6 +1178,7 @@ fn eval_with_cull_epsilon_stays_within_it() {
         points: 500,
         seed: 3,
         spot_fraction: 0.3,
+        layout: lightbench::input::city::CityLayout::Streets,
     });
     let scene_path = files.dir.path().join("city.json");
     std::fs::write(&scene_path, scene.to_json()).unwrap();
@@ -1256,6 +1257,7 @@ fn city_writes_a_scene_and_points_that_read_back() {
             points: 300,
             seed: 4,
             spot_fraction: 0.5,
+            layout: lightbench::input::city::CityLayout::Streets,
         });
     assert_eq!(scene, expected);
     assert_eq!(points, expected_points);
@@ -2027,26 +2029,78 @@ fn a_folder_with_other_files_is_never_replaced() {
     }
 }
 
-/// The loop-budget refusal, on every driver: `LIGHTBENCH_INJECT_FAULT=loop-budget:N`
+/// Past the loop budget, on every driver: `LIGHTBENCH_INJECT_FAULT=loop-budget:N`
 /// makes the device report a limit of N loop iterations per invocation, as
-/// Mesa 22.3's llvmpipe reports 65535, so a scene of N + 1 lights is refused
-/// (exit 3, the limit named, no output) and one of N lights is evaluated.
+/// Mesa 22.3's llvmpipe reports 65535. Per vertex the light loop is then split
+/// into passes of at most N lights carrying the running sum (compensation
+/// included), so the output is the one-pass output bit for bit, whatever the
+/// kinds in each window; per texel a scene of N + 1 lights is refused (exit 3,
+/// the limit named, no output).
 #[test]
-fn a_scene_beyond_the_loop_budget_is_refused_on_any_driver() {
+fn past_the_loop_budget_per_vertex_passes_give_the_one_pass_output() {
     if crate::common::gpu("an injected loop budget").is_none() {
         return;
     }
     let f = Files::new();
     let points = f.write("p.csv", POINTS);
     let budget = 100;
-    for n in [budget, budget + 1] {
-        let light = r#"{"kind":"directional","direction":[0,-1,-1],"intensity":0.01}"#;
-        let lights = vec![light; n].join(",");
-        let text = format!(r#"{{"gamma":"none","lights":[{lights}]}}"#);
+    let light = |i: usize| match i % 3 {
+        0 => r#"{"kind":"directional","direction":[0,-1,-1],"intensity":0.01}"#.to_string(),
+        1 => format!(
+            r#"{{"kind":"point","position":[{},2,1],"intensity":0.02}}"#,
+            i % 7
+        ),
+        _ => format!(
+            r#"{{"kind":"spot","position":[0,{},3],"direction":[0,-1,-1],"outer_deg":40,"inner_deg":30,"intensity":0.03}}"#,
+            1 + i % 5
+        ),
+    };
+    for n in [budget, budget + 1, 3 * budget + 7] {
+        let lights: Vec<String> = (0..n).map(light).collect();
+        let text = format!(r#"{{"gamma":"none","lights":[{}]}}"#, lights.join(","));
         let scene = f.write("s.json", &text);
-        let out = f.path(&format!("{n}.csv"));
+        for numerics in ["precise", "compensated"] {
+            let run = |inject: bool, name: &str| {
+                let out = f.path(name);
+                let mut cmd = command();
+                cmd.args(["eval", "--scene", s(&scene), "--points", s(&points)])
+                    .args(["--backend", "gpu", "--numerics", numerics, "--out", s(&out)]);
+                if inject {
+                    cmd.env("LIGHTBENCH_INJECT_FAULT", format!("loop-budget:{budget}"));
+                }
+                let o = cmd.output().unwrap();
+                assert!(o.status.success(), "{n} lights {numerics}: {}", stderr(&o));
+                std::fs::read_to_string(&out).unwrap()
+            };
+            let split = run(true, "split.csv");
+            let whole = run(false, "whole.csv");
+            assert_eq!(
+                split, whole,
+                "{n} lights, {numerics}: passes differ from one pass"
+            );
+            let got = read_colors(&split);
+            let scene = Scene::from_json(&text, "s.json").unwrap();
+            let expected = reference::evaluate(&scene, &Points::from_csv_file(&points).unwrap());
+            for (_, (g, e)) in paired("split", &got, &expected) {
+                for c in 0..3 {
+                    assert!(
+                        crate::common::within_tolerance(g[c] as f32, e[c]),
+                        "{g:?} vs {e:?}"
+                    );
+                }
+            }
+        }
+        let out = f.path(&format!("texel-{n}.csv"));
         let o = command()
-            .args(["eval", "--scene", s(&scene), "--points", s(&points)])
+            .args([
+                "eval",
+                "--scene",
+                s(&scene),
+                "--points",
+                s(&points),
+                "--domain",
+                "texel",
+            ])
             .args(["--backend", "gpu", "--out", s(&out)])
             .env("LIGHTBENCH_INJECT_FAULT", format!("loop-budget:{budget}"))
             .output()
@@ -2064,17 +2118,6 @@ fn a_scene_beyond_the_loop_budget_is_refused_on_any_driver() {
             assert!(!out.exists());
         } else {
             assert!(o.status.success(), "{err}");
-            let got = read_colors(&std::fs::read_to_string(&out).unwrap());
-            let scene = Scene::from_json(&text, "s.json").unwrap();
-            let expected = reference::evaluate(&scene, &Points::from_csv_file(&points).unwrap());
-            for (_, (g, e)) in paired("at the budget", &got, &expected) {
-                for c in 0..3 {
-                    assert!(
-                        crate::common::within_tolerance(g[c] as f32, e[c]),
-                        "{g:?} vs {e:?}"
-                    );
-                }
-            }
         }
     }
 }

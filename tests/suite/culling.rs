@@ -46,6 +46,7 @@ fn many_light_cases() -> Vec<(String, Scene, Points)> {
             points: 4096,
             seed,
             spot_fraction: 0.3,
+            layout: lightbench::input::city::CityLayout::Streets,
         });
         cases.push((format!("city seed {seed}"), scene, points));
     }
@@ -96,6 +97,7 @@ fn culling_skips_lights_in_a_city() {
         points: 16384,
         seed: 1,
         spot_fraction: 0.0,
+        layout: lightbench::input::city::CityLayout::Streets,
     });
     let culled = listed::evaluate_culled(&scene, &points, &CullOptions::new(1e-3));
     // Not a speed claim: a check that the bound is tight enough to be useful.
@@ -305,6 +307,7 @@ fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
         points: 64 * 64,
         seed: 5,
         spot_fraction: 0.3,
+        layout: lightbench::input::city::CityLayout::Streets,
     });
     cases.push((
         "city".into(),
