@@ -638,19 +638,22 @@ impl Gpu {
     }
 
     /// The most lights one pass of a light loop may visit here: `None` when
-    /// `lights` fit one pass (fewer than the smallest known budget, or the
-    /// device stops no loop), else the device's loop budget.
+    /// `lights` fit one pass, else the smaller of the device's loop budget
+    /// (where it stops loops) and the lights one storage binding holds.
     fn loop_window(&self, lights: usize) -> Result<Option<usize>> {
+        let per_light = std::mem::size_of::<LightData>() as u64;
+        let fit = (self.device.limits().max_storage_buffer_binding_size / per_light).max(1);
+        let fit = usize::try_from(fit).unwrap_or(usize::MAX);
         let smallest_budget = self
             .injected_loop_budget()
             .map_or(LLVMPIPE_LOOP_BUDGET, |b| b as usize);
-        if lights <= smallest_budget {
-            return Ok(None);
-        }
-        Ok(self
-            .loop_budget()?
-            .map(|b| (b as usize).max(1))
-            .filter(|&b| lights > b))
+        let budget = if lights > smallest_budget {
+            self.loop_budget()?.map(|b| (b as usize).max(1))
+        } else {
+            None
+        };
+        let window = budget.map_or(fit, |b| b.min(fit));
+        Ok((lights > window).then_some(window))
     }
 
     /// A storage buffer of `size` bytes, or [`Error::Gpu`] when the device refuses it

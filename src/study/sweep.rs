@@ -81,8 +81,27 @@ pub struct SweepRow {
     /// budget; its times are the subsample's scaled to every point, and its
     /// error is not measured (NaN; null in JSON).
     pub estimated: bool,
+    /// Culled: light indices in every bin's list together (0 for brute force).
+    pub list_entries: usize,
+    /// What the frame's data take: points (position, normal, color: 48 B each),
+    /// lights (96 B each, plus 32 B of peaks when culled), bins (64 B each),
+    /// list entries (4 B each), and on the cpu the light hierarchy.
+    pub memory_bytes: u64,
     pub max_abs_error: f64,
     pub sampled_points: usize,
+}
+
+/// Bytes of a frame's data: see [`SweepRow::memory_bytes`].
+fn memory_bytes(points: usize, lights: usize, culled: Option<(usize, usize, usize)>) -> u64 {
+    let light = std::mem::size_of::<crate::kernel::layout::LightData>();
+    let base = points * 48 + lights * light;
+    let extra = culled.map_or(0, |(bins, entries, tree)| {
+        lights * std::mem::size_of::<crate::kernel::layout::LightPeaks>()
+            + bins * std::mem::size_of::<crate::kernel::layout::BinBounds>()
+            + entries * 4
+            + tree
+    });
+    (base + extra) as u64
 }
 
 /// The scene and points of one row, with the output transfer set to none: ε and
@@ -281,6 +300,8 @@ impl Frame {
             mean_lights_per_point: cullable as f64,
             ns_per_vertex_light: seconds(t.median) * 1e9 / self.work(),
             estimated: true,
+            list_entries: 0,
+            memory_bytes: memory_bytes(points.len(), self.lights, None),
             max_abs_error: f64::NAN,
             sampled_points: 0,
         }))
@@ -327,6 +348,8 @@ impl Frame {
             mean_lights_per_point: cullable as f64,
             ns_per_vertex_light: shade.median.as_secs_f64() * 1e9 / self.work(),
             estimated: false,
+            list_entries: 0,
+            memory_bytes: memory_bytes(points.len(), self.lights, None),
             max_abs_error: err,
             sampled_points: sampled,
         })
@@ -342,7 +365,7 @@ impl Frame {
     ) -> Result<SweepRow> {
         let (scene, points) = (&self.scene, &self.points);
         let opts = CullOptions::new(epsilon);
-        let (colors, list_time, shade, mean) = match backend {
+        let (colors, list_time, shade, mean, entries, tree) = match backend {
             Backend::Gpu(gpu) => {
                 let mut job = match self.texels {
                     Some(_) => gpu.upload_texels_culled(scene, &self.gbuffer, &opts)?,
@@ -351,21 +374,21 @@ impl Frame {
                 let ((), list_time) =
                     timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
                 let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
-                (
-                    self.at_surface(job.read()?),
-                    list_time,
-                    shade,
-                    job.mean_list(),
-                )
+                let entries = job.lists()?.lights.len();
+                let colors = self.at_surface(job.read()?);
+                (colors, list_time, shade, job.mean_list(), entries, 0)
             }
             _ => {
                 let cs = CullScene::new(scene);
+                // Built once per scene, as the binning is per point set: not timed.
+                let tree = cs.tree().bytes();
                 let (lists, list_time) =
                     timed(options.runs, || cull::build_lists(&cs, bins, &opts));
                 let (colors, shade) = timed(options.runs, || {
                     listed::shade_binned(&cs, points, bins, &lists)
                 });
-                (colors, list_time, shade, cull::mean_per_point(bins, &lists))
+                let mean = cull::mean_per_point(bins, &lists);
+                (colors, list_time, shade, mean, lists.lights.len(), tree)
             }
         };
         let (err, sampled) = sampled_error(scene, points, &colors, self.step);
@@ -383,6 +406,12 @@ impl Frame {
             mean_lights_per_point: mean,
             ns_per_vertex_light: frame.as_secs_f64() * 1e9 / self.work(),
             estimated: false,
+            list_entries: entries,
+            memory_bytes: memory_bytes(
+                points.len(),
+                self.lights,
+                Some((bins.len(), entries, tree)),
+            ),
             max_abs_error: err,
             sampled_points: sampled,
         })

@@ -116,10 +116,11 @@ fn an_oversized_buffer_is_an_error() {
     assert_reference("after the refusal", &scene, &points, &got);
 }
 
-/// More lights than the device's storage binding holds: a clear error naming the
-/// limit, before anything is allocated.
+/// More lights than the device's storage binding holds: per vertex, passes that
+/// each fit; per texel, a clear error naming the limit, before anything is
+/// allocated.
 #[test]
-fn more_lights_than_fit_are_refused_by_name() {
+fn more_lights_than_fit_are_split_per_vertex_and_refused_by_name_per_texel() {
     let Some(g) = gpu("too many lights") else {
         return;
     };
@@ -138,8 +139,22 @@ fn more_lights_than_fit_are_refused_by_name() {
     };
     let mut r = rng(79);
     let points = random_points(&mut r, &scene, 10);
+    // Per vertex the light loop is split into passes that each fit. A naive f32
+    // sum of 1.4M similar terms may drift by up to n·u (about 8%), so the check
+    // runs the compensated variant, whose sum (carried across the passes) stays
+    // within the agreement bound.
+    let compensated = lightbench::kernel::features::Variant::new(
+        lightbench::kernel::features::Kernel::Specialized,
+        lightbench::kernel::features::Numerics::Compensated,
+    );
+    let got = g
+        .evaluate_with(&scene, &points, compensated)
+        .expect("split into passes");
+    assert_reference("more lights than one binding", &scene, &points, &got);
+    // Per texel it is not: refused by name.
+    let gbuffer = lightbench::input::gbuffer::GBuffer::from_points(&points, 4);
     let e = g
-        .evaluate(&scene, &points)
+        .shade_texels(&scene, &gbuffer, &lightbench::gpu::TexelOptions::default())
         .expect_err("more lights than fit");
     assert!(
         e.to_string()

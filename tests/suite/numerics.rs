@@ -291,7 +291,7 @@ fn the_precise_bound_is_tight_where_nothing_is_ill_conditioned() {
 }
 
 #[test]
-fn a_scene_beyond_the_devices_loop_budget_is_refused_not_truncated() {
+fn a_scene_beyond_the_devices_loop_budget_is_split_or_refused_never_truncated() {
     let Some(g) = gpu("loop budget") else { return };
     let Some(budget) = g.loop_budget().unwrap() else {
         // No limit on this device: a 65536-light scene must then evaluate like the cpu.
@@ -305,9 +305,18 @@ fn a_scene_beyond_the_devices_loop_budget_is_refused_not_truncated() {
     };
     // llvmpipe ends every loop once an invocation has run 65535 iterations.
     assert_eq!(budget, 65535, "an unexpected budget");
+    // Per vertex, one light past it splits the loop into two passes: still the
+    // cpu's sum, in its order, bit for bit (no truncation).
     let (scene, points) = validate::accumulation_case(budget as usize + 1);
+    let c = cpu::evaluate_packed(&PackedScene::new(&scene), &points, Kernel::Specialized);
+    let job = g.upload_with(&scene, &points, Kernel::Specialized).unwrap();
+    assert_eq!(job.passes(), 2);
+    job.dispatch().unwrap();
+    assert_eq!(c, job.read().unwrap());
+    // Per texel the loop is not split: refused, naming the loop limit.
+    let gbuffer = lightbench::input::gbuffer::GBuffer::from_points(&points, 8);
     let e = g
-        .evaluate_with(&scene, &points, Kernel::Specialized)
+        .shade_texels(&scene, &gbuffer, &lightbench::gpu::TexelOptions::default())
         .expect_err("must refuse");
     assert!(e.to_string().contains("loop"), "{e}");
     // At the budget the naive sum is computed in the cpu's order, bit for bit.
