@@ -11,6 +11,7 @@ use lightbench::Error;
 
 fn main() -> ExitCode {
     skip_device_select_layer();
+    default_sigpipe();
     match cli::Cli::parse().run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -20,6 +21,18 @@ fn main() -> ExitCode {
                 .map_or(EXIT_FAILED, Error::exit_code);
             ExitCode::from(code)
         }
+    }
+}
+
+/// Rust ignores SIGPIPE, so printing to a closed pipe (`lightbench … | head`)
+/// makes `println!` panic. A command-line tool is expected to end quietly there,
+/// as the default action does; files are written through temporary files, so
+/// ending mid-run leaves no partial output.
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: restores a signal's default disposition, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

@@ -99,9 +99,14 @@ fn write_picture(
     options: &TexelOptions,
 ) -> anyhow::Result<()> {
     let g = &picture.gbuffer;
-    let device = gpu
-        .map(|g| format!(" on {}", describe_adapter(g.adapter_info())))
-        .unwrap_or_default();
+    let device = match (gpu, ev) {
+        (Some(g), Backend::Gpu(_)) => format!(" on {}", describe_adapter(g.adapter_info())),
+        (Some(g), _) => format!(
+            ", G-buffer rasterized on {}",
+            describe_adapter(g.adapter_info())
+        ),
+        (None, _) => String::new(),
+    };
     println!(
         "render: {}x{}, {} of {} texels covered, backend {}{device}",
         g.width,

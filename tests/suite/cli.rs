@@ -2729,3 +2729,44 @@ fn validate_measures_each_wgsl_builtin_on_the_device() {
         }
     }
 }
+
+/// Printing into a closed pipe (`lightbench … | head`) ends the run quietly, as
+/// other Unix tools do, never with a panic.
+#[test]
+#[cfg(unix)]
+fn a_closed_stdout_ends_the_run_without_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    let f = Files::new();
+    let scene = f.write("s.json", SCENE);
+    let out = f.path("r.png");
+    let mut child = command()
+        .args([
+            "render",
+            "--scene",
+            s(&scene),
+            "--backend",
+            "cpu",
+            "--out",
+            s(&out),
+        ])
+        .args(["--width", "32", "--height", "16"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    // Killed by SIGPIPE at its first line, or done before the pipe closed.
+    assert!(
+        o.status.signal() == Some(libc_sigpipe()) || o.status.success(),
+        "{:?} {err}",
+        o.status
+    );
+}
+
+/// SIGPIPE's number on Linux and the BSDs.
+fn libc_sigpipe() -> i32 {
+    13
+}
