@@ -300,8 +300,12 @@ impl Gpu {
         let bin_count = weights.len();
         let what = format!("uploading {n} points for culling");
         self.scoped(&what, || {
-            let scene_buffers = self.upload_scene(scene)?;
+            // Shading loops over lists, not every light: each way of building
+            // the lists checks its own loops ([`CulledJob::build_lists`],
+            // [`CulledJob::upload_lists`]).
+            let scene_buffers = self.upload_scene_buffers(scene)?;
             let pipelines = self.culled_pipelines(scene_buffers.features)?;
+            let light_counts = scene_buffers.features.counts;
             let storage = |label, data: &[u8], extra| {
                 self.filled_buffer(label, data, wgpu::BufferUsages::STORAGE | extra)
             };
@@ -368,6 +372,7 @@ impl Gpu {
                 bin_grid,
                 shade_grid,
                 mean_list: 0.0,
+                light_counts,
             })
         })
     }
@@ -558,6 +563,8 @@ pub struct CulledJob<'g> {
     bin_grid: (u32, u32),
     shade_grid: (u32, u32),
     mean_list: f64,
+    /// Directional, point and spot lights (packed).
+    light_counts: [u32; 3],
 }
 
 impl CulledJob<'_> {
@@ -583,6 +590,9 @@ impl CulledJob<'_> {
     /// total), then the lists. Returns the wall time of all of it.
     pub fn build_lists(&mut self) -> Result<Duration> {
         let gpu = self.gpu;
+        // Each bin's invocation loops over every cullable light.
+        let [directional, point, spot] = self.light_counts.map(|c| c as usize);
+        gpu.check_loop(directional.max(point + spot))?;
         let start = Instant::now();
         let mut ranges = self.count_lists()?;
         let mut total = 0u64;
@@ -625,6 +635,64 @@ impl CulledJob<'_> {
                 .sum::<f64>()
                 / points
         };
+        lists.ranges = ranges;
+        Ok(start.elapsed())
+    }
+
+    /// Takes lists built on the cpu ([`cull::build_lists`], through the light
+    /// hierarchy) instead of building them here: per vertex only (its bins are
+    /// the cpu's). Shading then loops over the directional lights and each bin's
+    /// list, which must fit the device's loop budget; any number of lights may
+    /// be in the scene. Returns the upload's wall time.
+    pub fn upload_lists(&mut self, built: &LightLists) -> Result<Duration> {
+        let gpu = self.gpu;
+        if !matches!(self.mode, Mode::Vertex { .. }) || built.ranges.len() != self.weights.len() {
+            return Err(Error::gpu(
+                GpuFault::Usage,
+                "culled job: lists from the cpu take per-vertex bins, one list per bin".to_string(),
+            ));
+        }
+        let longest = built
+            .ranges
+            .iter()
+            .map(|r| (r.points + r.spots) as usize)
+            .max()
+            .unwrap_or(0);
+        gpu.check_loop(self.light_counts[0] as usize + longest)?;
+        let start = Instant::now();
+        let ranges: Vec<[u32; 4]> = built
+            .ranges
+            .iter()
+            .zip(&built.thresholds)
+            .map(|(r, &tau)| [r.offset, r.points, r.spots, (tau as f32).to_bits()])
+            .collect();
+        let list_bytes = (built.lights.len().max(1) * 4) as u64;
+        let limit = gpu.device.limits().max_storage_buffer_binding_size;
+        if list_bytes > limit {
+            return Err(Error::gpu(
+                GpuFault::Limit,
+                format!(
+                    "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
+                ),
+            ));
+        }
+        gpu.queue
+            .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&ranges.max_len1()));
+        self.ensure_lists(list_bytes)?;
+        let lists = self.list.as_mut().expect("just ensured");
+        if !built.lights.is_empty() {
+            gpu.queue
+                .write_buffer(&lists.buffer, 0, bytemuck::cast_slice(&built.lights));
+        }
+        gpu.wait()?;
+        let points: f64 = self.weights.iter().map(|&w| f64::from(w)).sum();
+        let kept: f64 = self
+            .weights
+            .iter()
+            .zip(&built.ranges)
+            .map(|(&w, r)| f64::from(w) * f64::from(r.points + r.spots))
+            .sum();
+        self.mean_list = if points == 0.0 { 0.0 } else { kept / points };
         lists.ranges = ranges;
         Ok(start.elapsed())
     }
@@ -687,7 +755,10 @@ impl CulledJob<'_> {
             Ok(gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("light list"),
                 size: list_bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                // COPY_DST: lists built on the cpu are written into it.
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }))
         })?;

@@ -574,42 +574,60 @@ impl Gpu {
     }
 
     /// Uploads the scene's constants; call inside the caller's error scopes.
+    /// Refused when a kernel's loop over every light would pass the device's
+    /// loop budget ([`Gpu::check_loop`]).
     fn upload_scene(&self, scene: &Scene) -> Result<SceneBuffers> {
-        let packed = PackedScene::new(scene);
-        // The lights are one storage binding: refuse more than fit, by name.
-        let bytes = packed.lights.len().max(1) as u64 * std::mem::size_of::<LightData>() as u64;
+        self.check_binding(scene.lights.len())?;
+        self.check_loop(scene.lights.len())?;
+        self.upload_scene_buffers(scene)
+    }
+
+    /// The lights are one storage binding: refuse more than fit, by name.
+    fn check_binding(&self, lights: usize) -> Result<()> {
+        let per_light = std::mem::size_of::<LightData>() as u64;
+        let bytes = lights.max(1) as u64 * per_light;
         let limit = self.device.limits().max_storage_buffer_binding_size;
         if bytes > limit {
             return Err(Error::gpu(
                 GpuFault::Limit,
                 format!(
-                    "{} lights take {} MiB, more than this device's storage binding ({} MiB): use at most {} lights here, or the cpu backend",
-                    packed.lights.len(),
+                    "{lights} lights take {} MiB, more than this device's storage binding ({} MiB): use at most {} lights here, or the cpu backend",
                     bytes >> 20,
                     limit >> 20,
-                    limit / std::mem::size_of::<LightData>() as u64
+                    limit / per_light
                 ),
             ));
         }
-        // Every kernel runs one loop iteration per light per point; scenes below
-        // the smallest known limit (llvmpipe's) skip the probe.
+        Ok(())
+    }
+
+    /// Refuses a kernel whose invocations would run more than the device's loop
+    /// budget (llvmpipe's loop limiter ends every loop after that, silently).
+    /// Counts below the smallest known budget skip the probe.
+    pub(crate) fn check_loop(&self, iterations: usize) -> Result<()> {
         let smallest_budget = self
             .injected_loop_budget()
             .map_or(LLVMPIPE_LOOP_BUDGET, |b| b as usize);
-        if packed.lights.len() > smallest_budget {
-            if let Some(budget) = self.loop_budget()? {
-                if packed.lights.len() > budget as usize {
-                    return Err(Error::gpu(
-                        GpuFault::Limit,
-                        format!(
-                            "{} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; per vertex the brute-force loop is split into passes, but this kernel is not: use at most {budget} lights here, or the cpu backend",
-                            packed.lights.len(),
-                            self.info.name
-                        ),
-                    ));
-                }
-            }
+        if iterations <= smallest_budget {
+            return Ok(());
         }
+        match self.loop_budget()? {
+            Some(budget) if iterations > budget as usize => Err(Error::gpu(
+                GpuFault::Limit,
+                format!(
+                    "{iterations} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; per vertex the brute-force loop is split into passes, and culled lists built on the cpu are shaded, but this kernel loops over them all: use at most {budget} lights here, or the cpu backend",
+                    self.info.name
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// The scene's buffers with no loop check: for kernels whose loops are
+    /// shorter than the light count (culled shading over lists).
+    fn upload_scene_buffers(&self, scene: &Scene) -> Result<SceneBuffers> {
+        self.check_binding(scene.lights.len())?;
+        let packed = PackedScene::new(scene);
         let mut head = packed.lights[..packed.lights.len().min(UNIFORM_LIGHT_CAPACITY)].to_vec();
         head.resize(UNIFORM_LIGHT_CAPACITY, LightData::default());
         // A zero-size binding is invalid: a scene without lights still binds one slot.

@@ -371,8 +371,27 @@ impl Frame {
                     Some(_) => gpu.upload_texels_culled(scene, &self.gbuffer, &opts)?,
                     None => gpu.upload_culled(scene, points, bins, &opts)?,
                 };
-                let ((), list_time) =
-                    timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
+                // Past the device's loop budget the gpu's list builder cannot
+                // loop over every lamp: per vertex the cpu builds the lists
+                // through the hierarchy (built before timing, once per scene),
+                // and their upload counts as the list time.
+                let past_budget = self.texels.is_none()
+                    && gpu.loop_budget()?.is_some_and(|b| self.lights > b as usize);
+                let cs = past_budget.then(|| CullScene::new(scene));
+                if let Some(cs) = &cs {
+                    cs.tree();
+                }
+                let ((), list_time) = timed_with(options.runs, true, || {
+                    Ok(((), match &cs {
+                        Some(cs) => {
+                            let start = Instant::now();
+                            let lists = cull::build_lists(cs, bins, &opts);
+                            job.upload_lists(&lists)?;
+                            start.elapsed()
+                        }
+                        None => job.build_lists()?,
+                    }))
+                })?;
                 let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
                 let entries = job.lists()?.lights.len();
                 let colors = self.at_surface(job.read()?);
