@@ -2,7 +2,8 @@
 // points sorted into bins of CULL_BIN_POINTS, the lists built by cull_lists.wgsl.
 // Mirrored by `cpu::shade_point_listed`.
 
-const CULL_BIN_POINTS: u32 = 512u;
+// Points per bin (cull::Bins::size), set at pipeline creation.
+override CULL_BIN_POINTS: u32 = 512u;
 
 @group(0) @binding(2) var<storage, read> positions: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> normals: array<vec4<f32>>;

@@ -37,6 +37,10 @@ pub(crate) struct SweepArgs {
     /// subsample of the points, not run, and marked as an estimate.
     #[arg(long, default_value = "60", value_parser = lightbench::input::args::seconds)]
     pub(crate) brute_budget: std::time::Duration,
+    /// Points per Morton bin (per vertex): smaller bins keep shorter lists and
+    /// cost more of them to build.
+    #[arg(long, default_value_t = lightbench::cull::BIN_POINTS as u64, value_parser = clap::value_parser!(u64).range(1..=65536))]
+    pub(crate) bin_points: u64,
     /// Timed runs per configuration (the median is reported).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub(crate) runs: u64,
@@ -91,6 +95,7 @@ pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
         runs: args.runs as usize,
         sample: args.sample as usize,
         brute_budget: args.brute_budget,
+        bin_points: args.bin_points as usize,
     };
     let gpu = gpu_for(args.backend, &args.device)?;
     let backend = backend(args.backend, gpu.as_ref());

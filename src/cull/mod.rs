@@ -361,6 +361,8 @@ pub struct Bins {
     pub boxes: Vec<Aabb>,
     /// One normal cone per bin.
     pub normals: Vec<NormalCone>,
+    /// Points per bin of a Morton binning ([`bin_points_sized`]); 0 for tiles.
+    pub size: usize,
 }
 
 impl Bins {
@@ -377,13 +379,15 @@ impl Bins {
         &self.order[self.starts[b] as usize..self.starts[b + 1] as usize]
     }
 
-    /// Whether every bin but the last holds exactly `BIN_POINTS` points (what the
-    /// gpu's per-vertex kernel assumes).
+    /// Whether every bin but the last holds exactly [`Bins::size`] points (what
+    /// the gpu's per-vertex kernel assumes).
     pub fn uniform(&self) -> bool {
-        self.starts
-            .iter()
-            .enumerate()
-            .all(|(b, &s)| s as usize == (b * BIN_POINTS).min(self.order.len()))
+        self.size > 0
+            && self
+                .starts
+                .iter()
+                .enumerate()
+                .all(|(b, &s)| s as usize == (b * self.size).min(self.order.len()))
     }
 
     /// Bins over the points of `order` split at `starts`, with their bounds.
@@ -415,6 +419,7 @@ impl Bins {
             starts,
             boxes,
             normals,
+            size: 0,
         }
     }
 }
@@ -431,6 +436,14 @@ fn spread3(x: u32) -> u32 {
 /// Sorts `points` along a 30-bit Morton curve over their bounding cube (ties by
 /// index, so the order is deterministic) and bins them `BIN_POINTS` at a time.
 pub fn bin_points(points: &Points) -> Bins {
+    bin_points_sized(points, BIN_POINTS)
+}
+
+/// As [`bin_points`], `size` points a bin (at least 1). Smaller bins keep
+/// shorter lists, and cost more bins to list: with the light hierarchy a bin's
+/// list costs about its kept lights, so small bins pay where lamps are local.
+pub fn bin_points_sized(points: &Points, size: usize) -> Bins {
+    let size = size.max(1);
     let n = points.len();
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for p in &points.positions {
@@ -458,11 +471,14 @@ pub fn bin_points(points: &Points) -> Bins {
         .collect();
     keyed.par_sort_unstable();
     let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
-    let starts: Vec<u32> = (0..n.div_ceil(BIN_POINTS))
-        .map(|b| (b * BIN_POINTS) as u32)
+    let starts: Vec<u32> = (0..n.div_ceil(size))
+        .map(|b| (b * size) as u32)
         .chain(std::iter::once(n as u32))
         .collect();
-    Bins::new(points, order, starts)
+    Bins {
+        size,
+        ..Bins::new(points, order, starts)
+    }
 }
 
 /// Side of a per-texel culling tile, in texels.

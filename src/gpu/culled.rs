@@ -38,9 +38,13 @@ pub(crate) struct CulledPipelines {
 const GPU_COS_MARGIN: f32 = 4e-6;
 
 impl Gpu {
-    fn culled_pipelines(&self, features: Features) -> Result<Arc<CulledPipelines>> {
+    fn culled_pipelines(
+        &self,
+        features: Features,
+        bin_points: u32,
+    ) -> Result<Arc<CulledPipelines>> {
         let mut cache = self.culled.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(p) = cache.get(&features) {
+        if let Some(p) = cache.get(&(features, bin_points)) {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -60,6 +64,7 @@ impl Gpu {
             .map(|f| f.overrides())
             .unwrap_or_default();
         constants.push(("NUMERICS", 0.0));
+        constants.push(("CULL_BIN_POINTS", f64::from(bin_points.max(1))));
         let shade_entry = |entry| {
             build_pipeline(
                 &self.device,
@@ -101,7 +106,7 @@ impl Gpu {
             shade,
             shade_tiles,
         });
-        cache.insert(features, built.clone());
+        cache.insert((features, bin_points), built.clone());
         Ok(built)
     }
 
@@ -226,6 +231,7 @@ impl Gpu {
             weights,
             Mode::Vertex {
                 order: bins.order.clone(),
+                bin_points: u32::try_from(bins.size).unwrap_or(u32::MAX),
             },
             point_grid,
         )
@@ -304,7 +310,12 @@ impl Gpu {
             // the lists checks its own loops ([`CulledJob::build_lists`],
             // [`CulledJob::upload_lists`]).
             let scene_buffers = self.upload_scene_buffers(scene)?;
-            let pipelines = self.culled_pipelines(scene_buffers.features)?;
+            let bin_points = match &mode {
+                Mode::Vertex { bin_points, .. } => *bin_points,
+                // Tiles are found by their texel's position, not by a size.
+                Mode::Texel { .. } => cull::BIN_POINTS as u32,
+            };
+            let pipelines = self.culled_pipelines(scene_buffers.features, bin_points)?;
             let light_counts = scene_buffers.features.counts;
             let storage = |label, data: &[u8], extra| {
                 self.filled_buffer(label, data, wgpu::BufferUsages::STORAGE | extra)
@@ -508,8 +519,9 @@ enum Bounds {
 
 /// What a culled job shades.
 enum Mode {
-    /// Points in bin order; `order[k]` is the k-th one's input index.
-    Vertex { order: Vec<u32> },
+    /// Points in bin order; `order[k]` is the k-th one's input index; bins of
+    /// `bin_points` each.
+    Vertex { order: Vec<u32>, bin_points: u32 },
     /// A row-major G-buffer.
     Texel { width: u32, height: u32 },
 }
@@ -873,7 +885,7 @@ impl CulledJob<'_> {
         gpu.read_mapped(&self.staging, bytes, |data| {
             let colors: &[[f32; 4]] = bytemuck::cast_slice(data);
             match &self.mode {
-                Mode::Vertex { order } => {
+                Mode::Vertex { order, .. } => {
                     for (&i, c) in order.iter().zip(colors) {
                         out[i as usize] = [c[0], c[1], c[2]];
                     }

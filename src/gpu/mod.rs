@@ -67,8 +67,8 @@ pub struct Gpu {
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
     timestamps: Option<Timestamps>,
-    /// Culled shading's pipelines, per specialization.
-    culled: Mutex<HashMap<Features, Arc<culled::CulledPipelines>>>,
+    /// Culled shading's pipelines, per specialization and bin size.
+    culled: Mutex<HashMap<(Features, u32), Arc<culled::CulledPipelines>>>,
     /// The G-buffer pass's pipelines, per normal format.
     raster: Mutex<HashMap<NormalFormat, Arc<raster::RasterPipeline>>>,
     /// A fault to provoke, for the tests of fault handling (`faults.rs`).

@@ -791,6 +791,7 @@ fn many_lights(
             runs: options.runs.min(3),
             sample: 1024,
             brute_budget: crate::study::sweep::DEFAULT_BRUTE_BUDGET,
+            bin_points: crate::cull::BIN_POINTS,
         },
         |_| {},
     )

@@ -43,6 +43,8 @@ pub struct SweepOptions {
     /// Brute force estimated to take longer than this is not run: its time is
     /// estimated from a run over a subsample of the points, and marked so.
     pub brute_budget: Duration,
+    /// Points per Morton bin, per vertex ([`cull::BIN_POINTS`] by default).
+    pub bin_points: usize,
 }
 
 /// `--brute-budget`'s default.
@@ -190,7 +192,7 @@ pub fn run(
         let start = Instant::now();
         let bins = match options.domain {
             Domain::Texel => cull::tile_bins(&frame.gbuffer).1,
-            Domain::Vertex => cull::bin_points(&frame.points),
+            Domain::Vertex => cull::bin_points_sized(&frame.points, options.bin_points),
         };
         let binning = start.elapsed();
         for &epsilon in &options.epsilons {
@@ -382,15 +384,18 @@ impl Frame {
                     cs.tree();
                 }
                 let ((), list_time) = timed_with(options.runs, true, || {
-                    Ok(((), match &cs {
-                        Some(cs) => {
-                            let start = Instant::now();
-                            let lists = cull::build_lists(cs, bins, &opts);
-                            job.upload_lists(&lists)?;
-                            start.elapsed()
-                        }
-                        None => job.build_lists()?,
-                    }))
+                    Ok((
+                        (),
+                        match &cs {
+                            Some(cs) => {
+                                let start = Instant::now();
+                                let lists = cull::build_lists(cs, bins, &opts);
+                                job.upload_lists(&lists)?;
+                                start.elapsed()
+                            }
+                            None => job.build_lists()?,
+                        },
+                    ))
                 })?;
                 let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
                 let entries = job.lists()?.lights.len();

@@ -371,3 +371,58 @@ fn tiled_per_texel_culling_is_within_epsilon_and_its_lists_complete() {
         }
     }
 }
+
+/// The gpu shading lists the cpu built through the hierarchy (what it does past
+/// its loop budget), on bins of 32 points as well as 512 (the bin size is a
+/// pipeline override): within ε of the unculled evaluation, and the cpu's own
+/// culled shading of the same lists within the agreement bound of it.
+#[test]
+fn the_gpu_shades_lists_built_on_the_cpu_within_epsilon() {
+    let Some(gpu) = gpu("gpu shading cpu lists") else {
+        return;
+    };
+    let (scene, points) = city(&CityOptions {
+        lights: 400,
+        points: 2048,
+        seed: 12,
+        spot_fraction: 0.3,
+        layout: lightbench::input::city::CityLayout::Grid,
+    });
+    let epsilon = 1e-3;
+    let options = CullOptions::new(epsilon);
+    let cs = CullScene::new(&scene);
+    for size in [32, cull::BIN_POINTS] {
+        let bins = cull::bin_points_sized(&points, size);
+        let lists = cull::build_lists(&cs, &bins, &options);
+        let mut job = gpu.upload_culled(&scene, &points, &bins, &options).unwrap();
+        job.upload_lists(&lists).unwrap();
+        job.dispatch().unwrap();
+        let colors = job.read().unwrap();
+        let e = excess(&scene, &points, &colors, epsilon);
+        assert!(e <= 0.0, "bins of {size}: outside by {e:e}");
+        assert_eq!(
+            job.lists().unwrap(),
+            lists_as_f32(&lists),
+            "bins of {size}: lists as uploaded"
+        );
+        let on_cpu = listed::shade_binned(&cs, &points, &bins, &lists);
+        for (i, (g, c)) in paired("gpu against cpu", &colors, &on_cpu) {
+            for k in 0..3 {
+                assert!(
+                    crate::common::within_tolerance(g[k], f64::from(c[k])),
+                    "bins of {size}: point {i}: gpu {} cpu {}",
+                    g[k],
+                    c[k]
+                );
+            }
+        }
+    }
+}
+
+/// The lists with their thresholds rounded to f32, as the device stores them.
+fn lists_as_f32(l: &cull::LightLists) -> cull::LightLists {
+    cull::LightLists {
+        thresholds: l.thresholds.iter().map(|&t| f64::from(t as f32)).collect(),
+        ..l.clone()
+    }
+}

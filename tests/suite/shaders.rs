@@ -176,10 +176,20 @@ fn u32_constant(module: &naga::Module, name: &str) -> u32 {
 #[test]
 fn culling_constants_match_rust() {
     let listed = validate("listed", wgsl::LISTED);
-    assert_eq!(
-        u32_constant(&listed, "CULL_BIN_POINTS") as usize,
-        lightbench::cull::BIN_POINTS
-    );
+    // An override (each culled pipeline sets it from its bins), defaulting to
+    // the Rust side's bin size.
+    let (_, o) = listed
+        .overrides
+        .iter()
+        .find(|(_, o)| o.name.as_deref() == Some("CULL_BIN_POINTS"))
+        .expect("CULL_BIN_POINTS override");
+    let init = o.init.expect("CULL_BIN_POINTS has a default");
+    match listed.global_expressions[init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => {
+            assert_eq!(v as usize, lightbench::cull::BIN_POINTS)
+        }
+        ref other => panic!("CULL_BIN_POINTS's default is not a u32 literal: {other:?}"),
+    }
     let lists = validate("cull_lists", wgsl::CULL_LISTS);
     assert_eq!(
         u32_constant(&lists, "LADDER_RUNGS") as usize,
