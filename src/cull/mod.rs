@@ -671,6 +671,35 @@ fn assemble(scene: &CullScene, per_bin: Vec<(f64, Vec<u32>)>) -> LightLists {
     lists
 }
 
+/// Bins [`epsilon_floor`] looks at, spread evenly over the bins.
+pub const FLOOR_BINS: usize = 64;
+
+/// The smallest ε at which every one of up to [`FLOOR_BINS`] bins (spread evenly)
+/// could leave out at least half of its cullable lights: the largest, over those
+/// bins, of the sum of the smaller half of its lights' bounds, times
+/// [`SUM_MARGIN`]. Lights whose bound is 0 (beyond a window, facing away) count
+/// as left out for free. With never-zero tails (the lecture's polynomial) the far
+/// lights' sum is this floor: below it culling keeps most lights wherever it
+/// looks. Bounds are computed flat, so this costs FLOOR_BINS × lights.
+pub fn epsilon_floor(scene: &CullScene, bins: &Bins) -> f64 {
+    let cullable = scene.cullable();
+    if cullable == 0 || bins.is_empty() {
+        return 0.0;
+    }
+    let step = bins.len().div_ceil(FLOOR_BINS).max(1);
+    let options = CullOptions::new(0.0);
+    (0..bins.len())
+        .step_by(step)
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|&b| {
+            let mut bounds = scene.bounds(bins, b, &options);
+            bounds.sort_by(f64::total_cmp);
+            bounds[..cullable / 2].iter().sum::<f64>() * SUM_MARGIN
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
 /// What a culled evaluation did and how long each step took.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CullStats {
@@ -703,6 +732,24 @@ pub fn mean_per_point(bins: &Bins, lists: &LightLists) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_epsilon_floor_is_the_smaller_half_of_the_bounds() {
+        // Eight equal lamps straight above one point: their bounds are equal, so
+        // the smaller half sums to four of them, times the margin.
+        let lamps: Vec<String> = (0..8)
+            .map(|_| r#"{"kind": "point", "position": [0, 1, 0], "attenuation": {"constant": 1, "linear": 0, "quadratic": 0}}"#.to_string())
+            .collect();
+        let scene =
+            Scene::from_json(&format!(r#"{{"lights": [{}]}}"#, lamps.join(",")), "s").unwrap();
+        let mut points = Points::default();
+        points.push([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let cs = CullScene::new(&scene);
+        let bins = bin_points(&points);
+        let one = cs.bounds(&bins, 0, &CullOptions::new(0.0))[0];
+        assert!(one > 0.0);
+        assert_eq!(epsilon_floor(&cs, &bins), 4.0 * one * SUM_MARGIN);
+    }
 
     #[test]
     fn windowed_attenuation_ends_at_the_range() {

@@ -10,14 +10,17 @@ use crate::study::sweep::SweepRow;
 
 /// One line per row, for the terminal and the report.
 pub fn format_row(r: &SweepRow) -> String {
-    let what = series_name(r);
+    let what = match r.epsilon {
+        Some(_) => format!("{} (floor {:.1e})", series_name(r), r.epsilon_floor),
+        None => series_name(r),
+    };
     let error = if r.estimated {
         "not measured".to_string()
     } else {
         format!("{:.2e}", r.max_abs_error)
     };
     format!(
-        "{:>7} lights  {:<24} frame {:>10.3} ms (lists {:>8.3} ms)  {:>8.1} lights/point  {:>7.3} ns/vertex-light  {:>8.1} MiB  max error {error}",
+        "{:>7} lights  {:<34} frame {:>10.3} ms (lists {:>8.3} ms)  {:>8.1} lights/point  {:>7.3} ns/vertex-light  {:>8.1} MiB  max error {error}",
         r.lights,
         what,
         r.frame_seconds * 1e3,
@@ -57,7 +60,7 @@ pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<(
     })?;
     write_atomically(&dir.join(SWEEP_FILES[1]), |w| {
         use std::io::Write;
-        writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,estimated,list_entries,memory_bytes,max_abs_error,sampled_points")?;
+        writeln!(w, "lights,points,epsilon,list_seconds,shade_seconds,frame_seconds,binning_seconds,mean_lights_per_point,ns_per_vertex_light,estimated,list_entries,epsilon_floor,memory_bytes,max_abs_error,sampled_points")?;
         for r in rows {
             let eps = r.epsilon.map(|e| format!("{e:e}")).unwrap_or_default();
             // An estimate's error was not measured: an empty field.
@@ -68,7 +71,7 @@ pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<(
             };
             writeln!(
                 w,
-                "{},{},{eps},{:e},{:e},{:e},{:e},{},{},{},{},{},{err},{}",
+                "{},{},{eps},{:e},{:e},{:e},{:e},{},{},{},{},{:e},{},{err},{}",
                 r.lights,
                 r.points,
                 r.list_seconds,
@@ -79,6 +82,7 @@ pub fn write(dir: &Path, provenance: &Provenance, rows: &[SweepRow]) -> Result<(
                 r.ns_per_vertex_light,
                 r.estimated,
                 r.list_entries,
+                r.epsilon_floor,
                 r.memory_bytes,
                 r.sampled_points
             )?;

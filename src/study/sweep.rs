@@ -85,6 +85,8 @@ pub struct SweepRow {
     pub estimated: bool,
     /// Culled: light indices in every bin's list together (0 for brute force).
     pub list_entries: usize,
+    /// Culled: this light count's [`cull::epsilon_floor`] (0 for brute force).
+    pub epsilon_floor: f64,
     /// What the frame's data take: points (position, normal, color: 48 B each),
     /// lights (96 B each, plus 32 B of peaks when culled), bins (64 B each),
     /// list entries (4 B each), and on the cpu the light hierarchy.
@@ -195,8 +197,11 @@ pub fn run(
             Domain::Vertex => cull::bin_points_sized(&frame.points, options.bin_points),
         };
         let binning = start.elapsed();
+        let floor = cull::epsilon_floor(&CullScene::new(&frame.scene), &bins);
         for &epsilon in &options.epsilons {
-            push(frame.culled(backend, &bins, binning, epsilon, options)?);
+            let mut row = frame.culled(backend, &bins, binning, epsilon, options)?;
+            row.epsilon_floor = floor;
+            push(row);
         }
     }
     Ok(rows)
@@ -303,6 +308,7 @@ impl Frame {
             ns_per_vertex_light: seconds(t.median) * 1e9 / self.work(),
             estimated: true,
             list_entries: 0,
+            epsilon_floor: 0.0,
             memory_bytes: memory_bytes(points.len(), self.lights, None),
             max_abs_error: f64::NAN,
             sampled_points: 0,
@@ -351,6 +357,7 @@ impl Frame {
             ns_per_vertex_light: shade.median.as_secs_f64() * 1e9 / self.work(),
             estimated: false,
             list_entries: 0,
+            epsilon_floor: 0.0,
             memory_bytes: memory_bytes(points.len(), self.lights, None),
             max_abs_error: err,
             sampled_points: sampled,
@@ -431,6 +438,7 @@ impl Frame {
             ns_per_vertex_light: frame.as_secs_f64() * 1e9 / self.work(),
             estimated: false,
             list_entries: entries,
+            epsilon_floor: 0.0,
             memory_bytes: memory_bytes(
                 points.len(),
                 self.lights,
