@@ -617,7 +617,22 @@ impl CulledJob<'_> {
             })?;
             total += u64::from(r[1]) + u64::from(r[2]);
         }
-        let list_bytes = (total.max(1)) * 4;
+        self.install_ranges(&ranges, total)?;
+        let lists = self.list.as_ref().expect("just installed");
+        gpu.run_pass(
+            "write_lists",
+            &self.pipelines.write,
+            std::iter::once((&lists.lists_group, self.bin_grid)),
+        )?;
+        self.set_ranges(ranges);
+        Ok(start.elapsed())
+    }
+
+    /// Writes the bins' ranges and makes a list buffer for `entries` light
+    /// indices, refusing more than one storage binding holds.
+    fn install_ranges(&mut self, ranges: &Vec<[u32; 4]>, entries: u64) -> Result<()> {
+        let gpu = self.gpu;
+        let list_bytes = entries.max(1) * 4;
         let limit = gpu.device.limits().max_storage_buffer_binding_size;
         if list_bytes > limit {
             return Err(Error::gpu(
@@ -629,26 +644,21 @@ impl CulledJob<'_> {
         }
         gpu.queue
             .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&ranges.max_len1()));
-        self.ensure_lists(list_bytes)?;
-        let lists = self.list.as_mut().expect("just ensured");
-        gpu.run_pass(
-            "write_lists",
-            &self.pipelines.write,
-            std::iter::once((&lists.lists_group, self.bin_grid)),
-        )?;
+        self.ensure_lists(list_bytes)
+    }
+
+    /// Keeps the ranges of the lists now on the device, and their mean length
+    /// per point.
+    fn set_ranges(&mut self, ranges: Vec<[u32; 4]>) {
         let points: f64 = self.weights.iter().map(|&w| f64::from(w)).sum();
-        self.mean_list = if points == 0.0 {
-            0.0
-        } else {
-            self.weights
-                .iter()
-                .zip(&ranges)
-                .map(|(&w, r)| f64::from(w) * f64::from(r[1] + r[2]))
-                .sum::<f64>()
-                / points
-        };
-        lists.ranges = ranges;
-        Ok(start.elapsed())
+        let kept: f64 = self
+            .weights
+            .iter()
+            .zip(&ranges)
+            .map(|(&w, r)| f64::from(w) * f64::from(r[1] + r[2]))
+            .sum();
+        self.mean_list = if points == 0.0 { 0.0 } else { kept / points };
+        self.list.as_mut().expect("lists installed").ranges = ranges;
     }
 
     /// Takes lists built on the cpu ([`cull::build_lists`], through the light
@@ -678,34 +688,14 @@ impl CulledJob<'_> {
             .zip(&built.thresholds)
             .map(|(r, &tau)| [r.offset, r.points, r.spots, (tau as f32).to_bits()])
             .collect();
-        let list_bytes = (built.lights.len().max(1) * 4) as u64;
-        let limit = gpu.device.limits().max_storage_buffer_binding_size;
-        if list_bytes > limit {
-            return Err(Error::gpu(
-                GpuFault::Limit,
-                format!(
-                    "the light lists need {list_bytes} bytes, more than this device's storage binding limit of {limit}; use a larger --cull-epsilon or fewer points"
-                ),
-            ));
-        }
-        gpu.queue
-            .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&ranges.max_len1()));
-        self.ensure_lists(list_bytes)?;
-        let lists = self.list.as_mut().expect("just ensured");
+        self.install_ranges(&ranges, built.lights.len() as u64)?;
+        let lists = self.list.as_ref().expect("just installed");
         if !built.lights.is_empty() {
             gpu.queue
                 .write_buffer(&lists.buffer, 0, bytemuck::cast_slice(&built.lights));
         }
         gpu.wait()?;
-        let points: f64 = self.weights.iter().map(|&w| f64::from(w)).sum();
-        let kept: f64 = self
-            .weights
-            .iter()
-            .zip(&built.ranges)
-            .map(|(&w, r)| f64::from(w) * f64::from(r.points + r.spots))
-            .sum();
-        self.mean_list = if points == 0.0 { 0.0 } else { kept / points };
-        lists.ranges = ranges;
+        self.set_ranges(ranges);
         Ok(start.elapsed())
     }
 
