@@ -13,18 +13,14 @@
 @compute @workgroup_size(64)
 fn shade_vertices_pass(@builtin(global_invocation_id) gid: vec3<u32>,
                        @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = gid.x + gid.y * groups.x * VERTEX_WORKGROUP;
+    let i = vertex_index(gid, groups);
     if (i >= arrayLength(&colors)) {
         return;
     }
-    var p = positions[i].xyz;
-    var n_raw = vertex_normal(i);
-    if (HAS_MODEL_MATRIX) {
-        p = model_point(params, p);
-        n_raw = model_normal(params, n_raw);
-    }
+    let w = world_vertex(i);
+    let p = w.p;
     let s = params;
-    let n = unit(n_raw);
+    let n = unit(w.n);
     let v = unit(s.camera.xyz - p);
     var color = base_sum(s);
     if (pass_info.x == 0u) {

@@ -152,13 +152,7 @@ impl Gpu {
             let pipeline = self.raster_pipeline(normals);
             let (positions, normals_buf, indices) = self.upload_mesh(mesh);
             let side = self.tile_side(options);
-            let n = width as usize * height as usize;
-            let mut g = GBuffer {
-                width,
-                height,
-                positions: vec![[0.0; 4]; n],
-                normals: vec![[0.0; 4]; n],
-            };
+            let mut g = GBuffer::background(width, height);
             for y0 in (0..height).step_by(side as usize) {
                 for x0 in (0..width).step_by(side as usize) {
                     let tile = [x0, y0, side.min(width - x0), side.min(height - y0)];

@@ -96,6 +96,17 @@ impl GBuffer {
         self.positions.is_empty()
     }
 
+    /// A `width` × `height` G-buffer of background only.
+    pub fn background(width: u32, height: u32) -> GBuffer {
+        let n = width as usize * height as usize;
+        GBuffer {
+            width,
+            height,
+            positions: vec![[0.0; 4]; n],
+            normals: vec![[0.0; 4]; n],
+        }
+    }
+
     /// Texels where a surface was hit.
     pub fn covered(&self) -> usize {
         self.positions.iter().filter(|p| p[3] != 0.0).count()
@@ -123,13 +134,7 @@ impl GBuffer {
         height: u32,
     ) -> GBuffer {
         let eye = view.eye;
-        let n = width as usize * height as usize;
-        let mut g = GBuffer {
-            width,
-            height,
-            positions: vec![[0.0; 4]; n],
-            normals: vec![[0.0; 4]; n],
-        };
+        let mut g = GBuffer::background(width, height);
         use rayon::prelude::*;
         g.positions
             .par_chunks_mut(width as usize)
