@@ -662,16 +662,22 @@ impl CulledJob<'_> {
     }
 
     /// Takes lists built on the cpu ([`cull::build_lists`], through the light
-    /// hierarchy) instead of building them here: per vertex only (its bins are
-    /// the cpu's). Shading then loops over the directional lights and each bin's
-    /// list, which must fit the device's loop budget; any number of lights may
-    /// be in the scene. Returns the upload's wall time.
+    /// hierarchy) instead of building them here, one per bin: per vertex over
+    /// the job's own bins, per texel over [`cull::tile_bins`] of its G-buffer
+    /// (tiles in the same row-major order). Shading then loops over the
+    /// directional lights and each bin's list, which must fit the device's loop
+    /// budget; any number of lights may be in the scene. Returns the upload's
+    /// wall time.
     pub fn upload_lists(&mut self, built: &LightLists) -> Result<Duration> {
         let gpu = self.gpu;
-        if !matches!(self.mode, Mode::Vertex { .. }) || built.ranges.len() != self.weights.len() {
+        if built.ranges.len() != self.weights.len() {
             return Err(Error::gpu(
                 GpuFault::Usage,
-                "culled job: lists from the cpu take per-vertex bins, one list per bin".to_string(),
+                format!(
+                    "culled job: {} lists for {} bins (one list per bin or tile)",
+                    built.ranges.len(),
+                    self.weights.len()
+                ),
             ));
         }
         let longest = built

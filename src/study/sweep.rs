@@ -381,11 +381,10 @@ impl Frame {
                     None => gpu.upload_culled(scene, points, bins, &opts)?,
                 };
                 // Past the device's loop budget the gpu's list builder cannot
-                // loop over every lamp: per vertex the cpu builds the lists
-                // through the hierarchy (built before timing, once per scene),
-                // and their upload counts as the list time.
-                let past_budget = self.texels.is_none()
-                    && gpu.loop_budget()?.is_some_and(|b| self.lights > b as usize);
+                // loop over every lamp: the cpu builds the lists (per vertex or
+                // per tile) through the hierarchy (built before timing, once per
+                // scene), and their upload counts as the list time.
+                let past_budget = gpu.loop_budget()?.is_some_and(|b| self.lights > b as usize);
                 let cs = past_budget.then(|| CullScene::new(scene));
                 if let Some(cs) = &cs {
                     cs.tree();

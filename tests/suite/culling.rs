@@ -419,6 +419,41 @@ fn the_gpu_shades_lists_built_on_the_cpu_within_epsilon() {
     }
 }
 
+/// Per texel the same, over the tiles of a G-buffer of the city's ground.
+#[test]
+fn the_gpu_shades_tile_lists_built_on_the_cpu_within_epsilon() {
+    let Some(gpu) = gpu("gpu shading cpu tile lists") else {
+        return;
+    };
+    let (scene, points) = city(&CityOptions {
+        lights: 400,
+        points: 48 * 48,
+        seed: 13,
+        spot_fraction: 0.0,
+        layout: lightbench::input::city::CityLayout::Grid,
+    });
+    let g = lightbench::input::gbuffer::GBuffer::from_points(&points, 48);
+    let (surface, bins) = cull::tile_bins(&g);
+    let (_, texels) = cull::gbuffer_points(&g);
+    let epsilon = 1e-3;
+    let options = CullOptions::new(epsilon);
+    let lists = cull::build_lists(&CullScene::new(&scene), &bins, &options);
+    let mut job = gpu.upload_texels_culled(&scene, &g, &options).unwrap();
+    job.upload_lists(&lists).unwrap();
+    job.dispatch().unwrap();
+    let image = job.read().unwrap();
+    let colors: Vec<[f32; 3]> = texels.iter().map(|&t| image[t as usize]).collect();
+    let e = excess(&scene, &surface, &colors, epsilon);
+    assert!(e <= 0.0, "tiles: outside by {e:e}");
+    // A list per tile, or it is refused.
+    let short = cull::LightLists {
+        ranges: lists.ranges[1..].to_vec(),
+        thresholds: lists.thresholds[1..].to_vec(),
+        lights: lists.lights.clone(),
+    };
+    assert!(job.upload_lists(&short).is_err());
+}
+
 /// The lists with their thresholds rounded to f32, as the device stores them.
 fn lists_as_f32(l: &cull::LightLists) -> cull::LightLists {
     cull::LightLists {
