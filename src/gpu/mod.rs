@@ -58,6 +58,8 @@ pub struct Gpu {
     /// The same with a split loop's pass info and carried sums (vertex_pass.wgsl).
     vertex_pass_layouts: [wgpu::BindGroupLayout; 2],
     texel_layouts: [wgpu::BindGroupLayout; 2],
+    /// The same with a split loop's pass info and carried sums (texel_pass.wgsl).
+    texel_pass_layouts: [wgpu::BindGroupLayout; 2],
     /// Pipelines built on first use and reused, with the time building took.
     pipelines: Mutex<HashMap<PipelineKey, Built>>,
     /// Errors that reached no error scope, and device loss; reported by the next call.
@@ -135,6 +137,8 @@ enum PipelineKey {
     /// One pass of a split per-vertex light loop.
     VertexPass(Option<Features>, Numerics),
     Texel(TexelOutput, u32, Option<Features>, Numerics),
+    /// One pass of a split per-texel light loop.
+    TexelPass(TexelOutput, u32, Option<Features>, Numerics),
 }
 
 #[derive(Clone)]
@@ -345,6 +349,8 @@ impl Gpu {
         });
         let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
             .map(|output| texel::bind_group_layout(&device, output));
+        let texel_pass_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
+            .map(|output| texel::pass_bind_group_layout(&device, output));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::gpu(
                 GpuFault::Validation,
@@ -384,6 +390,7 @@ impl Gpu {
             vertex_layouts,
             vertex_pass_layouts,
             texel_layouts,
+            texel_pass_layouts,
             pipelines: Mutex::new(HashMap::new()),
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
@@ -452,6 +459,15 @@ impl Gpu {
                 Some(side),
                 numerics,
             ),
+            PipelineKey::TexelPass(output, side, f, numerics) => (
+                &self.texel_pass_layouts[output.index()],
+                "texel_pass.wgsl",
+                output.pass_source(),
+                wgsl::TEXEL_PASS_ENTRY,
+                f,
+                Some(side),
+                numerics,
+            ),
         };
         let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
         constants.push(("NUMERICS", f64::from(numerics.code())));
@@ -506,6 +522,9 @@ impl Gpu {
                     }
                     PipelineKey::Texel(o, side, f, n) => {
                         format!("texel {o:?} {side}x{side} {}/{}", what(f), n.name())
+                    }
+                    PipelineKey::TexelPass(o, side, f, n) => {
+                        format!("texel pass {o:?} {side}x{side} {}/{}", what(f), n.name())
                     }
                 };
                 (name, b.compile)
@@ -615,7 +634,7 @@ impl Gpu {
             Some(budget) if iterations > budget as usize => Err(Error::gpu(
                 GpuFault::Limit,
                 format!(
-                    "{iterations} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; per vertex the brute-force loop is split into passes, and culled lists built on the cpu are shaded, but this kernel loops over them all: use at most {budget} lights here, or the cpu backend",
+                    "{iterations} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; brute force is split into passes and culled shading takes lists built on the cpu, but this kernel loops over every light: use at most {budget} lights here, or the cpu backend",
                     self.info.name
                 ),
             )),

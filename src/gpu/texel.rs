@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{scene_bindings, scene_entries, specialization, Gpu, PipelineKey, SceneBuffers};
+use super::{scene_bindings, scene_entries, specialization, whole, Gpu, PipelineKey, SceneBuffers};
 use crate::error::{Error, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::kernel::features::{Kernel, Numerics};
@@ -37,6 +37,14 @@ impl TexelOutput {
         match self {
             TexelOutput::Rgba32Float => wgsl::TEXEL_RGBA32F,
             TexelOutput::Rgba8Unorm => wgsl::TEXEL_RGBA8,
+        }
+    }
+
+    /// One pass of a split light loop, writing this output.
+    pub(super) fn pass_source(self) -> &'static str {
+        match self {
+            TexelOutput::Rgba32Float => wgsl::TEXEL_PASS_RGBA32F,
+            TexelOutput::Rgba8Unorm => wgsl::TEXEL_PASS_RGBA8,
         }
     }
 
@@ -103,6 +111,30 @@ pub(super) fn bind_group_layout(
     device: &wgpu::Device,
     output: TexelOutput,
 ) -> wgpu::BindGroupLayout {
+    layout_with(device, output, &[])
+}
+
+/// The texel kernel's layout plus a split loop's pass info (6) and carried
+/// sums (7).
+pub(super) fn pass_bind_group_layout(
+    device: &wgpu::Device,
+    output: TexelOutput,
+) -> wgpu::BindGroupLayout {
+    layout_with(
+        device,
+        output,
+        &[
+            super::layout_entry(6, wgpu::BufferBindingType::Uniform, 16),
+            super::storage_entry(7, false, 32),
+        ],
+    )
+}
+
+fn layout_with(
+    device: &wgpu::Device,
+    output: TexelOutput,
+    extra: &[wgpu::BindGroupLayoutEntry],
+) -> wgpu::BindGroupLayout {
     let texture = |binding| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -114,25 +146,27 @@ pub(super) fn bind_group_layout(
         count: None,
     };
     let [params, lights, uniform_lights] = scene_entries();
+    let mut entries = vec![
+        params,
+        lights,
+        uniform_lights,
+        texture(2),
+        texture(3),
+        wgpu::BindGroupLayoutEntry {
+            binding: 4,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format: output.format(),
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+            count: None,
+        },
+    ];
+    entries.extend_from_slice(extra);
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("lightbench texel"),
-        entries: &[
-            params,
-            lights,
-            uniform_lights,
-            texture(2),
-            texture(3),
-            wgpu::BindGroupLayoutEntry {
-                binding: 4,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: output.format(),
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                },
-                count: None,
-            },
-        ],
+        entries: &entries,
     })
 }
 
@@ -171,6 +205,9 @@ impl Gpu {
     }
 
     /// Uploads a scene and G-buffer (split into tiles), ready to dispatch.
+    /// Where the device stops loops before the scene's last light, the light
+    /// loop is split into passes over windows of the packed lights, as per
+    /// vertex ([`TexelJob::passes`]).
     pub fn upload_texels<'g>(
         &'g self,
         scene: &Scene,
@@ -180,15 +217,11 @@ impl Gpu {
         self.check_workgroup(options.workgroup)?;
         let what = format!("uploading a {}x{} G-buffer", gbuffer.width, gbuffer.height);
         self.scoped(&what, || {
-            let scene_buffers = self.upload_scene(scene)?;
-            let features = specialization(options.kernel, &scene_buffers.features);
-            let key = PipelineKey::Texel(
-                options.output,
-                options.workgroup,
-                features,
-                options.numerics,
-            );
-            let (pipeline, compile) = self.pipeline(key)?;
+            let windows = match self.loop_window(scene.lights.len())? {
+                None => vec![scene.clone()],
+                Some(window) => super::vertex::light_windows(scene, window),
+            };
+            let split = windows.len() > 1;
             let side = self.tile_side(options);
             let mut tiles = Vec::new();
             for y0 in (0..gbuffer.height).step_by(side as usize) {
@@ -196,12 +229,21 @@ impl Gpu {
                     let w = side.min(gbuffer.width - x0);
                     let h = side.min(gbuffer.height - y0);
                     tiles.push(self.upload_tile(
-                        &scene_buffers,
                         &gbuffer.tile(x0, y0, w, h),
                         (x0, y0),
                         options,
+                        split,
                     ));
                 }
+            }
+            let mut passes = Vec::with_capacity(windows.len());
+            let mut compile = None;
+            for (k, window) in windows.iter().enumerate() {
+                let info = [u32::from(k == 0), u32::from(k + 1 == windows.len()), 0, 0];
+                let (pass, built) =
+                    self.texel_pass(window, options, &tiles, split.then_some(info))?;
+                compile = compile.or(built);
+                passes.push(pass);
             }
             let staging_bytes = tiles
                 .iter()
@@ -217,8 +259,7 @@ impl Gpu {
             });
             Ok(TexelJob {
                 gpu: self,
-                _scene: scene_buffers,
-                pipeline,
+                passes,
                 compile,
                 tiles,
                 staging,
@@ -229,12 +270,95 @@ impl Gpu {
         })
     }
 
+    /// One pass: `scene` (all the lights, or a window of them) uploaded, its
+    /// pipeline, and a bind group per tile. `info`: a split loop's pass info,
+    /// `None` for the one-pass kernel.
+    fn texel_pass(
+        &self,
+        scene: &Scene,
+        options: &TexelOptions,
+        tiles: &[Tile],
+        info: Option<[u32; 4]>,
+    ) -> Result<(TexelPass, Option<Duration>)> {
+        let scene_buffers = self.upload_scene(scene)?;
+        let features = specialization(options.kernel, &scene_buffers.features);
+        let (output, side, numerics) = (options.output, options.workgroup, options.numerics);
+        let (key, layout) = match info {
+            None => (
+                PipelineKey::Texel(output, side, features, numerics),
+                &self.texel_layouts[output.index()],
+            ),
+            Some(_) => (
+                PipelineKey::TexelPass(output, side, features, numerics),
+                &self.texel_pass_layouts[output.index()],
+            ),
+        };
+        let (pipeline, compile) = self.pipeline(key)?;
+        let info = info.map(|i| {
+            self.filled_buffer(
+                "pass info",
+                bytemuck::cast_slice(&i),
+                wgpu::BufferUsages::UNIFORM,
+            )
+        });
+        let bind_groups = tiles
+            .iter()
+            .map(|tile| {
+                let view =
+                    |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+                let (pv, nv, ov) = (
+                    view(&tile.inputs[0]),
+                    view(&tile.inputs[1]),
+                    view(&tile.output),
+                );
+                let [b0, b1, b5] = scene_bindings(&scene_buffers);
+                let mut entries = vec![
+                    b0,
+                    b1,
+                    b5,
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(&pv),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&nv),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::TextureView(&ov),
+                    },
+                ];
+                if let (Some(info), Some(carry)) = (&info, &tile.carry) {
+                    entries.push(whole(6, info));
+                    entries.push(whole(7, carry));
+                }
+                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("lightbench texel"),
+                    layout,
+                    entries: &entries,
+                })
+            })
+            .collect();
+        Ok((
+            TexelPass {
+                pipeline,
+                bind_groups,
+                _scene: scene_buffers,
+                _info: info,
+            },
+            compile,
+        ))
+    }
+
+    /// A tile's G-buffer textures, its output and, for a split loop, its
+    /// carried sums.
     fn upload_tile(
         &self,
-        scene: &SceneBuffers,
         tile: &GBuffer,
         origin: (u32, u32),
         options: &TexelOptions,
+        split: bool,
     ) -> Tile {
         let size = wgpu::Extent3d {
             width: tile.width,
@@ -291,29 +415,13 @@ impl Gpu {
             options.output.format(),
             wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
         );
-        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        let (pv, nv, ov) = (view(&positions), view(&normals), view(&output));
-        let [b0, b1, b5] = scene_bindings(scene);
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("lightbench texel"),
-            layout: &self.texel_layouts[options.output.index()],
-            entries: &[
-                b0,
-                b1,
-                b5,
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&pv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&nv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&ov),
-                },
-            ],
+        let carry = split.then(|| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("carried sums"),
+                size: u64::from(tile.width) * u64::from(tile.height) * 32,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
         });
         let wg = options.workgroup;
         Tile {
@@ -321,9 +429,9 @@ impl Gpu {
             y0: origin.1,
             w: tile.width,
             h: tile.height,
-            _inputs: [positions, normals],
+            inputs: [positions, normals],
             output,
-            bind_group,
+            carry,
             groups: (tile.width.div_ceil(wg), tile.height.div_ceil(wg)),
         }
     }
@@ -339,17 +447,25 @@ struct Tile {
     y0: u32,
     w: u32,
     h: u32,
-    _inputs: [wgpu::Texture; 2],
+    inputs: [wgpu::Texture; 2],
     output: wgpu::Texture,
-    bind_group: wgpu::BindGroup,
+    /// A split loop's running sums, two vec4 per texel.
+    carry: Option<wgpu::Buffer>,
     groups: (u32, u32),
+}
+
+/// One dispatch over every tile: its scene (or window of lights) and pipeline.
+struct TexelPass {
+    pipeline: wgpu::ComputePipeline,
+    bind_groups: Vec<wgpu::BindGroup>,
+    _scene: SceneBuffers,
+    _info: Option<wgpu::Buffer>,
 }
 
 /// A scene and G-buffer resident on the device.
 pub struct TexelJob<'g> {
     gpu: &'g Gpu,
-    _scene: SceneBuffers,
-    pipeline: wgpu::ComputePipeline,
+    passes: Vec<TexelPass>,
     compile: Option<Duration>,
     tiles: Vec<Tile>,
     staging: wgpu::Buffer,
@@ -369,24 +485,51 @@ impl TexelJob<'_> {
         self.tiles.len()
     }
 
-    /// Every tile's bind group and grid.
-    fn dispatches(&self) -> impl Iterator<Item = (&wgpu::BindGroup, (u32, u32))> {
-        self.tiles
-            .iter()
-            .map(|tile| (&tile.bind_group, tile.groups))
+    /// Passes the light loop is split into: 1 unless the device stops loops
+    /// before the scene's last light.
+    pub fn passes(&self) -> usize {
+        self.passes.len()
     }
 
-    /// Runs the kernel over every tile and waits; returns submit → completion time.
+    /// A pass's bind group and grid per tile.
+    fn dispatches<'a>(
+        &'a self,
+        pass: &'a TexelPass,
+    ) -> impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))> {
+        pass.bind_groups
+            .iter()
+            .zip(&self.tiles)
+            .map(|(b, tile)| (b, tile.groups))
+    }
+
+    /// Runs the kernel over every tile (every pass, in light order) and waits;
+    /// returns submit → completion time.
     pub fn dispatch(&self) -> Result<Duration> {
-        self.gpu
-            .run_pass("shade_texels", &self.pipeline, self.dispatches())
+        Ok(self.dispatch_passes(false)?.wall)
     }
 
     /// As [`TexelJob::dispatch`], also with the device's own pass time where it has
     /// timestamp queries.
     pub fn dispatch_timed(&self) -> Result<super::PassTime> {
-        self.gpu
-            .run_pass_timed("shade_texels", &self.pipeline, self.dispatches(), true)
+        self.dispatch_passes(true)
+    }
+
+    fn dispatch_passes(&self, timed: bool) -> Result<super::PassTime> {
+        let mut total = super::PassTime {
+            wall: Duration::ZERO,
+            device: Some(Duration::ZERO),
+        };
+        for pass in &self.passes {
+            let t = self.gpu.run_pass_timed(
+                "shade_texels",
+                &pass.pipeline,
+                self.dispatches(pass),
+                timed,
+            )?;
+            total.wall += t.wall;
+            total.device = total.device.zip(t.device).map(|(a, b)| a + b);
+        }
+        Ok(total)
     }
 
     /// Reads the image of the last dispatch back, row-major over the whole image.

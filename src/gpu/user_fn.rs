@@ -41,6 +41,9 @@ impl Gpu {
                 ),
             ));
         }
+        // The harness loops over every light: past a loop budget it would end
+        // early, silently (it is not split into passes).
+        self.check_loop(scene.lights.len())?;
         self.scoped(&format!("building {}", f.path), || {
             let model = (scene.model_matrix.is_some()) as u32 as f64;
             let pipeline = self.auto_pipeline(

@@ -214,7 +214,7 @@ impl Gpu {
 /// The scene's lights in packed order (by kind, stably, as `PackedScene` packs
 /// them) cut into consecutive windows of at most `window`, each a scene of its
 /// own with everything else unchanged.
-fn light_windows(scene: &Scene, window: usize) -> Vec<Scene> {
+pub(super) fn light_windows(scene: &Scene, window: usize) -> Vec<Scene> {
     let mut packed = scene.lights.clone();
     packed.sort_by_key(|l| crate::kernel::pack::kind_order(&l.source));
     packed

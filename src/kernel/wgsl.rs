@@ -72,6 +72,27 @@ pub const TEXEL_RGBA8: &str = concat!(
     include_str!("../../shaders/texel_rgba8.wgsl"),
 );
 pub const TEXEL_ENTRY: &str = "shade_texels";
+/// One pass of a per-texel light loop split across passes, entry point
+/// [`TEXEL_PASS_ENTRY`]; writing `rgba32float` and `rgba8unorm`.
+pub const TEXEL_PASS_RGBA32F: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/texel.wgsl"),
+    include_str!("../../shaders/texel_pass.wgsl"),
+    include_str!("../../shaders/texel_rgba32f.wgsl"),
+);
+pub const TEXEL_PASS_RGBA8: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/texel.wgsl"),
+    include_str!("../../shaders/texel_pass.wgsl"),
+    include_str!("../../shaders/texel_rgba8.wgsl"),
+);
+pub const TEXEL_PASS_ENTRY: &str = "shade_texels_pass";
 /// The `override` that sets the texel workgroup's side.
 pub const TEXEL_WORKGROUP_OVERRIDE: &str = "TEXEL_WORKGROUP";
 
@@ -131,6 +152,8 @@ pub const ALL: &[(&str, &str)] = &[
     ("vertex_pass_f16_normals", VERTEX_PASS_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
+    ("texel_pass_rgba32f", TEXEL_PASS_RGBA32F),
+    ("texel_pass_rgba8", TEXEL_PASS_RGBA8),
     ("probe", PROBE),
     ("roofline", ROOFLINE),
     ("listed", LISTED),
@@ -145,6 +168,7 @@ pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("vertex_pass", VERTEX_PASS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),
+    ("texel_pass_rgba32f", TEXEL_PASS_RGBA32F),
     ("probe", PROBE),
     ("listed", LISTED),
 ];

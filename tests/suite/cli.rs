@@ -2034,10 +2034,11 @@ fn a_folder_with_other_files_is_never_replaced() {
 /// Mesa 22.3's llvmpipe reports 65535. Per vertex the light loop is then split
 /// into passes of at most N lights carrying the running sum (compensation
 /// included), so the output is the one-pass output bit for bit, whatever the
-/// kinds in each window; per texel a scene of N + 1 lights is refused (exit 3,
+/// kinds in each window, per vertex and per texel. A light function's harness,
+/// which loops over every light and is not split, refuses more than N (exit 3,
 /// the limit named, no output).
 #[test]
-fn past_the_loop_budget_per_vertex_passes_give_the_one_pass_output() {
+fn past_the_loop_budget_passes_give_the_one_pass_output() {
     if crate::common::gpu("an injected loop budget").is_none() {
         return;
     }
@@ -2059,12 +2060,24 @@ fn past_the_loop_budget_per_vertex_passes_give_the_one_pass_output() {
         let lights: Vec<String> = (0..n).map(light).collect();
         let text = format!(r#"{{"gamma":"none","lights":[{}]}}"#, lights.join(","));
         let scene = f.write("s.json", &text);
-        for numerics in ["precise", "compensated"] {
+        for (numerics, domain) in [
+            ("precise", "vertex"),
+            ("compensated", "vertex"),
+            ("compensated", "texel"),
+        ] {
             let run = |inject: bool, name: &str| {
                 let out = f.path(name);
                 let mut cmd = command();
                 cmd.args(["eval", "--scene", s(&scene), "--points", s(&points)])
-                    .args(["--backend", "gpu", "--numerics", numerics, "--out", s(&out)]);
+                    .args([
+                        "--backend",
+                        "gpu",
+                        "--numerics",
+                        numerics,
+                        "--domain",
+                        domain,
+                    ])
+                    .args(["--out", s(&out)]);
                 if inject {
                     cmd.env("LIGHTBENCH_INJECT_FAULT", format!("loop-budget:{budget}"));
                 }
@@ -2090,18 +2103,23 @@ fn past_the_loop_budget_per_vertex_passes_give_the_one_pass_output() {
                 }
             }
         }
-        let out = f.path(&format!("texel-{n}.csv"));
+        // A light function's harness loops over every light and is not split.
+        let out = f.path(&format!("light-fn-{n}.json"));
         let o = command()
             .args([
-                "eval",
+                "validate",
+                "--light-fn",
+                s(&repo("examples/light-fns/lecture.wgsl")),
+            ])
+            .args([
                 "--scene",
                 s(&scene),
-                "--points",
-                s(&points),
-                "--domain",
-                "texel",
+                "--no-suite",
+                "--samples",
+                "16",
+                "--json",
+                s(&out),
             ])
-            .args(["--backend", "gpu", "--out", s(&out)])
             .env("LIGHTBENCH_INJECT_FAULT", format!("loop-budget:{budget}"))
             .output()
             .unwrap();

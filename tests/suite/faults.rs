@@ -116,11 +116,11 @@ fn an_oversized_buffer_is_an_error() {
     assert_reference("after the refusal", &scene, &points, &got);
 }
 
-/// More lights than the device's storage binding holds: per vertex, passes that
-/// each fit; per texel, a clear error naming the limit, before anything is
-/// allocated.
+/// More lights than the device's storage binding holds: per vertex and per
+/// texel, passes that each fit; culled, a clear error naming the limit, before
+/// anything is allocated.
 #[test]
-fn more_lights_than_fit_are_split_per_vertex_and_refused_by_name_per_texel() {
+fn more_lights_than_fit_are_split_into_passes_or_refused_by_name() {
     let Some(g) = gpu("too many lights") else {
         return;
     };
@@ -151,10 +151,32 @@ fn more_lights_than_fit_are_split_per_vertex_and_refused_by_name_per_texel() {
         .evaluate_with(&scene, &points, compensated)
         .expect("split into passes");
     assert_reference("more lights than one binding", &scene, &points, &got);
-    // Per texel it is not: refused by name.
+    // Per texel too.
     let gbuffer = lightbench::input::gbuffer::GBuffer::from_points(&points, 4);
+    let texel_options = lightbench::gpu::TexelOptions {
+        numerics: lightbench::kernel::features::Numerics::Compensated,
+        ..Default::default()
+    };
+    let texels = g
+        .shade_texels(&scene, &gbuffer, &texel_options)
+        .expect("split into passes");
+    let texels = texels.rgb().expect("float output");
+    assert_reference(
+        "more lights than one binding, per texel",
+        &scene,
+        &points,
+        &texels[..points.len()],
+    );
+    // Culled shading binds every light at once: refused by name.
+    let bins = lightbench::cull::bin_points(&points);
     let e = g
-        .shade_texels(&scene, &gbuffer, &lightbench::gpu::TexelOptions::default())
+        .upload_culled(
+            &scene,
+            &points,
+            &bins,
+            &lightbench::cull::CullOptions::new(1e-3),
+        )
+        .map(|_| ())
         .expect_err("more lights than fit");
     assert!(
         e.to_string()

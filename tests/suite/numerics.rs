@@ -313,11 +313,27 @@ fn a_scene_beyond_the_devices_loop_budget_is_split_or_refused_never_truncated() 
     assert_eq!(job.passes(), 2);
     job.dispatch().unwrap();
     assert_eq!(c, job.read().unwrap());
-    // Per texel the loop is not split: refused, naming the loop limit.
+    // Per texel the same: two passes, the cpu's sum bit for bit.
     let gbuffer = lightbench::input::gbuffer::GBuffer::from_points(&points, 8);
-    let e = g
-        .shade_texels(&scene, &gbuffer, &lightbench::gpu::TexelOptions::default())
-        .expect_err("must refuse");
+    let options = lightbench::gpu::TexelOptions::default();
+    let job = g.upload_texels(&scene, &gbuffer, &options).unwrap();
+    assert_eq!(job.passes(), 2);
+    job.dispatch().unwrap();
+    let texels = job.read().unwrap().rgb().unwrap();
+    let on_cpu = cpu::evaluate_texels(&PackedScene::new(&scene), &gbuffer, Kernel::Specialized);
+    assert_eq!(texels, on_cpu);
+    // The gpu's list builder loops over every light per bin: refused, naming the
+    // loop limit, rather than truncated.
+    let bins = lightbench::cull::bin_points(&points);
+    let mut culled = g
+        .upload_culled(
+            &scene,
+            &points,
+            &bins,
+            &lightbench::cull::CullOptions::new(1e-3),
+        )
+        .unwrap();
+    let e = culled.build_lists().expect_err("must refuse");
     assert!(e.to_string().contains("loop"), "{e}");
     // At the budget the naive sum is computed in the cpu's order, bit for bit.
     let (scene, points) = validate::accumulation_case(budget as usize);
