@@ -102,6 +102,32 @@ struct Timestamps {
     period_ns: f64,
 }
 
+/// One pass of a light loop over a job's chunks or tiles: its scene (all the
+/// lights, or a window of them), pipeline, a bind group per chunk or tile, and
+/// for a split loop its pass info.
+struct LightPass {
+    pipeline: wgpu::ComputePipeline,
+    bind_groups: Vec<wgpu::BindGroup>,
+    _scene: SceneBuffers,
+    _info: Option<wgpu::Buffer>,
+}
+
+/// A split loop's pass info (first, last) as a uniform buffer.
+fn pass_info_buffer(gpu: &Gpu, info: Option<[u32; 4]>) -> Option<wgpu::Buffer> {
+    info.map(|i| {
+        gpu.filled_buffer(
+            "pass info",
+            bytemuck::cast_slice(&i),
+            wgpu::BufferUsages::UNIFORM,
+        )
+    })
+}
+
+/// Pass k of `n`'s info: x first, y last.
+fn pass_info(k: usize, n: usize) -> [u32; 4] {
+    [u32::from(k == 0), u32::from(k + 1 == n), 0, 0]
+}
+
 /// How long one timed pass took.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PassTime {
@@ -755,6 +781,29 @@ impl Gpu {
         Ok(self
             .run_pass_timed(label, pipeline, dispatches, false)?
             .wall)
+    }
+
+    /// Runs `passes` in order (a split light loop's windows, or one), each over
+    /// its dispatches; their times added.
+    fn run_passes<'a, D>(
+        &self,
+        label: &str,
+        passes: impl Iterator<Item = (&'a wgpu::ComputePipeline, D)>,
+        timed: bool,
+    ) -> Result<PassTime>
+    where
+        D: Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))>,
+    {
+        let mut total = PassTime {
+            wall: Duration::ZERO,
+            device: Some(Duration::ZERO),
+        };
+        for (pipeline, dispatches) in passes {
+            let t = self.run_pass_timed(label, pipeline, dispatches, timed)?;
+            total.wall += t.wall;
+            total.device = total.device.zip(t.device).map(|(a, b)| a + b);
+        }
+        Ok(total)
     }
 
     /// Whether passes can be timed on the device (`TIMESTAMP_QUERY`).

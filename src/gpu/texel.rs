@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{scene_bindings, scene_entries, specialization, whole, Gpu, PipelineKey, SceneBuffers};
+use super::{scene_bindings, scene_entries, specialization, whole, Gpu, LightPass, PipelineKey};
 use crate::error::{Error, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::kernel::features::{Kernel, Numerics};
@@ -239,7 +239,7 @@ impl Gpu {
             let mut passes = Vec::with_capacity(windows.len());
             let mut compile = None;
             for (k, window) in windows.iter().enumerate() {
-                let info = [u32::from(k == 0), u32::from(k + 1 == windows.len()), 0, 0];
+                let info = super::pass_info(k, windows.len());
                 let (pass, built) =
                     self.texel_pass(window, options, &tiles, split.then_some(info))?;
                 compile = compile.or(built);
@@ -279,7 +279,7 @@ impl Gpu {
         options: &TexelOptions,
         tiles: &[Tile],
         info: Option<[u32; 4]>,
-    ) -> Result<(TexelPass, Option<Duration>)> {
+    ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
         let features = specialization(options.kernel, &scene_buffers.features);
         let (output, side, numerics) = (options.output, options.workgroup, options.numerics);
@@ -294,13 +294,7 @@ impl Gpu {
             ),
         };
         let (pipeline, compile) = self.pipeline(key)?;
-        let info = info.map(|i| {
-            self.filled_buffer(
-                "pass info",
-                bytemuck::cast_slice(&i),
-                wgpu::BufferUsages::UNIFORM,
-            )
-        });
+        let info = super::pass_info_buffer(self, info);
         let bind_groups = tiles
             .iter()
             .map(|tile| {
@@ -341,7 +335,7 @@ impl Gpu {
             })
             .collect();
         Ok((
-            TexelPass {
+            LightPass {
                 pipeline,
                 bind_groups,
                 _scene: scene_buffers,
@@ -454,18 +448,10 @@ struct Tile {
     groups: (u32, u32),
 }
 
-/// One dispatch over every tile: its scene (or window of lights) and pipeline.
-struct TexelPass {
-    pipeline: wgpu::ComputePipeline,
-    bind_groups: Vec<wgpu::BindGroup>,
-    _scene: SceneBuffers,
-    _info: Option<wgpu::Buffer>,
-}
-
 /// A scene and G-buffer resident on the device.
 pub struct TexelJob<'g> {
     gpu: &'g Gpu,
-    passes: Vec<TexelPass>,
+    passes: Vec<LightPass>,
     compile: Option<Duration>,
     tiles: Vec<Tile>,
     staging: wgpu::Buffer,
@@ -494,7 +480,7 @@ impl TexelJob<'_> {
     /// A pass's bind group and grid per tile.
     fn dispatches<'a>(
         &'a self,
-        pass: &'a TexelPass,
+        pass: &'a LightPass,
     ) -> impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))> {
         pass.bind_groups
             .iter()
@@ -515,21 +501,11 @@ impl TexelJob<'_> {
     }
 
     fn dispatch_passes(&self, timed: bool) -> Result<super::PassTime> {
-        let mut total = super::PassTime {
-            wall: Duration::ZERO,
-            device: Some(Duration::ZERO),
-        };
-        for pass in &self.passes {
-            let t = self.gpu.run_pass_timed(
-                "shade_texels",
-                &pass.pipeline,
-                self.dispatches(pass),
-                timed,
-            )?;
-            total.wall += t.wall;
-            total.device = total.device.zip(t.device).map(|(a, b)| a + b);
-        }
-        Ok(total)
+        let passes = self
+            .passes
+            .iter()
+            .map(|p| (&p.pipeline, self.dispatches(p)));
+        self.gpu.run_passes("shade_texels", passes, timed)
     }
 
     /// Reads the image of the last dispatch back, row-major over the whole image.

@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{scene_bindings, specialization, whole, Gpu, PipelineKey, SceneBuffers, POINT_BYTES};
+use super::{scene_bindings, specialization, whole, Gpu, LightPass, PipelineKey, POINT_BYTES};
 use crate::error::Result;
 use crate::input::points::Points;
 use crate::kernel::features::{Kernel, Variant};
@@ -69,7 +69,7 @@ impl Gpu {
             let mut passes = Vec::with_capacity(windows.len());
             let mut compile = None;
             for (k, window) in windows.iter().enumerate() {
-                let info = [u32::from(k == 0), u32::from(k + 1 == windows.len()), 0, 0];
+                let info = super::pass_info(k, windows.len());
                 let (pass, built) =
                     self.vertex_pass(window, variant, &chunks, split.then_some(info))?;
                 compile = compile.or(built);
@@ -154,7 +154,7 @@ impl Gpu {
         variant: Variant,
         chunks: &[Chunk],
         info: Option<[u32; 4]>,
-    ) -> Result<(Pass, Option<Duration>)> {
+    ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
         let features = specialization(variant.kernel, &scene_buffers.features);
         let f16 = usize::from(variant.numerics.f16_vertex_normals());
@@ -169,13 +169,7 @@ impl Gpu {
             ),
         };
         let (pipeline, compile) = self.pipeline(key)?;
-        let info = info.map(|i| {
-            self.filled_buffer(
-                "pass info",
-                bytemuck::cast_slice(&i),
-                wgpu::BufferUsages::UNIFORM,
-            )
-        });
+        let info = super::pass_info_buffer(self, info);
         let bind_groups = chunks
             .iter()
             .map(|chunk| {
@@ -200,7 +194,7 @@ impl Gpu {
             })
             .collect();
         Ok((
-            Pass {
+            LightPass {
                 pipeline,
                 bind_groups,
                 _scene: scene_buffers,
@@ -244,18 +238,10 @@ struct Chunk {
     grid: (u32, u32),
 }
 
-/// One dispatch over every chunk: its scene (or window of lights) and pipeline.
-struct Pass {
-    pipeline: wgpu::ComputePipeline,
-    bind_groups: Vec<wgpu::BindGroup>,
-    _scene: SceneBuffers,
-    _info: Option<wgpu::Buffer>,
-}
-
 /// A scene and point set resident on the device.
 pub struct VertexJob<'g> {
     gpu: &'g Gpu,
-    passes: Vec<Pass>,
+    passes: Vec<LightPass>,
     compile: Option<std::time::Duration>,
     chunks: Vec<Chunk>,
     staging: wgpu::Buffer,
@@ -291,7 +277,7 @@ impl VertexJob<'_> {
     /// A pass's bind group and grid per chunk.
     fn dispatches<'a>(
         &'a self,
-        pass: &'a Pass,
+        pass: &'a LightPass,
     ) -> impl Iterator<Item = (&'a wgpu::BindGroup, (u32, u32))> {
         pass.bind_groups
             .iter()
@@ -315,21 +301,11 @@ impl VertexJob<'_> {
     /// Every pass in order, their times added.
     fn dispatch_passes(&self, timed: bool) -> Result<super::PassTime> {
         self.gpu.inject_before_dispatch();
-        let mut total = super::PassTime {
-            wall: Duration::ZERO,
-            device: Some(Duration::ZERO),
-        };
-        for pass in &self.passes {
-            let t = self.gpu.run_pass_timed(
-                "shade_vertices",
-                &pass.pipeline,
-                self.dispatches(pass),
-                timed,
-            )?;
-            total.wall += t.wall;
-            total.device = total.device.zip(t.device).map(|(a, b)| a + b);
-        }
-        Ok(total)
+        let passes = self
+            .passes
+            .iter()
+            .map(|p| (&p.pipeline, self.dispatches(p)));
+        self.gpu.run_passes("shade_vertices", passes, timed)
     }
 
     /// Reads the colors of the last dispatch back, in input order.
