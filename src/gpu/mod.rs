@@ -112,6 +112,22 @@ struct LightPass {
     _info: Option<wgpu::Buffer>,
 }
 
+impl LightPass {
+    fn new(
+        pipeline: wgpu::ComputePipeline,
+        bind_groups: Vec<wgpu::BindGroup>,
+        scene: SceneBuffers,
+        info: Option<wgpu::Buffer>,
+    ) -> LightPass {
+        LightPass {
+            pipeline,
+            bind_groups,
+            _scene: scene,
+            _info: info,
+        }
+    }
+}
+
 /// A split loop's pass info (first, last) as a uniform buffer.
 fn pass_info_buffer(gpu: &Gpu, info: Option<[u32; 4]>) -> Option<wgpu::Buffer> {
     info.map(|i| {
@@ -123,9 +139,19 @@ fn pass_info_buffer(gpu: &Gpu, info: Option<[u32; 4]>) -> Option<wgpu::Buffer> {
     })
 }
 
-/// Pass k of `n`'s info: x first, y last.
-fn pass_info(k: usize, n: usize) -> [u32; 4] {
-    [u32::from(k == 0), u32::from(k + 1 == n), 0, 0]
+/// The scene's lights in packed order (by kind, stably, as `PackedScene` packs
+/// them) cut into consecutive windows of at most `window`, each a scene of its
+/// own with everything else unchanged.
+fn windows_of(scene: &Scene, window: usize) -> Vec<Scene> {
+    let mut packed = scene.lights.clone();
+    packed.sort_by_key(|l| crate::kernel::pack::kind_order(&l.source));
+    packed
+        .chunks(window.max(1))
+        .map(|lights| Scene {
+            lights: lights.to_vec(),
+            ..scene.clone()
+        })
+        .collect()
 }
 
 /// How long one timed pass took.
@@ -717,6 +743,56 @@ impl Gpu {
         };
         let window = budget.map_or(fit, |b| b.min(fit));
         Ok((lights > window).then_some(window))
+    }
+
+    /// The scenes a brute-force light loop runs as passes: the scene itself, or
+    /// windows of its packed lights that each fit [`Gpu::loop_window`].
+    fn light_windows(&self, scene: &Scene) -> Result<Vec<Scene>> {
+        Ok(match self.loop_window(scene.lights.len())? {
+            None => vec![scene.clone()],
+            Some(window) => windows_of(scene, window),
+        })
+    }
+
+    /// One pass per window, in light order, each built by `build` with its pass
+    /// info (`None` when there is one window: the one-pass kernel); the first
+    /// pipeline build time among them.
+    fn light_passes(
+        &self,
+        windows: &[Scene],
+        mut build: impl FnMut(&Scene, Option<[u32; 4]>) -> Result<(LightPass, Option<Duration>)>,
+    ) -> Result<(Vec<LightPass>, Option<Duration>)> {
+        let n = windows.len();
+        let mut passes = Vec::with_capacity(n);
+        let mut compile = None;
+        for (k, window) in windows.iter().enumerate() {
+            let info = (n > 1).then_some([u32::from(k == 0), u32::from(k + 1 == n), 0, 0]);
+            let (pass, built) = build(window, info)?;
+            compile = compile.or(built);
+            passes.push(pass);
+        }
+        Ok((passes, compile))
+    }
+
+    /// A pass's bind group: `entries`, plus a split loop's pass info (6) and
+    /// carried sums (7) where it has them.
+    fn pass_bind_group<'a>(
+        &self,
+        label: &str,
+        layout: &wgpu::BindGroupLayout,
+        mut entries: Vec<wgpu::BindGroupEntry<'a>>,
+        info: &'a Option<wgpu::Buffer>,
+        carry: &'a Option<wgpu::Buffer>,
+    ) -> wgpu::BindGroup {
+        if let (Some(info), Some(carry)) = (info, carry) {
+            entries.push(whole(6, info));
+            entries.push(whole(7, carry));
+        }
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout,
+            entries: &entries,
+        })
     }
 
     /// A storage buffer of `size` bytes, or [`Error::Gpu`] when the device refuses it

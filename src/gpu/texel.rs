@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{scene_bindings, scene_entries, specialization, whole, Gpu, LightPass, PipelineKey};
+use super::{scene_bindings, scene_entries, specialization, Gpu, LightPass, PipelineKey};
 use crate::error::{Error, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::kernel::features::{Kernel, Numerics};
@@ -217,10 +217,7 @@ impl Gpu {
         self.check_workgroup(options.workgroup)?;
         let what = format!("uploading a {}x{} G-buffer", gbuffer.width, gbuffer.height);
         self.scoped(&what, || {
-            let windows = match self.loop_window(scene.lights.len())? {
-                None => vec![scene.clone()],
-                Some(window) => super::vertex::light_windows(scene, window),
-            };
+            let windows = self.light_windows(scene)?;
             let split = windows.len() > 1;
             let side = self.tile_side(options);
             let mut tiles = Vec::new();
@@ -236,15 +233,9 @@ impl Gpu {
                     ));
                 }
             }
-            let mut passes = Vec::with_capacity(windows.len());
-            let mut compile = None;
-            for (k, window) in windows.iter().enumerate() {
-                let info = super::pass_info(k, windows.len());
-                let (pass, built) =
-                    self.texel_pass(window, options, &tiles, split.then_some(info))?;
-                compile = compile.or(built);
-                passes.push(pass);
-            }
+            let (passes, compile) = self.light_passes(&windows, |window, info| {
+                self.texel_pass(window, options, &tiles, info)
+            })?;
             let staging_bytes = tiles
                 .iter()
                 .map(|t| u64::from(padded_row(t.w, options.output)) * u64::from(t.h))
@@ -306,7 +297,7 @@ impl Gpu {
                     view(&tile.output),
                 );
                 let [b0, b1, b5] = scene_bindings(&scene_buffers);
-                let mut entries = vec![
+                let entries = vec![
                     b0,
                     b1,
                     b5,
@@ -323,24 +314,11 @@ impl Gpu {
                         resource: wgpu::BindingResource::TextureView(&ov),
                     },
                 ];
-                if let (Some(info), Some(carry)) = (&info, &tile.carry) {
-                    entries.push(whole(6, info));
-                    entries.push(whole(7, carry));
-                }
-                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("lightbench texel"),
-                    layout,
-                    entries: &entries,
-                })
+                self.pass_bind_group("lightbench texel", layout, entries, &info, &tile.carry)
             })
             .collect();
         Ok((
-            LightPass {
-                pipeline,
-                bind_groups,
-                _scene: scene_buffers,
-                _info: info,
-            },
+            LightPass::new(pipeline, bind_groups, scene_buffers, info),
             compile,
         ))
     }

@@ -60,21 +60,11 @@ impl Gpu {
         let variant = variant.into();
         let what = format!("uploading {} points", points.len());
         self.scoped(&what, || {
-            let windows = match self.loop_window(scene.lights.len())? {
-                None => vec![scene.clone()],
-                Some(window) => light_windows(scene, window),
-            };
-            let split = windows.len() > 1;
-            let chunks = self.upload_chunks(points, variant, split);
-            let mut passes = Vec::with_capacity(windows.len());
-            let mut compile = None;
-            for (k, window) in windows.iter().enumerate() {
-                let info = super::pass_info(k, windows.len());
-                let (pass, built) =
-                    self.vertex_pass(window, variant, &chunks, split.then_some(info))?;
-                compile = compile.or(built);
-                passes.push(pass);
-            }
+            let windows = self.light_windows(scene)?;
+            let chunks = self.upload_chunks(points, variant, windows.len() > 1);
+            let (passes, compile) = self.light_passes(&windows, |window, info| {
+                self.vertex_pass(window, variant, &chunks, info)
+            })?;
             let largest = chunks.iter().map(|c| c.points).max().unwrap_or(0) as u64;
             let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("colors readback"),
@@ -174,7 +164,7 @@ impl Gpu {
             .iter()
             .map(|chunk| {
                 let [b0, b1, b5] = scene_bindings(&scene_buffers);
-                let mut entries = vec![
+                let entries = vec![
                     b0,
                     b1,
                     b5,
@@ -182,42 +172,14 @@ impl Gpu {
                     whole(3, &chunk.inputs[1]),
                     whole(4, &chunk.colors),
                 ];
-                if let (Some(info), Some(carry)) = (&info, &chunk.carry) {
-                    entries.push(whole(6, info));
-                    entries.push(whole(7, carry));
-                }
-                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("lightbench vertex"),
-                    layout,
-                    entries: &entries,
-                })
+                self.pass_bind_group("lightbench vertex", layout, entries, &info, &chunk.carry)
             })
             .collect();
         Ok((
-            LightPass {
-                pipeline,
-                bind_groups,
-                _scene: scene_buffers,
-                _info: info,
-            },
+            LightPass::new(pipeline, bind_groups, scene_buffers, info),
             compile,
         ))
     }
-}
-
-/// The scene's lights in packed order (by kind, stably, as `PackedScene` packs
-/// them) cut into consecutive windows of at most `window`, each a scene of its
-/// own with everything else unchanged.
-pub(super) fn light_windows(scene: &Scene, window: usize) -> Vec<Scene> {
-    let mut packed = scene.lights.clone();
-    packed.sort_by_key(|l| crate::kernel::pack::kind_order(&l.source));
-    packed
-        .chunks(window.max(1))
-        .map(|lights| Scene {
-            lights: lights.to_vec(),
-            ..scene.clone()
-        })
-        .collect()
 }
 
 /// Normals as pack2x16float pairs: (x, y) and (z, 0), as vertex_normals_f16.wgsl reads them.

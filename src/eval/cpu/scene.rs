@@ -1,5 +1,8 @@
 //! The mirror of `shaders/scene.wgsl`: the light loops of the uber and the
-//! specialized kernels, and the model-matrix transform.
+//! specialized kernels, and the model-matrix transform. WGSL's `light_loops`
+//! (split out so a pass of a split loop can carry its sum) is the loop part of
+//! `shade_point_uber` and `shade_point_specialized` here: the cpu has no loop
+//! budget, so it never splits.
 
 use glam::Vec3;
 
