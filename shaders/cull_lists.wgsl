@@ -1,9 +1,12 @@
-// Builds every bin's light list (src/cull.rs, mirrored function for function):
-// bound what each point and spot light can add over the bin, choose the bin's
-// threshold from the ladder, keep the lights above it in ascending order (points
-// come first: the lights are packed by kind). One invocation per bin.
-// count_lists chooses the thresholds and counts; the host turns the counts into
-// offsets; write_lists writes the lists.
+// Builds every bin's light list through the light hierarchy (src/cull/tree.rs
+// builds it; src/cull/mod.rs mirrors the bounds function for function): bound
+// what each node, point and spot light can add over the bin, search the ladder
+// of thresholds for the largest whose cut skips at most ε, and keep the lights
+// above it (points and spots in lists of their own, each in leaf order). One
+// invocation per bin, one walk of the tree per pass, so that every pass stays
+// within a device's loop budget: search_cuts (until every bin has its rung
+// and counts, usually once); the host turns the counts into offsets;
+// write_lists.
 
 const LADDER_RUNGS: u32 = 24u;
 const CULL_THREADS: u32 = 64u;
@@ -13,6 +16,23 @@ struct CullParams {
     budget: vec4<f32>,
     // x: first point light, y: first spot light, z: end of the lights, w: bins
     ranges: vec4<u32>,
+    // x: nodes in the hierarchy, y: the loop iterations an invocation may run
+    tree: vec4<u32>,
+}
+
+// A node of the light hierarchy (kernel::layout::TreeNode), rounded so its
+// bound errs high.
+struct TreeNode {
+    // xyz: the box's low corner; w: the members' summed peak
+    lo: vec4<f32>,
+    // xyz: the box's high corner; w: the smallest window power, 0 without one
+    hi: vec4<f32>,
+    // the smallest k0, k1, k2 of the polynomial members; w: 1 with one
+    polynomial: vec4<f32>,
+    // the smallest 1/range, smallest and largest decay, largest floor
+    windowed: vec4<f32>,
+    // x, y: the children, or a leaf's lights [x, y) in tree_lights; z: 1 for a leaf
+    links: vec4<u32>,
 }
 
 struct BinBounds {
@@ -38,6 +58,11 @@ struct LightPeaks {
 @group(0) @binding(3) var<storage, read> bins: array<BinBounds>;
 @group(0) @binding(4) var<storage, read_write> bin_lists: array<vec4<u32>>;
 @group(0) @binding(5) var<storage, read_write> light_list: array<u32>;
+@group(0) @binding(10) var<storage, read> tree_nodes: array<TreeNode>;
+// Packed light indices in leaf order.
+@group(0) @binding(11) var<storage, read> tree_lights: array<u32>;
+// Per bin: the search's state (search_cuts), then the write pass's counts in zw.
+@group(0) @binding(12) var<storage, read_write> cut_search: array<vec4<u32>>;
 
 const HALF_PI: f32 = 1.5707963;
 
@@ -137,94 +162,285 @@ fn window_bound(k: vec4<f32>, d_box: f32) -> f32 {
     return w * min(f, k.z);
 }
 
-fn rung(j: u32) -> f32 {
+// The ladder's rung j: ε·2^-j, and 0 at LADDER_RUNGS (skip only what adds 0).
+fn threshold(j: u32) -> f32 {
+    if (j >= LADDER_RUNGS) {
+        return 0.0;
+    }
     return ldexp(cull.budget.x, -i32(j));
 }
 
-// The ladder bucket of a bound, or LADDER_RUNGS for none (c <= 0 or c > ε).
-fn rung_of(c: f32) -> u32 {
-    if (!(c > 0.0) || c > cull.budget.x) {
-        return LADDER_RUNGS;
-    }
-    var j = u32(clamp(floor(log2(cull.budget.x / c)), 0.0, f32(LADDER_RUNGS - 1u)));
-    // log2's error (2^-21 absolute near 1, 3 ulps elsewhere) and the division's
-    // put j at most one off: step to the exact bucket, without a loop (the loop
-    // iterations of an invocation are budgeted on llvmpipe).
-    if (j > 0u && c > rung(j)) {
-        j -= 1u;
-    } else if (j + 1u < LADDER_RUNGS && c <= rung(j + 1u)) {
-        j += 1u;
-    }
-    return j;
-}
-
-// box_bound with NaN (from degenerate inputs) as +max, so every pass keeps it.
-fn bound_of(i: u32, b: BinBounds) -> f32 {
-    let c = box_bound(lights[i], peaks[i], b);
+// c with NaN (from degenerate inputs) as +max, so every pass keeps it.
+fn finite_or_max(c: f32) -> f32 {
     if ((bitcast<u32>(c) & 0x7fffffffu) > 0x7f800000u) {
         return 3.4028235e38;
     }
     return c;
 }
 
-// One invocation per bin, every invocation visiting the lights in the same order:
-// the light loads are uniform across the workgroup (a broadcast on llvmpipe,
-// where a per-lane index makes each load a loop over the lanes).
+fn bound_of(i: u32, b: BinBounds) -> f32 {
+    return finite_or_max(box_bound(lights[i], peaks[i], b));
+}
+
+// A node's bound at a bin (cull::tree, LightTree::node_bound): the members'
+// summed peak times the envelope at the distance between the two boxes. The
+// envelope is at least every member's attenuation, and n·l, a spot's factor and
+// a clamped cosine's power are at most 1, so this is at least the sum of the
+// members' box_bound.
+fn node_bound(node: TreeNode, b: BinBounds) -> f32 {
+    if (b.lo.w != 0.0) {
+        return 0.0;
+    }
+    let gap = max(max(node.lo.xyz - b.hi.xyz, b.lo.xyz - node.hi.xyz), vec3<f32>(0.0));
+    let d = length(gap) * cull.budget.w;
+    var envelope = 0.0;
+    if (node.polynomial.w != 0.0) {
+        let k = node.polynomial;
+        envelope = 1.0 / (k.x + d * (k.y + d * k.z));
+    }
+    if (node.hi.w != 0.0) {
+        // d^-decay is largest for the largest decay below d = 1, the smallest past it.
+        let w = node.windowed;
+        let decay = select(w.y, w.z, d < 1.0);
+        envelope = max(envelope, window_bound(vec4<f32>(w.x, decay, w.w, node.hi.w), d));
+    }
+    return finite_or_max(node.lo.w * envelope);
+}
+
+// The last rung whose threshold is at least c: j in [-1, LADDER_RUNGS - 1]
+// with ε·2^-(j+1) < c ≤ ε·2^-j (-1 above ε; the last rung for anything at or
+// below it, 0 included).
+fn rung_at(c: f32) -> i32 {
+    let last = i32(LADDER_RUNGS) - 1;
+    if (!(c > 0.0)) {
+        return last;
+    }
+    if (c > cull.budget.x) {
+        return -1;
+    }
+    var j = i32(clamp(floor(log2(cull.budget.x / c)), 0.0, f32(last)));
+    // log2's error (2^-21 absolute near 1, 3 ulps elsewhere) and the division's
+    // put j at most one off: step to the exact rung, without a loop (the loop
+    // iterations of an invocation are budgeted on llvmpipe).
+    if (j > 0 && c > threshold(u32(j))) {
+        j -= 1;
+    } else if (j < last && c <= threshold(u32(j + 1))) {
+        j += 1;
+    }
+    return j;
+}
+
+// Rungs a search walk sums at once.
+const RUNG_BLOCK: u32 = 12u;
+
+// What a bin's walk of the hierarchy found.
+struct Cut {
+    // The skipped bounds' sum at the walk's threshold.
+    skipped: f32,
+    // Kept point and spot lights.
+    kept: vec2<u32>,
+    // The walk ran out of its loop budget (or stack) before the cut was whole.
+    overflow: bool,
+    // Search walks, at each rung lo + k of the block (k < RUNG_BLOCK): the
+    // skipped sum, and the point and spot lights kept.
+    rungs: array<vec4<f32>, 3>,
+    points: array<vec4<u32>, 3>,
+    spots: array<vec4<u32>, 3>,
+}
+
+// An entry of bound c under a parent of bound p is what the cut skips at rung
+// j when c ≤ ε·2^-j < p (the parent, and so every ancestor, is then opened):
+// at rungs rung_at(p) + 1 … rung_at(c). Adds c to those of the block from lo.
+fn add_to_rungs(out: ptr<function, Cut>, c: f32, p: f32, lo: u32) {
+    let first = vec4<i32>(rung_at(p) + 1);
+    let last = vec4<i32>(rung_at(c));
+    // Written out, not looped: a loop's iterations would count against the budget.
+    let j = vec4<i32>(i32(lo)) + vec4<i32>(0, 1, 2, 3);
+    let v = vec4<f32>(c);
+    let zero = vec4<f32>(0.0);
+    (*out).rungs[0] += select(zero, v, j >= first & j <= last);
+    (*out).rungs[1] += select(zero, v, j + 4 >= first & j + 4 <= last);
+    (*out).rungs[2] += select(zero, v, j + 8 >= first & j + 8 <= last);
+}
+
+// A light of bound l is kept at rung j when l > ε·2^-j (its ancestors' bounds
+// are at least l): at rungs from rung_at(l) + 1. Counts it at those of the
+// block from lo, as a spot or a point light.
+fn count_kept(out: ptr<function, Cut>, l: f32, lo: u32, spot: bool) {
+    let first = vec4<i32>(rung_at(l) + 1);
+    let j = vec4<i32>(i32(lo)) + vec4<i32>(0, 1, 2, 3);
+    let one = vec4<u32>(1u);
+    let zero = vec4<u32>(0u);
+    let k0 = select(zero, one, j >= first);
+    let k1 = select(zero, one, j + 4 >= first);
+    let k2 = select(zero, one, j + 8 >= first);
+    if (spot) {
+        (*out).spots[0] += k0;
+        (*out).spots[1] += k1;
+        (*out).spots[2] += k2;
+    } else {
+        (*out).points[0] += k0;
+        (*out).points[1] += k1;
+        (*out).points[2] += k2;
+    }
+}
+
+// Entries of a walk's stack: a binary tree of depth D needs D + 1
+// (LightTree::depth, checked on the host).
+const TREE_STACK: u32 = 64u;
+// cull::tree::LEAF_LIGHTS: a leaf's lights are iterations of their own.
+const LEAF_LIGHTS: u32 = 8u;
+// What a walk does besides cutting: count, write the kept lights, or sum the
+// skipped bounds and count the kept lights at the rungs of a block.
+const WALK_COUNT: u32 = 0u;
+const WALK_WRITE: u32 = 1u;
+const WALK_SEARCH: u32 = 2u;
+
+// The cut of the light hierarchy at t (as in cull::tree, LightTree::walk): a
+// node or light whose bound is at most t is skipped whole; a node above it is
+// opened, a light above it kept. Depth first, left child first, so the kept
+// lights come in leaf order. A bound is taken as at most its parent's (each is
+// the f32 rounding of a bound at least its children's sum): so every walk
+// agrees with a search walk's counts at each rung. WALK_WRITE stores the kept
+// point lights in light_list[at.x..at.z] and the spots in
+// light_list[at.y..at.w]; WALK_SEARCH adds every entry it meets to the rungs
+// from `lo` (add_to_rungs, count_kept).
+fn walk(b: BinBounds, t: f32, at: vec4<u32>, mode: u32, lo: u32) -> Cut {
+    var out: Cut;
+    if (cull.tree.x == 0u) {
+        return out;
+    }
+    // Node indices and their parents' bounds (the root's: +inf).
+    var stack: array<vec2<u32>, TREE_STACK>;
+    stack[0] = vec2<u32>(0u, 0x7f800000u);
+    var depth = 1u;
+    // This loop's iterations and the leaves' (the device's budget counts both),
+    // with room for the search's own loops.
+    var steps = 0u;
+    loop {
+        if (depth == 0u) {
+            break;
+        }
+        if (steps + LEAF_LIGHTS + 2u * RUNG_BLOCK > cull.tree.y) {
+            out.overflow = true;
+            break;
+        }
+        steps += 1u;
+        depth -= 1u;
+        let entry = stack[depth];
+        let node = tree_nodes[entry.x];
+        let parent = bitcast<f32>(entry.y);
+        let c = min(node_bound(node, b), parent);
+        if (mode == WALK_SEARCH) {
+            add_to_rungs(&out, c, parent, lo);
+        }
+        if (c <= t) {
+            out.skipped += c;
+            continue;
+        }
+        if (node.links.z == 0u) {
+            if (depth + 2u > TREE_STACK) {
+                out.overflow = true;
+                break;
+            }
+            stack[depth] = vec2<u32>(node.links.y, bitcast<u32>(c));
+            stack[depth + 1u] = vec2<u32>(node.links.x, bitcast<u32>(c));
+            depth += 2u;
+            continue;
+        }
+        for (var j = node.links.x; j < node.links.y; j += 1u) {
+            steps += 1u;
+            let i = tree_lights[j];
+            let l = min(bound_of(i, b), c);
+            let spot = i >= cull.ranges.y;
+            if (mode == WALK_SEARCH) {
+                add_to_rungs(&out, l, c, lo);
+                count_kept(&out, l, lo, spot);
+            }
+            if (l <= t) {
+                out.skipped += l;
+            } else if (!spot) {
+                if (mode == WALK_WRITE && at.x + out.kept.x < at.z) {
+                    light_list[at.x + out.kept.x] = i;
+                }
+                out.kept.x += 1u;
+            } else {
+                if (mode == WALK_WRITE && at.y + out.kept.y < at.w) {
+                    light_list[at.y + out.kept.y] = i;
+                }
+                out.kept.y += 1u;
+            }
+        }
+    }
+    return out;
+}
+
+// One invocation per bin.
 fn bin_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
     return gid.x + gid.y * groups.x * CULL_THREADS;
 }
 
+// cut_search[bin].z until a bin's rung is found, and then the rung.
+const SEARCH_OPEN: u32 = 0xffffffffu;
+// bin_lists[bin].y of a bin whose walk cannot fit the loop budget.
+const CUT_OVERFLOW: u32 = 0xffffffffu;
+
+// Sets a bin's rung, its counts and τ = the rung's threshold.
+fn settle(bin: u32, s: vec4<u32>, rung: u32, kept: vec2<u32>) {
+    cut_search[bin] = vec4<u32>(s.xy, rung, 0u);
+    bin_lists[bin] = vec4<u32>(0u, kept, bitcast<u32>(threshold(rung)));
+}
+
+// One step of each bin's search for the smallest rung j (the largest
+// threshold) whose cut skips at most ε / SUM_MARGIN. cut_search[bin]: x, y the
+// block of rungs to try (at most RUNG_BLOCK), z SEARCH_OPEN. One walk at the
+// block's smallest threshold sums the skipped bounds and counts the kept
+// lights at every rung of it; the smallest rung that fits settles the bin
+// (its counts and τ to bin_lists), else the next block is tried, and at last
+// rung LADDER_RUNGS (t = 0, which always fits). A walk that overflows is
+// retried on the block's first half (larger thresholds visit less); a bin
+// that overflows on one rung is settled with CUT_OVERFLOW. The host runs this
+// until no bin is open (usually once: the first block is 0 … 3).
 @compute @workgroup_size(64)
-fn count_lists(@builtin(global_invocation_id) gid: vec3<u32>,
+fn search_cuts(@builtin(global_invocation_id) gid: vec3<u32>,
                @builtin(num_workgroups) groups: vec3<u32>) {
     let bin = bin_index(gid, groups);
     if (bin >= cull.ranges.w) {
         return;
     }
-    let b = bins[bin];
-    // Per rung: the sum of the bounds in it, and how many point and spot lights.
-    var sums: array<f32, LADDER_RUNGS>;
-    var points: array<u32, LADDER_RUNGS>;
-    var spots: array<u32, LADDER_RUNGS>;
-    // Lights whose bound is <= 0 (always skipped), and every light, per kind.
-    var zero = vec2<u32>(0u);
-    let all = vec2<u32>(cull.ranges.y - cull.ranges.x, cull.ranges.z - cull.ranges.y);
-    for (var i = cull.ranges.x; i < cull.ranges.z; i += 1u) {
-        let c = bound_of(i, b);
-        let j = rung_of(c);
-        let is_point = i < cull.ranges.y;
-        if (j < LADDER_RUNGS) {
-            sums[j] += c;
-            if (is_point) {
-                points[j] += 1u;
-            } else {
-                spots[j] += 1u;
-            }
-        } else if (!(c > 0.0)) {
-            if (is_point) {
-                zero.x += 1u;
-            } else {
-                zero.y += 1u;
-            }
+    var s = cut_search[bin];
+    if (s.z != SEARCH_OPEN) {
+        return;
+    }
+    if (s.x >= LADDER_RUNGS) {
+        let r = walk(bins[bin], 0.0, vec4<u32>(0u), WALK_COUNT, 0u);
+        settle(bin, s, LADDER_RUNGS, select(r.kept, vec2<u32>(CUT_OVERFLOW, 0u), r.overflow));
+        return;
+    }
+    let r = walk(bins[bin], threshold(s.y), vec4<u32>(0u), WALK_SEARCH, s.x);
+    if (r.overflow) {
+        if (s.y == s.x) {
+            settle(bin, s, s.x, vec2<u32>(CUT_OVERFLOW, 0u));
+        } else {
+            s.y = s.x + (s.y - s.x) / 2u;
+            cut_search[bin] = s;
+        }
+        return;
+    }
+    for (var j = s.x; j <= s.y; j += 1u) {
+        let k = j - s.x;
+        if (r.rungs[k / 4u][k % 4u] <= cull.budget.x * cull.budget.y) {
+            settle(bin, s, j, vec2<u32>(r.points[k / 4u][k % 4u], r.spots[k / 4u][k % 4u]));
+            return;
         }
     }
-    // From the last rung up, while the skipped bounds fit the budget.
-    var below = 0.0;
-    var tau = 0.0;
-    var skipped = zero;
-    for (var k = 0u; k < LADDER_RUNGS; k += 1u) {
-        let j = LADDER_RUNGS - 1u - k;
-        below += sums[j];
-        if (below > cull.budget.x * cull.budget.y) {
-            break;
-        }
-        tau = rung(j);
-        skipped += vec2<u32>(points[j], spots[j]);
-    }
-    let kept = all - skipped;
-    bin_lists[bin] = vec4<u32>(0u, kept.x, kept.y, bitcast<u32>(tau));
+    s.x = s.y + 1u;
+    s.y = min(s.x + RUNG_BLOCK - 1u, LADDER_RUNGS - 1u);
+    cut_search[bin] = s;
 }
 
+// The same walk again, writing; its counts go to cut_search[bin].zw for the
+// host to check against the count pass's.
 @compute @workgroup_size(64)
 fn write_lists(@builtin(global_invocation_id) gid: vec3<u32>,
                @builtin(num_workgroups) groups: vec3<u32>) {
@@ -232,16 +448,11 @@ fn write_lists(@builtin(global_invocation_id) gid: vec3<u32>,
     if (bin >= cull.ranges.w) {
         return;
     }
-    let b = bins[bin];
     let range = bin_lists[bin];
-    let tau = bitcast<f32>(range.w);
-    var at = range.x;
-    for (var i = cull.ranges.x; i < cull.ranges.z; i += 1u) {
-        if (bound_of(i, b) > tau) {
-            light_list[at] = i;
-            at += 1u;
-        }
-    }
+    let spots = range.x + range.y;
+    let at = vec4<u32>(range.x, spots, spots, spots + range.z);
+    let r = walk(bins[bin], bitcast<f32>(range.w), at, WALK_WRITE, 0u);
+    cut_search[bin] = vec4<u32>(cut_search[bin].xy, r.kept);
 }
 
 // Per-texel culling's first pass: each 16×16 tile's bounds from the G-buffer, in

@@ -627,8 +627,8 @@ pub fn build_lists(scene: &CullScene, bins: &Bins, options: &CullOptions) -> Lig
 }
 
 /// Builds every bin's list by bounding every light at every bin and choosing
-/// the threshold from the ladder, as the gpu does ([`choose_threshold`]): time
-/// O(L) per bin. The hierarchy's yardstick.
+/// the threshold from the ladder ([`choose_threshold`]): time O(L) per bin.
+/// The hierarchy's yardstick.
 pub fn build_lists_flat(scene: &CullScene, bins: &Bins, options: &CullOptions) -> LightLists {
     let per_bin: Vec<(f64, Vec<u32>)> = (0..bins.len())
         .into_par_iter()

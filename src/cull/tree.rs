@@ -23,7 +23,7 @@ use std::collections::BinaryHeap;
 use glam::DVec3;
 
 use super::{box_bound, Aabb, CullOptions, CullScene, NormalCone, SUM_MARGIN};
-use crate::kernel::layout::ATTENUATION_WINDOWED;
+use crate::kernel::layout::{TreeNode, ATTENUATION_WINDOWED};
 
 /// Lights per leaf: a popped leaf bounds each of its lights on its own.
 pub const LEAF_LIGHTS: usize = 8;
@@ -107,12 +107,58 @@ struct Node {
     leaf: bool,
 }
 
+impl Node {
+    fn gpu(&self) -> TreeNode {
+        let corner =
+            |v: DVec3, w: f32, round: fn(f64) -> f32| [round(v.x), round(v.y), round(v.z), w];
+        let poly = self.envelope.polynomial;
+        let window = self.envelope.windowed;
+        let [k0, k1, k2] = poly.unwrap_or([0.0; 3]).map(down);
+        let [inv_range, d_lo, d_hi, floor, power] = window.unwrap_or([0.0; 5]);
+        TreeNode {
+            lo: corner(self.bounds.lo, up(self.peak), down),
+            hi: corner(
+                self.bounds.hi,
+                if window.is_some() { power as f32 } else { 0.0 },
+                up,
+            ),
+            polynomial: [k0, k1, k2, if poly.is_some() { 1.0 } else { 0.0 }],
+            // The decay is chosen by d on the device: the smallest past d = 1,
+            // the largest below it, so round each toward the larger power.
+            windowed: [down(inv_range), down(d_lo), up(d_hi), up(floor)],
+            links: [self.links[0], self.links[1], u32::from(self.leaf), 0],
+        }
+    }
+}
+
+/// `x` as f32, rounded toward −∞.
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// `x` as f32, rounded toward +∞.
+fn up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x {
+        f.next_up()
+    } else {
+        f
+    }
+}
+
 /// The hierarchy over a scene's cullable lights (packed indices).
 #[derive(Debug, Clone)]
 pub struct LightTree {
     nodes: Vec<Node>,
     /// Packed light indices in leaf order.
     lights: Vec<u32>,
+    /// Nodes on the longest path from the root to a leaf.
+    depth: usize,
 }
 
 /// The distance between two boxes (0 where they overlap).
@@ -131,10 +177,11 @@ impl LightTree {
         let mut tree = LightTree {
             nodes: Vec::with_capacity(2 * lights.len() / LEAF_LIGHTS + 1),
             lights: Vec::new(),
+            depth: 0,
         };
         if !lights.is_empty() {
             let len = lights.len();
-            tree.build(scene, &mut lights, 0, len);
+            tree.build(scene, &mut lights, 0, len, 1);
         }
         tree.lights = lights;
         tree
@@ -155,7 +202,28 @@ impl LightTree {
         std::mem::size_of::<Node>()
     }
 
-    fn build(&mut self, scene: &CullScene, lights: &mut [u32], start: usize, end: usize) -> u32 {
+    /// Nodes on the longest path from the root to a leaf (0 without lights).
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The hierarchy as the gpu's list builder reads it (`cull_lists.wgsl`):
+    /// the nodes, rounded so that each f32 bound is at least its f64 one up to
+    /// the few ulps [`SUM_MARGIN`] covers, and the leaf order of the lights.
+    pub fn gpu_nodes(&self) -> (Vec<TreeNode>, &[u32]) {
+        let nodes = self.nodes.iter().map(Node::gpu).collect();
+        (nodes, &self.lights)
+    }
+
+    fn build(
+        &mut self,
+        scene: &CullScene,
+        lights: &mut [u32],
+        start: usize,
+        end: usize,
+        depth: usize,
+    ) -> u32 {
+        self.depth = self.depth.max(depth);
         let span = &mut lights[start..end];
         let position = |i: u32| scene.packed.exact_lights[i as usize].position;
         let mut bounds = Aabb {
@@ -210,8 +278,8 @@ impl LightTree {
             links: [0, 0],
             leaf: false,
         });
-        let left = self.build(scene, lights, start, start + mid);
-        let right = self.build(scene, lights, start + mid, end);
+        let left = self.build(scene, lights, start, start + mid, depth + 1);
+        let right = self.build(scene, lights, start + mid, end, depth + 1);
         let (l, r) = (self.nodes[left as usize], self.nodes[right as usize]);
         let node = &mut self.nodes[index as usize];
         node.peak = l.peak + r.peak;
@@ -282,6 +350,82 @@ impl LightTree {
         }
         kept.sort_unstable();
         (kept, frontier.largest(), opened)
+    }
+}
+
+/// What a bin's cut at a threshold keeps and skips (`Cut` in cull_lists.wgsl).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cut {
+    /// The skipped bounds' sum.
+    pub skipped: f64,
+    /// Kept lights, in leaf order.
+    pub kept: Vec<u32>,
+}
+
+impl LightTree {
+    /// The cut at threshold `t`, as the gpu walks it (cull_lists.wgsl `walk`):
+    /// depth first, left child first; a node or light whose bound is at most
+    /// `t` is skipped whole, a node above it opened, a light above it kept. A
+    /// bound is taken as at most its parent's, as on the gpu (where rounding
+    /// could otherwise lift a child above its parent).
+    pub fn walk(
+        &self,
+        scene: &CullScene,
+        bin: &Aabb,
+        cone: &NormalCone,
+        t: f64,
+        scale: f64,
+    ) -> Cut {
+        let mut cut = Cut {
+            skipped: 0.0,
+            kept: Vec::new(),
+        };
+        let mut stack: Vec<(u32, f64)> = Vec::new();
+        if !self.nodes.is_empty() {
+            stack.push((0, f64::INFINITY));
+        }
+        while let Some((k, parent)) = stack.pop() {
+            let n = &self.nodes[k as usize];
+            let c = self.node_bound(n, bin, cone, scale).min(parent);
+            if c <= t {
+                cut.skipped += c;
+            } else if !n.leaf {
+                stack.extend([(n.links[1], c), (n.links[0], c)]);
+            } else {
+                for &i in &self.lights[n.links[0] as usize..n.links[1] as usize] {
+                    let light = &scene.packed.exact_lights[i as usize];
+                    let l = box_bound(light, &scene.channel_peaks[i as usize], bin, cone, scale);
+                    let l = l.min(c);
+                    if l <= t {
+                        cut.skipped += l;
+                    } else {
+                        cut.kept.push(i);
+                    }
+                }
+            }
+        }
+        cut
+    }
+
+    /// A bin's list as the gpu builds it (`search_cuts`, `count_lists`): the
+    /// cut at the largest rung ε·2^-k (or 0) that skips at most
+    /// ε / [`SUM_MARGIN`]; its kept lights and τ.
+    pub fn threshold_list(
+        &self,
+        scene: &CullScene,
+        bin: &Aabb,
+        cone: &NormalCone,
+        options: &CullOptions,
+    ) -> (Vec<u32>, f64) {
+        let walk = |t| self.walk(scene, bin, cone, t, options.distance_scale);
+        for j in 0..super::LADDER_RUNGS {
+            let t = options.epsilon.max(0.0) * (-(j as f64)).exp2();
+            let cut = walk(t);
+            if cut.skipped * SUM_MARGIN <= options.epsilon {
+                return (cut.kept, t);
+            }
+        }
+        (walk(0.0).kept, 0.0)
     }
 }
 
@@ -500,6 +644,52 @@ mod tests {
         assert!(
             tree_total > 0 && tree_total <= 2 * flat_total && flat_total <= 2 * tree_total,
             "tree {tree_total}, flat {flat_total}"
+        );
+    }
+
+    #[test]
+    fn the_gpus_threshold_cut_skips_at_most_epsilon_and_grows_with_its_threshold() {
+        let (scene, points) = mixed_city(400, 4000);
+        let cs = CullScene::new(&scene);
+        let bins = bin_points(&points);
+        let options = CullOptions::new(1e-3);
+        let tree = cs.tree();
+        let (mut threshold_total, mut cut_total) = (0, 0);
+        for b in 0..bins.len() {
+            let (bx, cone) = (&bins.boxes[b], &bins.normals[b]);
+            let (kept, tau) = tree.threshold_list(&cs, bx, cone, &options);
+            let bounds = cs.bounds(&bins, b, &options);
+            let mut skipped = 0.0;
+            for (k, &c) in bounds.iter().enumerate() {
+                if !kept.contains(&((cs.first_point + k) as u32)) {
+                    assert!(c <= tau, "bin {b}: skipped a bound {c:e} > τ {tau:e}");
+                    skipped += c;
+                }
+            }
+            assert!(skipped * SUM_MARGIN <= 1e-3 * (1.0 + 1e-12), "bin {b}");
+            // The search's premise: the skipped sum never falls as t rises.
+            let sums: Vec<f64> = (0..=crate::cull::LADDER_RUNGS)
+                .map(|j| {
+                    let t = if j == crate::cull::LADDER_RUNGS {
+                        0.0
+                    } else {
+                        1e-3 * (-(j as f64)).exp2()
+                    };
+                    tree.walk(&cs, bx, cone, t, 1.0).skipped
+                })
+                .collect();
+            assert!(
+                sums.windows(2).all(|w| w[0] >= w[1] * (1.0 - 1e-12)),
+                "bin {b}: {sums:?}"
+            );
+            threshold_total += kept.len();
+            cut_total += tree.list(&cs, bx, cone, &options).0.len();
+        }
+        // A cut at one threshold keeps more than Lightcuts' largest-first one,
+        // but not many more.
+        assert!(
+            cut_total <= threshold_total && threshold_total <= 2 * cut_total,
+            "threshold {threshold_total}, largest first {cut_total}"
         );
     }
 

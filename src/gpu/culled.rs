@@ -16,7 +16,7 @@ use crate::error::{one_line, Error, GpuFault, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::{Features, Kernel};
-use crate::kernel::layout::{BinBounds, CullParams, LightPeaks};
+use crate::kernel::layout::{BinBounds, CullParams, LightPeaks, TreeNode};
 use crate::kernel::wgsl;
 use crate::scene::Scene;
 
@@ -25,7 +25,7 @@ pub(crate) struct CulledPipelines {
     lists_layout: wgpu::BindGroupLayout,
     shade_layout: wgpu::BindGroupLayout,
     tile_layout: wgpu::BindGroupLayout,
-    count: wgpu::ComputePipeline,
+    search: wgpu::ComputePipeline,
     write: wgpu::ComputePipeline,
     tile_bounds: wgpu::ComputePipeline,
     /// Per vertex (`shade_binned`) and per texel (`shade_tiles`).
@@ -59,7 +59,7 @@ impl Gpu {
                 &[],
             )
         };
-        let (count, write) = (list(wgsl::CULL_COUNT_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
+        let (search, write) = (list(wgsl::CULL_SEARCH_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
         let mut constants = specialization(Kernel::Specialized, &features)
             .map(|f| f.overrides())
             .unwrap_or_default();
@@ -100,7 +100,7 @@ impl Gpu {
             lists_layout,
             shade_layout,
             tile_layout,
-            count,
+            search,
             write,
             tile_bounds,
             shade,
@@ -132,6 +132,9 @@ impl Gpu {
                     storage_entry(3, true, std::mem::size_of::<BinBounds>()),
                     storage_entry(4, false, 16),
                     storage_entry(5, false, 4),
+                    storage_entry(10, true, std::mem::size_of::<TreeNode>()),
+                    storage_entry(11, true, 4),
+                    storage_entry(12, false, 16),
                 ],
             });
         let [params, lights, uniform_lights] = scene_entries();
@@ -293,6 +296,7 @@ impl Gpu {
         shade_grid: (u32, u32),
     ) -> Result<CulledJob<'g>> {
         let cs = CullScene::new(scene);
+        let steps = self.walk_budget(cs.tree())?;
         let n = inputs[0].len();
         let limit = self.chunk_points();
         if n > limit {
@@ -341,7 +345,8 @@ impl Gpu {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let (peaks, cull_params) = self.cull_constants(&cs, options, bin_count);
+            let (peaks, cull_params) = self.cull_constants(&cs, options, bin_count, steps);
+            let tree = self.tree_buffers(cs.tree(), bin_count);
             let image_size = match mode {
                 Mode::Texel { width, height } => [width, height, 0, 0],
                 Mode::Vertex { .. } => [0; 4],
@@ -367,6 +372,7 @@ impl Gpu {
                 scene: scene_buffers,
                 cull_params,
                 peaks,
+                tree,
                 bounds,
                 bin_lists,
                 meta_staging,
@@ -388,12 +394,56 @@ impl Gpu {
         })
     }
 
-    /// The lights' peaks (storage) and the culling budget and ranges (uniform).
+    /// The loop iterations one walk of `tree` may take (one invocation of a
+    /// list pass): the device's loop budget, or unlimited; refuses a tree deeper
+    /// than a walk's stack.
+    fn walk_budget(&self, tree: &cull::LightTree) -> Result<u32> {
+        if tree.depth() + 1 > WALK_STACK {
+            return Err(Error::gpu(
+                GpuFault::Limit,
+                format!(
+                    "the light hierarchy is {} levels deep; the gpu's list builder walks at most {}",
+                    tree.depth(),
+                    WALK_STACK - 1
+                ),
+            ));
+        }
+        Ok(self.loop_budget()?.unwrap_or(u32::MAX))
+    }
+
+    /// The light hierarchy on the device (nodes and leaf order) and each bin's
+    /// search state.
+    fn tree_buffers(&self, tree: &cull::LightTree, bin_count: usize) -> TreeBuffers {
+        let (nodes, order) = tree.gpu_nodes();
+        use wgpu::BufferUsages as U;
+        TreeBuffers {
+            nodes: self.filled_buffer(
+                "light hierarchy",
+                bytemuck::cast_slice(&nodes.max_len1()),
+                U::STORAGE,
+            ),
+            lights: self.filled_buffer(
+                "hierarchy's light order",
+                bytemuck::cast_slice(&order.to_vec().max_len1()),
+                U::STORAGE,
+            ),
+            search: self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("cut search"),
+                size: (bin_count.max(1) * 16) as u64,
+                usage: U::STORAGE | U::COPY_DST | U::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+        }
+    }
+
+    /// The lights' peaks (storage) and the culling budget, ranges and tree
+    /// (uniform).
     fn cull_constants(
         &self,
         cs: &CullScene,
         options: &CullOptions,
         bin_count: usize,
+        steps: u32,
     ) -> (wgpu::Buffer, wgpu::Buffer) {
         let peaks: Vec<LightPeaks> = cs
             .channel_peaks
@@ -417,6 +467,7 @@ impl Gpu {
                 cs.packed.lights.len() as u32,
                 bin_count as u32,
             ],
+            tree: [cs.tree().nodes() as u32, steps, 0, 0],
         };
         (
             self.filled_buffer(
@@ -506,6 +557,29 @@ impl Gpu {
     }
 }
 
+/// Entries of a walk's stack (`TREE_STACK` in cull_lists.wgsl).
+const WALK_STACK: usize = 64;
+/// The last rung of the search's first block: each of the 2,048 32-point bins
+/// of the 65,536-lamp grid city settles at a rung from 0 to 3 (1,570 at 2), and
+/// a walk at a larger threshold visits less.
+const FIRST_BLOCK_END: u32 = 3;
+/// `SEARCH_OPEN`: a bin whose rung is not found yet.
+const SEARCH_OPEN: u32 = u32::MAX;
+/// Search passes at most: three blocks (0–3, 4–15, 16–23) and the last rung,
+/// each block halved at most four times where a walk overflows.
+const SEARCH_PASSES: usize = 4 + 3 * 4;
+/// The kept points of a bin whose walk cannot fit the loop budget
+/// (`CUT_OVERFLOW`).
+const CUT_OVERFLOW: u32 = u32::MAX;
+
+/// The light hierarchy on the device.
+struct TreeBuffers {
+    nodes: wgpu::Buffer,
+    lights: wgpu::Buffer,
+    /// Per bin: the search for its rung, then the write pass's counts.
+    search: wgpu::Buffer,
+}
+
 /// The tile-bounds pass: its bind group and grid.
 type Prepass = (wgpu::BindGroup, (u32, u32));
 
@@ -556,6 +630,7 @@ pub struct CulledJob<'g> {
     scene: SceneBuffers,
     cull_params: wgpu::Buffer,
     peaks: wgpu::Buffer,
+    tree: TreeBuffers,
     bounds: wgpu::Buffer,
     bin_lists: wgpu::Buffer,
     meta_staging: wgpu::Buffer,
@@ -593,20 +668,26 @@ impl CulledJob<'_> {
                     whole(3, &self.bounds),
                     whole(4, &self.bin_lists),
                     whole(5, list),
+                    whole(10, &self.tree.nodes),
+                    whole(11, &self.tree.lights),
+                    whole(12, &self.tree.search),
                 ],
             })
     }
 
-    /// Builds every bin's list on the device: thresholds and counts, the counts
-    /// read back and turned into offsets (the list buffer is sized from their
-    /// total), then the lists. Returns the wall time of all of it.
+    /// Builds every bin's list on the device through the light hierarchy: each
+    /// bin's threshold (the search) and its counts, the counts read back and
+    /// turned into offsets (the list buffer is sized from their total), then the
+    /// lists. Each pass walks the tree once per bin, so any number of lights
+    /// builds within a device's loop budget; a bin whose walk would not fit is
+    /// refused, naming the budget. Returns the wall time of all of it.
     pub fn build_lists(&mut self) -> Result<Duration> {
         let gpu = self.gpu;
-        // Each bin's invocation loops over every cullable light.
-        let [directional, point, spot] = self.light_counts.map(|c| c as usize);
-        gpu.check_loop(directional.max(point + spot))?;
         let start = Instant::now();
         let mut ranges = self.count_lists()?;
+        let longest = ranges.iter().map(|r| (r[1] + r[2]) as usize).max();
+        // Shading loops over the directional lights and one list.
+        gpu.check_loop(self.light_counts[0] as usize + longest.unwrap_or(0))?;
         let mut total = 0u64;
         for r in &mut ranges {
             r[0] = u32::try_from(total).map_err(|_| {
@@ -624,8 +705,30 @@ impl CulledJob<'_> {
             &self.pipelines.write,
             std::iter::once((&lists.lists_group, self.bin_grid)),
         )?;
+        self.check_written(&ranges)?;
         self.set_ranges(ranges);
         Ok(start.elapsed())
+    }
+
+    /// The write pass's own counts against the search's: the two walk the same
+    /// cut, so a difference would be a device bug, not a slow list.
+    fn check_written(&self, ranges: &[[u32; 4]]) -> Result<()> {
+        let written = self.read_per_bin(&self.tree.search, "cut search readback")?;
+        match ranges
+            .iter()
+            .zip(&written)
+            .position(|(r, w)| [r[1], r[2]] != [w[2], w[3]])
+        {
+            None => Ok(()),
+            Some(b) => Err(Error::gpu(
+                GpuFault::Usage,
+                format!(
+                    "culled job: bin {b}'s list pass kept {:?} lights where its search counted {:?}",
+                    &written[b][2..],
+                    &ranges[b][1..3]
+                ),
+            )),
+        }
     }
 
     /// Writes the bins' ranges and makes a list buffer for `entries` light
@@ -705,11 +808,11 @@ impl CulledJob<'_> {
         Ok(start.elapsed())
     }
 
-    /// The tile-bounds pass (per texel) and the count pass: each bin's kept
-    /// point and spot lights, read back (offsets not yet set).
+    /// The tile-bounds pass (per texel) and the search: each bin's kept point
+    /// and spot lights and τ, read back (offsets not yet set).
     fn count_lists(&self) -> Result<Vec<[u32; 4]>> {
         let gpu = self.gpu;
-        // The count pass needs a list binding; an existing (or a one-entry) buffer.
+        // The list passes bind a list buffer; an existing (or a one-entry) one.
         let placeholder;
         let list_buffer = match &self.list {
             Some(l) => &l.buffer,
@@ -731,21 +834,54 @@ impl CulledJob<'_> {
             )?;
         }
         let bins = self.weights.len();
+        // Every bin starts at the first block of rungs (search_cuts), and reads
+        // as overflowed until the search settles it.
+        let start = vec![[0, FIRST_BLOCK_END, SEARCH_OPEN, 0]; bins.max(1)];
+        gpu.queue
+            .write_buffer(&self.tree.search, 0, bytemuck::cast_slice(&start));
+        let unsettled = vec![[0, CUT_OVERFLOW, 0, 0]; bins.max(1)];
+        gpu.queue
+            .write_buffer(&self.bin_lists, 0, bytemuck::cast_slice(&unsettled));
         let group = self.lists_group(list_buffer);
-        gpu.run_pass(
-            "count_lists",
-            &self.pipelines.count,
-            std::iter::once((&group, self.bin_grid)),
-        )?;
+        // Usually one pass settles every bin; each further one moves the open
+        // bins to the next block or halves a block whose walk overflowed.
+        for _ in 0..SEARCH_PASSES {
+            gpu.run_pass(
+                "search_cuts",
+                &self.pipelines.search,
+                std::iter::once((&group, self.bin_grid)),
+            )?;
+            let state = self.read_per_bin(&self.tree.search, "cut search readback")?;
+            if state.iter().all(|s| s[2] != SEARCH_OPEN) {
+                break;
+            }
+        }
+        let ranges = self.read_per_bin(&self.bin_lists, "bin lists readback")?;
+        if let Some(b) = ranges.iter().position(|r| r[1] == CUT_OVERFLOW) {
+            let budget = gpu.loop_budget()?.unwrap_or(u32::MAX);
+            return Err(Error::gpu(
+                GpuFault::Limit,
+                format!(
+                    "bin {b}'s cut through the light hierarchy needs more than this device's {budget} loop iterations per invocation (llvmpipe's loop limiter); use a larger --cull-epsilon, smaller bins, or the cpu backend"
+                ),
+            ));
+        }
+        Ok(ranges)
+    }
+
+    /// One 16-byte entry per bin of `buffer`, read back.
+    fn read_per_bin(&self, buffer: &wgpu::Buffer, what: &str) -> Result<Vec<[u32; 4]>> {
+        let gpu = self.gpu;
+        let bins = self.weights.len();
         let bytes = (bins.max(1) * 16) as u64;
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(&self.bin_lists, 0, &self.meta_staging, 0, bytes);
-        gpu.submit_and_wait("bin lists readback", encoder.finish())?;
-        let mut ranges: Vec<[u32; 4]> = Vec::with_capacity(bins);
+        encoder.copy_buffer_to_buffer(buffer, 0, &self.meta_staging, 0, bytes);
+        gpu.submit_and_wait(what, encoder.finish())?;
+        let mut out: Vec<[u32; 4]> = Vec::with_capacity(bins);
         gpu.read_mapped(&self.meta_staging, bytes, |data| {
-            ranges.extend_from_slice(&bytemuck::cast_slice::<u8, [u32; 4]>(data)[..bins]);
+            out.extend_from_slice(&bytemuck::cast_slice::<u8, [u32; 4]>(data)[..bins]);
         })?;
-        Ok(ranges)
+        Ok(out)
     }
 
     /// A list buffer of at least `list_bytes` and the bind groups over it (the
@@ -794,6 +930,11 @@ impl CulledJob<'_> {
             ranges: Vec::new(),
         });
         Ok(())
+    }
+
+    /// Bytes of the light hierarchy on the device: its nodes and leaf order.
+    pub fn tree_bytes(&self) -> usize {
+        (self.tree.nodes.size() + self.tree.lights.size()) as usize
     }
 
     /// Mean point and spot lights a point is shaded with (after `build_lists`).

@@ -118,6 +118,30 @@ pub struct CullParams {
     pub budget: [f32; 4],
     /// x: first point light, y: first spot light, z: end of the lights, w: bins.
     pub ranges: [u32; 4],
+    /// x: nodes in the light hierarchy, y: the loop iterations one invocation
+    /// may run (the device's loop budget, or `u32::MAX`).
+    pub tree: [u32; 4],
+}
+
+/// One node of the light hierarchy (`cull_lists.wgsl` `TreeNode`), rounded so
+/// that its f32 bound is at least the f64 one up to a few ulps: the box
+/// outward, the peak up, coefficients and the reciprocal range down, the floor up.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TreeNode {
+    /// xyz: the box's low corner; w: the sum of the members' peaks.
+    pub lo: [f32; 4],
+    /// xyz: the box's high corner; w: the smallest window power of a windowed
+    /// member, 0 without one.
+    pub hi: [f32; 4],
+    /// The smallest k0, k1, k2 of the polynomial members; w: 1 with one, else 0.
+    pub polynomial: [f32; 4],
+    /// The smallest 1/range, smallest and largest decay, largest floor of the
+    /// windowed members.
+    pub windowed: [f32; 4],
+    /// x, y: the children, or for a leaf its lights `[x, y)` in the leaf order;
+    /// z: 1 for a leaf.
+    pub links: [u32; 4],
 }
 
 /// One bin's bounds (`cull_lists.wgsl` `BinBounds`).
@@ -152,6 +176,7 @@ pub struct RasterParams {
 }
 
 const _: () = assert!(std::mem::size_of::<RasterParams>() == 64);
-const _: () = assert!(std::mem::size_of::<CullParams>() == 32);
+const _: () = assert!(std::mem::size_of::<CullParams>() == 48);
+const _: () = assert!(std::mem::size_of::<TreeNode>() == 80);
 const _: () = assert!(std::mem::size_of::<BinBounds>() == 64);
 const _: () = assert!(std::mem::size_of::<LightPeaks>() == 32);

@@ -126,13 +126,13 @@ pub const LISTED_ENTRY: &str = "shade_binned";
 /// The per-texel culled kernel in the same module.
 pub const TILED_ENTRY: &str = "shade_tiles";
 
-/// The light-list builder (`cull`): entry points [`CULL_COUNT_ENTRY`] and
-/// [`CULL_WRITE_ENTRY`].
+/// The light-list builder (`cull`, through the light hierarchy): entry points
+/// [`CULL_SEARCH_ENTRY`] and [`CULL_WRITE_ENTRY`].
 pub const CULL_LISTS: &str = concat!(
     include_str!("../../shaders/types.wgsl"),
     include_str!("../../shaders/cull_lists.wgsl"),
 );
-pub const CULL_COUNT_ENTRY: &str = "count_lists";
+pub const CULL_SEARCH_ENTRY: &str = "search_cuts";
 pub const CULL_WRITE_ENTRY: &str = "write_lists";
 /// Per-texel culling's tile bounds, in the same module.
 pub const CULL_TILE_BOUNDS_ENTRY: &str = "tile_bounds";

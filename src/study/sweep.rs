@@ -89,7 +89,8 @@ pub struct SweepRow {
     pub epsilon_floor: f64,
     /// What the frame's data take: points (position, normal, color: 48 B each),
     /// lights (96 B each, plus 32 B of peaks when culled), bins (64 B each),
-    /// list entries (4 B each), and on the cpu the light hierarchy.
+    /// list entries (4 B each), and the light hierarchy (on the cpu 152 B a
+    /// node, on the gpu 80 B; 4 B a light for the leaf order).
     pub memory_bytes: u64,
     pub max_abs_error: f64,
     pub sampled_points: usize,
@@ -380,33 +381,15 @@ impl Frame {
                     Some(_) => gpu.upload_texels_culled(scene, &self.gbuffer, &opts)?,
                     None => gpu.upload_culled(scene, points, bins, &opts)?,
                 };
-                // Past the device's loop budget the gpu's list builder cannot
-                // loop over every lamp: the cpu builds the lists (per vertex or
-                // per tile) through the hierarchy (built before timing, once per
-                // scene), and their upload counts as the list time.
-                let past_budget = gpu.loop_budget()?.is_some_and(|b| self.lights > b as usize);
-                let cs = past_budget.then(|| CullScene::new(scene));
-                if let Some(cs) = &cs {
-                    cs.tree();
-                }
-                let ((), list_time) = timed_with(options.runs, true, || {
-                    Ok((
-                        (),
-                        match &cs {
-                            Some(cs) => {
-                                let start = Instant::now();
-                                let lists = cull::build_lists(cs, bins, &opts);
-                                job.upload_lists(&lists)?;
-                                start.elapsed()
-                            }
-                            None => job.build_lists()?,
-                        },
-                    ))
-                })?;
+                // The gpu builds its lists through the hierarchy (uploaded
+                // with the scene, once per scene, not timed).
+                let ((), list_time) =
+                    timed_with(options.runs, true, || Ok(((), job.build_lists()?)))?;
                 let ((), shade) = timed_with(options.runs, true, || Ok(((), job.dispatch()?)))?;
                 let entries = job.lists()?.lights.len();
                 let colors = self.at_surface(job.read()?);
-                (colors, list_time, shade, job.mean_list(), entries, 0)
+                let tree = job.tree_bytes();
+                (colors, list_time, shade, job.mean_list(), entries, tree)
             }
             _ => {
                 let cs = CullScene::new(scene);

@@ -2140,6 +2140,34 @@ fn past_the_loop_budget_passes_give_the_one_pass_output() {
     }
 }
 
+/// The gpu's list builder walks the light hierarchy once per bin and pass; a
+/// walk that would run past the device's loop budget (here an injected 30
+/// iterations) is refused with the budget named, exit 3 and no output, never
+/// cut short into an incomplete list.
+#[test]
+fn a_hierarchy_walk_past_the_loop_budget_is_refused_not_truncated() {
+    if crate::common::gpu("an injected loop budget for the list builder").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = command()
+        .args(["sweep", "--backend", "gpu", "--vertices", "4096"])
+        .args(["--lights", "64", "--cull-epsilon", "1e-3", "--out", s(&out)])
+        .env("LIGHTBENCH_INJECT_FAULT", "loop-budget:30")
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.lines().any(|l| l.starts_with("error: ")
+            && l.contains("cut through the light hierarchy")
+            && l.contains("30 loop iterations")),
+        "{err}"
+    );
+    assert!(!out.exists(), "a refused sweep left {}", out.display());
+}
+
 /// `eval` and `render` with each numerics variant, end to end on every backend:
 /// each value inside the variant's derived bound (validate's rules), each pixel's
 /// code inside the codes of its bound's ends (quantizing is monotone). The f16

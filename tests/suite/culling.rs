@@ -175,6 +175,19 @@ fn assert_lists_complete(
     bins: &cull::Bins,
     lists: &cull::LightLists,
 ) {
+    let all: Vec<usize> = (0..bins.len()).collect();
+    assert_bins_complete(name, scene, points, bins, lists, &all);
+}
+
+/// [`assert_lists_complete`] on the bins `which`.
+fn assert_bins_complete(
+    name: &str,
+    scene: &Scene,
+    points: &Points,
+    bins: &cull::Bins,
+    lists: &cull::LightLists,
+    which: &[usize],
+) {
     let cs = CullScene::new(scene);
     // Packed order: kinds sorted stably, as `PackedScene` does.
     let mut packed_lights = scene.lights.clone();
@@ -184,15 +197,31 @@ fn assert_lists_complete(
         LightSource::Spot { .. } => 2,
     });
     let camera = DVec3::from(scene.camera.map(f64::from));
-    for b in 0..bins.len() {
+    for &b in which {
         let (list, n_point) = lists.list(b);
-        assert!(
-            list.windows(2).all(|w| w[0] < w[1]),
-            "{name}: bin {b} list not ascending"
+        // Shading takes a list's points, then its spots, each light once. (The
+        // cpu's lists are ascending; the gpu's are in the hierarchy's leaf order.)
+        let mut seen = list.to_vec();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(
+            seen.len(),
+            list.len(),
+            "{name}: bin {b} lists a light twice"
         );
-        assert!(list[..n_point]
-            .iter()
-            .all(|&i| (i as usize) < cs.first_point + scene_points(scene)));
+        let first_spot = cs.first_point + scene_points(scene);
+        assert!(
+            list[..n_point]
+                .iter()
+                .all(|&i| (cs.first_point..first_spot).contains(&(i as usize))),
+            "{name}: bin {b}: a light in the points' part is not a point light"
+        );
+        assert!(
+            list[n_point..]
+                .iter()
+                .all(|&i| (first_spot..packed_lights.len()).contains(&(i as usize))),
+            "{name}: bin {b}: a light in the spots' part is not a spot"
+        );
         let tau = lists.thresholds[b];
         for (i, light) in packed_lights.iter().enumerate().skip(cs.first_point) {
             if list.contains(&(i as u32)) {
@@ -228,6 +257,14 @@ fn every_light_that_matters_somewhere_in_a_bin_is_in_its_list() {
         let bins = cull::bin_points(&points);
         let lists = cull::build_lists(&cs, &bins, &CullOptions::new(1e-3));
         assert_lists_complete(&name, &scene, &points, &bins, &lists);
+        // The cpu's lists are ascending: culled sums add in the unculled order.
+        for b in 0..bins.len() {
+            let (list, _) = lists.list(b);
+            assert!(
+                list.windows(2).all(|w| w[0] < w[1]),
+                "{name}: bin {b} list not ascending"
+            );
+        }
     }
 }
 
@@ -460,4 +497,68 @@ fn lists_as_f32(l: &cull::LightLists) -> cull::LightLists {
         thresholds: l.thresholds.iter().map(|&t| f64::from(t as f32)).collect(),
         ..l.clone()
     }
+}
+
+/// The gpu builds its lists through the light hierarchy, one walk of the tree
+/// per bin and pass, so past llvmpipe's budget of 65,535 loop iterations per
+/// invocation too (a builder that bounds every lamp per bin could not): 70,000
+/// windowed lamps, a fifth of them spots, over the ground in bins of 32. The
+/// culled colors of a sample lie within ε of the unculled evaluation's interval,
+/// and sampled bins' lists are complete.
+#[test]
+fn the_gpu_builds_lists_through_the_hierarchy_past_the_loop_budget() {
+    let Some(gpu) = gpu("gpu hierarchy past the loop budget") else {
+        return;
+    };
+    let lights = 70_000;
+    let (mut scene, points) = city(&CityOptions {
+        lights,
+        points: 8192,
+        seed: 21,
+        spot_fraction: 0.0,
+        layout: lightbench::input::city::CityLayout::Grid,
+    });
+    for light in scene.lights.iter_mut().step_by(5) {
+        let LightSource::Point {
+            position,
+            attenuation,
+        } = light.source
+        else {
+            unreachable!("the grid's lamps are point lights")
+        };
+        light.source = LightSource::Spot {
+            position,
+            direction: [0.3, -1.0, 0.0],
+            attenuation,
+            cone: lightbench::scene::SpotCone::new(40.0, Some(30.0)),
+        };
+    }
+    let epsilon = 1e-3;
+    let options = CullOptions::new(epsilon);
+    let bins = cull::bin_points_sized(&points, 32);
+    let mut job = gpu.upload_culled(&scene, &points, &bins, &options).unwrap();
+    job.build_lists().unwrap();
+    job.dispatch().unwrap();
+    let colors = job.read().unwrap();
+    let lists = job.lists().unwrap();
+    // Each bin keeps the lamps within reach of it, a few hundred of 70,000.
+    let mean = job.mean_list();
+    assert!(mean > 10.0 && mean < 2000.0, "mean list {mean}");
+    assert!(
+        lists.ranges.iter().any(|r| r.spots > 0) && lists.ranges.iter().any(|r| r.points > 0),
+        "both kinds kept somewhere"
+    );
+    let sample: Vec<usize> = (0..points.len()).step_by(37).collect();
+    let mut sampled = Points::default();
+    for &i in &sample {
+        sampled.push(
+            points.positions[i][..3].try_into().unwrap(),
+            points.normals[i][..3].try_into().unwrap(),
+        );
+    }
+    let sampled_colors: Vec<[f32; 3]> = sample.iter().map(|&i| colors[i]).collect();
+    let e = excess(&scene, &sampled, &sampled_colors, epsilon);
+    assert!(e <= 0.0, "outside by {e:e}");
+    let which: Vec<usize> = (0..bins.len()).step_by(bins.len() / 5).collect();
+    assert_bins_complete("gpu 70,000 lamps", &scene, &points, &bins, &lists, &which);
 }

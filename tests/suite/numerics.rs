@@ -322,8 +322,8 @@ fn a_scene_beyond_the_devices_loop_budget_is_split_or_refused_never_truncated() 
     let texels = job.read().unwrap().rgb().unwrap();
     let on_cpu = cpu::evaluate_texels(&PackedScene::new(&scene), &gbuffer, Kernel::Specialized);
     assert_eq!(texels, on_cpu);
-    // The gpu's list builder loops over every light per bin: refused, naming the
-    // loop limit, rather than truncated.
+    // Culled shading loops over every directional light (they are never
+    // culled): refused, naming the loop limit, rather than truncated.
     let bins = lightbench::cull::bin_points(&points);
     let mut culled = g
         .upload_culled(

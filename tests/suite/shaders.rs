@@ -4,7 +4,7 @@
 use std::mem::{offset_of, size_of};
 
 use lightbench::kernel::layout::{
-    self, BinBounds, CullParams, LightData, LightPeaks, RasterParams, SceneParams,
+    self, BinBounds, CullParams, LightData, LightPeaks, RasterParams, SceneParams, TreeNode,
 };
 use lightbench::kernel::wgsl;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
@@ -144,11 +144,25 @@ fn struct_layouts_match_naga() {
     let cull = validate("cull_lists", wgsl::CULL_LISTS);
     assert_eq!(
         wgsl_layout(&cull, "CullParams"),
-        rust_layout!(CullParams { budget, ranges })
+        rust_layout!(CullParams {
+            budget,
+            ranges,
+            tree
+        })
     );
     assert_eq!(
         wgsl_layout(&cull, "BinBounds"),
         rust_layout!(BinBounds { lo, hi, cone, trig })
+    );
+    assert_eq!(
+        wgsl_layout(&cull, "TreeNode"),
+        rust_layout!(TreeNode {
+            lo,
+            hi,
+            polynomial,
+            windowed,
+            links
+        })
     );
     assert_eq!(
         wgsl_layout(&cull, "LightPeaks"),
@@ -194,6 +208,10 @@ fn culling_constants_match_rust() {
     assert_eq!(
         u32_constant(&lists, "LADDER_RUNGS") as usize,
         lightbench::cull::LADDER_RUNGS
+    );
+    assert_eq!(
+        u32_constant(&lists, "LEAF_LIGHTS") as usize,
+        lightbench::cull::tree::LEAF_LIGHTS
     );
 }
 
