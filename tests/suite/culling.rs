@@ -504,7 +504,7 @@ fn lists_as_f32(l: &cull::LightLists) -> cull::LightLists {
 /// invocation too (a builder that bounds every lamp per bin could not): 70,000
 /// windowed lamps, a fifth of them spots, over the ground in bins of 32. The
 /// culled colors of a sample lie within ε of the unculled evaluation's interval,
-/// and sampled bins' lists are complete.
+/// and sampled bins' lists are complete; per texel, over the ground's tiles, too.
 #[test]
 fn the_gpu_builds_lists_through_the_hierarchy_past_the_loop_budget() {
     let Some(gpu) = gpu("gpu hierarchy past the loop budget") else {
@@ -561,4 +561,22 @@ fn the_gpu_builds_lists_through_the_hierarchy_past_the_loop_budget() {
     assert!(e <= 0.0, "outside by {e:e}");
     let which: Vec<usize> = (0..bins.len()).step_by(bins.len() / 5).collect();
     assert_bins_complete("gpu 70,000 lamps", &scene, &points, &bins, &lists, &which);
+    // Per texel the same lists, over the 16×16 tiles of a G-buffer of the ground.
+    let g = lightbench::input::gbuffer::GBuffer::from_points(&points, 128);
+    let mut job = gpu.upload_texels_culled(&scene, &g, &options).unwrap();
+    job.build_lists().unwrap();
+    job.dispatch().unwrap();
+    let image = job.read().unwrap();
+    let (surface, texels) = cull::gbuffer_points(&g);
+    let sample: Vec<usize> = (0..surface.len()).step_by(37).collect();
+    let mut sampled = Points::default();
+    for &i in &sample {
+        sampled.push(
+            surface.positions[i][..3].try_into().unwrap(),
+            surface.normals[i][..3].try_into().unwrap(),
+        );
+    }
+    let colors: Vec<[f32; 3]> = sample.iter().map(|&i| image[texels[i] as usize]).collect();
+    let e = excess(&scene, &sampled, &colors, epsilon);
+    assert!(e <= 0.0, "tiles: outside by {e:e}");
 }
