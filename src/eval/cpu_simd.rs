@@ -1,30 +1,34 @@
 //! The CPU peer a user would write to skip the GPU: structure-of-arrays batches of
-//! 8 points in `wide::f32x8` lanes, tiles of `TILE_BATCHES` batches shaded light by
-//! light, rayon across tiles, the precise numerics of `cpu.rs` with the same
-//! operation order lane by lane. Two places round differently from `cpu.rs`, both
-//! inside the WGSL bounds that `tests/numerics.rs` checks: `pow` as exp(e·ln x), and
-//! whole-number exponents by repeated squaring. Where a lane needs the scaled
-//! (out-of-range) path of `safe_normalize` or `incidence`, that light's batch falls
-//! back to the scalar functions for every lane.
+//! points in vector lanes ([`super::lanes`]: `wide::f32x8`, or 16 lanes of
+//! AVX-512 where the build targets it), tiles of `TILE_BATCHES` batches shaded
+//! light by light, rayon across tiles, the precise numerics of `cpu.rs` with the
+//! same operation order lane by lane. Two places round differently from `cpu.rs`,
+//! both inside the WGSL bounds that `tests/numerics.rs` checks: `pow` as
+//! exp(e·ln x), and whole-number exponents by repeated squaring. Where a lane
+//! needs the scaled (out-of-range) path of `safe_normalize` or `incidence`, that
+//! light's batch falls back to the scalar functions for every lane.
 //!
 //! The vector width is whatever the build targets: `wide` picks AVX/AVX2/FMA only
 //! when they are enabled at compile time (`RUSTFLAGS="-C target-cpu=native"`,
-//! see the README); without them an f32x8 is two SSE2 halves.
+//! see the README); without them an f32x8 is two SSE2 halves. With AVX-512F and
+//! DQ enabled too, [`evaluate_packed`] runs 16 lanes; [`evaluate_packed_at`]
+//! still runs 8, which the tests hold to the same bounds.
 
 use glam::Vec3;
 use rayon::prelude::*;
-use wide::{f32x8, CmpGe, CmpGt, CmpLe};
 
+use super::lanes::Lanes;
 use crate::eval::cpu;
 use crate::input::points::Points;
 use crate::kernel::layout::*;
 use crate::kernel::pack::PackedScene;
 use crate::scene::SpecularModel;
 
-const LANES: usize = 8;
-
-/// The instruction set the f32x8 lanes compiled to, for reports.
+/// The lanes `evaluate_packed` computes in and their instruction set, for reports.
 pub fn describe() -> String {
+    if Width::widest() != Width::Lanes8 {
+        return format!(", {}", Width::widest().name());
+    }
     let avx2 = cfg!(target_feature = "avx2");
     let fma = cfg!(target_feature = "fma");
     let avx = cfg!(target_feature = "avx");
@@ -39,22 +43,22 @@ pub fn describe() -> String {
 }
 
 #[derive(Clone, Copy)]
-struct V {
-    x: f32x8,
-    y: f32x8,
-    z: f32x8,
+struct V<F> {
+    x: F,
+    y: F,
+    z: F,
 }
 
-impl V {
-    fn splat(v: [f32; 4]) -> V {
+impl<F: Lanes> V<F> {
+    fn splat(v: [f32; 4]) -> V<F> {
         V {
-            x: f32x8::splat(v[0]),
-            y: f32x8::splat(v[1]),
-            z: f32x8::splat(v[2]),
+            x: F::splat(v[0]),
+            y: F::splat(v[1]),
+            z: F::splat(v[2]),
         }
     }
 
-    fn sub(self, o: V) -> V {
+    fn sub(self, o: V<F>) -> V<F> {
         V {
             x: self.x - o.x,
             y: self.y - o.y,
@@ -62,7 +66,7 @@ impl V {
         }
     }
 
-    fn add(self, o: V) -> V {
+    fn add(self, o: V<F>) -> V<F> {
         V {
             x: self.x + o.x,
             y: self.y + o.y,
@@ -70,7 +74,7 @@ impl V {
         }
     }
 
-    fn scale(self, s: f32x8) -> V {
+    fn scale(self, s: F) -> V<F> {
         V {
             x: self.x * s,
             y: self.y * s,
@@ -78,7 +82,7 @@ impl V {
         }
     }
 
-    fn mul(self, o: V) -> V {
+    fn mul(self, o: V<F>) -> V<F> {
         V {
             x: self.x * o.x,
             y: self.y * o.y,
@@ -87,11 +91,11 @@ impl V {
     }
 
     /// x·x + y·y + z·z in that order, as glam's `dot`.
-    fn dot(self, o: V) -> f32x8 {
+    fn dot(self, o: V<F>) -> F {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
-    fn select(mask: f32x8, t: V, f: V) -> V {
+    fn select(mask: F, t: V<F>, f: V<F>) -> V<F> {
         V {
             x: mask.blend(t.x, f.x),
             y: mask.blend(t.y, f.y),
@@ -100,35 +104,34 @@ impl V {
     }
 
     fn lane(self, i: usize) -> Vec3 {
-        Vec3::new(
-            self.x.to_array()[i],
-            self.y.to_array()[i],
-            self.z.to_array()[i],
-        )
+        Vec3::new(self.x.lane(i), self.y.lane(i), self.z.lane(i))
     }
 
-    fn from_lanes(v: [Vec3; LANES]) -> V {
+    /// Lane i is `f(i)` (the scalar fallback: rare).
+    fn from_lanes(f: impl Fn(usize) -> Vec3) -> V<F> {
+        let v: Vec<Vec3> = (0..F::N).map(f).collect();
         V {
-            x: f32x8::from(v.map(|c| c.x)),
-            y: f32x8::from(v.map(|c| c.y)),
-            z: f32x8::from(v.map(|c| c.z)),
+            x: F::from_fn(|i| v[i].x),
+            y: F::from_fn(|i| v[i].y),
+            z: F::from_fn(|i| v[i].z),
         }
     }
 }
 
-fn in_safe_range(len2: f32x8) -> bool {
-    (len2.cmp_ge(f32x8::splat(cpu::SAFE_LEN2_MIN)) & len2.cmp_le(f32x8::splat(cpu::SAFE_LEN2_MAX)))
+fn in_safe_range<F: Lanes>(len2: F) -> bool {
+    len2.cmp_ge(F::splat(cpu::SAFE_LEN2_MIN))
+        .and(len2.cmp_le(F::splat(cpu::SAFE_LEN2_MAX)))
         .all()
 }
 
 /// `cpu::safe_normalize` lane by lane: the plain formula when every lane is in
 /// range, else the scalar function per lane.
-fn safe_normalize(x: V) -> V {
+fn safe_normalize<F: Lanes>(x: V<F>) -> V<F> {
     let len2 = x.dot(x);
     if in_safe_range(len2) {
-        return x.scale(f32x8::ONE / len2.sqrt());
+        return x.scale(F::splat(1.0) / len2.sqrt());
     }
-    V::from_lanes(std::array::from_fn(|i| cpu::safe_normalize(x.lane(i))))
+    V::from_lanes(|i| cpu::safe_normalize(x.lane(i)))
 }
 
 /// Exponents up to this that are whole numbers are raised by repeated squaring.
@@ -136,11 +139,11 @@ const MAX_INTEGER_POWER: f32 = 65536.0;
 
 /// `cpu::pow0` (precise) per lane: x^0 = 1, x <= 0 gives 0.
 #[inline(always)]
-fn pow0(x: f32x8, e: f32) -> f32x8 {
+fn pow0<F: Lanes>(x: F, e: f32) -> F {
     if e == 0.0 {
-        return f32x8::ONE;
+        return F::splat(1.0);
     }
-    let positive = x.cmp_gt(f32x8::ZERO);
+    let positive = x.cmp_gt(F::splat(0.0));
     if e.fract() == 0.0 && e <= MAX_INTEGER_POWER {
         // Shininess is usually a whole number. Squaring and multiplying rounds at
         // most 2·log2(e) times, each step at most doubling the relative error, so
@@ -149,18 +152,18 @@ fn pow0(x: f32x8, e: f32) -> f32x8 {
         // [0.5, 2], and 3 ULP of |log2 x| >= 1 elsewhere gives more), about 5.5·e·u.
         // Every partial product lies between 1 and x^e, so none overflows or
         // underflows unless x^e does.
-        return positive.blend(integer_power(x, e as u32), f32x8::ZERO);
+        return positive.blend(integer_power(x, e as u32), F::splat(0.0));
     }
     // exp(e·ln x): within WGSL's pow bound (inherited from exp2(e·log2 x)) and
     // cheaper than `powf`'s full special-case handling; the argument is kept
     // positive in the masked-off lanes, so ln sees no NaN.
-    let p = (positive.blend(x, f32x8::ONE).ln() * f32x8::splat(e)).exp();
-    positive.blend(p, f32x8::ZERO)
+    let p = (positive.blend(x, F::splat(1.0)).ln() * F::splat(e)).exp();
+    positive.blend(p, F::splat(0.0))
 }
 
 /// x^n for n >= 1 by binary powering.
 #[inline(always)]
-fn integer_power(x: f32x8, mut n: u32) -> f32x8 {
+fn integer_power<F: Lanes>(x: F, mut n: u32) -> F {
     let mut base = x;
     while n & 1 == 0 {
         base = base * base;
@@ -179,9 +182,9 @@ fn integer_power(x: f32x8, mut n: u32) -> f32x8 {
 }
 
 #[inline(always)]
-fn power(x: f32x8, n: u32) -> f32x8 {
+fn power<F: Lanes>(x: F, n: u32) -> F {
     match n {
-        0 => f32x8::ONE,
+        0 => F::splat(1.0),
         1 => x,
         _ => x * x,
     }
@@ -189,8 +192,8 @@ fn power(x: f32x8, n: u32) -> f32x8 {
 
 /// `cpu::attenuation`, the near/far choice per lane.
 #[inline(always)]
-fn attenuation(k: [f32; 4], orders: [u32; 2], d: f32x8, r: f32x8) -> f32x8 {
-    let [k0, k1, k2] = [k[0], k[1], k[2]].map(f32x8::splat);
+fn attenuation<F: Lanes>(k: [f32; 4], orders: [u32; 2], d: F, r: F) -> F {
+    let [k0, k1, k2] = [k[0], k[1], k[2]].map(F::splat);
     let near = match orders[0] {
         0 => k0 + d * (k1 + k2 * d),
         1 => k1 + d * k2,
@@ -202,34 +205,36 @@ fn attenuation(k: [f32; 4], orders: [u32; 2], d: f32x8, r: f32x8) -> f32x8 {
         _ => k0,
     };
     // Select, then divide once: the same rounding as dividing in each branch.
-    let is_near = d.cmp_le(f32x8::ONE);
+    let is_near = d.cmp_le(F::splat(1.0));
     is_near.blend(power(r, orders[0]), power(r, orders[1])) / is_near.blend(near, far)
 }
 
 /// `cpu::windowed_attenuation` per lane.
 #[inline(always)]
-fn windowed_attenuation(k: [f32; 4], d: f32x8, r: f32x8) -> f32x8 {
-    let s = d * f32x8::splat(k[0]);
+fn windowed_attenuation<F: Lanes>(k: [f32; 4], d: F, r: F) -> F {
+    let s = d * F::splat(k[0]);
     let s2 = s * s;
-    let mut w = (f32x8::ONE - s2 * s2).max(f32x8::ZERO).min(f32x8::ONE);
+    let mut w = (F::splat(1.0) - s2 * s2)
+        .max(F::splat(0.0))
+        .min(F::splat(1.0));
     if k[3] == 2.0 {
         w *= w;
     }
     let f = if k[1] == 2.0 { r * r } else { pow0(r, k[1]) };
-    w * f.min(f32x8::splat(k[2]))
+    w * f.min(F::splat(k[2]))
 }
 
-struct Frame {
-    n: V,
-    v: V,
+struct Frame<F> {
+    n: V<F>,
+    v: V<F>,
 }
 
 #[inline(always)]
-fn surface_response<const SPECULAR: bool, const BLINN: bool>(
+fn surface_response<F: Lanes, const SPECULAR: bool, const BLINN: bool>(
     s: &SceneParams,
-    f: &Frame,
-    l: V,
-) -> V {
+    f: &Frame<F>,
+    l: V<F>,
+) -> V<F> {
     let ndl = f.n.dot(l);
     let diffuse = V::splat(s.diffuse).scale(ndl);
     let mut r = diffuse;
@@ -244,39 +249,39 @@ fn surface_response<const SPECULAR: bool, const BLINN: bool>(
                 z: -l.z,
             };
             let d = f.n.dot(neg);
-            let two_d = f32x8::splat(2.0) * d;
+            let two_d = F::splat(2.0) * d;
             neg.sub(f.n.scale(two_d)).dot(f.v)
         };
-        let spec = pow0(x.max(f32x8::ZERO), s.specular[3]);
+        let spec = pow0(x.max(F::splat(0.0)), s.specular[3]);
         r = r.add(V::splat(s.specular).scale(spec));
     }
-    let lit = ndl.cmp_gt(f32x8::ZERO);
+    let lit = ndl.cmp_gt(F::splat(0.0));
     V::select(lit, r, V::splat([0.0; 4]))
 }
 
 /// `cpu::attenuated`: f · radiance · response, 0 where radiance · response is 0.
 #[inline(always)]
-fn attenuated(f: f32x8, radiance: V, response: V) -> V {
+fn attenuated<F: Lanes>(f: F, radiance: V<F>, response: V<F>) -> V<F> {
     let rr = radiance.mul(response);
     let full = radiance.scale(f).mul(response);
     V {
-        x: rr.x.cmp_gt(f32x8::ZERO).blend(full.x, f32x8::ZERO),
-        y: rr.y.cmp_gt(f32x8::ZERO).blend(full.y, f32x8::ZERO),
-        z: rr.z.cmp_gt(f32x8::ZERO).blend(full.z, f32x8::ZERO),
+        x: rr.x.cmp_gt(F::splat(0.0)).blend(full.x, F::splat(0.0)),
+        y: rr.y.cmp_gt(F::splat(0.0)).blend(full.y, F::splat(0.0)),
+        z: rr.z.cmp_gt(F::splat(0.0)).blend(full.z, F::splat(0.0)),
     }
 }
 
-/// `cpu::incidence` on 8 lanes, or `None` when a lane needs the scaled path.
+/// `cpu::incidence` on every lane, or `None` when a lane needs the scaled path.
 #[inline(always)]
-fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32x8)> {
+fn incidence<F: Lanes, const ATTENUATION: bool>(light: &LightData, p: V<F>) -> Option<(V<F>, F)> {
     let w = V::splat(light.position).sub(p);
     let d2 = w.dot(w);
     if !in_safe_range(d2) {
         return None;
     }
-    let inv_d = f32x8::ONE / d2.sqrt();
+    let inv_d = F::splat(1.0) / d2.sqrt();
     let att = if !ATTENUATION {
-        f32x8::ONE
+        F::splat(1.0)
     } else if light.kind[2] == ATTENUATION_WINDOWED {
         windowed_attenuation(light.attenuation, d2 * inv_d, inv_d)
     } else {
@@ -291,47 +296,47 @@ fn incidence<const ATTENUATION: bool>(light: &LightData, p: V) -> Option<(V, f32
 }
 
 #[inline(always)]
-fn spot_factor(light: &LightData, cos_t: f32x8) -> f32x8 {
-    let co = f32x8::splat(light.cone[0]);
+fn spot_factor<F: Lanes>(light: &LightData, cos_t: F) -> F {
+    let co = F::splat(light.cone[0]);
     let edge = || {
-        ((cos_t - co) * f32x8::splat(light.cone[1]))
-            .max(f32x8::ZERO)
-            .min(f32x8::ONE)
+        ((cos_t - co) * F::splat(light.cone[1]))
+            .max(F::splat(0.0))
+            .min(F::splat(1.0))
     };
     let mut f = match light.kind[1] {
         CONE_SMOOTH => {
             let t = edge();
-            t * t * (f32x8::splat(3.0) - f32x8::splat(2.0) * t)
+            t * t * (F::splat(3.0) - F::splat(2.0) * t)
         }
         CONE_LINEAR => edge(),
         CONE_SQUARED => {
             let t = edge();
             t * t
         }
-        _ => cos_t.cmp_ge(co).blend(f32x8::ONE, f32x8::ZERO),
+        _ => cos_t.cmp_ge(co).blend(F::splat(1.0), F::splat(0.0)),
     };
     if light.cone[2] != 0.0 {
-        f *= pow0(cos_t.max(f32x8::ZERO), light.cone[2]);
+        f *= pow0(cos_t.max(F::splat(0.0)), light.cone[2]);
     }
     f
 }
 
 #[inline(always)]
-fn gamma(s: &SceneParams, linear: f32x8) -> f32x8 {
-    let c = linear * f32x8::splat(s.gamma[3]);
+fn gamma<F: Lanes>(s: &SceneParams, linear: F) -> F {
+    let c = linear * F::splat(s.gamma[3]);
     match s.modes[1] {
         GAMMA_POWER => {
             let g = s.gamma[0];
             if g == 1.0 {
-                return f32x8::splat(s.gamma[1]) * c;
+                return F::splat(s.gamma[1]) * c;
             }
-            f32x8::splat(s.gamma[1]) * pow0(c, g)
+            F::splat(s.gamma[1]) * pow0(c, g)
         }
         GAMMA_SRGB => {
-            let c = c.max(f32x8::ZERO).min(f32x8::ONE);
-            let low = c.cmp_le(f32x8::splat(0.0031308));
-            let high = f32x8::splat(1.055) * pow0(c, 1.0 / 2.4) - f32x8::splat(0.055);
-            low.blend(f32x8::splat(12.92) * c, high)
+            let c = c.max(F::splat(0.0)).min(F::splat(1.0));
+            let low = c.cmp_le(F::splat(0.0031308));
+            let high = F::splat(1.055) * pow0(c, 1.0 / 2.4) - F::splat(0.055);
+            low.blend(F::splat(12.92) * c, high)
         }
         _ => c,
     }
@@ -343,17 +348,17 @@ fn gamma(s: &SceneParams, linear: f32x8) -> f32x8 {
 /// splatted once per tile. A tile's state is about 12 KB, inside L1.
 const TILE_BATCHES: usize = 32;
 
-/// Shades up to `TILE_BATCHES` batches of 8 points (`p`, `n_raw`), writing their
+/// Shades up to `TILE_BATCHES` batches of `F::N` points (`p`, `n_raw`), writing their
 /// colors to `out`; lights packed by kind as in `PackedScene`.
 #[inline(always)]
-fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
+fn shade_tile<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
     scene: &PackedScene,
-    p: &[V],
-    n_raw: &[V],
-    out: &mut [V],
+    p: &[V<F>],
+    n_raw: &[V<F>],
+    out: &mut [V<F>],
 ) {
     let s = &scene.params;
-    let frames: [Frame; TILE_BATCHES] = std::array::from_fn(|b| {
+    let frames: [Frame<F>; TILE_BATCHES] = std::array::from_fn(|b| {
         let (p, n) = (p[b.min(p.len() - 1)], n_raw[b.min(p.len() - 1)]);
         Frame {
             n: safe_normalize(n),
@@ -368,25 +373,27 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
     for light in &scene.lights[..first_point] {
         let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
         for (c, f) in color.iter_mut().zip(frames) {
-            *c = c.add(radiance.mul(surface_response::<SPECULAR, BLINN>(s, f, l)));
+            *c = c.add(radiance.mul(surface_response::<F, SPECULAR, BLINN>(s, f, l)));
         }
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
-    let scalar = |light: &LightData, spot: bool, p: V, f: &Frame| {
+    let scalar = |light: &LightData, spot: bool, p: V<F>, f: &Frame<F>| {
         if SPECULAR && BLINN {
-            scalar_lanes::<SPECULAR, ATTENUATION, SPECULAR_BLINN>(s, light, spot, p, f)
+            scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_BLINN>(s, light, spot, p, f)
         } else {
             // Without specular the model is unused: one instantiation serves both.
-            scalar_lanes::<SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
+            scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
         }
     };
     for light in &scene.lights[first_point..first_spot] {
         let radiance = V::splat(light.radiance);
         for ((c, f), &p) in color.iter_mut().zip(frames).zip(p) {
-            let d = match incidence::<ATTENUATION>(light, p) {
-                Some((l, att)) => {
-                    attenuated(att, radiance, surface_response::<SPECULAR, BLINN>(s, f, l))
-                }
+            let d = match incidence::<F, ATTENUATION>(light, p) {
+                Some((l, att)) => attenuated(
+                    att,
+                    radiance,
+                    surface_response::<F, SPECULAR, BLINN>(s, f, l),
+                ),
                 None => scalar(light, false, p, f),
             };
             *c = c.add(d);
@@ -395,7 +402,7 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
     for light in &scene.lights[first_spot..] {
         let (axis, radiance) = (V::splat(light.direction), V::splat(light.radiance));
         for ((c, f), &p) in color.iter_mut().zip(frames).zip(p) {
-            let d = match incidence::<ATTENUATION>(light, p) {
+            let d = match incidence::<F, ATTENUATION>(light, p) {
                 Some((l, att)) => {
                     let neg = V {
                         x: -l.x,
@@ -403,7 +410,11 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
                         z: -l.z,
                     };
                     let fs = att * spot_factor(light, neg.dot(axis));
-                    attenuated(fs, radiance, surface_response::<SPECULAR, BLINN>(s, f, l))
+                    attenuated(
+                        fs,
+                        radiance,
+                        surface_response::<F, SPECULAR, BLINN>(s, f, l),
+                    )
                 }
                 None => scalar(light, true, p, f),
             };
@@ -421,14 +432,14 @@ fn shade_tile<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
 
 /// One light at a batch's points through the scalar cpu functions, lane by lane
 /// (for batches whose distances need the scaled path).
-fn scalar_lanes<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+fn scalar_lanes<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
     s: &SceneParams,
     light: &LightData,
     spot: bool,
-    p: V,
-    f: &Frame,
-) -> V {
-    V::from_lanes(std::array::from_fn(|i| {
+    p: V<F>,
+    f: &Frame<F>,
+) -> V<F> {
+    V::from_lanes(|i| {
         let (pi, ni, vi) = (p.lane(i), f.n.lane(i), f.v.lane(i));
         if spot {
             cpu::spot_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE>(
@@ -439,27 +450,27 @@ fn scalar_lanes<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>
                 s, light, pi, ni, vi,
             )
         }
-    }))
+    })
 }
 
-type TileFn = fn(&PackedScene, &[V], &[V], &mut [V]);
+type TileFn<F> = fn(&PackedScene, &[V<F>], &[V<F>], &mut [V<F>]);
 
-fn tile_fn(scene: &PackedScene) -> TileFn {
+fn tile_fn<F: Lanes>(scene: &PackedScene) -> TileFn<F> {
     let f = &scene.features;
     let blinn = f.specular_model == SpecularModel::Blinn;
     match (f.specular, f.attenuation_model() != ATTENUATION_SKIP, blinn) {
-        (true, true, true) => shade_tile::<true, true, true>,
-        (true, true, false) => shade_tile::<true, true, false>,
-        (true, false, true) => shade_tile::<true, false, true>,
-        (true, false, false) => shade_tile::<true, false, false>,
-        (false, true, _) => shade_tile::<false, true, false>,
-        (false, false, _) => shade_tile::<false, false, false>,
+        (true, true, true) => shade_tile::<F, true, true, true>,
+        (true, true, false) => shade_tile::<F, true, true, false>,
+        (true, false, true) => shade_tile::<F, true, false, true>,
+        (true, false, false) => shade_tile::<F, true, false, false>,
+        (false, true, _) => shade_tile::<F, false, true, false>,
+        (false, false, _) => shade_tile::<F, false, false, false>,
     }
 }
 
 /// `cpu::model_point` / `cpu::model_normal` per lane: c0·x + c1·y + c2·z (+ c3).
 #[inline(always)]
-fn columns(v: &V, c: [[f32; 4]; 3], translation: Option<[f32; 4]>) -> V {
+fn columns<F: Lanes>(v: &V<F>, c: [[f32; 4]; 3], translation: Option<[f32; 4]>) -> V<F> {
     let mut r = V::splat(c[0])
         .scale(v.x)
         .add(V::splat(c[1]).scale(v.y))
@@ -470,31 +481,89 @@ fn columns(v: &V, c: [[f32; 4]; 3], translation: Option<[f32; 4]>) -> V {
     r
 }
 
+/// The lane widths the SIMD path can compute in, widest first: 16 lanes where
+/// the build targets AVX-512 ([`super::lanes`]), and always `wide`'s 8.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Width {
+    Lanes8,
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512dq"
+    ))]
+    Lanes16,
+}
+
+impl Width {
+    /// Every width this build has, widest first.
+    pub fn available() -> Vec<Width> {
+        #[allow(unused_mut)]
+        let mut widths = vec![Width::Lanes8];
+        #[cfg(all(
+            target_arch = "x86_64",
+            target_feature = "avx512f",
+            target_feature = "avx512dq"
+        ))]
+        widths.insert(0, Width::Lanes16);
+        widths
+    }
+
+    /// What `evaluate_packed` uses: the widest. Measured on this project's
+    /// Xeon (docs/measurements.md), 16 lanes beat 8.
+    pub fn widest() -> Width {
+        Width::available()[0]
+    }
+
+    /// The lanes' type, for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Width::Lanes8 => <wide::f32x8 as Lanes>::NAME,
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx512f",
+                target_feature = "avx512dq"
+            ))]
+            Width::Lanes16 => <super::lanes::F32x16 as Lanes>::NAME,
+        }
+    }
+}
+
 /// Evaluates every point with the SIMD path (the specialized kernel's features,
-/// precise numerics), in parallel over batches of points.
+/// precise numerics), in parallel over batches of points, at the widest lanes.
 pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
-    let shade = tile_fn(scene);
-    let tile = TILE_BATCHES * LANES;
+    evaluate_packed_at(scene, points, Width::widest())
+}
+
+/// [`evaluate_packed`] at a given lane width.
+pub fn evaluate_packed_at(scene: &PackedScene, points: &Points, width: Width) -> Vec<[f32; 3]> {
+    match width {
+        Width::Lanes8 => evaluate_lanes::<wide::f32x8>(scene, points),
+        #[cfg(all(
+            target_arch = "x86_64",
+            target_feature = "avx512f",
+            target_feature = "avx512dq"
+        ))]
+        Width::Lanes16 => evaluate_lanes::<super::lanes::F32x16>(scene, points),
+    }
+}
+
+fn evaluate_lanes<F: Lanes>(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
+    let shade = tile_fn::<F>(scene);
+    let lanes = F::N;
+    let tile = TILE_BATCHES * lanes;
     let mut out = vec![[0.0f32; 3]; points.len()];
     out.par_chunks_mut(tile).enumerate().for_each(|(t, dst)| {
         let start = t * tile;
-        let batches = dst.len().div_ceil(LANES);
+        let batches = dst.len().div_ceil(lanes);
         // The last batch repeats its last point in the unused lanes.
-        let at = |b: usize, i: usize| (start + b * LANES + i).min(points.len() - 1);
-        let load = |arr: &[[f32; 4]], b: usize| {
-            let first = start + b * LANES;
-            let lanes: [[f32; 4]; LANES] = match arr.get(first..first + LANES) {
-                Some(full) => full.try_into().expect("LANES elements"),
-                None => std::array::from_fn(|i| arr[at(b, i)]),
-            };
-            V {
-                x: f32x8::from(lanes.map(|v| v[0])),
-                y: f32x8::from(lanes.map(|v| v[1])),
-                z: f32x8::from(lanes.map(|v| v[2])),
-            }
+        let at = |b: usize, i: usize| (start + b * lanes + i).min(points.len() - 1);
+        let load = |arr: &[[f32; 4]], b: usize| V {
+            x: F::from_fn(|i| arr[at(b, i)][0]),
+            y: F::from_fn(|i| arr[at(b, i)][1]),
+            z: F::from_fn(|i| arr[at(b, i)][2]),
         };
-        let mut p: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
-        let mut n: [V; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
+        let mut p: [V<F>; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
+        let mut n: [V<F>; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
         if scene.features.model_matrix {
             let s = &scene.params;
             for (p, n) in p.iter_mut().zip(n.iter_mut()) {
@@ -504,10 +573,9 @@ pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
         }
         let mut colors = [V::splat([0.0; 4]); TILE_BATCHES];
         shade(scene, &p[..batches], &n[..batches], &mut colors);
-        for (c, dst) in colors.iter().zip(dst.chunks_mut(LANES)) {
-            let (x, y, z) = (c.x.to_array(), c.y.to_array(), c.z.to_array());
+        for (c, dst) in colors.iter().zip(dst.chunks_mut(lanes)) {
             for (i, d) in dst.iter_mut().enumerate() {
-                *d = [x[i], y[i], z[i]];
+                *d = [c.x.lane(i), c.y.lane(i), c.z.lane(i)];
             }
         }
     });

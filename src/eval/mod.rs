@@ -5,6 +5,7 @@
 pub mod cpu;
 pub mod cpu_simd;
 pub mod display;
+pub mod lanes;
 pub mod reference;
 
 use crate::error::Result;

@@ -50,6 +50,8 @@ pub mod eval {
     }
     #[path = "SRC/eval/cpu_simd.rs"]
     pub mod cpu_simd;
+    #[path = "SRC/eval/lanes.rs"]
+    pub mod lanes;
     #[path = "SRC/eval/reference.rs"]
     pub mod reference;
 }

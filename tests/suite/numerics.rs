@@ -237,10 +237,11 @@ fn every_variant_stays_within_its_bounds_on_random_scenes_without_nan() {
             let v = Variant::new(Kernel::Specialized, n);
             let mut backends = vec![("cpu", cpu::evaluate_packed(&packed, &points, v))];
             if n == Numerics::Precise {
-                backends.push((
-                    "cpu-simd",
-                    lightbench::eval::cpu_simd::evaluate_packed(&packed, &points),
-                ));
+                // Every lane width this build has (8, and 16 with AVX-512).
+                use lightbench::eval::cpu_simd::{evaluate_packed_at, Width};
+                for w in Width::available() {
+                    backends.push((w.name(), evaluate_packed_at(&packed, &points, w)));
+                }
             }
             if let Some(g) = g {
                 backends.push(("gpu", g.evaluate_with(&scene, &points, v).unwrap()));

@@ -1,0 +1,437 @@
+//! The vector lanes `cpu_simd` computes in: `wide::f32x8` (AVX2, or two SSE2
+//! halves), and where the build targets AVX-512 (`-C target-cpu=native` on a CPU
+//! that has it) a 16-lane [`F32x16`] of our own over `core::arch`'s 512-bit
+//! intrinsics, since the locked `wide` 0.7 stops at eight lanes.
+//!
+//! Both follow `wide`'s semantics lane for lane, so the two widths compute the
+//! same values: a comparison gives an all-ones or all-zeros lane, `blend` takes
+//! the sign bit of its mask, `max`/`min` return `self` where `rhs` is NaN, `-x`
+//! is `0 − x`, and `ln`/`exp` are `wide`'s own on each half.
+
+use std::ops::{Add, Div, Mul, MulAssign, Neg, Sub};
+
+use wide::{f32x8, CmpGe, CmpGt, CmpLe};
+
+/// What `cpu_simd` needs of a vector of f32 lanes.
+pub trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + MulAssign
+{
+    /// Lanes in one vector.
+    const N: usize;
+    /// The name reports give the width.
+    const NAME: &'static str;
+    fn splat(x: f32) -> Self;
+    /// Lane i is `f(i)`.
+    fn from_fn(f: impl FnMut(usize) -> f32) -> Self;
+    fn lane(self, i: usize) -> f32;
+    fn cmp_ge(self, rhs: Self) -> Self;
+    fn cmp_gt(self, rhs: Self) -> Self;
+    fn cmp_le(self, rhs: Self) -> Self;
+    /// Per lane: `t` where this mask's lane is set, else `f`.
+    fn blend(self, t: Self, f: Self) -> Self;
+    /// Whether every lane of this mask is set.
+    fn all(self) -> bool;
+    /// Both masks' lanes.
+    fn and(self, rhs: Self) -> Self;
+    fn max(self, rhs: Self) -> Self;
+    fn min(self, rhs: Self) -> Self;
+    fn sqrt(self) -> Self;
+    fn ln(self) -> Self;
+    fn exp(self) -> Self;
+}
+
+impl Lanes for f32x8 {
+    const N: usize = 8;
+    const NAME: &'static str = "f32x8";
+
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        f32x8::splat(x)
+    }
+
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+        f32x8::from(std::array::from_fn::<f32, 8, _>(f))
+    }
+
+    #[inline(always)]
+    fn lane(self, i: usize) -> f32 {
+        self.to_array()[i]
+    }
+
+    #[inline(always)]
+    fn cmp_ge(self, rhs: Self) -> Self {
+        CmpGe::cmp_ge(self, rhs)
+    }
+
+    #[inline(always)]
+    fn cmp_gt(self, rhs: Self) -> Self {
+        CmpGt::cmp_gt(self, rhs)
+    }
+
+    #[inline(always)]
+    fn cmp_le(self, rhs: Self) -> Self {
+        CmpLe::cmp_le(self, rhs)
+    }
+
+    #[inline(always)]
+    fn blend(self, t: Self, f: Self) -> Self {
+        f32x8::blend(self, t, f)
+    }
+
+    #[inline(always)]
+    fn all(self) -> bool {
+        f32x8::all(self)
+    }
+
+    #[inline(always)]
+    fn and(self, rhs: Self) -> Self {
+        self & rhs
+    }
+
+    #[inline(always)]
+    fn max(self, rhs: Self) -> Self {
+        f32x8::max(self, rhs)
+    }
+
+    #[inline(always)]
+    fn min(self, rhs: Self) -> Self {
+        f32x8::min(self, rhs)
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32x8::sqrt(self)
+    }
+
+    #[inline(always)]
+    fn ln(self) -> Self {
+        f32x8::ln(self)
+    }
+
+    #[inline(always)]
+    fn exp(self) -> Self {
+        f32x8::exp(self)
+    }
+}
+
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512dq"
+))]
+pub use avx512::F32x16;
+
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512dq"
+))]
+mod avx512 {
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, MulAssign, Neg, Sub};
+
+    use wide::f32x8;
+
+    use super::Lanes;
+
+    /// Sixteen f32 lanes in one AVX-512 register. Every intrinsic used needs
+    /// only AVX-512F and DQ, which this type exists only with (the `cfg`
+    /// above): so each `unsafe` block below is sound.
+    #[derive(Clone, Copy)]
+    #[repr(transparent)]
+    pub struct F32x16(__m512);
+
+    impl F32x16 {
+        #[inline(always)]
+        fn halves(self) -> [f32x8; 2] {
+            // SAFETY: both are 64 bytes of f32 lanes, every bit pattern valid.
+            unsafe { std::mem::transmute::<__m512, [f32x8; 2]>(self.0) }
+        }
+
+        #[inline(always)]
+        fn from_halves(h: [f32x8; 2]) -> F32x16 {
+            // SAFETY: as in `halves`.
+            F32x16(unsafe { std::mem::transmute::<[f32x8; 2], __m512>(h) })
+        }
+
+        #[inline(always)]
+        fn mask(self) -> __mmask16 {
+            // SAFETY: AVX-512DQ (the module's cfg); the sign bit of each lane.
+            unsafe { _mm512_movepi32_mask(_mm512_castps_si512(self.0)) }
+        }
+
+        #[inline(always)]
+        fn from_mask(k: __mmask16) -> F32x16 {
+            // SAFETY: AVX-512DQ; all ones where k is set.
+            F32x16(unsafe { _mm512_castsi512_ps(_mm512_movm_epi32(k)) })
+        }
+
+        #[inline(always)]
+        fn cmp<const P: i32>(self, rhs: F32x16) -> F32x16 {
+            // SAFETY: AVX-512F.
+            F32x16::from_mask(unsafe { _mm512_cmp_ps_mask::<P>(self.0, rhs.0) })
+        }
+
+        /// `wide`'s NaN rule for max and min: `self` where `rhs` is NaN.
+        #[inline(always)]
+        fn unless_rhs_nan(self, rhs: F32x16, r: __m512) -> F32x16 {
+            // SAFETY: AVX-512F.
+            unsafe {
+                let nan = _mm512_cmp_ps_mask::<_CMP_UNORD_Q>(rhs.0, rhs.0);
+                F32x16(_mm512_mask_blend_ps(nan, r, self.0))
+            }
+        }
+    }
+
+    macro_rules! binary {
+        ($trait:ident, $method:ident, $intrinsic:ident) => {
+            impl $trait for F32x16 {
+                type Output = F32x16;
+                #[inline(always)]
+                fn $method(self, rhs: F32x16) -> F32x16 {
+                    // SAFETY: AVX-512F.
+                    F32x16(unsafe { $intrinsic(self.0, rhs.0) })
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm512_add_ps);
+    binary!(Sub, sub, _mm512_sub_ps);
+    binary!(Mul, mul, _mm512_mul_ps);
+    binary!(Div, div, _mm512_div_ps);
+
+    impl Neg for F32x16 {
+        type Output = F32x16;
+        #[inline(always)]
+        fn neg(self) -> F32x16 {
+            F32x16::splat(0.0) - self
+        }
+    }
+
+    impl MulAssign for F32x16 {
+        #[inline(always)]
+        fn mul_assign(&mut self, rhs: F32x16) {
+            *self = *self * rhs;
+        }
+    }
+
+    impl Lanes for F32x16 {
+        const N: usize = 16;
+        const NAME: &'static str = "f32x16 (AVX-512)";
+
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            // SAFETY: AVX-512F.
+            F32x16(unsafe { _mm512_set1_ps(x) })
+        }
+
+        #[inline(always)]
+        fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+            let a: [f32; 16] = std::array::from_fn(f);
+            // SAFETY: AVX-512F; an unaligned load of 16 f32 from `a`.
+            F32x16(unsafe { _mm512_loadu_ps(a.as_ptr()) })
+        }
+
+        #[inline(always)]
+        fn lane(self, i: usize) -> f32 {
+            // SAFETY: 64 bytes of f32 lanes.
+            let lanes = unsafe { std::mem::transmute::<__m512, [f32; 16]>(self.0) };
+            lanes[i]
+        }
+
+        #[inline(always)]
+        fn cmp_ge(self, rhs: Self) -> Self {
+            self.cmp::<_CMP_GE_OQ>(rhs)
+        }
+
+        #[inline(always)]
+        fn cmp_gt(self, rhs: Self) -> Self {
+            self.cmp::<_CMP_GT_OQ>(rhs)
+        }
+
+        #[inline(always)]
+        fn cmp_le(self, rhs: Self) -> Self {
+            self.cmp::<_CMP_LE_OQ>(rhs)
+        }
+
+        #[inline(always)]
+        fn blend(self, t: Self, f: Self) -> Self {
+            // SAFETY: AVX-512F.
+            F32x16(unsafe { _mm512_mask_blend_ps(self.mask(), f.0, t.0) })
+        }
+
+        #[inline(always)]
+        fn all(self) -> bool {
+            self.mask() == 0xffff
+        }
+
+        #[inline(always)]
+        fn and(self, rhs: Self) -> Self {
+            // SAFETY: AVX-512DQ.
+            F32x16(unsafe { _mm512_and_ps(self.0, rhs.0) })
+        }
+
+        #[inline(always)]
+        fn max(self, rhs: Self) -> Self {
+            // SAFETY: AVX-512F.
+            let m = unsafe { _mm512_max_ps(self.0, rhs.0) };
+            self.unless_rhs_nan(rhs, m)
+        }
+
+        #[inline(always)]
+        fn min(self, rhs: Self) -> Self {
+            // SAFETY: AVX-512F.
+            let m = unsafe { _mm512_min_ps(self.0, rhs.0) };
+            self.unless_rhs_nan(rhs, m)
+        }
+
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: AVX-512F.
+            F32x16(unsafe { _mm512_sqrt_ps(self.0) })
+        }
+
+        #[inline(always)]
+        fn ln(self) -> Self {
+            F32x16::from_halves(self.halves().map(f32x8::ln))
+        }
+
+        #[inline(always)]
+        fn exp(self) -> Self {
+            F32x16::from_halves(self.halves().map(f32x8::exp))
+        }
+    }
+}
+
+#[cfg(all(
+    test,
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512dq"
+))]
+mod tests {
+    use super::*;
+
+    /// Inputs with the cases `wide`'s semantics single out: signed zeros, NaN,
+    /// infinities, subnormals, and ordinary values.
+    fn inputs() -> Vec<f32> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-40,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            1.0,
+            -1.0,
+            0.5,
+            3.0,
+            f32::MAX,
+            -f32::MAX,
+            1e-20,
+            7.25,
+        ];
+        // Then a spread of magnitudes.
+        v.extend((0..48).map(|i| (i as f32 - 20.0).exp2() * if i % 3 == 0 { -1.0 } else { 1.3 }));
+        v
+    }
+
+    fn bits(x: f32) -> u32 {
+        // One NaN is as good as another.
+        if x.is_nan() {
+            0x7fc0_0000
+        } else {
+            x.to_bits()
+        }
+    }
+
+    /// Each lane of a 16-lane result against the 8-lane one on the same lanes.
+    fn same(
+        what: &str,
+        a: &[f32],
+        b: &[f32],
+        f16: impl Fn(F32x16, F32x16) -> F32x16,
+        f8: impl Fn(f32x8, f32x8) -> f32x8,
+    ) {
+        for chunk in 0..a.len() / 16 {
+            let (x, y) = (&a[16 * chunk..], &b[16 * chunk..]);
+            let wide16 = f16(F32x16::from_fn(|i| x[i]), F32x16::from_fn(|i| y[i]));
+            for half in 0..2 {
+                let narrow = f8(
+                    f32x8::from_fn(|i| x[8 * half + i]),
+                    f32x8::from_fn(|i| y[8 * half + i]),
+                );
+                for i in 0..8 {
+                    let (w, n) = (wide16.lane(8 * half + i), narrow.lane(i));
+                    assert_eq!(
+                        bits(w),
+                        bits(n),
+                        "{what}({}, {}): 16 lanes {w:e}, 8 lanes {n:e}",
+                        x[8 * half + i],
+                        y[8 * half + i]
+                    );
+                }
+            }
+        }
+    }
+
+    fn blend_larger<L: Lanes>(x: L, y: L) -> L {
+        x.cmp_gt(y).blend(x, y)
+    }
+
+    fn equal_by_and<L: Lanes>(x: L, y: L) -> L {
+        x.cmp_ge(y).and(y.cmp_ge(x))
+    }
+
+    fn sqrt<L: Lanes>(x: L, _: L) -> L {
+        x.sqrt()
+    }
+
+    fn ln<L: Lanes>(x: L, _: L) -> L {
+        x.ln()
+    }
+
+    fn exp<L: Lanes>(x: L, _: L) -> L {
+        x.exp()
+    }
+
+    #[test]
+    fn sixteen_lanes_compute_what_eight_do() {
+        let a = inputs();
+        // Every pairing of a with a rotation of itself.
+        for shift in 0..a.len() {
+            let b: Vec<f32> = (0..a.len()).map(|i| a[(i + shift) % a.len()]).collect();
+            same("add", &a, &b, |x, y| x + y, |x, y| x + y);
+            same("sub", &a, &b, |x, y| x - y, |x, y| x - y);
+            same("mul", &a, &b, |x, y| x * y, |x, y| x * y);
+            same("div", &a, &b, |x, y| x / y, |x, y| x / y);
+            same("max", &a, &b, Lanes::max, Lanes::max);
+            same("min", &a, &b, Lanes::min, Lanes::min);
+            same("ge", &a, &b, Lanes::cmp_ge, Lanes::cmp_ge);
+            same("gt", &a, &b, Lanes::cmp_gt, Lanes::cmp_gt);
+            same("le", &a, &b, Lanes::cmp_le, Lanes::cmp_le);
+            same("blend", &a, &b, blend_larger, blend_larger);
+            same("and", &a, &b, equal_by_and, equal_by_and);
+        }
+        same("neg", &a, &a, |x, _| -x, |x, _| -x);
+        same("sqrt", &a, &a, sqrt, sqrt);
+        same("ln", &a, &a, ln, ln);
+        same("exp", &a, &a, exp, exp);
+        let mut m = F32x16::splat(1.0);
+        m *= F32x16::splat(3.0);
+        assert_eq!(m.lane(15), 3.0);
+        let all = Lanes::cmp_ge(F32x16::splat(1.0), F32x16::splat(0.0));
+        assert!(all.all());
+        let one_off = F32x16::from_fn(|i| if i == 9 { -1.0 } else { 1.0 });
+        assert!(!Lanes::cmp_ge(one_off, F32x16::splat(0.0)).all());
+    }
+}
