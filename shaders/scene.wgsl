@@ -50,27 +50,98 @@ fn shade_point(p: vec3<f32>, n_raw: vec3<f32>) -> vec3<f32> {
 fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
     if (SPECIALIZED) {
         // A loop per kind (no per-light branch on kind), bounds fixed at compile time.
-        let first_point = N_DIRECTIONAL;
-        let first_spot = first_point + N_POINT;
-        let end = first_spot + N_SPOT;
         if (HAS_DIRECTIONAL) {
-            for (var i = 0u; i < first_point; i += 1u) {
-                sum_add(color, directional_contribution(s, light_at(i), n, v), s.gamma.z);
-            }
+            directional_lights(color, s, n, v);
         }
         if (HAS_POINT) {
-            for (var i = first_point; i < first_spot; i += 1u) {
-                sum_add(color, point_contribution(s, light_at(i), p, n, v), s.gamma.z);
-            }
+            point_lights(color, s, p, n, v);
         }
         if (HAS_SPOT) {
-            for (var i = first_spot; i < end; i += 1u) {
-                sum_add(color, spot_contribution(s, light_at(i), p, n, v), s.gamma.z);
-            }
+            spot_lights(color, s, p, n, v);
         }
     } else {
         for (var i = 0u; i < s.modes.z; i += 1u) {
             sum_add(color, light_contribution(s, lights[i], p, n, v), s.gamma.z);
         }
+    }
+}
+
+// Up to this many lights of a kind, the specialized kernels spell their loop
+// out, one call per light with a constant index. The driver's compiler then
+// folds each light's uniform loads and interleaves the lights' work; llvmpipe's
+// LLVM does that to a short loop of the fast variant by itself, but not to the
+// precise variant's longer body (8 point lights over 1,048,576 vertices:
+// 108 → 187 M vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa 25.0; measured in
+// docs/measurements.md). The sums are the loop's, in the same order.
+const UNROLLED_LIGHTS: u32 = 8u;
+
+// Light k of its kind into `color`; nothing past the kind's count.
+fn directional_at(color: ptr<function, Sum>, s: SceneParams, k: u32, n: vec3<f32>, v: vec3<f32>) {
+    if (k < N_DIRECTIONAL) {
+        sum_add(color, directional_contribution(s, light_at(k), n, v), s.gamma.z);
+    }
+}
+
+fn point_at(color: ptr<function, Sum>, s: SceneParams, k: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
+    if (k < N_POINT) {
+        sum_add(color, point_contribution(s, light_at(N_DIRECTIONAL + k), p, n, v), s.gamma.z);
+    }
+}
+
+fn spot_at(color: ptr<function, Sum>, s: SceneParams, k: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
+    if (k < N_SPOT) {
+        let first = N_DIRECTIONAL + N_POINT;
+        sum_add(color, spot_contribution(s, light_at(first + k), p, n, v), s.gamma.z);
+    }
+}
+
+fn directional_lights(color: ptr<function, Sum>, s: SceneParams, n: vec3<f32>, v: vec3<f32>) {
+    if (N_DIRECTIONAL <= UNROLLED_LIGHTS) {
+        directional_at(color, s, 0u, n, v);
+        directional_at(color, s, 1u, n, v);
+        directional_at(color, s, 2u, n, v);
+        directional_at(color, s, 3u, n, v);
+        directional_at(color, s, 4u, n, v);
+        directional_at(color, s, 5u, n, v);
+        directional_at(color, s, 6u, n, v);
+        directional_at(color, s, 7u, n, v);
+        return;
+    }
+    for (var k = 0u; k < N_DIRECTIONAL; k += 1u) {
+        directional_at(color, s, k, n, v);
+    }
+}
+
+fn point_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
+    if (N_POINT <= UNROLLED_LIGHTS) {
+        point_at(color, s, 0u, p, n, v);
+        point_at(color, s, 1u, p, n, v);
+        point_at(color, s, 2u, p, n, v);
+        point_at(color, s, 3u, p, n, v);
+        point_at(color, s, 4u, p, n, v);
+        point_at(color, s, 5u, p, n, v);
+        point_at(color, s, 6u, p, n, v);
+        point_at(color, s, 7u, p, n, v);
+        return;
+    }
+    for (var k = 0u; k < N_POINT; k += 1u) {
+        point_at(color, s, k, p, n, v);
+    }
+}
+
+fn spot_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
+    if (N_SPOT <= UNROLLED_LIGHTS) {
+        spot_at(color, s, 0u, p, n, v);
+        spot_at(color, s, 1u, p, n, v);
+        spot_at(color, s, 2u, p, n, v);
+        spot_at(color, s, 3u, p, n, v);
+        spot_at(color, s, 4u, p, n, v);
+        spot_at(color, s, 5u, p, n, v);
+        spot_at(color, s, 6u, p, n, v);
+        spot_at(color, s, 7u, p, n, v);
+        return;
+    }
+    for (var k = 0u; k < N_SPOT; k += 1u) {
+        spot_at(color, s, k, p, n, v);
     }
 }
