@@ -5,9 +5,10 @@ specialized per-vertex kernel, by numerics variant and light kind.
 Mesa's llvmpipe prints the machine code it JIT-compiles under GALLIVM_DEBUG=asm
 (Mesa 25.0.7's bookworm-backports build does; Debian 12's 22.3.6 ignores it),
 with the shader cache off so that every pipeline is compiled. For each variant
-and kind this runs `lightbench eval` on one point with 8 lights of that kind
-(the issue-18 workload: attenuation 1, 0.1, 0.01, Blinn, shininess 32, no
-gamma), takes the compute shader's body (`cs_co_variant`), and counts the
+and kind this runs `lightbench eval` on one point with 64 lights of that kind
+(the issue-18 workload's light, repeated: attenuation 1, 0.1, 0.01, Blinn,
+shininess 32, no gamma; 64, so that the loop is a loop: up to 8 lights the
+kernels spell them out), takes the compute shader's body (`cs_co_variant`), and counts the
 instructions between the target of its largest backward jump and that jump:
 the light loop, one iteration of which lights 8 lanes (256-bit vectors). The
 counts are static: a branch's both sides are counted, though llvmpipe skips a
@@ -22,7 +23,7 @@ import argparse, json, os, re, subprocess, sys, tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 VARIANTS = ["precise", "fast", "lecture", "compensated"]
-# Enough lights that LLVM does not unroll the loop (it unrolls 8 fast ones).
+# Past UNROLLED_LIGHTS (shaders/scene.wgsl), and more than LLVM unrolls by itself.
 LIGHTS = 64
 ATT = {"constant": 1, "linear": 0.1, "quadratic": 0.01}
 

@@ -74,6 +74,9 @@ fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
 // 108 → 187 M vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa 25.0; measured in
 // docs/measurements.md). The sums are the loop's, in the same order.
 const UNROLLED_LIGHTS: u32 = 8u;
+// (One function per kind, not one taking the kind: naga keeps a branch on an
+// argument in the IR even where every call passes a constant, and
+// tests/suite/shaders.rs checks that a scene's unused kinds compile no code.)
 
 // Light k of its kind into `color`; nothing past the kind's count.
 fn directional_at(color: ptr<function, Sum>, s: SceneParams, k: u32, n: vec3<f32>, v: vec3<f32>) {
@@ -108,7 +111,7 @@ fn directional_lights(color: ptr<function, Sum>, s: SceneParams, n: vec3<f32>, v
         return;
     }
     for (var k = 0u; k < N_DIRECTIONAL; k += 1u) {
-        directional_at(color, s, k, n, v);
+        sum_add(color, directional_contribution(s, light_at(k), n, v), s.gamma.z);
     }
 }
 
@@ -125,7 +128,7 @@ fn point_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3
         return;
     }
     for (var k = 0u; k < N_POINT; k += 1u) {
-        point_at(color, s, k, p, n, v);
+        sum_add(color, point_contribution(s, light_at(N_DIRECTIONAL + k), p, n, v), s.gamma.z);
     }
 }
 
@@ -142,6 +145,6 @@ fn spot_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
         return;
     }
     for (var k = 0u; k < N_SPOT; k += 1u) {
-        spot_at(color, s, k, p, n, v);
+        sum_add(color, spot_contribution(s, light_at(N_DIRECTIONAL + N_POINT + k), p, n, v), s.gamma.z);
     }
 }
