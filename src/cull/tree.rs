@@ -419,7 +419,7 @@ impl LightTree {
     ) -> (Vec<u32>, f64) {
         let walk = |t| self.walk(scene, bin, cone, t, options.distance_scale);
         for j in 0..super::LADDER_RUNGS {
-            let t = options.epsilon.max(0.0) * (-(j as f64)).exp2();
+            let t = super::rung(options.epsilon.max(0.0), j);
             let cut = walk(t);
             if cut.skipped * SUM_MARGIN <= options.epsilon {
                 return (cut.kept, t);

@@ -16,7 +16,9 @@ use crate::error::{one_line, Error, GpuFault, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
 use crate::kernel::features::{Features, Kernel};
-use crate::kernel::layout::{BinBounds, CullParams, LightPeaks, TreeNode};
+use crate::kernel::layout::{
+    BinBounds, CullParams, LightPeaks, TreeNode, CUT_OVERFLOW, SEARCH_OPEN, TREE_STACK,
+};
 use crate::kernel::wgsl;
 use crate::scene::Scene;
 
@@ -398,13 +400,13 @@ impl Gpu {
     /// list pass): the device's loop budget, or unlimited; refuses a tree deeper
     /// than a walk's stack.
     fn walk_budget(&self, tree: &cull::LightTree) -> Result<u32> {
-        if tree.depth() + 1 > WALK_STACK {
+        if tree.depth() >= TREE_STACK as usize {
             return Err(Error::gpu(
                 GpuFault::Limit,
                 format!(
                     "the light hierarchy is {} levels deep; the gpu's list builder walks at most {}",
                     tree.depth(),
-                    WALK_STACK - 1
+                    TREE_STACK - 1
                 ),
             ));
         }
@@ -557,20 +559,14 @@ impl Gpu {
     }
 }
 
-/// Entries of a walk's stack (`TREE_STACK` in cull_lists.wgsl).
-const WALK_STACK: usize = 64;
 /// The last rung of the search's first block: each of the 2,048 32-point bins
 /// of the 65,536-lamp grid city settles at a rung from 0 to 3 (1,570 at 2), and
 /// a walk at a larger threshold visits less.
 const FIRST_BLOCK_END: u32 = 3;
-/// `SEARCH_OPEN`: a bin whose rung is not found yet.
-const SEARCH_OPEN: u32 = u32::MAX;
-/// Search passes at most: three blocks (0–3, 4–15, 16–23) and the last rung,
-/// each block halved at most four times where a walk overflows.
+/// Search passes at most: three blocks (0–3, then `RUNG_BLOCK` at a time: 4–15,
+/// 16–23) and the last rung, each block halved at most four times where a walk
+/// overflows.
 const SEARCH_PASSES: usize = 4 + 3 * 4;
-/// The kept points of a bin whose walk cannot fit the loop budget
-/// (`CUT_OVERFLOW`).
-const CUT_OVERFLOW: u32 = u32::MAX;
 
 /// The light hierarchy on the device.
 struct TreeBuffers {
@@ -684,7 +680,7 @@ impl CulledJob<'_> {
     pub fn build_lists(&mut self) -> Result<Duration> {
         let gpu = self.gpu;
         let start = Instant::now();
-        let mut ranges = self.count_lists()?;
+        let mut ranges = self.search_rungs()?;
         let longest = ranges.iter().map(|r| (r[1] + r[2]) as usize).max();
         // Shading loops over the directional lights and one list.
         gpu.check_loop(self.light_counts[0] as usize + longest.unwrap_or(0))?;
@@ -810,7 +806,7 @@ impl CulledJob<'_> {
 
     /// The tile-bounds pass (per texel) and the search: each bin's kept point
     /// and spot lights and τ, read back (offsets not yet set).
-    fn count_lists(&self) -> Result<Vec<[u32; 4]>> {
+    fn search_rungs(&self) -> Result<Vec<[u32; 4]>> {
         let gpu = self.gpu;
         // The list passes bind a list buffer; an existing (or a one-entry) one.
         let placeholder;

@@ -123,6 +123,17 @@ pub struct CullParams {
     pub tree: [u32; 4],
 }
 
+/// Entries of a walk's stack in `cull_lists.wgsl` (`TREE_STACK`): a tree of
+/// depth D needs D + 1.
+pub const TREE_STACK: u32 = 64;
+/// Rungs one search walk sums at once (`RUNG_BLOCK`).
+pub const RUNG_BLOCK: u32 = 12;
+/// A bin's search state before its rung is found (`SEARCH_OPEN`).
+pub const SEARCH_OPEN: u32 = u32::MAX;
+/// The kept points of a bin whose walk cannot fit the loop budget
+/// (`CUT_OVERFLOW`).
+pub const CUT_OVERFLOW: u32 = u32::MAX;
+
 /// One node of the light hierarchy (`cull_lists.wgsl` `TreeNode`), rounded so
 /// that its f32 bound is at least the f64 one up to a few ulps: the box
 /// outward, the peak up, coefficients and the reciprocal range down, the floor up.

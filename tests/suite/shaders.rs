@@ -213,6 +213,14 @@ fn culling_constants_match_rust() {
         u32_constant(&lists, "LEAF_LIGHTS") as usize,
         lightbench::cull::tree::LEAF_LIGHTS
     );
+    for (name, value) in [
+        ("TREE_STACK", layout::TREE_STACK),
+        ("RUNG_BLOCK", layout::RUNG_BLOCK),
+        ("SEARCH_OPEN", layout::SEARCH_OPEN),
+        ("CUT_OVERFLOW", layout::CUT_OVERFLOW),
+    ] {
+        assert_eq!(u32_constant(&lists, name), value, "{name}");
+    }
 }
 
 #[test]
