@@ -21,6 +21,9 @@ override BASE: bool = true;
 // The scene has a model matrix: per-vertex kernels transform positions and normals.
 override HAS_MODEL_MATRIX: bool = true;
 override SPECULAR_MODEL: u32 = 2u; // SPECULAR_RUNTIME
+// Specialized only: the material's shininess where it is a whole number in
+// 1..=MAX_WHOLE_POWER (raised by whole_power), else 0.
+override SPECULAR_POWER: u32 = 0u;
 override GAMMA_MODE: u32 = 4u; // GAMMA_RUNTIME
 // Specialized only: the lights are in the uniform array (at most
 // UNIFORM_LIGHT_CAPACITY), and how many of each kind, so the loop bounds are

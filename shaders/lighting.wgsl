@@ -303,7 +303,62 @@ fn specular_term(s: SceneParams, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f3
     } else {
         x = phong_base(n, l, v);
     }
-    return pow0(max(x, 0.0), s.specular.w);
+    return specular_power(max(x, 0.0), s.specular.w);
+}
+
+// Whole-number exponents up to this are raised by whole_power: 2^16, 17 bits.
+const MAX_WHOLE_POWER: f32 = 65536.0;
+
+// x^n for n in 1..=65536 by binary powering: the squarings x^(2^k), and for each
+// set bit k of n, acc *= x^(2^k). At most 32 multiplications, each rounding once,
+// so the relative error is below (n - 1) u (u = 2^-24), where WGSL's pow allows
+// at least 4 n u through exp2(n log2 x) (docs/numerics.md). For a cosine x (at
+// most 1 + a few ulp) the products used lie between x^n and x: none overflows,
+// and none flushes unless x^n is below 2^-126. With n a constant the compiler
+// unrolls the loop and folds the bit tests, leaving only the multiplications.
+fn whole_power(x: f32, n: u32) -> f32 {
+    var acc = 1.0;
+    var base = x;
+    for (var k = 0u; k < 17u; k += 1u) {
+        if ((n & (1u << k)) != 0u) {
+            acc = acc * base;
+        }
+        base = base * base;
+    }
+    return acc;
+}
+
+// The whole number n in 1..=MAX_WHOLE_POWER that e is, else 0.
+fn whole_exponent(e: f32) -> u32 {
+    let whole = (e >= 1.0) & (e <= MAX_WHOLE_POWER) & (fract(e) == 0.0);
+    return select(0u, u32(clamp(e, 0.0, MAX_WHOLE_POWER)), whole);
+}
+
+// The specular power x^e (x >= 0): whole_power for a whole-number exponent, which
+// is cheaper than pow and rounds less, pow0 otherwise and in the lecture's variant
+// (its pow as written). Specialized kernels know the exponent (SPECULAR_POWER,
+// 0 for none); the uber kernel tests it, so both compute the same products.
+fn specular_power(x: f32, e: f32) -> f32 {
+    if (NUMERICS == NUMERICS_LECTURE) {
+        return pow0(x, e);
+    }
+    if (SPECULAR_POWER > 0u) {
+        return whole_power0(x, SPECULAR_POWER);
+    }
+    if (SPECIALIZED) {
+        return pow0(x, e);
+    }
+    let n = whole_exponent(e);
+    if (n > 0u) {
+        return whole_power0(x, n);
+    }
+    return pow0(x, e);
+}
+
+// pow0 for a whole exponent n >= 1: 0 for x <= 0 (by a select, not a branch), and
+// a NaN stays NaN, as in pow0.
+fn whole_power0(x: f32, n: u32) -> f32 {
+    return select(whole_power(x, n), 0.0, x <= 0.0);
 }
 
 // material.diffuse * max(n.l, 0) + material.specular * s, zero where n.l <= 0.

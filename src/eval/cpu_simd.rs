@@ -134,9 +134,6 @@ fn safe_normalize<F: Lanes>(x: V<F>) -> V<F> {
     V::from_lanes(|i| cpu::safe_normalize(x.lane(i)))
 }
 
-/// Exponents up to this that are whole numbers are raised by repeated squaring.
-const MAX_INTEGER_POWER: f32 = 65536.0;
-
 /// `cpu::pow0` (precise) per lane: x^0 = 1, x <= 0 gives 0.
 #[inline(always)]
 fn pow0<F: Lanes>(x: F, e: f32) -> F {
@@ -144,15 +141,12 @@ fn pow0<F: Lanes>(x: F, e: f32) -> F {
         return F::splat(1.0);
     }
     let positive = x.cmp_gt(F::splat(0.0));
-    if e.fract() == 0.0 && e <= MAX_INTEGER_POWER {
-        // Shininess is usually a whole number. Squaring and multiplying rounds at
-        // most 2·log2(e) times, each step at most doubling the relative error, so
-        // the error is below (e − 1)·u for u = 2^-24; WGSL's pow allowance through
-        // exp2(e·log2 x) is at least e·ln 2·2^-21 (log2's absolute allowance on
-        // [0.5, 2], and 3 ULP of |log2 x| >= 1 elsewhere gives more), about 5.5·e·u.
-        // Every partial product lies between 1 and x^e, so none overflows or
-        // underflows unless x^e does.
-        return positive.blend(integer_power(x, e as u32), F::splat(0.0));
+    let n = cpu::whole_exponent(e);
+    if n > 0 {
+        // A whole number, as shininess usually is: binary powering, as the
+        // kernels' `whole_power` does for the specular term (docs/numerics.md: it
+        // rounds well within WGSL's pow allowance).
+        return positive.blend(whole_power(x, n), F::splat(0.0));
     }
     // exp(e·ln x): within WGSL's pow bound (inherited from exp2(e·log2 x)) and
     // cheaper than `powf`'s full special-case handling; the argument is kept
@@ -161,9 +155,10 @@ fn pow0<F: Lanes>(x: F, e: f32) -> F {
     positive.blend(p, F::splat(0.0))
 }
 
-/// x^n for n >= 1 by binary powering.
+/// `cpu::whole_power` per lane, n >= 1: the same products (its first, 1·x, is
+/// exact), without the squarings past n's highest bit.
 #[inline(always)]
-fn integer_power<F: Lanes>(x: F, mut n: u32) -> F {
+fn whole_power<F: Lanes>(x: F, mut n: u32) -> F {
     let mut base = x;
     while n & 1 == 0 {
         base = base * base;

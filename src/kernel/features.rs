@@ -113,6 +113,17 @@ impl From<Kernel> for Variant {
     }
 }
 
+/// `lighting.wgsl`'s `whole_exponent`: e as a whole number in 1..=`MAX_WHOLE_POWER`,
+/// else 0. A specialized kernel gets it as `SPECULAR_POWER`; the uber kernel
+/// evaluates it at run time, so both raise the same exponents the same way.
+pub fn whole_exponent(e: f32) -> u32 {
+    if (1.0..=MAX_WHOLE_POWER).contains(&e) && e.fract() == 0.0 {
+        e as u32
+    } else {
+        0
+    }
+}
+
 /// The code paths a scene needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Features {
@@ -139,6 +150,9 @@ pub struct Features {
     pub base: bool,
     /// Lights of each kind (directional, point, spot): the loop bounds.
     pub counts: [u32; 3],
+    /// The material's shininess where it is a whole number in
+    /// 1..=`MAX_WHOLE_POWER` (raised by binary powering), else 0.
+    pub specular_power: u32,
     /// At most `UNIFORM_LIGHT_CAPACITY` lights: read them from the uniform array.
     pub uniform_lights: bool,
     /// The scene has a model matrix (per-vertex kernels transform their inputs).
@@ -148,6 +162,7 @@ pub struct Features {
 impl Features {
     /// From the scene and its packed constants (`base` as uploaded, in f32).
     pub(crate) fn from_packed(scene: &Scene, params: &SceneParams) -> Features {
+        let specular = scene.material.specular.iter().any(|&c| c != 0.0);
         let mut f = Features {
             directional: false,
             point: false,
@@ -157,8 +172,15 @@ impl Features {
             attenuation: false,
             unit_attenuation: false,
             windowed: false,
-            specular: scene.material.specular.iter().any(|&c| c != 0.0),
+            specular,
             specular_model: scene.specular_model,
+            // The uploaded f32 exponent, which the uber kernel tests; without a
+            // specular term none, so the shininess makes no second kernel.
+            specular_power: if specular {
+                whole_exponent(params.specular[3])
+            } else {
+                0
+            },
             gamma: match scene.gamma {
                 Gamma::Power { exponent, scale } if exponent == 1.0 && scale == 1.0 => GAMMA_SKIP,
                 Gamma::None => GAMMA_SKIP,
@@ -250,6 +272,7 @@ impl Features {
                     SpecularModel::Blinn => SPECULAR_BLINN,
                 }),
             ),
+            ("SPECULAR_POWER", f64::from(self.specular_power)),
             ("GAMMA_MODE", f64::from(self.gamma)),
             ("UNIFORM_LIGHTS", b(self.uniform_lights)),
             ("HAS_MODEL_MATRIX", b(self.model_matrix)),
@@ -295,6 +318,9 @@ impl Features {
                 SpecularModel::Phong => " specular:phong",
                 SpecularModel::Blinn => " specular:blinn",
             });
+            if self.specular_power > 0 {
+                s.push_str(&format!("^{}", self.specular_power));
+            }
         }
         s.push_str(match self.gamma {
             GAMMA_POWER => " gamma:power",

@@ -123,6 +123,10 @@ pub struct CullParams {
     pub tree: [u32; 4],
 }
 
+/// Whole-number exponents up to this are raised by binary powering
+/// (`lighting.wgsl` `MAX_WHOLE_POWER`, `whole_power`): 2^16, 17 bits.
+pub const MAX_WHOLE_POWER: f32 = 65536.0;
+
 /// Entries of a walk's stack in `cull_lists.wgsl` (`TREE_STACK`): a tree of
 /// depth D needs D + 1.
 pub const TREE_STACK: u32 = 64;

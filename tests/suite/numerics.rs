@@ -130,6 +130,68 @@ suite_tests! {
     case_ev100_srgb => "EV100 under sRGB",
 }
 
+/// The specular term's binary powering (`whole_power`, every variant but the
+/// lecture's) stays inside the interval the bounds keep for pow, which is WGSL's
+/// allowance for exp2(n·log2 x) (docs/numerics.md): so validate's bounds hold for it
+/// unchanged. Bases from 2^-20 to just above 1 (a cosine's rounding), exponents from
+/// 1 to 65536, results down into the subnormals.
+#[test]
+fn binary_powering_stays_within_the_pow_bound() {
+    let mut bases: Vec<f32> = (0..=400)
+        .map(|i| 2f32.powf(-20.0 * i as f32 / 400.0))
+        .collect();
+    bases.extend((1..=8).flat_map(|k| {
+        [
+            f32::from_bits(1.0f32.to_bits() - k),
+            f32::from_bits(1.0f32.to_bits() + k),
+        ]
+    }));
+    bases.extend([0.7, 0.9, 0.99, 0.999, 0.5, 0.25]);
+    let exponents = [
+        1u32, 2, 3, 5, 7, 8, 16, 31, 32, 33, 64, 100, 127, 128, 129, 255, 256, 1000, 4096, 65535,
+        65536,
+    ];
+    let mut checked = 0;
+    for &n in &exponents {
+        for &x in &bases {
+            let got = f64::from(cpu::whole_power(x, n));
+            for numerics in [Numerics::Precise, Numerics::Fast] {
+                let bound = bounds::pow0(
+                    numerics,
+                    bounds::Iv::point(f64::from(x)),
+                    f64::from(n),
+                    false,
+                );
+                assert!(
+                    bound.contains(got),
+                    "{numerics:?}: {x:e}^{n} = {got:e} outside [{:e}, {:e}]",
+                    bound.lo,
+                    bound.hi
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 15_000);
+    // The check can fail: pow(0.99, 256) allows about 8.6e-5 relative (5.6·n·u),
+    // so a powering that erred by 20·n·u would be outside it.
+    let x = 0.99f32;
+    let exact = f64::from(x).powi(256);
+    let off = exact * (1.0 + 20.0 * 256.0 * bounds::U);
+    let bound = bounds::pow0(
+        Numerics::Precise,
+        bounds::Iv::point(f64::from(x)),
+        256.0,
+        false,
+    );
+    assert!(
+        !bound.contains(off),
+        "[{:e}, {:e}] holds {off:e}",
+        bound.lo,
+        bound.hi
+    );
+}
+
 #[test]
 fn a_planted_attenuation_error_of_1e_minus3_fails_validate_on_every_backend() {
     let g = gpu("planted error on the gpu");

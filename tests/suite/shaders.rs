@@ -258,6 +258,17 @@ fn shared_constants_match_naga() {
     ] {
         assert_eq!(u32_constant(&module, name), value, "{name}");
     }
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some("MAX_WHOLE_POWER"))
+        .expect("MAX_WHOLE_POWER");
+    match module.global_expressions[c.init] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => {
+            assert_eq!(v, layout::MAX_WHOLE_POWER)
+        }
+        ref other => panic!("MAX_WHOLE_POWER is not an f32 literal: {other:?}"),
+    }
 }
 
 /// What the compiled module can execute: the functions reachable from `entry` and
@@ -499,8 +510,9 @@ fn a_scene_with_zero_specular_compiles_no_specular_pow() {
     );
     assert!(!r.functions.contains("specular_term"), "{:?}", r.functions);
     assert!(!r.pow, "a pow is still evaluated");
+    // A shininess that is not a whole number is raised by pow.
     let with = specialized(
-        r#"{"gamma":"none","material":{"specular":[1,1,1]},
+        r#"{"gamma":"none","material":{"specular":[1,1,1],"shininess":20.5},
             "lights":[{"kind":"point","position":[0,1,0]}]}"#,
     );
     assert!(with.functions.contains("specular_term") && with.pow);
@@ -530,9 +542,54 @@ fn every_override_the_rust_side_sets_exists_in_every_kernel() {
 }
 
 #[test]
+fn a_whole_shininess_is_raised_by_binary_powering_not_pow() {
+    use lightbench::kernel::features::{Features, Numerics};
+    let kernel = |shininess: &str, n: Numerics| {
+        let scene = lightbench::Scene::from_json(
+            &format!(
+                r#"{{"gamma":"none","material":{{"specular":[1,1,1],"shininess":{shininess}}},
+                    "lights":[{{"kind":"point","position":[0,1,0]}}]}}"#
+            ),
+            "test.json",
+        )
+        .unwrap();
+        let mut o = Features::of(&scene).overrides();
+        o.push(("NUMERICS", f64::from(n.code())));
+        reachable_after_overrides(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &o)
+    };
+    for n in [Numerics::Precise, Numerics::Fast, Numerics::Compensated] {
+        let whole = kernel("32", n);
+        assert!(whole.functions.contains("whole_power"), "{n:?}");
+        // gamma "none": no other power in the kernel.
+        assert!(
+            !whole.pow && !whole.math.contains("Exp2"),
+            "{n:?}: {:?}",
+            whole.math
+        );
+        assert!(
+            !whole.functions.contains("whole_exponent"),
+            "{n:?}: tested at run time"
+        );
+        let fractional = kernel("32.5", n);
+        assert!(!fractional.functions.contains("whole_power"), "{n:?}");
+        assert!(fractional.pow || fractional.math.contains("Exp2"), "{n:?}");
+    }
+    // The lecture's variant spells pow as written.
+    let lecture = kernel("32", Numerics::Lecture);
+    assert!(lecture.pow && !lecture.functions.contains("whole_power"));
+    // The uber kernel tests the exponent at run time: both paths are there.
+    let uber = reachable_after_overrides(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &[]);
+    for f in ["whole_exponent", "whole_power", "pow0"] {
+        assert!(uber.functions.contains(f), "{f}: {:?}", uber.functions);
+    }
+}
+
+#[test]
 fn each_numerics_variant_compiles_only_its_own_formulas() {
+    // Shininess 20.5, not a whole number: the specular term goes through each
+    // variant's pow.
     let scene = lightbench::Scene::from_json(
-        r#"{"material":{"specular":[1,1,1]},
+        r#"{"material":{"specular":[1,1,1],"shininess":20.5},
             "lights":[{"kind":"spot","position":[0,1,0],"direction":[0,-1,0],"outer_deg":30,"inner_deg":20}]}"#,
         "test.json",
     )

@@ -297,7 +297,41 @@ pub fn specular_term<const MODEL: u32, const N: u32>(
     } else {
         phong_base(n, l, v)
     };
-    pow0::<N>(x.max(0.0), s.specular[3])
+    specular_power::<N>(x.max(0.0), s.specular[3])
+}
+
+pub use crate::kernel::features::whole_exponent;
+
+/// x^n for n in 1..=65536 by binary powering, in `lighting.wgsl`'s order: for each
+/// set bit k of n, acc *= x^(2^k).
+pub fn whole_power(x: f32, n: u32) -> f32 {
+    let mut acc = 1.0f32;
+    let mut base = x;
+    for k in 0..17 {
+        if n & (1 << k) != 0 {
+            acc *= base;
+        }
+        base *= base;
+    }
+    acc
+}
+
+/// The specular power: `whole_power` for a whole-number exponent (not in the
+/// lecture's variant), `pow0` otherwise.
+pub fn specular_power<const N: u32>(x: f32, e: f32) -> f32 {
+    let n = whole_exponent(e);
+    if N == NUMERICS_LECTURE || n == 0 {
+        return pow0::<N>(x, e);
+    }
+    whole_power0(x, n)
+}
+
+/// `pow0` for a whole exponent n >= 1.
+pub fn whole_power0(x: f32, n: u32) -> f32 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    whole_power(x, n)
 }
 
 pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
