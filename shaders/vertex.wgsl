@@ -28,13 +28,50 @@ fn world_vertex(i: u32) -> WorldVertex {
     return v;
 }
 
+// Points one invocation shades: 1, 2 or 4 (src/gpu/vertex.rs dispatches
+// accordingly). On llvmpipe the points' work is independent and interleaves, and
+// a light's uniform loads serve them all (8 point lights, 1,048,576 vertices,
+// Mesa 22.3: fast 238 → 310 → 390 M vertex-lights/s at 1, 2, 4; docs/measurements.md).
+override VERTEX_POINTS: u32 = 1u;
+
+fn shade_index(i: u32) -> vec3<f32> {
+    let v = world_vertex(i);
+    return shade_point(v.p, v.n);
+}
+
+// Points past the last are clamped to it, so the last invocation may shade the
+// last point more than once, writing the same value. Every point is loaded and
+// shaded before any is stored: a store to `colors` would otherwise keep the next
+// point's loads behind it.
 @compute @workgroup_size(64)
 fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
                   @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = vertex_index(gid, groups);
-    if (i >= arrayLength(&colors)) {
+    let i = VERTEX_POINTS * vertex_index(gid, groups);
+    let len = arrayLength(&colors);
+    if (i >= len) {
         return;
     }
-    let v = world_vertex(i);
-    colors[i] = vec4<f32>(shade_point(v.p, v.n), 1.0);
+    let last = len - 1u;
+    if (VERTEX_POINTS == 1u) {
+        colors[i] = vec4<f32>(shade_index(i), 1.0);
+        return;
+    }
+    let j = min(i + 1u, last);
+    if (VERTEX_POINTS == 2u) {
+        let a = shade_index(i);
+        let b = shade_index(j);
+        colors[i] = vec4<f32>(a, 1.0);
+        colors[j] = vec4<f32>(b, 1.0);
+        return;
+    }
+    let k = min(i + 2u, last);
+    let m = min(i + 3u, last);
+    let a = shade_index(i);
+    let b = shade_index(j);
+    let c = shade_index(k);
+    let d = shade_index(m);
+    colors[i] = vec4<f32>(a, 1.0);
+    colors[j] = vec4<f32>(b, 1.0);
+    colors[k] = vec4<f32>(c, 1.0);
+    colors[m] = vec4<f32>(d, 1.0);
 }

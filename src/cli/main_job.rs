@@ -89,7 +89,8 @@ fn every_adapter(args: &MainArgs, options: &MainJobOptions) -> anyhow::Result<()
     let mut reports = Vec::new();
     for (i, line) in lightbench::gpu::describe_adapters(&list).iter().enumerate() {
         eprintln!("lightbench: adapter {line}");
-        let gpu = lightbench::Gpu::from_adapter(&list[i])?;
+        let mut gpu = lightbench::Gpu::from_adapter(&list[i])?;
+        args.device.configure(&mut gpu);
         reports.push(run_main_job(Some(&gpu), options)?);
     }
     lightbench::report::files::write_dir_atomically(&args.report, &ADAPTER_FILES, |tmp| {

@@ -4,7 +4,7 @@ use super::*;
 use clap::builder::TypedValueParser;
 use clap::{Args, ValueEnum};
 use lightbench::eval::{Backend, Domain};
-use lightbench::gpu::{AdapterChoice, NormalFormat, TexelOptions};
+use lightbench::gpu::{AdapterChoice, NormalFormat, TexelOptions, VertexPoints};
 use lightbench::kernel::features::{Kernel, Numerics, Variant};
 use lightbench::scene::Preset;
 use lightbench::Error;
@@ -223,6 +223,30 @@ pub(crate) struct DeviceArgs {
     /// them) [default: wgpu's choice, honouring WGPU_ADAPTER_NAME and WGPU_BACKEND].
     #[arg(long, value_name = "INDEX|NAME")]
     pub(crate) adapter: Option<String>,
+    /// Points one invocation of the per-vertex kernel shades; the colors are the
+    /// same whatever the count [default: 4 on llvmpipe before Mesa 25, else 2].
+    #[arg(long, value_name = "N")]
+    pub(crate) vertex_points: Option<VertexPointsArg>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum VertexPointsArg {
+    #[value(name = "1")]
+    One,
+    #[value(name = "2")]
+    Two,
+    #[value(name = "4")]
+    Four,
+}
+
+impl VertexPointsArg {
+    pub(crate) fn points(self) -> VertexPoints {
+        match self {
+            VertexPointsArg::One => VertexPoints::One,
+            VertexPointsArg::Two => VertexPoints::Two,
+            VertexPointsArg::Four => VertexPoints::Four,
+        }
+    }
 }
 
 impl DeviceArgs {
@@ -239,7 +263,16 @@ impl DeviceArgs {
     }
 
     pub(crate) fn gpu(&self) -> Result<Gpu, Error> {
-        Gpu::with_adapter(&self.choice()?)
+        let mut gpu = Gpu::with_adapter(&self.choice()?)?;
+        self.configure(&mut gpu);
+        Ok(gpu)
+    }
+
+    /// The device settings given on the command line, on a gpu made elsewhere.
+    pub(crate) fn configure(&self, gpu: &mut Gpu) {
+        if let Some(p) = self.vertex_points {
+            gpu.set_vertex_points(p.points());
+        }
     }
 }
 

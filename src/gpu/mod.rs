@@ -31,7 +31,7 @@ pub use roofline::{
 };
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
 pub use user_fn::UserFnJob;
-pub use vertex::VertexJob;
+pub use vertex::{VertexJob, VertexPoints};
 
 use crate::error::{one_line, Error, GpuFault, Result};
 use crate::kernel::features::Features;
@@ -65,6 +65,8 @@ pub struct Gpu {
     /// Errors that reached no error scope, and device loss; reported by the next call.
     fault: Arc<Mutex<Option<String>>>,
     max_chunk_points: usize,
+    /// Points an invocation of the per-vertex kernel shades.
+    vertex_points: VertexPoints,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
@@ -185,7 +187,7 @@ pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
 /// A pipeline: which kernel (uber, or specialized for these features) for which domain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum PipelineKey {
-    Vertex(Option<Features>, Numerics),
+    Vertex(Option<Features>, Numerics, VertexPoints),
     /// One pass of a split per-vertex light loop.
     VertexPass(Option<Features>, Numerics),
     Texel(TexelOutput, u32, Option<Features>, Numerics),
@@ -435,6 +437,7 @@ impl Gpu {
                 }),
                 period_ns: f64::from(queue.get_timestamp_period()),
             });
+        let vertex_points = VertexPoints::for_adapter(&info);
         let gpu = Gpu {
             device,
             queue,
@@ -446,6 +449,7 @@ impl Gpu {
             pipelines: Mutex::new(HashMap::new()),
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
+            vertex_points,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
@@ -476,7 +480,7 @@ impl Gpu {
             return Ok((b.pipeline.clone(), None));
         }
         let (layout, label, source, entry, features, side, numerics) = match key {
-            PipelineKey::Vertex(f, numerics) => (
+            PipelineKey::Vertex(f, numerics, _) => (
                 &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
                 "vertex.wgsl",
                 if numerics.f16_vertex_normals() {
@@ -526,6 +530,9 @@ impl Gpu {
         if let Some(side) = side {
             constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
         }
+        if let PipelineKey::Vertex(_, _, points) = key {
+            constants.push(("VERTEX_POINTS", f64::from(points.count())));
+        }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();
         let source = self.injected_source(source);
@@ -568,7 +575,9 @@ impl Gpu {
                     Some(f) => format!("specialized [{}]", f.describe()),
                 };
                 let name = match k {
-                    PipelineKey::Vertex(f, n) => format!("vertex {}/{}", what(f), n.name()),
+                    PipelineKey::Vertex(f, n, p) => {
+                        format!("vertex {}/{} x{}", what(f), n.name(), p.count())
+                    }
                     PipelineKey::VertexPass(f, n) => {
                         format!("vertex pass {}/{}", what(f), n.name())
                     }

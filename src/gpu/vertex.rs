@@ -9,7 +9,83 @@ use crate::kernel::features::{Kernel, Variant};
 use crate::kernel::wgsl;
 use crate::scene::Scene;
 
+/// Points one invocation of the per-vertex kernel shades (`VERTEX_POINTS` in
+/// vertex.wgsl). More share each light's loads and give the driver independent
+/// work to interleave, at the cost of registers; the colors are the same bit for
+/// bit whatever the count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VertexPoints {
+    One = 1,
+    Two = 2,
+    Four = 4,
+}
+
+impl VertexPoints {
+    pub fn count(self) -> u32 {
+        self as u32
+    }
+
+    /// The default for an adapter, from measurements (docs/measurements.md, 8 point
+    /// lights over 1,048,576 vertices): four on llvmpipe before Mesa 25, where the
+    /// fast kernel went from 238 to 390 M vertex-lights/s; two elsewhere, which
+    /// helped llvmpipe of Mesa 25.0 (fast 505 → 581) where four did not. Real GPUs
+    /// are not measured yet: two keeps most of a wave's parallelism.
+    pub fn for_adapter(info: &wgpu::AdapterInfo) -> VertexPoints {
+        VertexPoints::for_driver(&info.name, &info.driver_info)
+    }
+
+    /// As [`VertexPoints::for_adapter`], from the adapter's name and driver info.
+    fn for_driver(name: &str, driver_info: &str) -> VertexPoints {
+        let mesa_major = driver_info
+            .split("Mesa ")
+            .nth(1)
+            .and_then(|v| v.split('.').next())
+            .and_then(|m| m.parse::<u32>().ok());
+        match mesa_major {
+            Some(m) if m < 25 && name.contains("llvmpipe") => VertexPoints::Four,
+            _ => VertexPoints::Two,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::VertexPoints;
+
+    #[test]
+    fn four_points_on_llvmpipe_before_mesa_25_else_two() {
+        let lvp = "llvmpipe (LLVM 15.0.6, 256 bits)";
+        let points = VertexPoints::for_driver;
+        assert_eq!(points(lvp, "Mesa 22.3.6 (LLVM 15.0.6)"), VertexPoints::Four);
+        assert_eq!(
+            points(lvp, "Mesa 24.2.8-1 (LLVM 19.1.4)"),
+            VertexPoints::Four
+        );
+        assert_eq!(
+            points(lvp, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
+            VertexPoints::Two
+        );
+        assert_eq!(points("NVIDIA H100", "570.86.15"), VertexPoints::Two);
+        // Another Mesa driver, or a version that does not parse: the general default.
+        assert_eq!(
+            points("AMD Radeon (RADV)", "Mesa 22.3.6"),
+            VertexPoints::Two
+        );
+        assert_eq!(points(lvp, "Mesa git"), VertexPoints::Two);
+    }
+}
+
 impl Gpu {
+    /// Points one invocation of the per-vertex kernel shades.
+    pub fn vertex_points(&self) -> VertexPoints {
+        self.vertex_points
+    }
+
+    /// Sets the points an invocation shades for jobs uploaded from now on.
+    pub fn set_vertex_points(&mut self, points: VertexPoints) {
+        self.vertex_points = points;
+    }
+
     /// The number of points each chunk holds (the last one may hold fewer).
     pub fn chunk_points(&self) -> usize {
         let limits = self.device.limits();
@@ -123,7 +199,10 @@ impl Gpu {
                     mapped_at_creation: false,
                 })
             });
-            let groups = (end - start).div_ceil(wgsl::VERTEX_WORKGROUP as usize) as u32;
+            // A split loop's passes shade one point an invocation.
+            let per_invocation = if split { 1 } else { self.vertex_points.count() };
+            let per_group = (wgsl::VERTEX_WORKGROUP * per_invocation) as usize;
+            let groups = (end - start).div_ceil(per_group) as u32;
             chunks.push(Chunk {
                 inputs: [positions, normals],
                 colors,
@@ -150,7 +229,7 @@ impl Gpu {
         let f16 = usize::from(variant.numerics.f16_vertex_normals());
         let (key, layout) = match info {
             None => (
-                PipelineKey::Vertex(features, variant.numerics),
+                PipelineKey::Vertex(features, variant.numerics, self.vertex_points),
                 &self.vertex_layouts[f16],
             ),
             Some(_) => (

@@ -193,7 +193,11 @@ fn empty_result(
         max: 0.0,
     };
     let device = match backend {
-        Backend::Gpu(g) => describe_adapter(g.adapter_info()),
+        Backend::Gpu(g) => format!(
+            "{}, points per invocation {}",
+            describe_adapter(g.adapter_info()),
+            g.vertex_points().count()
+        ),
         Backend::CpuSimd => format!(
             "{} rayon threads{}",
             rayon::current_num_threads(),

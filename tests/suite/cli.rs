@@ -978,6 +978,38 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
 }
 
 #[test]
+fn vertex_points_are_chosen_on_the_command_line_and_reported() {
+    // clap refuses a count the kernel has no code for, naming the option.
+    let o = lightbench(&["bench", "--vertex-points", "3", "--backend", "cpu"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--vertex-points"), "{}", stderr(&o));
+    if crate::common::gpu("bench --vertex-points").is_none() {
+        return;
+    }
+    for n in ["1", "4"] {
+        let o = lightbench(&[
+            "bench",
+            "--vertices",
+            "4099",
+            "--runs",
+            "1",
+            "--backend",
+            "gpu",
+            "--vertex-points",
+            n,
+        ]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{out}\n{}", stderr(&o));
+        assert!(
+            out.contains(&format!("points per invocation {n})")),
+            "{out}"
+        );
+        // bench's own check of the timed kernel's colors against their bounds.
+        assert!(out.contains("within their derived bounds"), "{out}");
+    }
+}
+
+#[test]
 fn bench_json_fields_are_consistent_on_every_backend() {
     let f = Files::new();
     let mut backends = vec!["cpu"];

@@ -4,6 +4,7 @@
 use crate::common::{gpu, within_tolerance, Worst};
 use lightbench::error::GpuFault;
 use lightbench::eval::reference;
+use lightbench::gpu::VertexPoints;
 use lightbench::input::builtin::{default_scene, torus};
 use lightbench::Gpu;
 use lightbench::Points;
@@ -29,12 +30,16 @@ fn check_sample(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]], st
 
 #[test]
 fn five_million_points_use_a_2d_grid_and_match_the_reference() {
-    let Some(gpu) = gpu("five_million_points") else {
+    if gpu("five_million_points").is_none() {
         return;
-    };
+    }
     let n = 5_000_000;
     let scene = default_scene();
     let points = torus(n);
+    // One point an invocation, so the grid is as large as the point count makes it.
+    let mut own = Gpu::new().unwrap();
+    own.set_vertex_points(VertexPoints::One);
+    let gpu = &own;
     let job = gpu.upload(&scene, &points).unwrap();
     // 5M points need 78,125 workgroups of 64: more than 65,535 in x.
     let workgroup = lightbench::kernel::wgsl::VERTEX_WORKGROUP as usize;
@@ -62,6 +67,44 @@ fn small_chunks_cover_every_point_in_order() {
     assert_eq!(job.chunks(), 11);
     job.dispatch().unwrap();
     check_sample("chunks", &scene, &points, &job.read().unwrap(), 1);
+}
+
+/// However many points an invocation shades, the colors are the same bit for bit
+/// (each point's arithmetic is the same), through the last invocation's clamped
+/// points and chunks that end mid-invocation; one point an invocation is checked
+/// against the reference.
+#[test]
+fn every_points_per_invocation_gives_the_same_colors() {
+    if gpu("every_points_per_invocation").is_none() {
+        return;
+    }
+    let mut own = Gpu::new().unwrap();
+    // Chunks of 1,001 points: none a multiple of 2 or 4.
+    own.set_max_chunk_points(1001);
+    let scene = default_scene();
+    for n in [1, 2, 3, 5, 255, 257, 3003] {
+        let points = torus(n);
+        let mut outputs = Vec::new();
+        for per in [VertexPoints::One, VertexPoints::Two, VertexPoints::Four] {
+            own.set_vertex_points(per);
+            let got = own.evaluate(&scene, &points).unwrap();
+            assert_eq!(got.len(), n, "{per:?}, {n} points");
+            outputs.push((per, got));
+        }
+        check_sample(
+            &format!("{n} points, one each"),
+            &scene,
+            &points,
+            &outputs[0].1,
+            1,
+        );
+        for (per, got) in &outputs[1..] {
+            for (i, (a, b)) in outputs[0].1.iter().zip(got).enumerate() {
+                let bits = |c: &[f32; 3]| c.map(f32::to_bits);
+                assert_eq!(bits(a), bits(b), "{per:?}, {n} points: point {i}");
+            }
+        }
+    }
 }
 
 #[test]
