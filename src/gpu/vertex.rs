@@ -48,33 +48,6 @@ impl VertexPoints {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::VertexPoints;
-
-    #[test]
-    fn four_points_on_llvmpipe_before_mesa_25_else_two() {
-        let lvp = "llvmpipe (LLVM 15.0.6, 256 bits)";
-        let points = VertexPoints::for_driver;
-        assert_eq!(points(lvp, "Mesa 22.3.6 (LLVM 15.0.6)"), VertexPoints::Four);
-        assert_eq!(
-            points(lvp, "Mesa 24.2.8-1 (LLVM 19.1.4)"),
-            VertexPoints::Four
-        );
-        assert_eq!(
-            points(lvp, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
-            VertexPoints::Two
-        );
-        assert_eq!(points("NVIDIA H100", "570.86.15"), VertexPoints::Two);
-        // Another Mesa driver, or a version that does not parse: the general default.
-        assert_eq!(
-            points("AMD Radeon (RADV)", "Mesa 22.3.6"),
-            VertexPoints::Two
-        );
-        assert_eq!(points(lvp, "Mesa git"), VertexPoints::Two);
-    }
-}
-
 impl Gpu {
     /// Points one invocation of the per-vertex kernel shades.
     pub fn vertex_points(&self) -> VertexPoints {
@@ -365,5 +338,32 @@ impl VertexJob<'_> {
         }
         gpu.check_fault()?;
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::VertexPoints;
+
+    #[test]
+    fn four_points_on_llvmpipe_before_mesa_25_else_two() {
+        let lvp = "llvmpipe (LLVM 15.0.6, 256 bits)";
+        let points = VertexPoints::for_driver;
+        assert_eq!(points(lvp, "Mesa 22.3.6 (LLVM 15.0.6)"), VertexPoints::Four);
+        assert_eq!(
+            points(lvp, "Mesa 24.2.8-1 (LLVM 19.1.4)"),
+            VertexPoints::Four
+        );
+        assert_eq!(
+            points(lvp, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
+            VertexPoints::Two
+        );
+        assert_eq!(points("NVIDIA H100", "570.86.15"), VertexPoints::Two);
+        // Another Mesa driver, or a version that does not parse: the general default.
+        assert_eq!(
+            points("AMD Radeon (RADV)", "Mesa 22.3.6"),
+            VertexPoints::Two
+        );
+        assert_eq!(points(lvp, "Mesa git"), VertexPoints::Two);
     }
 }
