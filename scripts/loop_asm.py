@@ -1,20 +1,25 @@
 #!/usr/bin/env python3
-"""What llvmpipe runs per light: the x86 instructions of the light loop of each
-specialized per-vertex kernel, by numerics variant and light kind.
+"""What llvmpipe runs per light: the x86 instructions of each specialized
+per-vertex kernel, by numerics variant and light kind.
 
 Mesa's llvmpipe prints the machine code it JIT-compiles under GALLIVM_DEBUG=asm
 (Mesa 25.0.7's bookworm-backports build does; Debian 12's 22.3.6 ignores it),
 with the shader cache off so that every pipeline is compiled. For each variant
-and kind this runs `lightbench eval` on one point with 64 lights of that kind
-(the issue-18 workload's light, repeated: attenuation 1, 0.1, 0.01, Blinn,
-shininess 32, no gamma; 64, so that the loop is a loop: up to 8 lights the
-kernels spell them out), takes the compute shader's body (`cs_co_variant`), and counts the
-instructions between the target of its largest backward jump and that jump:
-the light loop, one iteration of which lights 8 lanes (256-bit vectors). The
-counts are static: a branch's both sides are counted, though llvmpipe skips a
-side no lane takes (a `kortest`/`je` on the lane mask). Columns: instructions,
-packed float arithmetic (v…ps), conditional branches, and stack moves (spills
-and reloads, `(%rsp)` operands).
+and kind this runs `lightbench eval` on one point, with the issue-18 workload's
+light (attenuation 1, 0.1, 0.01, Blinn, shininess 32, no gamma) repeated, and
+takes the compute shader's body (`cs_co_variant`), one point an invocation
+(`--vertex-points 1`):
+
+- at 8 lights, the count the benchmarks run: the kernels spell such a loop out,
+  so the per-light figure is (body − the body with no lights) / 8;
+- at 64 lights, where the loop is a loop: the instructions between the target
+  of the body's largest backward jump and that jump (one iteration lights 8
+  lanes). Its index is a per-lane value to llvmpipe, so each light's fields are
+  gathered lane by lane (`vpinsrd`/`vpextrd`): the gather column counts those.
+
+The counts are static: a branch's both sides are counted, though llvmpipe skips
+a side no lane takes (a `kortest`/`je` on the lane mask). Other columns: packed
+float arithmetic (v…ps) and stack moves (spills and reloads, `(%rsp)` operands).
 
 Usage: VK_ICD_FILENAMES=… LD_LIBRARY_PATH=… scripts/loop_asm.py [--lightbench PATH]
 """
@@ -23,8 +28,8 @@ import argparse, json, os, re, subprocess, sys, tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 VARIANTS = ["precise", "fast", "lecture", "compensated"]
-# Past UNROLLED_LIGHTS (shaders/scene.wgsl), and more than LLVM unrolls by itself.
-LIGHTS = 64
+# UNROLLED_LIGHTS (shaders/scene.wgsl), and past it: more than LLVM unrolls by itself.
+UNROLLED, LOOPED = 8, 64
 ATT = {"constant": 1, "linear": 0.1, "quadratic": 0.01}
 
 
@@ -38,14 +43,14 @@ def light(kind, i):
             "inner_deg": 30, "attenuation": ATT}
 
 
-def scene(kind):
+def scene(kind, lights):
     return {"camera": [0, 0, 5], "specular_model": "blinn", "gamma": "none",
             "material": {"diffuse": [0.8] * 3, "specular": [1] * 3, "shininess": 32},
-            "lights": [light(kind, i % 8) for i in range(LIGHTS)]}
+            "lights": [light(kind, i % 8) for i in range(lights)]}
 
 
-def loop_of(asm):
-    """The instructions of cs_co_variant's largest backward-jump span."""
+def body_of(asm):
+    """cs_co_variant's instructions: (address, mnemonic, operands)."""
     body, inside = [], False
     for line in asm.splitlines():
         if line.strip().endswith(":") and not re.match(r"\s*[0-9a-f]+:", line):
@@ -54,6 +59,11 @@ def loop_of(asm):
         m = re.match(r"\s*([0-9a-f]+):\s+(\S+)\s*(.*)", line)
         if inside and m:
             body.append((int(m.group(1), 16), m.group(2), m.group(3)))
+    return body
+
+
+def loop_of(body):
+    """The instructions of the body's largest backward-jump span."""
     best = []
     for i, (addr, op, arg) in enumerate(body):
         if op.startswith("j") and re.fullmatch(r"-\d+", arg.strip()):
@@ -65,30 +75,45 @@ def loop_of(asm):
     return best
 
 
+def counts(code):
+    fp = sum(1 for _, op, _ in code if re.match(r"v.*ps$", op))
+    st = sum(1 for _, _, arg in code if "(%rsp)" in arg)
+    gather = sum(1 for _, op, _ in code if op.startswith(("vpinsr", "vpextr")))
+    return len(code), fp, st, gather
+
+
+def compile_body(lightbench, tmp, s, variant, env):
+    path = os.path.join(tmp, "s.json")
+    json.dump(s, open(path, "w"))
+    points = os.path.join(tmp, "p.csv")
+    out = subprocess.run([lightbench, "eval", "--scene", path, "--points", points,
+                          "--backend", "gpu", "--numerics", variant, "--vertex-points", "1"],
+                         capture_output=True, text=True, env=env)
+    body = body_of(out.stdout + out.stderr)
+    if not body:
+        sys.exit("no cs_co_variant in the output: this Mesa build does not print its code")
+    return body
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lightbench", default=os.path.join(ROOT, "target", "release", "lightbench"))
     a = ap.parse_args()
     env = dict(os.environ, GALLIVM_DEBUG="asm", MESA_SHADER_CACHE_DISABLE="true")
     with tempfile.TemporaryDirectory() as tmp:
-        points = os.path.join(tmp, "p.csv")
-        open(points, "w").write("x,y,z,nx,ny,nz\n0,0,0,0,0,1\n")
-        print("| variant | kind | instructions | packed float | branches | stack moves |")
-        print("|---|---|---|---|---|---|")
+        open(os.path.join(tmp, "p.csv"), "w").write("x,y,z,nx,ny,nz\n0,0,0,0,0,1\n")
+        print(f"| variant | kind | a light of {UNROLLED} | packed float | stack moves "
+              f"| a loop iteration of {LOOPED} | of which gathers |")
+        print("|---|---|---|---|---|---|---|")
         for variant in VARIANTS:
+            dark = counts(compile_body(a.lightbench, tmp, scene("point", 0), variant, env))
             for kind in ["directional", "point", "spot"]:
-                path = os.path.join(tmp, "s.json")
-                json.dump(scene(kind), open(path, "w"))
-                out = subprocess.run([a.lightbench, "eval", "--scene", path, "--points", points,
-                                      "--backend", "gpu", "--numerics", variant],
-                                     capture_output=True, text=True, env=env)
-                loop = loop_of(out.stdout + out.stderr)
-                if not loop:
-                    sys.exit("no cs_co_variant in the output: this Mesa build does not print its code")
-                fp = sum(1 for _, op, _ in loop if re.match(r"v.*ps$", op))
-                br = sum(1 for _, op, _ in loop if op.startswith("j") and op != "jmp")
-                st = sum(1 for _, _, arg in loop if "(%rsp)" in arg)
-                print(f"| {variant} | {kind} | {len(loop)} | {fp} | {br} | {st} |")
+                body = compile_body(a.lightbench, tmp, scene(kind, UNROLLED), variant, env)
+                # Per light: over the kernel without lights.
+                n, fp, st, _ = [(x - d) / UNROLLED for x, d in zip(counts(body), dark)]
+                loop = loop_of(compile_body(a.lightbench, tmp, scene(kind, LOOPED), variant, env))
+                ln, _, _, gather = counts(loop)
+                print(f"| {variant} | {kind} | {n:.0f} | {fp:.0f} | {st:.0f} | {ln} | {gather} |")
 
 
 if __name__ == "__main__":

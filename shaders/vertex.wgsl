@@ -31,7 +31,8 @@ fn world_vertex(i: u32) -> WorldVertex {
 // Points one invocation shades: 1, 2 or 4 (src/gpu/vertex.rs dispatches
 // accordingly). On llvmpipe the points' work is independent and interleaves, and
 // a light's uniform loads serve them all (8 point lights, 1,048,576 vertices,
-// Mesa 22.3: fast 238 → 310 → 390 M vertex-lights/s at 1, 2, 4; docs/measurements.md).
+// fast: Mesa 22.3 278 → 306 → 368 M vertex-lights/s at 1, 2, 4;
+// docs/measurements.md).
 override VERTEX_POINTS: u32 = 1u;
 
 fn shade_index(i: u32) -> vec3<f32> {

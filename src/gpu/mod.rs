@@ -685,14 +685,11 @@ impl Gpu {
     /// budget (llvmpipe's loop limiter ends every loop after that, silently).
     /// Counts below the smallest known budget skip the probe.
     pub(crate) fn check_loop(&self, iterations: usize) -> Result<()> {
-        let smallest_budget = self
-            .injected_loop_budget()
-            .map_or(LLVMPIPE_LOOP_BUDGET, |b| b as usize);
-        if iterations <= smallest_budget {
+        if self.loop_fits(iterations)? {
             return Ok(());
         }
         match self.loop_budget()? {
-            Some(budget) if iterations > budget as usize => Err(Error::gpu(
+            Some(budget) => Err(Error::gpu(
                 GpuFault::Limit,
                 format!(
                     "{iterations} lights: this device ({}) stops a shader's loops after {budget} iterations per invocation in total (llvmpipe's loop limiter), so the light loop would end early and the colors would be wrong; brute force is split into passes and culled shading takes lists built on the cpu, but this kernel loops over every light: use at most {budget} lights here, or the cpu backend",
@@ -733,6 +730,20 @@ impl Gpu {
                 wgpu::BufferUsages::STORAGE,
             ),
         })
+    }
+
+    /// Whether an invocation may run `iterations` loop iterations here without the
+    /// device's loop budget stopping it.
+    pub(crate) fn loop_fits(&self, iterations: usize) -> Result<bool> {
+        let smallest_budget = self
+            .injected_loop_budget()
+            .map_or(LLVMPIPE_LOOP_BUDGET, |b| b as usize);
+        if iterations <= smallest_budget {
+            return Ok(true);
+        }
+        Ok(self
+            .loop_budget()?
+            .is_none_or(|budget| iterations <= budget as usize))
     }
 
     /// The most lights one pass of a light loop may visit here: `None` when

@@ -26,23 +26,18 @@ impl VertexPoints {
     }
 
     /// The default for an adapter, from measurements (docs/measurements.md, 8 point
-    /// lights over 1,048,576 vertices): four on llvmpipe before Mesa 25, where the
-    /// fast kernel went from 238 to 390 M vertex-lights/s; two elsewhere, which
-    /// helped llvmpipe of Mesa 25.0 (fast 505 → 581) where four did not. Real GPUs
-    /// are not measured yet: two keeps most of a wave's parallelism.
+    /// lights over 1,048,576 vertices, medians of five paired runs): four on a CPU
+    /// device, where one thread runs a workgroup's lanes and the points' work fills
+    /// its pipeline (llvmpipe, fast variant: Mesa 22.3 278 → 306 → 368 M
+    /// vertex-lights/s at 1, 2, 4; Mesa 25.0 549 → 622 → 683); two elsewhere, where
+    /// a GPU's occupancy counts more (not measured yet).
     pub fn for_adapter(info: &wgpu::AdapterInfo) -> VertexPoints {
-        VertexPoints::for_driver(&info.name, &info.driver_info)
+        VertexPoints::for_device_type(info.device_type)
     }
 
-    /// As [`VertexPoints::for_adapter`], from the adapter's name and driver info.
-    fn for_driver(name: &str, driver_info: &str) -> VertexPoints {
-        let mesa_major = driver_info
-            .split("Mesa ")
-            .nth(1)
-            .and_then(|v| v.split('.').next())
-            .and_then(|m| m.parse::<u32>().ok());
-        match mesa_major {
-            Some(m) if m < 25 && name.contains("llvmpipe") => VertexPoints::Four,
+    fn for_device_type(device_type: wgpu::DeviceType) -> VertexPoints {
+        match device_type {
+            wgpu::DeviceType::Cpu => VertexPoints::Four,
             _ => VertexPoints::Two,
         }
     }
@@ -57,6 +52,19 @@ impl Gpu {
     /// Sets the points an invocation shades for jobs uploaded from now on.
     pub fn set_vertex_points(&mut self, points: VertexPoints) {
         self.vertex_points = points;
+    }
+
+    /// The points an invocation shades for a one-pass light loop over `lights`:
+    /// the chosen count, or fewer where the device's loop budget (per invocation,
+    /// every point's loop counted) would stop the loops early.
+    fn points_within_budget(&self, lights: usize) -> Result<VertexPoints> {
+        let chosen = self.vertex_points;
+        for p in [chosen, VertexPoints::Two] {
+            if p.count() <= chosen.count() && self.loop_fits(lights * p.count() as usize)? {
+                return Ok(p);
+            }
+        }
+        Ok(VertexPoints::One)
     }
 
     /// The number of points each chunk holds (the last one may hold fewer).
@@ -110,9 +118,15 @@ impl Gpu {
         let what = format!("uploading {} points", points.len());
         self.scoped(&what, || {
             let windows = self.light_windows(scene)?;
-            let chunks = self.upload_chunks(points, variant, windows.len() > 1);
+            // A split loop's passes shade one point an invocation.
+            let per_invocation = if windows.len() > 1 {
+                VertexPoints::One
+            } else {
+                self.points_within_budget(scene.lights.len())?
+            };
+            let chunks = self.upload_chunks(points, variant, windows.len() > 1, per_invocation);
             let (passes, compile) = self.light_passes(&windows, |window, info| {
-                self.vertex_pass(window, variant, &chunks, info)
+                self.vertex_pass(window, variant, &chunks, info, per_invocation)
             })?;
             let largest = chunks.iter().map(|c| c.points).max().unwrap_or(0) as u64;
             let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
@@ -134,7 +148,13 @@ impl Gpu {
 
     /// The points in chunks of at most [`Gpu::chunk_points`], each with its
     /// output (and, for a split loop, its carried sums).
-    fn upload_chunks(&self, points: &Points, variant: Variant, split: bool) -> Vec<Chunk> {
+    fn upload_chunks(
+        &self,
+        points: &Points,
+        variant: Variant,
+        split: bool,
+        per_invocation: VertexPoints,
+    ) -> Vec<Chunk> {
         let chunk_points = self.chunk_points();
         let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
         let mut chunks = Vec::new();
@@ -172,9 +192,7 @@ impl Gpu {
                     mapped_at_creation: false,
                 })
             });
-            // A split loop's passes shade one point an invocation.
-            let per_invocation = if split { 1 } else { self.vertex_points.count() };
-            let per_group = (wgsl::VERTEX_WORKGROUP * per_invocation) as usize;
+            let per_group = (wgsl::VERTEX_WORKGROUP * per_invocation.count()) as usize;
             let groups = (end - start).div_ceil(per_group) as u32;
             chunks.push(Chunk {
                 inputs: [positions, normals],
@@ -196,13 +214,14 @@ impl Gpu {
         variant: Variant,
         chunks: &[Chunk],
         info: Option<[u32; 4]>,
+        per_invocation: VertexPoints,
     ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
         let features = specialization(variant.kernel, &scene_buffers.features);
         let f16 = usize::from(variant.numerics.f16_vertex_normals());
         let (key, layout) = match info {
             None => (
-                PipelineKey::Vertex(features, variant.numerics, self.vertex_points),
+                PipelineKey::Vertex(features, variant.numerics, per_invocation),
                 &self.vertex_layouts[f16],
             ),
             Some(_) => (
@@ -346,24 +365,18 @@ mod tests {
     use super::VertexPoints;
 
     #[test]
-    fn four_points_on_llvmpipe_before_mesa_25_else_two() {
-        let lvp = "llvmpipe (LLVM 15.0.6, 256 bits)";
-        let points = VertexPoints::for_driver;
-        assert_eq!(points(lvp, "Mesa 22.3.6 (LLVM 15.0.6)"), VertexPoints::Four);
+    fn four_points_on_a_cpu_device_else_two() {
         assert_eq!(
-            points(lvp, "Mesa 24.2.8-1 (LLVM 19.1.4)"),
+            VertexPoints::for_device_type(wgpu::DeviceType::Cpu),
             VertexPoints::Four
         );
-        assert_eq!(
-            points(lvp, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
-            VertexPoints::Two
-        );
-        assert_eq!(points("NVIDIA H100", "570.86.15"), VertexPoints::Two);
-        // Another Mesa driver, or a version that does not parse: the general default.
-        assert_eq!(
-            points("AMD Radeon (RADV)", "Mesa 22.3.6"),
-            VertexPoints::Two
-        );
-        assert_eq!(points(lvp, "Mesa git"), VertexPoints::Two);
+        for t in [
+            wgpu::DeviceType::DiscreteGpu,
+            wgpu::DeviceType::IntegratedGpu,
+            wgpu::DeviceType::VirtualGpu,
+            wgpu::DeviceType::Other,
+        ] {
+            assert_eq!(VertexPoints::for_device_type(t), VertexPoints::Two, "{t:?}");
+        }
     }
 }

@@ -302,16 +302,26 @@ pub fn specular_term<const MODEL: u32, const N: u32>(
 
 pub use crate::kernel::features::whole_exponent;
 
-/// x^n for n in 1..=65536 by binary powering, in `lighting.wgsl`'s order: for each
-/// set bit k of n, acc *= x^(2^k).
+/// x^n for n in 1..=65536 by binary powering: `lighting.wgsl`'s products (for
+/// each set bit k of n, acc *= x^(2^k)), started at the lowest set bit, as 1·x is
+/// exact, and stopped after the highest. The kernels' fixed 17 steps, which their
+/// compiler folds for a known n, would here be a serial chain of 17 squarings.
 pub fn whole_power(x: f32, n: u32) -> f32 {
-    let mut acc = 1.0f32;
+    debug_assert!(n >= 1);
     let mut base = x;
-    for k in 0..17 {
-        if n & (1 << k) != 0 {
+    let mut m = n;
+    while m & 1 == 0 {
+        base *= base;
+        m >>= 1;
+    }
+    let mut acc = base;
+    m >>= 1;
+    while m != 0 {
+        base *= base;
+        if m & 1 == 1 {
             acc *= base;
         }
-        base *= base;
+        m >>= 1;
     }
     acc
 }
