@@ -9,15 +9,17 @@ loader and OSMesa find: point VK_ICD_FILENAMES and LD_LIBRARY_PATH at another
 Mesa to measure it.
 
 Usage: scripts/ff_peer.py [--scene scenes/ff_peer.json] [--vertices 1048576]
-                          [--rounds 3] [--peer PATH] [--lightbench PATH]
+                          [--rounds 3] [--vertex-points 4] [--peer PATH]
+                          [--lightbench PATH]
 """
 import argparse, os, re, subprocess, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+GPU = ["--backend", "gpu"]
 CONFIGS = [
-    ("gpu, precise", ["--backend", "gpu"]),
-    ("gpu, fast", ["--backend", "gpu", "--numerics", "fast"]),
+    ("gpu, precise", list(GPU)),
+    ("gpu, fast", GPU + ["--numerics", "fast"]),
     ("cpu-simd", ["--backend", "cpu-simd"]),
     ("cpu", ["--backend", "cpu"]),
 ]
@@ -46,7 +48,13 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--peer", default=os.path.join(ROOT, "..", "shared", "tools", "mesa_ff_peer.py"))
     ap.add_argument("--lightbench", default=os.path.join(ROOT, "target", "release", "lightbench"))
+    # Points per invocation on the gpu: 4 was the fastest on llvmpipe
+    # (docs/measurements.md); the library's default, 1, builds faster.
+    ap.add_argument("--vertex-points", default="4", choices=["1", "2", "4"])
     a = ap.parse_args()
+    for _, args in CONFIGS:
+        if args[:2] == GPU:
+            args.extend(["--vertex-points", a.vertex_points])
     best = {}
     names = {}
     for _ in range(a.rounds):
@@ -57,8 +65,9 @@ def main():
             if driver:
                 names["gpu"] = driver
             best[label] = max(best.get(label, 0.0), r)
-    print(f"peer: {names['peer']}; gpu driver: {names.get('gpu', '?')}; "
-          f"{a.vertices} vertices, best of {a.rounds} rounds")
+    print(f"peer: {names['peer']}; gpu driver: {names.get('gpu', '?')}, "
+          f"{a.vertex_points} points an invocation; {a.vertices} vertices, "
+          f"best of {a.rounds} rounds")
     print("| | M vertex-lights/s | ratio to the peer |")
     print("|---|---|---|")
     print(f"| Mesa fixed-function GL, 1 thread | {best['peer']:.0f} | 1.00 |")

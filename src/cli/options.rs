@@ -224,7 +224,7 @@ pub(crate) struct DeviceArgs {
     #[arg(long, value_name = "INDEX|NAME")]
     pub(crate) adapter: Option<String>,
     /// Points one invocation of the per-vertex kernel shades; the colors are the
-    /// same whatever the count [default: 4 on a CPU device such as llvmpipe, else 2].
+    /// same whatever the count; more build slower and, on llvmpipe, run faster [default: 1].
     #[arg(long, value_name = "N")]
     pub(crate) vertex_points: Option<VertexPointsArg>,
 }

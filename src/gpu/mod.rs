@@ -437,7 +437,6 @@ impl Gpu {
                 }),
                 period_ns: f64::from(queue.get_timestamp_period()),
             });
-        let vertex_points = VertexPoints::for_adapter(&info);
         let gpu = Gpu {
             device,
             queue,
@@ -449,7 +448,7 @@ impl Gpu {
             pipelines: Mutex::new(HashMap::new()),
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
-            vertex_points,
+            vertex_points: VertexPoints::One,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),

@@ -11,8 +11,11 @@ use crate::scene::Scene;
 
 /// Points one invocation of the per-vertex kernel shades (`VERTEX_POINTS` in
 /// vertex.wgsl). More share each light's loads and give the driver independent
-/// work to interleave, at the cost of registers; the colors are the same bit for
-/// bit whatever the count.
+/// work to interleave, at the cost of registers and compile time; the colors are
+/// the same bit for bit whatever the count. The default is one: on llvmpipe four
+/// made the fast kernel 1.2–1.3× faster (docs/measurements.md) but its pipelines
+/// take about 1.7× as long to build, which a short run or a test suite pays many
+/// times over; `Gpu::set_vertex_points` (`--vertex-points`) chooses more.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VertexPoints {
     One = 1,
@@ -23,23 +26,6 @@ pub enum VertexPoints {
 impl VertexPoints {
     pub fn count(self) -> u32 {
         self as u32
-    }
-
-    /// The default for an adapter, from measurements (docs/measurements.md, 8 point
-    /// lights over 1,048,576 vertices, medians of five paired runs): four on a CPU
-    /// device, where one thread runs a workgroup's lanes and the points' work fills
-    /// its pipeline (llvmpipe, fast variant: Mesa 22.3 278 → 306 → 368 M
-    /// vertex-lights/s at 1, 2, 4; Mesa 25.0 549 → 622 → 683); two elsewhere, where
-    /// a GPU's occupancy counts more (not measured yet).
-    pub fn for_adapter(info: &wgpu::AdapterInfo) -> VertexPoints {
-        VertexPoints::for_device_type(info.device_type)
-    }
-
-    fn for_device_type(device_type: wgpu::DeviceType) -> VertexPoints {
-        match device_type {
-            wgpu::DeviceType::Cpu => VertexPoints::Four,
-            _ => VertexPoints::Two,
-        }
     }
 }
 
@@ -357,26 +343,5 @@ impl VertexJob<'_> {
         }
         gpu.check_fault()?;
         Ok(out)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::VertexPoints;
-
-    #[test]
-    fn four_points_on_a_cpu_device_else_two() {
-        assert_eq!(
-            VertexPoints::for_device_type(wgpu::DeviceType::Cpu),
-            VertexPoints::Four
-        );
-        for t in [
-            wgpu::DeviceType::DiscreteGpu,
-            wgpu::DeviceType::IntegratedGpu,
-            wgpu::DeviceType::VirtualGpu,
-            wgpu::DeviceType::Other,
-        ] {
-            assert_eq!(VertexPoints::for_device_type(t), VertexPoints::Two, "{t:?}");
-        }
     }
 }

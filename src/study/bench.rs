@@ -194,6 +194,7 @@ fn empty_result(
     };
     let device = match backend {
         Backend::Gpu(g) => format!(
+            // The chosen count; a scene past the loop budget runs fewer.
             "{}, points per invocation {}",
             describe_adapter(g.adapter_info()),
             g.vertex_points().count()
