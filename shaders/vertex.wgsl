@@ -28,43 +28,57 @@ fn world_vertex(i: u32) -> WorldVertex {
     return v;
 }
 
-// Points one invocation shades: 1, 2 or 4 (src/gpu/vertex.rs dispatches
-// accordingly). On llvmpipe the points' work is independent and interleaves, and
-// a light's uniform loads serve them all (8 point lights, 1,048,576 vertices,
-// fast: Mesa 22.3 278 → 306 → 368 M vertex-lights/s at 1, 2, 4;
-// docs/measurements.md).
-override VERTEX_POINTS: u32 = 1u;
-
 fn shade_index(i: u32) -> vec3<f32> {
     let v = world_vertex(i);
     return shade_point(v.p, v.n);
 }
 
-// Points past the last are clamped to it, so the last invocation may shade the
-// last point more than once, writing the same value. Every point is loaded and
-// shaded before any is stored: a store to `colors` would otherwise keep the next
-// point's loads behind it.
+// One point an invocation.
 @compute @workgroup_size(64)
 fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
                   @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = VERTEX_POINTS * vertex_index(gid, groups);
+    let i = vertex_index(gid, groups);
+    if (i >= arrayLength(&colors)) {
+        return;
+    }
+    colors[i] = vec4<f32>(shade_index(i), 1.0);
+}
+
+// Two and four points an invocation (src/gpu/vertex.rs dispatches accordingly):
+// on llvmpipe the points' work is independent and interleaves, and a light's
+// uniform loads serve them all (8 point lights, 1,048,576 vertices, fast:
+// Mesa 22.3 278 → 306 → 368 M vertex-lights/s at 1, 2, 4; docs/measurements.md).
+// Entry points of their own, not an override: the driver inlines every call
+// before it drops a dead branch, so one entry with all three would compile the
+// shading seven times over. Points past the last are clamped to it, so the last
+// invocation may shade it more than once, writing the same value. Every point
+// is loaded and shaded before any is stored: a store to `colors` would otherwise
+// keep the next point's loads behind it.
+@compute @workgroup_size(64)
+fn shade_vertices_x2(@builtin(global_invocation_id) gid: vec3<u32>,
+                     @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = 2u * vertex_index(gid, groups);
+    let len = arrayLength(&colors);
+    if (i >= len) {
+        return;
+    }
+    let j = min(i + 1u, len - 1u);
+    let a = shade_index(i);
+    let b = shade_index(j);
+    colors[i] = vec4<f32>(a, 1.0);
+    colors[j] = vec4<f32>(b, 1.0);
+}
+
+@compute @workgroup_size(64)
+fn shade_vertices_x4(@builtin(global_invocation_id) gid: vec3<u32>,
+                     @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = 4u * vertex_index(gid, groups);
     let len = arrayLength(&colors);
     if (i >= len) {
         return;
     }
     let last = len - 1u;
-    if (VERTEX_POINTS == 1u) {
-        colors[i] = vec4<f32>(shade_index(i), 1.0);
-        return;
-    }
     let j = min(i + 1u, last);
-    if (VERTEX_POINTS == 2u) {
-        let a = shade_index(i);
-        let b = shade_index(j);
-        colors[i] = vec4<f32>(a, 1.0);
-        colors[j] = vec4<f32>(b, 1.0);
-        return;
-    }
     let k = min(i + 2u, last);
     let m = min(i + 3u, last);
     let a = shade_index(i);

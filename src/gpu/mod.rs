@@ -479,7 +479,7 @@ impl Gpu {
             return Ok((b.pipeline.clone(), None));
         }
         let (layout, label, source, entry, features, side, numerics) = match key {
-            PipelineKey::Vertex(f, numerics, _) => (
+            PipelineKey::Vertex(f, numerics, points) => (
                 &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
                 "vertex.wgsl",
                 if numerics.f16_vertex_normals() {
@@ -487,7 +487,7 @@ impl Gpu {
                 } else {
                     wgsl::VERTEX
                 },
-                wgsl::VERTEX_ENTRY,
+                points.entry(),
                 f,
                 None,
                 numerics,
@@ -528,9 +528,6 @@ impl Gpu {
         constants.push(("NUMERICS", f64::from(numerics.code())));
         if let Some(side) = side {
             constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
-        }
-        if let PipelineKey::Vertex(_, _, points) = key {
-            constants.push(("VERTEX_POINTS", f64::from(points.count())));
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();

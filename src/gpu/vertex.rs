@@ -9,13 +9,13 @@ use crate::kernel::features::{Kernel, Variant};
 use crate::kernel::wgsl;
 use crate::scene::Scene;
 
-/// Points one invocation of the per-vertex kernel shades (`VERTEX_POINTS` in
+/// Points one invocation of the per-vertex kernel shades (its entry point in
 /// vertex.wgsl). More share each light's loads and give the driver independent
 /// work to interleave, at the cost of registers and compile time; the colors are
 /// the same bit for bit whatever the count. The default is one: on llvmpipe four
 /// made the fast kernel 1.2–1.3× faster (docs/measurements.md) but its pipelines
-/// take about 1.7× as long to build, which a short run or a test suite pays many
-/// times over; `Gpu::set_vertex_points` (`--vertex-points`) chooses more.
+/// take 4.5× as long to build (two: 2×), which a short run or a test suite pays
+/// many times over; `Gpu::set_vertex_points` (`--vertex-points`) chooses more.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VertexPoints {
     One = 1,
@@ -26,6 +26,15 @@ pub enum VertexPoints {
 impl VertexPoints {
     pub fn count(self) -> u32 {
         self as u32
+    }
+
+    /// The vertex.wgsl entry point that shades this many points an invocation.
+    pub fn entry(self) -> &'static str {
+        match self {
+            VertexPoints::One => wgsl::VERTEX_ENTRY,
+            VertexPoints::Two => "shade_vertices_x2",
+            VertexPoints::Four => "shade_vertices_x4",
+        }
     }
 }
 
