@@ -36,3 +36,8 @@ override N_SPOT: u32 = 0u;
 // default), the lecture's literal ones, cheaper approximations, or precise with a
 // compensated sum over lights. Set for uber and specialized kernels alike.
 override NUMERICS: u32 = 0u; // NUMERICS_PRECISE
+// The precise variant's range checks (safe_normalize, incidence) as selects
+// rather than branches: set by the device (gpu/ranges.rs) where selects measured
+// faster, llvmpipe before Mesa 25; Mesa 25 skips a branch side no lane takes
+// (docs/measurements.md). The values are the same bit for bit either way.
+override BRANCH_FREE_RANGES: bool = false;

@@ -17,8 +17,34 @@ fn exponent_of(m: f32) -> i32 {
 const SAFE_LEN2_MIN: f32 = 7.888609e-31; // 2^-100
 const SAFE_LEN2_MAX: f32 = 1.2676506e30; // 2^100
 
+// The fast variant's floor on squared lengths (the smallest normal f32): a zero
+// vector times inverseSqrt of it is 0, not 0 * inf.
+const FAST_LEN2_MIN: f32 = 1.1754944e-38; // 2^-126
+
+// (s, 1/s) for the power of two s that brings a vector x with len2 = x.x into
+// range, by selects: 1 inside the safe range; 2^100 below it, where every
+// component is below 2^-50 and any non-zero one at least 2^-149, so (s x).(s x)
+// lies in [2^-98, 2^102]; 2^-100 above it (inf included), where the largest
+// component is above 2^49 and at most 2^128, so (s x).(s x) lies in
+// [2^-102, 2^58]. Scaling by s is exact, so the result is the one the frexp
+// scaling gives, bit for bit (tested on the cpu mirror and on the device).
+fn range_scale(len2: f32) -> vec2<f32> {
+    let down = select(vec2<f32>(1.0), vec2<f32>(SAFE_LEN2_MIN, SAFE_LEN2_MAX), len2 > SAFE_LEN2_MAX);
+    return select(down, vec2<f32>(SAFE_LEN2_MAX, SAFE_LEN2_MIN), len2 < SAFE_LEN2_MIN);
+}
+
+// safe_normalize without a branch (BRANCH_FREE_RANGES): a non-zero scaled x has a
+// squared length of at least 2^-102, so the floor only changes the zero vector's.
+fn scaled_normalize(x: vec3<f32>) -> vec3<f32> {
+    let u = x * range_scale(dot(x, x)).x;
+    return u * inverseSqrt(max(dot(u, u), FAST_LEN2_MIN));
+}
+
 // x / |x|, or the zero vector for a zero-length x (no NaN from normalize(0)).
 fn safe_normalize(x: vec3<f32>) -> vec3<f32> {
+    if (BRANCH_FREE_RANGES) {
+        return scaled_normalize(x);
+    }
     let len2 = dot(x, x);
     if ((len2 >= SAFE_LEN2_MIN) & (len2 <= SAFE_LEN2_MAX)) {
         return x * inverseSqrt(len2);
@@ -30,10 +56,6 @@ fn safe_normalize(x: vec3<f32>) -> vec3<f32> {
     let u = ldexp(x, vec3<i32>(-exponent_of(m)));
     return u * inverseSqrt(dot(u, u));
 }
-
-// The fast variant's floor on squared lengths (the smallest normal f32): a zero
-// vector times inverseSqrt of it is 0, not 0 * inf.
-const FAST_LEN2_MIN: f32 = 1.1754944e-38; // 2^-126
 
 // The unit vector of x by the variant's formula; the zero vector for a zero x.
 fn unit(x: vec3<f32>) -> vec3<f32> {
@@ -401,6 +423,9 @@ fn incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
         let inv_d = inverseSqrt(max(d2, FAST_LEN2_MIN));
         return vec4<f32>(w * inv_d, falloff(light, d2 * inv_d, inv_d));
     }
+    if (BRANCH_FREE_RANGES) {
+        return scaled_incidence(light, p);
+    }
     let d2 = dot(w, w);
     if ((d2 >= SAFE_LEN2_MIN) & (d2 <= SAFE_LEN2_MAX)) {
         let inv_d = inverseSqrt(d2);
@@ -423,6 +448,21 @@ fn incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
         att = falloff(light, d, r);
     }
     return vec4<f32>(u * inv, att);
+}
+
+// incidence's precise form without a branch (BRANCH_FREE_RANGES): always on
+// w / 2, which halving before subtracting makes exact and finite for any finite
+// inputs, scaled by range_scale; the same values as the branch's two paths.
+fn scaled_incidence(light: LightData, p: vec3<f32>) -> vec4<f32> {
+    let half_w = 0.5 * light.position.xyz - 0.5 * p;
+    let scale = range_scale(dot(half_w, half_w));
+    let u = half_w * scale.x;
+    let len2 = dot(u, u);
+    let inv = inverseSqrt(max(len2, FAST_LEN2_MIN));
+    // d = |w| = 2 |u| / s and r = 1/d = (s / 2) / |u|: powers of two, no division.
+    let d = len2 * inv * (2.0 * scale.y);
+    let r = inv * (0.5 * scale.x);
+    return vec4<f32>(u * inv, select(falloff(light, d, r), 0.0, len2 == 0.0));
 }
 
 // f * radiance * response, where a zero radiance or response gives 0 even when the

@@ -12,6 +12,7 @@ mod builtins;
 mod culled;
 mod faults;
 mod probe;
+mod ranges;
 mod raster;
 mod roofline;
 mod texel;
@@ -67,6 +68,8 @@ pub struct Gpu {
     max_chunk_points: usize,
     /// Points an invocation of the per-vertex kernel shades.
     vertex_points: VertexPoints,
+    /// The precise variant's range checks as selects (`ranges.rs`).
+    branch_free_ranges: bool,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
@@ -437,6 +440,7 @@ impl Gpu {
                 }),
                 period_ns: f64::from(queue.get_timestamp_period()),
             });
+        let branch_free_ranges = ranges::branch_free_by_default(&info);
         let gpu = Gpu {
             device,
             queue,
@@ -449,6 +453,7 @@ impl Gpu {
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
             vertex_points: VertexPoints::One,
+            branch_free_ranges,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
@@ -526,6 +531,7 @@ impl Gpu {
         };
         let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
         constants.push(("NUMERICS", f64::from(numerics.code())));
+        constants.push(self.range_override());
         if let Some(side) = side {
             constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
         }

@@ -195,9 +195,14 @@ fn empty_result(
     let device = match backend {
         Backend::Gpu(g) => format!(
             // The chosen count; a scene past the loop budget runs fewer.
-            "{}, points per invocation {}",
+            "{}, points per invocation {}, precise range checks as {}",
             describe_adapter(g.adapter_info()),
-            g.vertex_points().count()
+            g.vertex_points().count(),
+            if g.branch_free_ranges() {
+                "selects"
+            } else {
+                "branches"
+            }
         ),
         Backend::CpuSimd => format!(
             "{} rayon threads{}",

@@ -1001,7 +1001,9 @@ fn vertex_points_are_chosen_on_the_command_line_and_reported() {
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{out}\n{}", stderr(&o));
         assert!(
-            out.contains(&format!("points per invocation {n})")),
+            out.contains(&format!(
+                "points per invocation {n}, precise range checks as "
+            )),
             "{out}"
         );
         // bench's own check of the timed kernel's colors against their bounds.

@@ -187,6 +187,49 @@ fn gpu_is_stable_at_the_extremes() {
     }
 }
 
+/// The precise variant's range checks compiled as branches and as selects
+/// (`Gpu::set_branch_free_ranges`, which device gets which by default is in
+/// `gpu/ranges.rs`) give the same bits at the extremes, and each is held to the
+/// reference; random scenes on random points check the everyday case (half
+/// vectors, spots, every attenuation model) too.
+#[test]
+fn both_forms_of_the_range_checks_give_the_same_bits() {
+    if crate::common::gpu("both_forms_of_the_range_checks").is_none() {
+        return;
+    }
+    let mut gpu = lightbench::Gpu::new().unwrap();
+    let mut outputs: Vec<Vec<[f32; 3]>> = Vec::new();
+    for branch_free in [false, true] {
+        gpu.set_branch_free_ranges(branch_free);
+        let mut got = Vec::new();
+        for case in cases() {
+            let (scene, points) = scene_and_points(&case);
+            let want = expected(&scene, &points);
+            for kernel in [Kernel::Uber, Kernel::Specialized] {
+                let g = gpu.evaluate_with(&scene, &points, kernel).unwrap()[0];
+                check(
+                    &format!("gpu {} selects {branch_free}", kernel.name()),
+                    &case,
+                    g,
+                    want,
+                );
+                got.push(g);
+            }
+        }
+        let mut rng = crate::common::rng(18);
+        for _ in 0..6 {
+            let scene = crate::common::random_scene(&mut rng);
+            let points = crate::common::random_points(&mut rng, &scene, 500);
+            got.extend(gpu.evaluate(&scene, &points).unwrap());
+        }
+        outputs.push(got);
+    }
+    assert!(outputs[1].len() > 3000);
+    for (i, (a, b)) in outputs[0].iter().zip(&outputs[1]).enumerate() {
+        assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "output {i}");
+    }
+}
+
 /// A subnormal normal: the CPU keeps it; WGSL lets a device flush subnormal
 /// inputs to zero, so on the GPU the result must be one of the two defined ones.
 #[test]

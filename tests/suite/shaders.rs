@@ -610,6 +610,17 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
     let precise = variant(Numerics::Precise);
     assert!(!precise.math.contains("Acos"), "{:?}", precise.math);
     assert!(precise.pow && precise.math.contains("Frexp"));
+    assert!(!precise.functions.contains("range_scale"));
+    // Its range checks as selects (BRANCH_FREE_RANGES): no frexp, and no branchy form.
+    let mut o = features.overrides();
+    o.push(("NUMERICS", f64::from(Numerics::Precise.code())));
+    o.push(("BRANCH_FREE_RANGES", 1.0));
+    let selects = reachable_after_overrides(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &o);
+    assert!(
+        selects.functions.contains("scaled_normalize")
+            && selects.functions.contains("scaled_incidence")
+    );
+    assert!(!selects.math.contains("Frexp"), "{:?}", selects.math);
     // Lecture: the angle through acos and degrees.
     let lecture = variant(Numerics::Lecture);
     assert!(

@@ -62,6 +62,26 @@ pub fn safe_normalize(x: Vec3) -> Vec3 {
 /// The fast variant's floor on squared lengths (2^-126).
 pub const FAST_LEN2_MIN: f32 = f32::MIN_POSITIVE;
 
+/// (s, 1/s): the power of two that brings a vector with squared length `len2`
+/// into range, as WGSL's selects pick it (1 inside the safe range, 2^100 below
+/// it, 2^-100 above it).
+pub fn range_scale(len2: f32) -> [f32; 2] {
+    if len2 < SAFE_LEN2_MIN {
+        [SAFE_LEN2_MAX, SAFE_LEN2_MIN]
+    } else if len2 > SAFE_LEN2_MAX {
+        [SAFE_LEN2_MIN, SAFE_LEN2_MAX]
+    } else {
+        [1.0, 1.0]
+    }
+}
+
+/// `safe_normalize` without a branch, the kernels' form under
+/// `BRANCH_FREE_RANGES`: the same bits (tested below).
+pub fn scaled_normalize(x: Vec3) -> Vec3 {
+    let u = x * range_scale(x.dot(x))[0];
+    u * (1.0 / u.dot(u).max(FAST_LEN2_MIN).sqrt())
+}
+
 /// The unit vector of x by the variant's formula; zero for a zero x.
 pub fn unit<const N: u32>(x: Vec3) -> Vec3 {
     if N == NUMERICS_FAST {
@@ -422,6 +442,23 @@ pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Ve
     (u * inv).extend(att)
 }
 
+/// `incidence`'s precise form without a branch (`BRANCH_FREE_RANGES`): always
+/// on w / 2, scaled by `range_scale`; the same bits as the branch's two paths.
+pub fn scaled_incidence<const ATTENUATION: bool>(light: &LightData, p: Vec3) -> Vec4 {
+    let half_w = 0.5 * xyz(light.position) - 0.5 * p;
+    let scale = range_scale(half_w.dot(half_w));
+    let u = half_w * scale[0];
+    let len2 = u.dot(u);
+    let inv = 1.0 / len2.max(FAST_LEN2_MIN).sqrt();
+    let mut att = 1.0;
+    if ATTENUATION {
+        let d = len2 * inv * (2.0 * scale[1]);
+        let r = inv * (0.5 * scale[0]);
+        att = falloff::<NUMERICS_PRECISE>(light, d, r);
+    }
+    (u * inv).extend(if len2 == 0.0 { 0.0 } else { att })
+}
+
 /// f · radiance · response, 0 where radiance · response is 0 even for an infinite f.
 pub fn attenuated(f: f32, radiance: Vec3, response: Vec3) -> Vec3 {
     let full = f * radiance * response;
@@ -600,5 +637,61 @@ mod tests {
             assert!((n.length() - 1.0).abs() < 1e-6, "{x:?} -> {n:?}");
         }
         assert_eq!(safe_normalize(Vec3::ZERO), Vec3::ZERO);
+    }
+
+    /// xorshift32: a fixed sequence, so a failure reproduces.
+    fn sequence(mut state: u32) -> impl FnMut() -> u32 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        }
+    }
+
+    /// A vector whose components have exponents in [e - 20, e], random signs and
+    /// mantissas: components further apart vanish below the result's ulp anyway.
+    fn vector_near(e: i32, next: &mut impl FnMut() -> u32) -> Vec3 {
+        let mut c = || {
+            let bits = next();
+            let exp = (e - (bits % 21) as i32).max(-126);
+            let mantissa = (1.0 + (bits >> 8) as f32 / 16_777_216.0).min(1.999_999_9);
+            let sign = if bits & 1 == 1 { -1.0 } else { 1.0 };
+            sign * ldexp(mantissa, exp)
+        };
+        Vec3::new(c(), c(), c())
+    }
+
+    fn bits(v: Vec4) -> [u32; 4] {
+        v.to_array().map(f32::to_bits)
+    }
+
+    #[test]
+    fn the_branch_free_forms_give_the_branches_bits_at_every_exponent() {
+        let mut next = sequence(0x2545_f491);
+        let mut light: LightData = bytemuck::Zeroable::zeroed();
+        light.attenuation = [1.0, 0.1, 0.01, 0.0];
+        light.kind[3] = 2 << 2; // orders (0, 2), as kernel::pack packs them
+        assert_eq!(orders_of(&light), [0, 2]);
+        let mut checked = 0;
+        for e in -126..=127 {
+            for _ in 0..40 {
+                let x = vector_near(e, &mut next);
+                let (a, b) = (scaled_normalize(x), safe_normalize(x));
+                assert_eq!(bits(a.extend(0.0)), bits(b.extend(0.0)), "{x:?}");
+                // A light and a point at this scale, so that w spans it too (and
+                // overflows f32 near the top, where halving first keeps it finite).
+                let (lp, p) = (vector_near(e, &mut next), vector_near(e, &mut next));
+                light.position = lp.extend(1.0).to_array();
+                let a = scaled_incidence::<true>(&light, p);
+                let b = incidence::<true, NUMERICS_PRECISE>(&light, p);
+                assert_eq!(bits(a), bits(b), "light {lp:?}, point {p:?}");
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 254 * 40);
+        let at_light = scaled_incidence::<true>(&light, xyz(light.position));
+        assert_eq!(at_light, Vec4::ZERO);
+        assert_eq!(scaled_normalize(Vec3::ZERO), Vec3::ZERO);
     }
 }

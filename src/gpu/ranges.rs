@@ -1,0 +1,87 @@
+//! How the precise variant's range checks are compiled on this device: as
+//! branches (the default) or as selects (`BRANCH_FREE_RANGES` in
+//! `shaders/features.wgsl`). The values are the same bit for bit either way
+//! (tested); only the cost differs, and which form is cheaper is a property of
+//! the driver's compiler.
+//!
+//! llvmpipe from Mesa 25 tests the lane mask around each side of a branch and
+//! skips a side no lane takes, so a scaled path that no point needs costs only
+//! its range test. Mesa 22.3.6 ran the selects faster: precise 192 against 170 M
+//! vertex-lights/s on the issue-18 workload, paired runs, where Mesa 25.0.7 ran
+//! them slower (412 against 452; docs/measurements.md). Mesa versions between
+//! were not measured: the cut is at 25.
+
+use super::Gpu;
+
+/// Whether a device with this adapter info compiles branch-free range checks by
+/// default: llvmpipe from a Mesa release before 25.
+pub fn branch_free_by_default(info: &wgpu::AdapterInfo) -> bool {
+    branch_free_for(&info.name, &info.driver_info)
+}
+
+fn branch_free_for(name: &str, driver_info: &str) -> bool {
+    name.starts_with("llvmpipe") && mesa_major(driver_info).is_some_and(|m| m < 25)
+}
+
+/// The major version in a driver string such as "Mesa 22.3.6 (LLVM 15.0.6)".
+fn mesa_major(driver_info: &str) -> Option<u32> {
+    let rest = driver_info.split("Mesa ").nth(1)?;
+    rest.split('.').next()?.trim().parse().ok()
+}
+
+impl Gpu {
+    /// Whether the precise kernels' range checks are selects on this device.
+    pub fn branch_free_ranges(&self) -> bool {
+        self.branch_free_ranges
+    }
+
+    /// Chooses the form for pipelines built from now on (the cache is cleared,
+    /// since the form is not part of a pipeline's key).
+    pub fn set_branch_free_ranges(&mut self, on: bool) {
+        if self.branch_free_ranges != on {
+            self.branch_free_ranges = on;
+            self.pipelines
+                .get_mut()
+                .unwrap_or_else(|e| e.into_inner())
+                .clear();
+            self.culled
+                .get_mut()
+                .unwrap_or_else(|e| e.into_inner())
+                .clear();
+        }
+    }
+
+    /// The device-level override every lighting pipeline gets.
+    pub(super) fn range_override(&self) -> (&'static str, f64) {
+        (
+            "BRANCH_FREE_RANGES",
+            if self.branch_free_ranges { 1.0 } else { 0.0 },
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mesa_major_version_is_read_from_the_driver_string() {
+        assert_eq!(mesa_major("Mesa 22.3.6 (LLVM 15.0.6)"), Some(22));
+        assert_eq!(mesa_major("Mesa 25.0.7-1~bpo12+1 (LLVM 15.0.6)"), Some(25));
+        assert_eq!(mesa_major("535.104.05"), None);
+        assert_eq!(mesa_major(""), None);
+    }
+
+    #[test]
+    fn only_llvmpipe_before_mesa_25_defaults_to_selects() {
+        let lp = "llvmpipe (LLVM 15.0.6, 256 bits)";
+        assert!(branch_free_for(lp, "Mesa 22.3.6 (LLVM 15.0.6)"));
+        assert!(!branch_free_for(lp, "Mesa 25.0.7 (LLVM 15.0.6)"));
+        assert!(!branch_free_for(lp, "an unknown driver"));
+        assert!(!branch_free_for(
+            "AMD Radeon RX 7600 (RADV NAVI33)",
+            "Mesa 24.2.8"
+        ));
+        assert!(!branch_free_for("NVIDIA H100", "535.104.05"));
+    }
+}
