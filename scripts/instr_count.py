@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Executed x86 instructions per vertex-light under valgrind: a count the VM's
-drift cannot move, for comparing builds of the kernels on llvmpipe.
+drift cannot move, for comparing builds of the kernels on llvmpipe. On Mesa
+22.3.6 it repeats to 0.1; on Mesa 25.0.7 the precise kernel's count moved by 17
+between runs of the same binary (cause unknown): run it twice.
 
 callgrind counts every instruction the process runs, llvmpipe's JIT-compiled
 kernels included (--smc-check=all-non-file). One `lightbench bench` at 1 and at 3
