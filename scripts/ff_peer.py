@@ -3,26 +3,29 @@
 
 Runs the peer (../shared/tools/mesa_ff_peer.py, itself the best of 3 draws) and
 `lightbench bench` for each backend and numerics variant on the same scene and
-vertex count, ROUNDS times in turn, and prints the best throughput of each as a
-markdown table with its ratio to the peer. The driver is whatever the Vulkan
-loader and OSMesa find: point VK_ICD_FILENAMES and LD_LIBRARY_PATH at another
-Mesa to measure it.
+vertex count, ROUNDS times in turn. The gpu runs at each of --vertex-points
+(points an invocation; which count is fastest depends on the driver).
+
+The VM these figures come from drifts by up to 40% over minutes, the peer as
+much as lightbench, so each configuration's rate is divided by the peer's rate
+of the same round, measured a minute apart at most: the table gives the median
+of those per-round ratios with their range, beside the best and median rates.
+For each gpu variant the points count with the higher median ratio is chosen,
+and precise/fast is the median over rounds of the chosen configurations' cost
+ratio (fast rate / precise rate) in the same round. The driver is whatever the
+Vulkan loader and OSMesa find: point VK_ICD_FILENAMES and LD_LIBRARY_PATH at
+another Mesa to measure it.
 
 Usage: scripts/ff_peer.py [--scene scenes/ff_peer.json] [--vertices 1048576]
-                          [--rounds 3] [--vertex-points 4] [--peer PATH]
+                          [--rounds 5] [--vertex-points 1,4] [--peer PATH]
                           [--lightbench PATH]
 """
-import argparse, os, re, subprocess, sys
+import argparse, os, re, statistics, subprocess, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-GPU = ["--backend", "gpu"]
-CONFIGS = [
-    ("gpu, precise", list(GPU)),
-    ("gpu, fast", GPU + ["--numerics", "fast"]),
-    ("cpu-simd", ["--backend", "cpu-simd"]),
-    ("cpu", ["--backend", "cpu"]),
-]
+VARIANTS = [("precise", []), ("fast", ["--numerics", "fast"])]
+CPU = [("cpu-simd", ["--backend", "cpu-simd"]), ("cpu", ["--backend", "cpu"])]
 
 
 def peer_rate(peer, scene, vertices):
@@ -41,39 +44,63 @@ def bench_rate(lightbench, scene, vertices, args):
     return (driver.group(1) if driver else ""), rate
 
 
+def configs(points):
+    """(label, variant or None, bench arguments) for every configuration."""
+    out = []
+    for variant, args in VARIANTS:
+        for p in points:
+            per = "point an invocation" if p == "1" else "points an invocation"
+            out.append((f"gpu, {variant}, {p} {per}", variant,
+                        ["--backend", "gpu", "--vertex-points", p] + args))
+    return out + [(label, None, args) for label, args in CPU]
+
+
+def median_range(xs):
+    return f"{statistics.median(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "ff_peer.json"))
     ap.add_argument("--vertices", type=int, default=1 << 20)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--peer", default=os.path.join(ROOT, "..", "shared", "tools", "mesa_ff_peer.py"))
     ap.add_argument("--lightbench", default=os.path.join(ROOT, "target", "release", "lightbench"))
-    # Points per invocation on the gpu: 4 was the fastest on llvmpipe
-    # (docs/measurements.md); the library's default, 1, builds faster.
-    ap.add_argument("--vertex-points", default="4", choices=["1", "2", "4"])
+    # Mesa 22.3 ran fastest at 4 points an invocation, Mesa 25.0 at 1 or 2
+    # (docs/measurements.md); the library's default is 1.
+    ap.add_argument("--vertex-points", default="1,4",
+                    help="comma-separated points an invocation on the gpu (1, 2, 4)")
     a = ap.parse_args()
-    for _, args in CONFIGS:
-        if args[:2] == GPU:
-            args.extend(["--vertex-points", a.vertex_points])
-    best = {}
-    names = {}
+    points = a.vertex_points.split(",")
+    if not points or any(p not in ("1", "2", "4") for p in points):
+        sys.exit(f"--vertex-points: {a.vertex_points!r}: give 1, 2 or 4, comma-separated")
+    runs = configs(points)
+    rates = {label: [] for label, _, _ in runs}
+    peer, names = [], {}
     for _ in range(a.rounds):
         names["peer"], r = peer_rate(a.peer, a.scene, a.vertices)
-        best["peer"] = max(best.get("peer", 0.0), r)
-        for label, args in CONFIGS:
+        peer.append(r)
+        for label, _, args in runs:
             driver, r = bench_rate(a.lightbench, a.scene, a.vertices, args)
             if driver:
                 names["gpu"] = driver
-            best[label] = max(best.get(label, 0.0), r)
-    print(f"peer: {names['peer']}; gpu driver: {names.get('gpu', '?')}, "
-          f"{a.vertex_points} points an invocation; {a.vertices} vertices, "
-          f"best of {a.rounds} rounds")
-    print("| | M vertex-lights/s | ratio to the peer |")
-    print("|---|---|---|")
-    print(f"| Mesa fixed-function GL, 1 thread | {best['peer']:.0f} | 1.00 |")
-    for label, _ in CONFIGS:
-        print(f"| {label} | {best[label]:.0f} | {best[label] / best['peer']:.2f} |")
-    print(f"precise / fast cost on the gpu: {best['gpu, fast'] / best['gpu, precise']:.2f}")
+            rates[label].append(r)
+    ratio = {label: [x / p for x, p in zip(xs, peer)] for label, xs in rates.items()}
+    print(f"peer: {names['peer']}; gpu driver: {names.get('gpu', '?')}; "
+          f"{a.vertices} vertices, {a.rounds} rounds")
+    print("| | best M vertex-lights/s | median | ratio to the same round's peer: median (range) |")
+    print("|---|---|---|---|")
+    print(f"| Mesa fixed-function GL, 1 thread | {max(peer):.0f} | {statistics.median(peer):.0f} | 1 |")
+    for label, _, _ in runs:
+        xs = rates[label]
+        print(f"| {label} | {max(xs):.0f} | {statistics.median(xs):.0f} | {median_range(ratio[label])} |")
+    chosen = {}
+    for variant, _ in VARIANTS:
+        labels = [label for label, v, _ in runs if v == variant]
+        chosen[variant] = max(labels, key=lambda l: statistics.median(ratio[l]))
+    cost = [f / p for f, p in zip(rates[chosen["fast"]], rates[chosen["precise"]])]
+    print(f"precise / fast cost on the gpu ({chosen['precise']} against {chosen['fast']}), "
+          f"per round: {median_range(cost)}")
 
 
 if __name__ == "__main__":

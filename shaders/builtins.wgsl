@@ -3,6 +3,9 @@
 // One pipeline per builtin: BUILTIN selects it (the codes of study::builtins).
 
 override BUILTIN: u32 = 0u;
+// The per-item kernels' workgroup (VERTEX_WORKGROUP in types.wgsl, which this
+// module does not include).
+const BUILTIN_WORKGROUP: u32 = 256u;
 
 @group(0) @binding(0) var<storage, read> builtin_in: array<vec4<f32>>;
 @group(0) @binding(1) var<storage, read_write> builtin_out: array<vec4<f32>>;
@@ -28,10 +31,10 @@ fn builtin_of(a: vec4<f32>) -> vec4<f32> {
     }
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(BUILTIN_WORKGROUP)
 fn eval_builtin(@builtin(global_invocation_id) gid: vec3<u32>,
                 @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = gid.x + gid.y * groups.x * 64u;
+    let i = gid.x + gid.y * groups.x * BUILTIN_WORKGROUP;
     if (i >= arrayLength(&builtin_out)) {
         return;
     }

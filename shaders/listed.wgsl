@@ -40,10 +40,10 @@ fn shade_point_listed(p: vec3<f32>, n_raw: vec3<f32>, range: vec4<u32>) -> vec3<
     return apply_gamma(s, color.s);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_WORKGROUP)
 fn shade_binned(@builtin(global_invocation_id) gid: vec3<u32>,
                 @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = gid.x + gid.y * groups.x * 64u;
+    let i = gid.x + gid.y * groups.x * VERTEX_WORKGROUP;
     if (i >= arrayLength(&colors)) {
         return;
     }

@@ -2,7 +2,7 @@
 // bytes per item with no arithmetic (the bandwidth roof), and dependent fma chains
 // with no memory traffic to speak of (the arithmetic roof).
 
-const ROOFLINE_WORKGROUP: u32 = 64u;
+const ROOFLINE_WORKGROUP: u32 = 256u;
 // fma steps per item: each step is 4 chains of vec4, 32 flops.
 override FMA_STEPS: u32 = 256u;
 
@@ -15,7 +15,7 @@ fn item(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
 }
 
 // Reads 32 bytes and writes 16 an item, as shade_vertices does.
-@compute @workgroup_size(64)
+@compute @workgroup_size(ROOFLINE_WORKGROUP)
 fn copy_items(@builtin(global_invocation_id) gid: vec3<u32>,
               @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);
@@ -27,7 +27,7 @@ fn copy_items(@builtin(global_invocation_id) gid: vec3<u32>,
 
 // 4 independent chains (enough to hide fma latency), seeded from the input so
 // nothing folds; one 16-byte store an item.
-@compute @workgroup_size(64)
+@compute @workgroup_size(ROOFLINE_WORKGROUP)
 fn fma_chain(@builtin(global_invocation_id) gid: vec3<u32>,
              @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);

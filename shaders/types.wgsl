@@ -1,6 +1,14 @@
 // Structs shared with Rust: mirrored field for field in src/gpu_types.rs, every
 // field a vec4 so both sides agree without padding rules (checked by tests/shaders.rs).
 
+// Points (items) a workgroup of the per-item kernels covers (per vertex, culled,
+// a user's light function; src/kernel/wgsl.rs mirrors it), one an invocation
+// unless an entry point says otherwise: WebGPU's default limit on invocations.
+// llvmpipe pays a setup per workgroup: at one point an invocation 256 ran
+// 1.17-1.21x the vertex-lights/s of 64 on Mesa 25.0, 1.04-1.08x on Mesa 22.3
+// (docs/measurements.md).
+const VERTEX_WORKGROUP: u32 = 256u;
+
 // Lights a specialized kernel reads from a uniform buffer (when they fit).
 const UNIFORM_LIGHT_CAPACITY: u32 = 512u;
 const LIGHT_DIRECTIONAL: u32 = 0u;

@@ -8,10 +8,10 @@
 @group(0) @binding(6) var<storage, read> user_lights: array<UserLight>;
 @group(0) @binding(7) var<uniform> user_material: UserMaterial;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_WORKGROUP)
 fn shade_user(@builtin(global_invocation_id) gid: vec3<u32>,
               @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = gid.x + gid.y * groups.x * 64u;
+    let i = gid.x + gid.y * groups.x * VERTEX_WORKGROUP;
     if (i >= arrayLength(&user_colors)) {
         return;
     }

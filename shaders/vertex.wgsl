@@ -1,16 +1,21 @@
 // Per-vertex (Gouraud) lighting: one invocation per point.
 
-const VERTEX_WORKGROUP: u32 = 64u;
-
 @group(0) @binding(2) var<storage, read> positions: array<vec4<f32>>;
 // Binding 3, the normals, and `vertex_normal(i)` come from vertex_normals_f32.wgsl
 // or vertex_normals_f16.wgsl.
 @group(0) @binding(4) var<storage, read_write> colors: array<vec4<f32>>;
 
 // A 2-D grid of workgroups, so a chunk may exceed 65535 workgroups in x; the bound
-// is the output binding's length (one chunk).
+// is the output binding's length (one chunk). The invocation's index in a grid of
+// workgroups of `size` invocations.
+fn invocation_index(gid: vec3<u32>, groups: vec3<u32>, size: u32) -> u32 {
+    return gid.x + gid.y * groups.x * size;
+}
+
+// The first point of the invocation: every entry point's workgroup covers
+// VERTEX_WORKGROUP points, whatever it shades an invocation.
 fn vertex_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
-    return gid.x + gid.y * groups.x * VERTEX_WORKGROUP;
+    return invocation_index(gid, groups, VERTEX_WORKGROUP);
 }
 
 // Point i in world space: its position, and its (unnormalized) normal.
@@ -34,7 +39,7 @@ fn shade_index(i: u32) -> vec3<f32> {
 }
 
 // One point an invocation.
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_WORKGROUP)
 fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
                   @builtin(num_workgroups) groups: vec3<u32>) {
     let i = vertex_index(gid, groups);
@@ -44,20 +49,21 @@ fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
     colors[i] = vec4<f32>(shade_index(i), 1.0);
 }
 
-// Two and four points an invocation (src/gpu/vertex.rs dispatches accordingly):
-// on llvmpipe the points' work is independent and interleaves, and a light's
-// uniform loads serve them all (8 point lights, 1,048,576 vertices, fast:
-// Mesa 22.3 278 → 306 → 368 M vertex-lights/s at 1, 2, 4; docs/measurements.md).
+// Two and four points an invocation, in workgroups of VERTEX_WORKGROUP / 2 and
+// / 4 invocations, so every workgroup covers as many points: on llvmpipe the
+// points' work is independent and interleaves, and a light's uniform loads serve
+// them all (8 point lights, 1,048,576 vertices, fast, Mesa 22.3: 243 → 327 →
+// 348 M vertex-lights/s at 1, 2, 4; Mesa 25.0 prefers 1 or 2; docs/measurements.md).
 // Entry points of their own, not an override: the driver inlines every call
 // before it drops a dead branch, so one entry with all three would compile the
 // shading seven times over. Points past the last are clamped to it, so the last
 // invocation may shade it more than once, writing the same value. Every point
 // is loaded and shaded before any is stored: a store to `colors` would otherwise
 // keep the next point's loads behind it.
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_WORKGROUP / 2u)
 fn shade_vertices_x2(@builtin(global_invocation_id) gid: vec3<u32>,
                      @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = 2u * vertex_index(gid, groups);
+    let i = 2u * invocation_index(gid, groups, VERTEX_WORKGROUP / 2u);
     let len = arrayLength(&colors);
     if (i >= len) {
         return;
@@ -69,10 +75,10 @@ fn shade_vertices_x2(@builtin(global_invocation_id) gid: vec3<u32>,
     colors[j] = vec4<f32>(b, 1.0);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_WORKGROUP / 4u)
 fn shade_vertices_x4(@builtin(global_invocation_id) gid: vec3<u32>,
                      @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = 4u * vertex_index(gid, groups);
+    let i = 4u * invocation_index(gid, groups, VERTEX_WORKGROUP / 4u);
     let len = arrayLength(&colors);
     if (i >= len) {
         return;

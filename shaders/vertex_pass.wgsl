@@ -10,7 +10,7 @@
 // Per point: the sum (2i) and its compensation (2i + 1).
 @group(0) @binding(7) var<storage, read_write> carry: array<vec4<f32>>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_WORKGROUP)
 fn shade_vertices_pass(@builtin(global_invocation_id) gid: vec3<u32>,
                        @builtin(num_workgroups) groups: vec3<u32>) {
     let i = vertex_index(gid, groups);

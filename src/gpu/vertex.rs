@@ -12,10 +12,11 @@ use crate::scene::Scene;
 /// Points one invocation of the per-vertex kernel shades (its entry point in
 /// vertex.wgsl). More share each light's loads and give the driver independent
 /// work to interleave, at the cost of registers and compile time; the colors are
-/// the same bit for bit whatever the count. The default is one: on llvmpipe four
-/// made the fast kernel 1.2–1.3× faster (docs/measurements.md) but its pipelines
-/// take 4.5× as long to build (two: 2×), which a short run or a test suite pays
-/// many times over; `Gpu::set_vertex_points` (`--vertex-points`) chooses more.
+/// the same bit for bit whatever the count. The default is one: on Mesa 22.3's
+/// llvmpipe four made the kernels 1.4× faster, on Mesa 25.0 one or two were the
+/// fastest (docs/measurements.md), and four points' pipelines take 4.5× as long
+/// to build (two: 2×), which a short run or a test suite pays many times over;
+/// `Gpu::set_vertex_points` (`--vertex-points`) chooses more.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VertexPoints {
     One = 1,
@@ -119,7 +120,7 @@ impl Gpu {
             } else {
                 self.points_within_budget(scene.lights.len())?
             };
-            let chunks = self.upload_chunks(points, variant, windows.len() > 1, per_invocation);
+            let chunks = self.upload_chunks(points, variant, windows.len() > 1);
             let (passes, compile) = self.light_passes(&windows, |window, info| {
                 self.vertex_pass(window, variant, &chunks, info, per_invocation)
             })?;
@@ -143,13 +144,7 @@ impl Gpu {
 
     /// The points in chunks of at most [`Gpu::chunk_points`], each with its
     /// output (and, for a split loop, its carried sums).
-    fn upload_chunks(
-        &self,
-        points: &Points,
-        variant: Variant,
-        split: bool,
-        per_invocation: VertexPoints,
-    ) -> Vec<Chunk> {
+    fn upload_chunks(&self, points: &Points, variant: Variant, split: bool) -> Vec<Chunk> {
         let chunk_points = self.chunk_points();
         let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
         let mut chunks = Vec::new();
@@ -187,7 +182,8 @@ impl Gpu {
                     mapped_at_creation: false,
                 })
             });
-            let per_group = (wgsl::VERTEX_WORKGROUP * per_invocation.count()) as usize;
+            // Every entry point's workgroup covers VERTEX_WORKGROUP points.
+            let per_group = wgsl::VERTEX_WORKGROUP as usize;
             let groups = (end - start).div_ceil(per_group) as u32;
             chunks.push(Chunk {
                 inputs: [positions, normals],

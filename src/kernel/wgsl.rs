@@ -50,8 +50,9 @@ pub const VERTEX_PASS_F16_NORMALS: &str = concat!(
     include_str!("../../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_PASS_ENTRY: &str = "shade_vertices_pass";
-/// Must match `VERTEX_WORKGROUP` in vertex.wgsl (checked in tests/shaders.rs).
-pub const VERTEX_WORKGROUP: u32 = 64;
+/// Invocations a workgroup of every per-item kernel. Must match `VERTEX_WORKGROUP`
+/// in types.wgsl and the standalone modules' copies (checked in tests/suite/shaders.rs).
+pub const VERTEX_WORKGROUP: u32 = 256;
 
 /// The per-texel kernel writing `rgba32float`, entry point [`TEXEL_ENTRY`].
 pub const TEXEL_RGBA32F: &str = concat!(

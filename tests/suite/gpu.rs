@@ -28,29 +28,52 @@ fn check_sample(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]], st
     }
 }
 
+/// A device of the caller's with its adapter's limits, except at most `per_dim`
+/// workgroups a grid dimension.
+fn device_with_per_dimension_limit(per_dim: u32) -> Gpu {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
+        &instance, None,
+    ))
+    .unwrap();
+    let mut limits = adapter.limits();
+    limits.max_compute_workgroups_per_dimension =
+        limits.max_compute_workgroups_per_dimension.min(per_dim);
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .unwrap();
+    Gpu::from_device(device, queue, adapter.get_info()).unwrap()
+}
+
 #[test]
-fn five_million_points_use_a_2d_grid_and_match_the_reference() {
-    if gpu("five_million_points").is_none() {
+fn more_workgroups_than_a_dimension_holds_use_a_2d_grid_and_match_the_reference() {
+    if gpu("a_2d_grid").is_none() {
         return;
     }
-    let n = 5_000_000;
+    // Past 65,535 workgroups of 256 a real device needs over 16.7M points in a
+    // chunk; a device allowing 1,024 a dimension takes the same 2-D path from
+    // 262,145 points. 300,007 points: 1,172 workgroups, the last one partial.
+    let n = 300_007;
     let scene = default_scene();
     let points = torus(n);
     // One point an invocation, so the grid is as large as the point count makes it.
-    let mut own = Gpu::new().unwrap();
+    let mut own = device_with_per_dimension_limit(1024);
     own.set_vertex_points(VertexPoints::One);
     let gpu = &own;
-    let job = gpu.upload(&scene, &points).unwrap();
-    // 5M points need 78,125 workgroups of 64: more than 65,535 in x.
     let workgroup = lightbench::kernel::wgsl::VERTEX_WORKGROUP as usize;
+    let per_dim = gpu.device().limits().max_compute_workgroups_per_dimension as usize;
     assert!(
-        n.div_ceil(workgroup) > gpu.device().limits().max_compute_workgroups_per_dimension as usize
+        n.div_ceil(workgroup) > per_dim,
+        "the grid must need two rows"
     );
+    let job = gpu.upload(&scene, &points).unwrap();
+    assert_eq!(job.chunks(), 1);
     job.dispatch().unwrap();
     let got = job.read().unwrap();
-    check_sample("5M", &scene, &points, &got, 997);
-    // The tail of the last chunk and of the last row of workgroups is written too.
-    check_sample("5M tail", &scene, &points.every(1), &got, 1);
+    check_sample("2-D grid", &scene, &points, &got, 1);
 }
 
 #[test]

@@ -73,11 +73,51 @@ fn vertex_entry_point_and_workgroup_size_match_rust() {
         .find(|e| e.name == wgsl::VERTEX_ENTRY)
         .expect("entry point named in wgsl::VERTEX_ENTRY");
     assert_eq!(entry.stage, naga::ShaderStage::Compute);
-    assert_eq!(entry.workgroup_size, [wgsl::VERTEX_WORKGROUP, 1, 1]);
     assert_eq!(
         u32_constant(&module, "VERTEX_WORKGROUP"),
         wgsl::VERTEX_WORKGROUP
     );
+}
+
+/// Every kernel the host dispatches in workgroups of `wgsl::VERTEX_WORKGROUP`
+/// points or items (gpu/vertex.rs, culled.rs, builtins.rs, user_fn.rs) covers
+/// that many a workgroup: `VERTEX_WORKGROUP / k` invocations where an invocation
+/// shades k points, so no point is skipped or shaded twice.
+#[test]
+fn every_per_item_kernel_covers_the_hosts_workgroup() {
+    let vertex = [
+        (wgsl::VERTEX_ENTRY, 1),
+        ("shade_vertices_x2", 2),
+        ("shade_vertices_x4", 4),
+    ];
+    // (module, source, [(entry point, points an invocation)])
+    type Entries<'a> = &'a [(&'a str, &'a str, &'a [(&'a str, u32)])];
+    let entries: Entries = &[
+        ("vertex", wgsl::VERTEX, &vertex),
+        ("vertex_f16_normals", wgsl::VERTEX_F16_NORMALS, &vertex),
+        (
+            "vertex_pass",
+            wgsl::VERTEX_PASS,
+            &[(wgsl::VERTEX_PASS_ENTRY, 1)],
+        ),
+        ("listed", wgsl::LISTED, &[(wgsl::LISTED_ENTRY, 1)]),
+        ("builtins", wgsl::BUILTINS, &[(wgsl::BUILTINS_ENTRY, 1)]),
+    ];
+    for (name, source, names) in entries {
+        let module = validate(name, source);
+        for (entry, points) in *names {
+            let ep = module
+                .entry_points
+                .iter()
+                .find(|e| e.name == *entry)
+                .unwrap_or_else(|| panic!("{name}: no entry point {entry}"));
+            assert_eq!(
+                ep.workgroup_size,
+                [wgsl::VERTEX_WORKGROUP / points, 1, 1],
+                "{name}: {entry}"
+            );
+        }
+    }
 }
 
 /// (member name, offset) pairs and the size of a WGSL struct, from naga's layouter.
