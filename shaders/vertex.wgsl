@@ -38,32 +38,26 @@ fn shade_index(i: u32) -> vec3<f32> {
     return shade_point(v.p, v.n);
 }
 
-// One point an invocation.
-@compute @workgroup_size(VERTEX_WORKGROUP)
-fn shade_vertices(@builtin(global_invocation_id) gid: vec3<u32>,
-                  @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = vertex_index(gid, groups);
+// One point an invocation: point i.
+fn shade_one(i: u32) {
     if (i >= arrayLength(&colors)) {
         return;
     }
     colors[i] = vec4<f32>(shade_index(i), 1.0);
 }
 
-// Two and four points an invocation, in workgroups of VERTEX_WORKGROUP / 2 and
-// / 4 invocations, so every workgroup covers as many points: on llvmpipe the
-// points' work is independent and interleaves, and a light's uniform loads serve
-// them all (8 point lights, 1,048,576 vertices, fast, Mesa 22.3: 243 → 327 →
-// 348 M vertex-lights/s at 1, 2, 4; Mesa 25.0 prefers 1 or 2; docs/measurements.md).
-// Entry points of their own, not an override: the driver inlines every call
-// before it drops a dead branch, so one entry with all three would compile the
-// shading seven times over. Points past the last are clamped to it, so the last
-// invocation may shade it more than once, writing the same value. Every point
-// is loaded and shaded before any is stored: a store to `colors` would otherwise
-// keep the next point's loads behind it.
-@compute @workgroup_size(VERTEX_WORKGROUP / 2u)
-fn shade_vertices_x2(@builtin(global_invocation_id) gid: vec3<u32>,
-                     @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = 2u * invocation_index(gid, groups, VERTEX_WORKGROUP / 2u);
+// Two and four points an invocation, from point i, in workgroups of
+// VERTEX_WORKGROUP / 2 and / 4 invocations, so every workgroup covers as many
+// points: on llvmpipe the points' work is independent and interleaves, and a
+// light's uniform loads serve them all (8 point lights, 1,048,576 vertices, fast,
+// Mesa 22.3: 243 → 327 → 348 M vertex-lights/s at 1, 2, 4; Mesa 25.0 prefers 1
+// or 2; docs/measurements.md). Entry points of their own, not an override: the
+// driver inlines every call before it drops a dead branch, so one entry with all
+// three would compile the shading seven times over. Points past the last are
+// clamped to it, so the last invocation may shade it more than once, writing the
+// same value. Every point is loaded and shaded before any is stored: a store to
+// `colors` would otherwise keep the next point's loads behind it.
+fn shade_two(i: u32) {
     let len = arrayLength(&colors);
     if (i >= len) {
         return;
@@ -75,10 +69,7 @@ fn shade_vertices_x2(@builtin(global_invocation_id) gid: vec3<u32>,
     colors[j] = vec4<f32>(b, 1.0);
 }
 
-@compute @workgroup_size(VERTEX_WORKGROUP / 4u)
-fn shade_vertices_x4(@builtin(global_invocation_id) gid: vec3<u32>,
-                     @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = 4u * invocation_index(gid, groups, VERTEX_WORKGROUP / 4u);
+fn shade_four(i: u32) {
     let len = arrayLength(&colors);
     if (i >= len) {
         return;

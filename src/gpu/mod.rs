@@ -70,6 +70,8 @@ pub struct Gpu {
     vertex_points: VertexPoints,
     /// The precise variant's range checks as selects (`ranges.rs`).
     branch_free_ranges: bool,
+    /// Per-vertex entry points indexed by subgroup builtins (`vertex.rs`).
+    subgroup_index: bool,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
@@ -339,8 +341,10 @@ impl Gpu {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("lightbench"),
             required_limits: adapter.limits(),
-            // Timestamp queries where the adapter has them: device-side kernel time.
-            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
+            // Timestamp queries where the adapter has them: device-side kernel time;
+            // subgroups for the per-vertex kernels' index on llvmpipe (vertex.rs).
+            required_features: adapter.features()
+                & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP),
             memory_hints: wgpu::MemoryHints::Performance,
             ..Default::default()
         }))
@@ -441,6 +445,7 @@ impl Gpu {
                 period_ns: f64::from(queue.get_timestamp_period()),
             });
         let branch_free_ranges = ranges::branch_free_by_default(&info);
+        let subgroup_index = vertex::subgroup_index_by_default(&info, device.features());
         let gpu = Gpu {
             device,
             queue,
@@ -454,6 +459,7 @@ impl Gpu {
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
             vertex_points: VertexPoints::One,
             branch_free_ranges,
+            subgroup_index,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
@@ -487,11 +493,7 @@ impl Gpu {
             PipelineKey::Vertex(f, numerics, points) => (
                 &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
                 "vertex.wgsl",
-                if numerics.f16_vertex_normals() {
-                    wgsl::VERTEX_F16_NORMALS
-                } else {
-                    wgsl::VERTEX
-                },
+                self.vertex_source(numerics),
                 points.entry(),
                 f,
                 None,

@@ -5,7 +5,7 @@ use std::time::Duration;
 use super::{scene_bindings, specialization, whole, Gpu, LightPass, PipelineKey, POINT_BYTES};
 use crate::error::Result;
 use crate::input::points::Points;
-use crate::kernel::features::{Kernel, Variant};
+use crate::kernel::features::{Kernel, Numerics, Variant};
 use crate::kernel::wgsl;
 use crate::scene::Scene;
 
@@ -39,7 +39,47 @@ impl VertexPoints {
     }
 }
 
+/// Whether the per-vertex kernels take their index from subgroup builtins on
+/// this device: on llvmpipe where the device has `Features::SUBGROUP`. llvmpipe
+/// computes `global_invocation_id` with an integer division a lane, which the
+/// subgroup builtins skip (docs/measurements.md); its subgroups are full and all
+/// of one size (8 or 16 lanes), which the index needs. Other devices get their
+/// ids from the hardware, and their subgroups need not be full.
+pub fn subgroup_index_by_default(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
+    info.name.starts_with("llvmpipe") && features.contains(wgpu::Features::SUBGROUP)
+}
+
 impl Gpu {
+    /// Whether the per-vertex kernels are indexed by subgroup builtins.
+    pub fn subgroup_index(&self) -> bool {
+        self.subgroup_index
+    }
+
+    /// Chooses the per-vertex kernels' index for pipelines built from now on (the
+    /// cache is cleared). Subgroups need `Features::SUBGROUP`: without it the
+    /// global id stays, and the result says which is in use.
+    pub fn set_subgroup_index(&mut self, on: bool) -> bool {
+        let on = on && self.device.features().contains(wgpu::Features::SUBGROUP);
+        if self.subgroup_index != on {
+            self.subgroup_index = on;
+            self.pipelines
+                .get_mut()
+                .unwrap_or_else(|e| e.into_inner())
+                .clear();
+        }
+        on
+    }
+
+    /// The per-vertex module for `numerics` with this device's index.
+    pub(super) fn vertex_source(&self, numerics: Numerics) -> &'static str {
+        match (numerics.f16_vertex_normals(), self.subgroup_index) {
+            (false, false) => wgsl::VERTEX,
+            (true, false) => wgsl::VERTEX_F16_NORMALS,
+            (false, true) => wgsl::VERTEX_SUBGROUPS,
+            (true, true) => wgsl::VERTEX_F16_NORMALS_SUBGROUPS,
+        }
+    }
+
     /// Points one invocation of the per-vertex kernel shades.
     pub fn vertex_points(&self) -> VertexPoints {
         self.vertex_points

@@ -10,13 +10,14 @@ pub const LIGHTING: &str = include_str!("../../shaders/lighting.wgsl");
 /// Scene bindings and the light loop.
 pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
 
-/// The per-vertex kernel, entry point [`VERTEX_ENTRY`].
+/// The per-vertex kernel, entry point [`VERTEX_ENTRY`] (and `_x2`, `_x4`).
 pub const VERTEX: &str = concat!(
     include_str!("../../shaders/types.wgsl"),
     include_str!("../../shaders/features.wgsl"),
     include_str!("../../shaders/lighting.wgsl"),
     include_str!("../../shaders/scene.wgsl"),
     include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_entries.wgsl"),
     include_str!("../../shaders/vertex_normals_f32.wgsl"),
 );
 /// The per-vertex kernel reading f16 normals (the fast variant's).
@@ -26,6 +27,28 @@ pub const VERTEX_F16_NORMALS: &str = concat!(
     include_str!("../../shaders/lighting.wgsl"),
     include_str!("../../shaders/scene.wgsl"),
     include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_entries.wgsl"),
+    include_str!("../../shaders/vertex_normals_f16.wgsl"),
+);
+/// [`VERTEX`] with its entry points indexed by subgroup builtins (needs
+/// `wgpu::Features::SUBGROUP`; used on llvmpipe, `gpu::vertex`).
+pub const VERTEX_SUBGROUPS: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_entries_subgroups.wgsl"),
+    include_str!("../../shaders/vertex_normals_f32.wgsl"),
+);
+/// [`VERTEX_F16_NORMALS`] indexed by subgroup builtins.
+pub const VERTEX_F16_NORMALS_SUBGROUPS: &str = concat!(
+    include_str!("../../shaders/types.wgsl"),
+    include_str!("../../shaders/features.wgsl"),
+    include_str!("../../shaders/lighting.wgsl"),
+    include_str!("../../shaders/scene.wgsl"),
+    include_str!("../../shaders/vertex.wgsl"),
+    include_str!("../../shaders/vertex_entries_subgroups.wgsl"),
     include_str!("../../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_ENTRY: &str = "shade_vertices";
@@ -144,11 +167,17 @@ pub const BUILTINS: &str = include_str!("../../shaders/builtins.wgsl");
 pub const BUILTINS_ENTRY: &str = "eval_builtin";
 pub const BUILTINS_OVERRIDE: &str = "BUILTIN";
 
+/// The modules of [`ALL`] that need `wgpu::Features::SUBGROUP` (naga's
+/// `Capabilities::SUBGROUP`).
+pub const NEEDS_SUBGROUPS: &[&str] = &["vertex_subgroups", "vertex_f16_normals_subgroups"];
+
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
     ("builtins", BUILTINS),
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
+    ("vertex_subgroups", VERTEX_SUBGROUPS),
+    ("vertex_f16_normals_subgroups", VERTEX_F16_NORMALS_SUBGROUPS),
     ("vertex_pass", VERTEX_PASS),
     ("vertex_pass_f16_normals", VERTEX_PASS_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),
@@ -166,6 +195,7 @@ pub const ALL: &[(&str, &str)] = &[
 pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
+    ("vertex_subgroups", VERTEX_SUBGROUPS),
     ("vertex_pass", VERTEX_PASS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),

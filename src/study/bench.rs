@@ -195,13 +195,18 @@ fn empty_result(
     let device = match backend {
         Backend::Gpu(g) => format!(
             // The chosen count; a scene past the loop budget runs fewer.
-            "{}, points per invocation {}, precise range checks as {}",
+            "{}, points per invocation {}, precise range checks as {}, vertex index from {}",
             describe_adapter(g.adapter_info()),
             g.vertex_points().count(),
             if g.branch_free_ranges() {
                 "selects"
             } else {
                 "branches"
+            },
+            if g.subgroup_index() {
+                "subgroups"
+            } else {
+                "global id"
             }
         ),
         Backend::CpuSimd => format!(

@@ -1003,7 +1003,7 @@ fn vertex_points_are_chosen_on_the_command_line_and_reported() {
         assert!(
             out.contains(&format!(
                 "points per invocation {n}, precise range checks as "
-            )),
+            )) && out.contains(", vertex index from "),
             "{out}"
         );
         // bench's own check of the timed kernel's colors against their bounds.

@@ -28,8 +28,8 @@ fn check_sample(name: &str, scene: &Scene, points: &Points, got: &[[f32; 3]], st
     }
 }
 
-/// A device of the caller's with its adapter's limits, except at most `per_dim`
-/// workgroups a grid dimension.
+/// A device of the caller's with its adapter's limits and subgroups (where it
+/// has them), except at most `per_dim` workgroups a grid dimension.
 fn device_with_per_dimension_limit(per_dim: u32) -> Gpu {
     let instance =
         wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
@@ -42,6 +42,7 @@ fn device_with_per_dimension_limit(per_dim: u32) -> Gpu {
         limits.max_compute_workgroups_per_dimension.min(per_dim);
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         required_limits: limits,
+        required_features: adapter.features() & wgpu::Features::SUBGROUP,
         ..Default::default()
     }))
     .unwrap();
@@ -62,18 +63,21 @@ fn more_workgroups_than_a_dimension_holds_use_a_2d_grid_and_match_the_reference(
     // One point an invocation, so the grid is as large as the point count makes it.
     let mut own = device_with_per_dimension_limit(1024);
     own.set_vertex_points(VertexPoints::One);
-    let gpu = &own;
     let workgroup = lightbench::kernel::wgsl::VERTEX_WORKGROUP as usize;
-    let per_dim = gpu.device().limits().max_compute_workgroups_per_dimension as usize;
+    let per_dim = own.device().limits().max_compute_workgroups_per_dimension as usize;
     assert!(
         n.div_ceil(workgroup) > per_dim,
         "the grid must need two rows"
     );
-    let job = gpu.upload(&scene, &points).unwrap();
-    assert_eq!(job.chunks(), 1);
-    job.dispatch().unwrap();
-    let got = job.read().unwrap();
-    check_sample("2-D grid", &scene, &points, &got, 1);
+    for subgroups in index_forms(&mut own) {
+        own.set_subgroup_index(subgroups);
+        let job = own.upload(&scene, &points).unwrap();
+        assert_eq!(job.chunks(), 1);
+        job.dispatch().unwrap();
+        let got = job.read().unwrap();
+        let name = format!("2-D grid, subgroup index {subgroups}");
+        check_sample(&name, &scene, &points, &got, 1);
+    }
 }
 
 #[test]
@@ -92,10 +96,11 @@ fn small_chunks_cover_every_point_in_order() {
     check_sample("chunks", &scene, &points, &job.read().unwrap(), 1);
 }
 
-/// However many points an invocation shades, the colors are the same bit for bit
+/// However many points an invocation shades, and whether invocations are
+/// indexed by global id or by subgroup, the colors are the same bit for bit
 /// (each point's arithmetic is the same), through the last invocation's clamped
-/// points and chunks that end mid-invocation; one point an invocation is checked
-/// against the reference.
+/// points, partial workgroups and chunks that end mid-invocation; the global id
+/// at one point an invocation is checked against the reference.
 #[test]
 fn every_points_per_invocation_gives_the_same_colors() {
     if gpu("every_points_per_invocation").is_none() {
@@ -105,29 +110,50 @@ fn every_points_per_invocation_gives_the_same_colors() {
     // Chunks of 1,001 points: none a multiple of 2 or 4.
     own.set_max_chunk_points(1001);
     let scene = default_scene();
-    for n in [1, 2, 3, 5, 255, 257, 3003] {
-        let points = torus(n);
-        let mut outputs = Vec::new();
+    let sizes = [1, 2, 3, 5, 255, 257, 3003];
+    let clouds: Vec<Points> = sizes.iter().map(|&n| torus(n)).collect();
+    // Per form (outermost: a change of index clears the pipeline cache), the
+    // colors of every size.
+    let mut outputs = Vec::new();
+    for subgroups in index_forms(&mut own) {
+        own.set_subgroup_index(subgroups);
         for per in [VertexPoints::One, VertexPoints::Two, VertexPoints::Four] {
             own.set_vertex_points(per);
-            let got = own.evaluate(&scene, &points).unwrap();
-            assert_eq!(got.len(), n, "{per:?}, {n} points");
-            outputs.push((per, got));
+            let got: Vec<_> = clouds
+                .iter()
+                .map(|points| own.evaluate(&scene, points).unwrap())
+                .collect();
+            outputs.push((format!("{per:?}, subgroup index {subgroups}"), got));
         }
-        check_sample(
-            &format!("{n} points, one each"),
-            &scene,
-            &points,
-            &outputs[0].1,
-            1,
-        );
-        for (per, got) in &outputs[1..] {
-            for (i, (a, b)) in outputs[0].1.iter().zip(got).enumerate() {
-                let bits = |c: &[f32; 3]| c.map(f32::to_bits);
-                assert_eq!(bits(a), bits(b), "{per:?}, {n} points: point {i}");
+    }
+    let (_, first) = &outputs[0];
+    for (points, got) in clouds.iter().zip(first) {
+        let name = format!("{} points, one each", points.len());
+        check_sample(&name, &scene, points, got, 1);
+    }
+    let bits = |c: &[f32; 3]| c.map(f32::to_bits);
+    for (form, got) in &outputs[1..] {
+        for ((n, want), got) in sizes.iter().zip(first).zip(got) {
+            assert_eq!(got.len(), *n, "{form}, {n} points");
+            for (i, (a, b)) in want.iter().zip(got).enumerate() {
+                assert_eq!(bits(a), bits(b), "{form}, {n} points: point {i}");
             }
         }
     }
+}
+
+/// The invocation indexings `gpu` can use: the global id, and subgroup builtins
+/// where the device has them (lavapipe does).
+fn index_forms(gpu: &mut Gpu) -> Vec<bool> {
+    let had = gpu.subgroup_index();
+    let mut forms = vec![false];
+    if gpu.set_subgroup_index(true) {
+        forms.push(true);
+    } else {
+        eprintln!("note: this device has no subgroups; only the global-id index is tested");
+    }
+    gpu.set_subgroup_index(had);
+    forms
 }
 
 #[test]

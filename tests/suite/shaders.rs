@@ -21,7 +21,13 @@ fn parse(name: &str, source: &str) -> naga::Module {
 
 fn validate(name: &str, source: &str) -> naga::Module {
     let module = parse(name, source);
-    Validator::new(ValidationFlags::all(), CAPABILITIES)
+    // Only the modules the host builds where the device has subgroups use them.
+    let capabilities = if wgsl::NEEDS_SUBGROUPS.contains(&name) {
+        CAPABILITIES | Capabilities::SUBGROUP
+    } else {
+        CAPABILITIES
+    };
+    Validator::new(ValidationFlags::all(), capabilities)
         .validate(&module)
         .unwrap_or_else(|e| {
             panic!(
@@ -44,6 +50,21 @@ fn every_shipped_shader_validates() {
         "types+features+lighting",
         &[wgsl::TYPES, wgsl::FEATURES, wgsl::LIGHTING].concat(),
     );
+}
+
+/// The subgroup-indexed modules do use subgroups (they fail validation without
+/// the capability), so a device without them must get the others.
+#[test]
+fn only_the_subgroup_modules_need_subgroups() {
+    for (name, source) in wgsl::ALL {
+        let module = parse(name, source);
+        let plain = Validator::new(ValidationFlags::all(), CAPABILITIES).validate(&module);
+        assert_eq!(
+            plain.is_err(),
+            wgsl::NEEDS_SUBGROUPS.contains(name),
+            "{name}: validation without subgroups"
+        );
+    }
 }
 
 #[test]
@@ -95,6 +116,12 @@ fn every_per_item_kernel_covers_the_hosts_workgroup() {
     let entries: Entries = &[
         ("vertex", wgsl::VERTEX, &vertex),
         ("vertex_f16_normals", wgsl::VERTEX_F16_NORMALS, &vertex),
+        ("vertex_subgroups", wgsl::VERTEX_SUBGROUPS, &vertex),
+        (
+            "vertex_f16_normals_subgroups",
+            wgsl::VERTEX_F16_NORMALS_SUBGROUPS,
+            &vertex,
+        ),
         (
             "vertex_pass",
             wgsl::VERTEX_PASS,
