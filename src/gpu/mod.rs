@@ -483,6 +483,19 @@ impl Gpu {
         &self.info
     }
 
+    /// Drops every cached lighting pipeline, for a device-level choice that is
+    /// not part of their keys (`set_branch_free_ranges`, `set_subgroup_index`).
+    fn clear_pipelines(&mut self) {
+        self.pipelines
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner())
+            .clear();
+        self.culled
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner())
+            .clear();
+    }
+
     /// The pipeline for `key`, built now (returning its build time) or cached.
     fn pipeline(&self, key: PipelineKey) -> Result<(wgpu::ComputePipeline, Option<Duration>)> {
         let mut cache = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());

@@ -40,14 +40,7 @@ impl Gpu {
     pub fn set_branch_free_ranges(&mut self, on: bool) {
         if self.branch_free_ranges != on {
             self.branch_free_ranges = on;
-            self.pipelines
-                .get_mut()
-                .unwrap_or_else(|e| e.into_inner())
-                .clear();
-            self.culled
-                .get_mut()
-                .unwrap_or_else(|e| e.into_inner())
-                .clear();
+            self.clear_pipelines();
         }
     }
 

@@ -62,10 +62,7 @@ impl Gpu {
         let on = on && self.device.features().contains(wgpu::Features::SUBGROUP);
         if self.subgroup_index != on {
             self.subgroup_index = on;
-            self.pipelines
-                .get_mut()
-                .unwrap_or_else(|e| e.into_inner())
-                .clear();
+            self.clear_pipelines();
         }
         on
     }
