@@ -33,8 +33,8 @@ impl VertexPoints {
     pub fn entry(self) -> &'static str {
         match self {
             VertexPoints::One => wgsl::VERTEX_ENTRY,
-            VertexPoints::Two => "shade_vertices_x2",
-            VertexPoints::Four => "shade_vertices_x4",
+            VertexPoints::Two => wgsl::VERTEX_X2_ENTRY,
+            VertexPoints::Four => wgsl::VERTEX_X4_ENTRY,
         }
     }
 }

@@ -52,6 +52,9 @@ pub const VERTEX_F16_NORMALS_SUBGROUPS: &str = concat!(
     include_str!("../../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_ENTRY: &str = "shade_vertices";
+/// The per-vertex entry points shading two and four points an invocation.
+pub const VERTEX_X2_ENTRY: &str = "shade_vertices_x2";
+pub const VERTEX_X4_ENTRY: &str = "shade_vertices_x4";
 /// One pass of a per-vertex light loop split across passes, entry point
 /// [`VERTEX_PASS_ENTRY`]; with f32 and with f16 normals.
 pub const VERTEX_PASS: &str = concat!(
@@ -73,8 +76,10 @@ pub const VERTEX_PASS_F16_NORMALS: &str = concat!(
     include_str!("../../shaders/vertex_normals_f16.wgsl"),
 );
 pub const VERTEX_PASS_ENTRY: &str = "shade_vertices_pass";
-/// Invocations a workgroup of every per-item kernel. Must match `VERTEX_WORKGROUP`
-/// in types.wgsl and the standalone modules' copies (checked in tests/suite/shaders.rs).
+/// Points (items) a workgroup of every per-item kernel covers: as many
+/// invocations at one point an invocation, half or a quarter at two or four. Must
+/// match `VERTEX_WORKGROUP` in types.wgsl and the standalone modules' copies
+/// (checked in tests/suite/shaders.rs).
 pub const VERTEX_WORKGROUP: u32 = 256;
 
 /// The per-texel kernel writing `rgba32float`, entry point [`TEXEL_ENTRY`].

@@ -108,8 +108,8 @@ fn vertex_entry_point_and_workgroup_size_match_rust() {
 fn every_per_item_kernel_covers_the_hosts_workgroup() {
     let vertex = [
         (wgsl::VERTEX_ENTRY, 1),
-        ("shade_vertices_x2", 2),
-        ("shade_vertices_x4", 4),
+        (wgsl::VERTEX_X2_ENTRY, 2),
+        (wgsl::VERTEX_X4_ENTRY, 4),
     ];
     // (module, source, [(entry point, points an invocation)])
     type Entries<'a> = &'a [(&'a str, &'a str, &'a [(&'a str, u32)])];
