@@ -186,6 +186,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         .enumerate()
         .map(|(i, ((kind, spec), (_, uber)))| {
             let c = |d, pick: Pick| r.cost_of(d, pick)[i];
+            let setup = |d, pick: Pick| r.first_light_setup(d, pick)[i];
             json!({
                 "kind": kind.name(),
                 "ns_per_vertex_light": {
@@ -194,6 +195,11 @@ pub fn report_json(r: &MainJobReport) -> Value {
                     "cpu_simd": c(&r.vertex, |p| p.simd),
                     "gpu_uber": c(&r.vertex_uber, |p| p.gpu),
                     "gpu_specialized": c(&r.vertex, |p| p.gpu),
+                },
+                "first_light_setup_ns_per_vertex": {
+                    "cpu_specialized": setup(&r.vertex, |p| Some(p.cpu)),
+                    "cpu_simd": setup(&r.vertex, |p| p.simd),
+                    "gpu_specialized": setup(&r.vertex, |p| p.gpu),
                 },
                 "seconds": {
                     "cpu_specialized": secs(Some(spec.cpu)),

@@ -74,8 +74,8 @@ pub fn light_fn(r: &crate::study::light_fn::LightFnBench) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{}: {} points, {} lights per kind, median of {} interleaved runs; ns per vertex-light over the scene without lights",
-        r.function, r.points, r.lights_per_kind, r.runs
+        "{}: {} points, {} lights per kind, median of {} interleaved runs; ns per vertex-light: {} lights of a kind over one, per light added",
+        r.function, r.points, r.lights_per_kind, r.runs, r.lights_per_kind
     );
     let _ = writeln!(
         s,

@@ -220,12 +220,44 @@ fn header(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     Ok(())
 }
 
+/// How the marginal cost is taken (`MainJobReport::cost`), for a table's heading.
+fn marginal_rule(k: usize) -> String {
+    match k {
+        1 => "marginal: one light of a kind over the same kernel with none".to_string(),
+        _ => {
+            format!("marginal: {k} lights of one kind over one light of that kind, per light added")
+        }
+    }
+}
+
+/// Each kind's `first_light_setup` in `d` on each backend, as one line's items.
+fn setups(job: &MainJobReport, d: &DomainCosts, backends: &[(&str, Pick)]) -> String {
+    let columns: Vec<Vec<Option<f64>>> = backends
+        .iter()
+        .map(|(_, pick)| job.first_light_setup(d, pick))
+        .collect();
+    d.kinds
+        .iter()
+        .enumerate()
+        .map(|(i, (kind, _))| {
+            let cells: Vec<String> = backends
+                .iter()
+                .zip(&columns)
+                .map(|((name, _), c)| format!("{name} {}", opt(c[i], 3)))
+                .collect();
+            format!("{} {}", kind.name(), cells.join(" "))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn vertex_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     let o = &job.options;
     writeln!(
         f,
-        "Cost per vertex-light, ns (marginal over each kernel's no-light run; {} lights of one kind; median of {} runs; gpu: submit→done wall time, data resident; speedup: uber/specialized time of the whole scene)",
-        o.lights_per_kind, o.runs
+        "Cost per vertex-light, ns ({}; median of {} runs; gpu: submit→done wall time, data resident; speedup: uber/specialized time of the whole scene)",
+        marginal_rule(o.lights_per_kind),
+        o.runs
     )?;
     writeln!(
         f,
@@ -298,14 +330,23 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
         opt(fixed(job.vertex_uber.baseline.gpu), 3),
         opt(fixed(job.vertex.baseline.gpu), 3),
     )?;
+    if job.options.lights_per_kind > 1 {
+        writeln!(
+            f,
+            "  first light's setup, specialized, ns per vertex beyond its marginal cost (the loads, normalization and view vector a kernel without lights skips): {}",
+            setups(job, &job.vertex, &PROFILE_BACKENDS)
+        )?;
+    }
     let dir_point = |d: &DomainCosts, pick: &dyn Fn(&PerBackend) -> Option<Measured>| {
         let c = job.cost(d, pick);
         ratio(c[0], c[1])
     };
+    let simd = |p: &PerBackend| p.simd;
     writeln!(
         f,
-        "  directional/point cost, specialized: cpu {}, gpu {}; diffuse only (no specular pow): cpu {}, gpu {}",
+        "  directional/point cost, specialized: cpu {}, cpu-simd {}, gpu {}; diffuse only (no specular pow): cpu {}, gpu {}",
         opt(dir_point(&job.vertex, &cpu), 2),
+        opt(dir_point(&job.vertex, &simd), 2),
         opt(dir_point(&job.vertex, &gpu), 2),
         opt(dir_point(&job.diffuse_only, &cpu), 2),
         opt(dir_point(&job.diffuse_only, &gpu), 2),
@@ -354,8 +395,9 @@ fn texel_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     let o = &job.options;
     writeln!(
         f,
-        "Per texel, specialized (the same points as a {}-wide G-buffer, textureLoad in, storage texture out), ns per texel-light",
-        o.texel_width
+        "Per texel, specialized (the same points as a {}-wide G-buffer, textureLoad in, storage texture out), ns per texel-light ({})",
+        o.texel_width,
+        marginal_rule(o.lights_per_kind)
     )?;
     let texel = [job.cost(&job.texel, cpu), job.cost(&job.texel, gpu)];
     for (i, (kind, p)) in job.texel.kinds.iter().enumerate() {
@@ -375,6 +417,13 @@ fn texel_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         opt(fixed(Some(job.texel.baseline.cpu)), 3),
         opt(fixed(job.texel.baseline.gpu), 3),
     )?;
+    if o.lights_per_kind > 1 {
+        writeln!(
+            f,
+            "  first light's setup, ns per texel beyond its marginal cost: {}",
+            setups(job, &job.texel, &BACKENDS)
+        )?;
+    }
     writeln!(f)?;
     Ok(())
 }

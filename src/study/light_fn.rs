@@ -219,7 +219,8 @@ pub fn cases_for(preset: crate::scene::Preset, suite: Vec<Case>) -> Vec<Case> {
 }
 
 /// One light kind's cost: the user's function and the built-in specialized
-/// precise kernel, ns per vertex-light over the same scene without lights.
+/// precise kernel, ns per vertex-light: `BENCH_LIGHTS` lights over one, per light
+/// added.
 #[derive(Debug, Clone, Serialize)]
 pub struct KindCost {
     pub kind: &'static str,
@@ -246,8 +247,8 @@ pub struct LightFnBench {
 pub const BENCH_LIGHTS: usize = 8;
 
 /// Times `f` beside the built-in specialized precise kernel on each light kind
-/// of `base` (`BENCH_LIGHTS` copies of its light of that kind, and the scene
-/// without lights for the fixed cost), in one interleaved set of `runs`, and
+/// of `base` (`BENCH_LIGHTS` copies of its light of that kind over one copy: the
+/// marginal cost, as the main job takes it), in one interleaved set of `runs`, and
 /// checks every result on every `step`-th point: the built-in one against its
 /// derived bound (`bench`'s check), the user's against the tolerance of
 /// `validate --light-fn`. A wrong result fails the run.
@@ -262,10 +263,6 @@ pub fn bench(
     use crate::input::builtin::{single_kind_scene, Kind};
     use crate::study::timing::{interleaved, Runner};
     let precise = Variant::new(Kernel::Specialized, Numerics::Precise);
-    let dark = crate::scene::Scene {
-        lights: Vec::new(),
-        ..base.clone()
-    };
     // The kinds the scene has (a scene of point lights times point lights only).
     let present: Vec<Kind> = Kind::ALL
         .into_iter()
@@ -278,12 +275,13 @@ pub fn bench(
             "the scene has no lights to time",
         ));
     }
-    let mut scenes = vec![dark];
-    scenes.extend(
-        present
-            .iter()
-            .map(|k| single_kind_scene(base, *k, BENCH_LIGHTS)),
-    );
+    // One light of each kind, then BENCH_LIGHTS of each. Not over the scene
+    // without lights: the built-in kernel without lights drops the loads and the
+    // normalization, which would count into its per-light cost.
+    let scenes: Vec<_> = [1, BENCH_LIGHTS]
+        .iter()
+        .flat_map(|&n| present.iter().map(move |k| single_kind_scene(base, *k, n)))
+        .collect();
     let user: Vec<_> = scenes
         .iter()
         .map(|s| gpu.upload_light_fn(f, s, points))
@@ -302,11 +300,12 @@ pub fn bench(
     let step = 64;
     let sample = points.every(step);
     let per = |t: std::time::Duration, base: std::time::Duration| {
-        (t.as_secs_f64() - base.as_secs_f64()) * 1e9 / (points.len() * BENCH_LIGHTS) as f64
+        let added = (points.len() * (BENCH_LIGHTS - 1)) as f64;
+        (t.as_secs_f64() - base.as_secs_f64()) * 1e9 / added
     };
     let mut kinds = Vec::new();
     for (k, kind) in present.iter().enumerate() {
-        let i = k + 1;
+        let i = present.len() + k;
         let scene = &scenes[i];
         let colors = builtin[i].read()?;
         crate::study::bench::check_sample(scene, points, &colors, precise, step, "built-in")?;
@@ -330,8 +329,8 @@ pub fn bench(
             )));
         }
         let (u, b) = (
-            per(times[2 * i].median, times[0].median),
-            per(times[2 * i + 1].median, times[1].median),
+            per(times[2 * i].median, times[2 * k].median),
+            per(times[2 * i + 1].median, times[2 * k + 1].median),
         );
         kinds.push(KindCost {
             kind: kind.name(),

@@ -1,11 +1,17 @@
 //! The main job: what `lightbench` with no arguments measures and prints.
 //!
 //! Cost per vertex-light (or texel-light) is marginal: (median time with K lights
-//! of one kind − median time with no lights) / (points · K), so loads,
-//! normalization, gamma and stores, which every kind pays once per point, are
-//! reported separately as the fixed cost. The per-texel domain evaluates the
-//! same points laid out as a G-buffer, so both domains are compared at equal
-//! counts. Every timed result is also checked against the reference.
+//! of one kind − median time with one light of that kind) / (points · (K − 1)),
+//! what one more light costs. Not over the kernel with no lights: a specialized
+//! kernel without lights computes a constant color, so its compiler drops the
+//! position and normal loads, the normalization and the view vector, and a
+//! difference from it would spread that per-point work over the K lights (on
+//! llvmpipe, a first directional light adds about 8 times the instructions of a
+//! second). Both are reported beside the cost: the no-light run's cost per point
+//! as the fixed cost, and what the first light adds beyond its marginal cost as
+//! its setup. The per-texel domain evaluates the same points laid out as a
+//! G-buffer, so both domains are compared at equal counts. Every timed result is
+//! also checked against the reference.
 
 use std::time::{Duration, Instant};
 
@@ -93,11 +99,14 @@ pub struct PerBackend {
     pub gpu: Option<Measured>,
 }
 
-/// One domain's costs with one kernel: the no-light baseline and each kind with K lights.
+/// One domain's costs with one kernel: the no-light baseline, each kind with one
+/// light (the base of the marginal cost) and each kind with K lights.
 #[derive(Debug, Clone)]
 pub struct DomainCosts {
     pub variant: Variant,
     pub baseline: PerBackend,
+    /// One light of each kind, in the order of `kinds`.
+    pub one_light: Vec<PerBackend>,
     pub kinds: Vec<(Kind, PerBackend)>,
 }
 
@@ -379,7 +388,8 @@ impl Workload<'_> {
     }
 
     /// Several domain-cost tables measured in one interleaved set: for each
-    /// (base scene, kernel, kinds), its no-light baseline and K lights of each kind.
+    /// (base scene, kernel, kinds), its no-light baseline, and one and K lights of
+    /// each kind.
     fn costs(
         &self,
         gpu: Option<&Gpu>,
@@ -393,22 +403,30 @@ impl Workload<'_> {
                 ..base.clone()
             };
             items.push((none, kernel));
-            for &kind in kinds {
-                items.push((builtin::single_kind_scene(base, kind, lights), kernel));
+            // With K = 1 the one-light runs are the K-light runs.
+            let counts: &[usize] = if lights > 1 { &[1, lights] } else { &[1] };
+            for &count in counts {
+                for &kind in kinds {
+                    items.push((builtin::single_kind_scene(base, kind, count), kernel));
+                }
             }
         }
         let mut pairs = self.measure_all(gpu, &items)?.into_iter();
+        let mut next = || pairs.next().expect("one result per item");
         Ok(tables
             .iter()
             .map(|&(_, variant, kinds)| {
-                let baseline = pairs.next().expect("one result per item");
+                let baseline = next();
+                let one_light: Vec<PerBackend> = kinds.iter().map(|_| next()).collect();
+                let kinds = match lights {
+                    1 => kinds.iter().copied().zip(one_light.clone()).collect(),
+                    _ => kinds.iter().map(|&k| (k, next())).collect(),
+                };
                 DomainCosts {
                     variant,
                     baseline,
-                    kinds: kinds
-                        .iter()
-                        .map(|&k| (k, pairs.next().expect("one result per item")))
-                        .collect(),
+                    one_light,
+                    kinds,
                 }
             })
             .collect())
@@ -797,13 +815,64 @@ fn many_lights(
     )
 }
 
-impl MainJobReport {
-    /// Marginal nanoseconds per point-light of `m` over `baseline`.
-    pub fn ns_per_point_light(&self, m: &Measured, baseline: &Measured) -> f64 {
-        let extra = m.median.as_secs_f64() - baseline.median.as_secs_f64();
-        extra * 1e9 / (self.options.vertices as f64 * self.options.lights_per_kind as f64)
+/// Nanoseconds per point-light of the `lights - from` lights `m` has beyond `base`
+/// (which has `from`), over `points` points.
+fn ns_per_point_light(
+    m: &Measured,
+    base: &Measured,
+    points: usize,
+    lights: usize,
+    from: usize,
+) -> f64 {
+    let extra = m.median.as_secs_f64() - base.median.as_secs_f64();
+    let added = lights.saturating_sub(from).max(1) as f64;
+    extra * 1e9 / (points.max(1) as f64 * added)
+}
+
+impl DomainCosts {
+    /// Marginal ns per point-light of each kind over `points` points with `k`
+    /// lights a kind: K lights over one, or one light over none where K is 1.
+    pub fn marginal(
+        &self,
+        points: usize,
+        k: usize,
+        pick: impl Fn(&PerBackend) -> Option<Measured>,
+    ) -> Vec<Option<f64>> {
+        self.kinds
+            .iter()
+            .zip(&self.one_light)
+            .map(|((_, p), one)| {
+                let (base, from) = match k {
+                    1 => (pick(&self.baseline)?, 0),
+                    _ => (pick(one)?, 1),
+                };
+                Some(ns_per_point_light(&pick(p)?, &base, points, k, from))
+            })
+            .collect()
     }
 
+    /// What the first light of each kind adds per point beyond its marginal cost
+    /// (ns): the per-point work a kernel with no lights skips, such as loading and
+    /// normalizing the normal and the view vector.
+    pub fn first_light_setup(
+        &self,
+        points: usize,
+        k: usize,
+        pick: impl Fn(&PerBackend) -> Option<Measured>,
+    ) -> Vec<Option<f64>> {
+        let none = pick(&self.baseline);
+        self.one_light
+            .iter()
+            .zip(self.marginal(points, k, &pick))
+            .map(|(one, marginal)| {
+                let first = ns_per_point_light(&pick(one)?, &none?, points, 1, 0);
+                Some(first - marginal?)
+            })
+            .collect()
+    }
+}
+
+impl MainJobReport {
     pub fn ns_per_point(&self, m: &Measured) -> f64 {
         m.median.as_secs_f64() * 1e9 / self.options.vertices as f64
     }
@@ -845,16 +914,22 @@ impl MainJobReport {
         self.cost(d, pick)
     }
 
+    /// Marginal ns per vertex-light of each kind in `d` (`DomainCosts::marginal`).
     pub fn cost(
         &self,
         d: &DomainCosts,
         pick: impl Fn(&PerBackend) -> Option<Measured>,
     ) -> Vec<Option<f64>> {
-        let base = pick(&d.baseline);
-        d.kinds
-            .iter()
-            .map(|(_, p)| Some(self.ns_per_point_light(&pick(p)?, &base?)))
-            .collect()
+        d.marginal(self.options.vertices, self.options.lights_per_kind, pick)
+    }
+
+    /// `DomainCosts::first_light_setup` of `d`, ns per vertex.
+    pub fn first_light_setup(
+        &self,
+        d: &DomainCosts,
+        pick: impl Fn(&PerBackend) -> Option<Measured>,
+    ) -> Vec<Option<f64>> {
+        d.first_light_setup(self.options.vertices, self.options.lights_per_kind, pick)
     }
 }
 
@@ -923,5 +998,79 @@ impl MainJobReport {
                 })
                 .collect(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timed(ms: f64) -> PerBackend {
+        let m = Measured {
+            median: Duration::from_secs_f64(ms * 1e-3),
+            min: Duration::ZERO,
+            max: Duration::ZERO,
+            error: ErrorStats::default(),
+            first: None,
+            compile: None,
+        };
+        PerBackend {
+            cpu: m,
+            simd: None,
+            gpu: Some(m),
+        }
+    }
+
+    /// 1,000,000 points: no lights 4 ms; one directional 7 ms, eight 10.5 ms; one
+    /// point 8 ms, eight 22 ms.
+    fn costs() -> DomainCosts {
+        DomainCosts {
+            variant: Kernel::Specialized.into(),
+            baseline: timed(4.0),
+            one_light: vec![timed(7.0), timed(8.0)],
+            kinds: vec![(Kind::Directional, timed(10.5)), (Kind::Point, timed(22.0))],
+        }
+    }
+
+    fn close(got: Vec<Option<f64>>, want: &[f64]) {
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            // Durations hold whole nanoseconds: 1 ns over 1e6 points is 1e-6 ns.
+            assert!(
+                (g.expect("measured") - w).abs() < 1e-5,
+                "{got:?} against {want:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_marginal_cost_is_k_lights_over_one_per_light_added() {
+        // (10.5 - 7) ms / (1e6 points * 7 lights) = 0.5 ns; (22 - 8) / 7e6 = 2 ns.
+        let gpu = |p: &PerBackend| p.gpu;
+        close(costs().marginal(1_000_000, 8, gpu), &[0.5, 2.0]);
+        // The first light: (7 - 4) ms / 1e6 = 3 ns a point, 2.5 beyond its 0.5.
+        close(costs().first_light_setup(1_000_000, 8, gpu), &[2.5, 2.0]);
+    }
+
+    #[test]
+    fn with_one_light_a_kind_the_marginal_cost_is_over_no_lights_and_there_is_no_setup() {
+        // As `Workload::costs` measures them: the K-light runs are the one-light runs.
+        let mut one = costs();
+        for ((_, k), o) in one.kinds.iter_mut().zip(&one.one_light) {
+            *k = *o;
+        }
+        let cpu = |p: &PerBackend| Some(p.cpu);
+        close(one.marginal(1_000_000, 1, cpu), &[3.0, 4.0]);
+        close(one.first_light_setup(1_000_000, 1, cpu), &[0.0, 0.0]);
+    }
+
+    #[test]
+    fn a_backend_that_did_not_run_has_no_cost() {
+        let simd = |p: &PerBackend| p.simd;
+        assert_eq!(costs().marginal(1_000_000, 8, simd), vec![None, None]);
+        assert_eq!(
+            costs().first_light_setup(1_000_000, 8, simd),
+            vec![None, None]
+        );
     }
 }

@@ -103,8 +103,12 @@ impl MainJobReport {
             ("texel/specialized", &self.texel),
         ] {
             per_backend(&mut out, &format!("{domain}/baseline"), &costs.baseline, n);
-            for (kind, p) in &costs.kinds {
+            for ((kind, p), one) in costs.kinds.iter().zip(&costs.one_light) {
                 per_backend(&mut out, &format!("{domain}/{}", kind.name()), p, n);
+                if self.options.lights_per_kind > 1 {
+                    let name = format!("{domain}/one_light/{}", kind.name());
+                    per_backend(&mut out, &name, one, n);
+                }
             }
         }
         per_backend(&mut out, "default_scene", &self.default_scene, n);

@@ -526,6 +526,18 @@ fn main_job_reports_costs_and_errors() {
     ] {
         assert!(!json[key].is_null(), "report.json has no {key}");
     }
+    // Costs are 8 lights over one, and what the first light adds is printed
+    // beside them (a specialized kernel without lights skips the loads).
+    assert!(
+        out.contains("8 lights of one kind over one light of that kind")
+            && out.contains("first light's setup"),
+        "{out}"
+    );
+    assert!(
+        json["light_kind"][0]["first_light_setup_ns_per_vertex"]["cpu_specialized"].is_number(),
+        "{}",
+        json["light_kind"][0]
+    );
     // The default scene is the lecture's: no exposure, a scale of 1, said so.
     assert_eq!(json["render"]["exposure_scale"], 1.0);
     assert!(json["render"]["exposure"]
