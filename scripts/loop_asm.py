@@ -11,7 +11,10 @@ takes the compute shader's body (`cs_co_variant`), one point an invocation
 (`--vertex-points 1`):
 
 - at 8 lights, the count the benchmarks run: the kernels spell such a loop out,
-  so the per-light figure is (body − the body with no lights) / 8;
+  so the per-light figure is (body − the body with one light) / 7, as the main
+  job takes its marginal cost (the kernel with no lights computes a constant
+  color and skips the loads and normalizations, which the first light brings:
+  the "first light's setup" column, over its per-light figure);
 - at 64 lights, where the loop is a loop: the instructions between the target
   of the body's largest backward jump and that jump (one iteration lights 8
   lanes). Its index is a per-lane value to llvmpipe, so each light's fields are
@@ -103,17 +106,20 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         open(os.path.join(tmp, "p.csv"), "w").write("x,y,z,nx,ny,nz\n0,0,0,0,0,1\n")
         print(f"| variant | kind | a light of {UNROLLED} | packed float | stack moves "
-              f"| a loop iteration of {LOOPED} | of which gathers |")
-        print("|---|---|---|---|---|---|---|")
+              f"| first light's setup | a loop iteration of {LOOPED} | of which gathers |")
+        print("|---|---|---|---|---|---|---|---|")
         for variant in VARIANTS:
             dark = counts(compile_body(a.lightbench, tmp, scene("point", 0), variant, env))
             for kind in ["directional", "point", "spot"]:
+                one = counts(compile_body(a.lightbench, tmp, scene(kind, 1), variant, env))
                 body = compile_body(a.lightbench, tmp, scene(kind, UNROLLED), variant, env)
-                # Per light: over the kernel without lights.
-                n, fp, st, _ = [(x - d) / UNROLLED for x, d in zip(counts(body), dark)]
+                # Per light: over the kernel with one light.
+                n, fp, st, _ = [(x - o) / (UNROLLED - 1) for x, o in zip(counts(body), one)]
+                setup = one[0] - dark[0] - n
                 loop = loop_of(compile_body(a.lightbench, tmp, scene(kind, LOOPED), variant, env))
                 ln, _, _, gather = counts(loop)
-                print(f"| {variant} | {kind} | {n:.0f} | {fp:.0f} | {st:.0f} | {ln} | {gather} |")
+                print(f"| {variant} | {kind} | {n:.0f} | {fp:.0f} | {st:.0f} | {setup:.0f} "
+                      f"| {ln} | {gather} |")
 
 
 if __name__ == "__main__":

@@ -243,7 +243,7 @@ fn setups(job: &MainJobReport, d: &DomainCosts, backends: &[(&str, Pick)]) -> St
             let cells: Vec<String> = backends
                 .iter()
                 .zip(&columns)
-                .map(|((name, _), c)| format!("{name} {}", opt(c[i], 3)))
+                .map(|((name, _), c)| format!("{name} {}", opt(c[i], 2)))
                 .collect();
             format!("{} {}", kind.name(), cells.join(" "))
         })
@@ -333,7 +333,7 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
     if job.options.lights_per_kind > 1 {
         writeln!(
             f,
-            "  first light's setup, specialized, ns per vertex beyond its marginal cost (the loads, normalization and view vector a kernel without lights skips): {}",
+            "  first light's setup, specialized (ns per vertex beyond its marginal cost: the loads and normalizations a kernel without lights skips): {}",
             setups(job, &job.vertex, &PROFILE_BACKENDS)
         )?;
     }
