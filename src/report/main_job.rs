@@ -93,10 +93,10 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
             });
         }
     }
-    let kind_axis = format!(
-        "light kind ({} lights of one kind)",
-        r.options.lights_per_kind
-    );
+    let kind_axis = match r.options.lights_per_kind {
+        1 => "light kind (one light over none)".to_string(),
+        k => format!("light kind ({k} lights of one kind over one, per light added)"),
+    };
     series_svg(
         &dir.join("kinds.svg"),
         "cost per vertex-light by light kind",
