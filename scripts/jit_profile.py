@@ -7,11 +7,16 @@ bench` with the given arguments and many runs, lets it warm up, samples it with
 `perf record`, copies the JIT-compiled code out of /proc/PID/mem (the anonymous
 executable mappings), disassembles it with objdump, and stops the bench.
 
-It then reports the share of samples in JIT code, and the share in llvmpipe's
-per-lane storage loops. Mesa 22 turns a storage load or store at a per-lane
-offset into a loop over the lanes, with a mask test per lane and a bounds
-check and a masked broadcast per component. Such a loop is found by its
-counter test: `cmp $0x8` (or `$0x10`), then `jae` to the loop's exit.
+It then reports the share of samples in JIT code, and two kinds of per-lane
+memory access in it:
+- storage loops: Mesa 22 turns a storage load or store at a per-lane offset
+  into a loop over the lanes, with a mask test per lane and a bounds check and
+  a masked broadcast per component. Such a loop is found by its counter test:
+  `cmp $0x8` (or `$0x10`), then `jae` to the loop's exit;
+- gathers: a value read lane by lane, by `vpextrd` (the lane's offset out of a
+  vector), `vmovd`/`vpinsrd` from memory (the load into the lane), and the
+  bounds check before them (`vpcmpltud`). Mesa 22 reads uniform-buffer fields
+  this way even at a constant offset (broadcast from its constant pool).
 
 Needs perf (Debian: linux-perf) and objdump (binutils). The bench is this
 script's child, so reading its memory needs no privileges beyond the default
@@ -66,6 +71,12 @@ def lane_loops(code):
     return loops
 
 
+def is_gather(op, arg):
+    """An instruction of a lane-by-lane read (see the module's doc)."""
+    return (op.startswith(("vpextrd", "vpinsrd", "vpcmpltud"))
+            or (op == "vmovd" and "(" in arg))
+
+
 def samples(data):
     """Percent of all samples at each sampled address, and the JIT total."""
     out = subprocess.run(["perf", "report", "-i", data, "--sort", "dso,sym", "--stdio"],
@@ -98,15 +109,27 @@ def main():
             subprocess.run(["perf", "record", "-q", "-F", "1000", "-o", data, "-p",
                             str(bench.pid), "--", "sleep", str(a.seconds)],
                            check=True, capture_output=True)
-            code = disassemble(bench.pid, jit_regions(bench.pid), tmp)
+            at, jit = samples(data)
+            # Only the mappings that were sampled: llvmpipe's allocator may hold
+            # others (earlier kernels, free space).
+            sampled = [(lo, hi) for lo, hi in jit_regions(bench.pid)
+                       if any(lo <= addr < hi for addr in at)]
+            code = disassemble(bench.pid, sampled, tmp)
         finally:
             bench.kill()
             bench.wait()
-        at, jit = samples(data)
+    # A mapping may hold other kernels (llvmpipe packs its JIT code): keep the
+    # 4 KiB pages that were sampled.
+    pages = {addr >> 12 for addr in at}
+    code = [c for c in code if c[0] >> 12 in pages]
     loops = lane_loops(code)
     in_loops = sum(p for addr, p in at.items() if any(lo <= addr < hi for lo, hi in loops))
     print(f"samples in JIT code: {jit:.1f}%; in {len(loops)} per-lane storage loops: "
           f"{in_loops:.1f}% ({100 * in_loops / max(jit, 1e-9):.0f}% of the JIT code's)")
+    gathers = [addr for addr, op, arg in code if is_gather(op, arg)]
+    in_gathers = sum(at.get(addr, 0.0) for addr in gathers)
+    print(f"in gathers: {len(gathers)} instructions, {in_gathers:.1f}% of the samples "
+          f"({100 * in_gathers / max(jit, 1e-9):.0f}% of the JIT code's)")
     print(f"JIT code: {len(code)} instructions; loop sizes in bytes: "
           f"{', '.join(str(hi - lo) for lo, hi in loops)}")
 
