@@ -16,7 +16,8 @@ memory access in it:
 - gathers: a value read lane by lane, by `vpextrd` (the lane's offset out of a
   vector), `vmovd`/`vpinsrd` from memory (the load into the lane), and the
   bounds check before them (`vpcmpltud`). Mesa 22 reads uniform-buffer fields
-  this way even at a constant offset (broadcast from its constant pool).
+  this way even at a constant offset (broadcast from its constant pool), as
+  its disassembly shows.
 
 Needs perf (Debian: linux-perf) and objdump (binutils). The bench is this
 script's child, so reading its memory needs no privileges beyond the default
