@@ -10,71 +10,43 @@ pub const LIGHTING: &str = include_str!("../../shaders/lighting.wgsl");
 /// Scene bindings and the light loop.
 pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
 
+/// The per-vertex kernel's sources with one entry-point file (global-id or
+/// subgroup index, or the split loop's pass) and one normal format.
+macro_rules! vertex_module {
+    ($entries:literal, $normals:literal) => {
+        concat!(
+            include_str!("../../shaders/types.wgsl"),
+            include_str!("../../shaders/features.wgsl"),
+            include_str!("../../shaders/lighting.wgsl"),
+            include_str!("../../shaders/scene.wgsl"),
+            include_str!("../../shaders/vertex.wgsl"),
+            include_str!(concat!("../../shaders/", $entries)),
+            include_str!(concat!("../../shaders/", $normals)),
+        )
+    };
+}
+
 /// The per-vertex kernel, entry point [`VERTEX_ENTRY`] (and `_x2`, `_x4`).
-pub const VERTEX: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/vertex.wgsl"),
-    include_str!("../../shaders/vertex_entries.wgsl"),
-    include_str!("../../shaders/vertex_normals_f32.wgsl"),
-);
+pub const VERTEX: &str = vertex_module!("vertex_entries.wgsl", "vertex_normals_f32.wgsl");
 /// The per-vertex kernel reading f16 normals (the fast variant's).
-pub const VERTEX_F16_NORMALS: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/vertex.wgsl"),
-    include_str!("../../shaders/vertex_entries.wgsl"),
-    include_str!("../../shaders/vertex_normals_f16.wgsl"),
-);
+pub const VERTEX_F16_NORMALS: &str =
+    vertex_module!("vertex_entries.wgsl", "vertex_normals_f16.wgsl");
 /// [`VERTEX`] with its entry points indexed by subgroup builtins (needs
 /// `wgpu::Features::SUBGROUP`; used on llvmpipe, `gpu::vertex`).
-pub const VERTEX_SUBGROUPS: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/vertex.wgsl"),
-    include_str!("../../shaders/vertex_entries_subgroups.wgsl"),
-    include_str!("../../shaders/vertex_normals_f32.wgsl"),
-);
+pub const VERTEX_SUBGROUPS: &str =
+    vertex_module!("vertex_entries_subgroups.wgsl", "vertex_normals_f32.wgsl");
 /// [`VERTEX_F16_NORMALS`] indexed by subgroup builtins.
-pub const VERTEX_F16_NORMALS_SUBGROUPS: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/vertex.wgsl"),
-    include_str!("../../shaders/vertex_entries_subgroups.wgsl"),
-    include_str!("../../shaders/vertex_normals_f16.wgsl"),
-);
+pub const VERTEX_F16_NORMALS_SUBGROUPS: &str =
+    vertex_module!("vertex_entries_subgroups.wgsl", "vertex_normals_f16.wgsl");
 pub const VERTEX_ENTRY: &str = "shade_vertices";
 /// The per-vertex entry points shading two and four points an invocation.
 pub const VERTEX_X2_ENTRY: &str = "shade_vertices_x2";
 pub const VERTEX_X4_ENTRY: &str = "shade_vertices_x4";
 /// One pass of a per-vertex light loop split across passes, entry point
 /// [`VERTEX_PASS_ENTRY`]; with f32 and with f16 normals.
-pub const VERTEX_PASS: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/vertex.wgsl"),
-    include_str!("../../shaders/vertex_pass.wgsl"),
-    include_str!("../../shaders/vertex_normals_f32.wgsl"),
-);
-pub const VERTEX_PASS_F16_NORMALS: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/vertex.wgsl"),
-    include_str!("../../shaders/vertex_pass.wgsl"),
-    include_str!("../../shaders/vertex_normals_f16.wgsl"),
-);
+pub const VERTEX_PASS: &str = vertex_module!("vertex_pass.wgsl", "vertex_normals_f32.wgsl");
+pub const VERTEX_PASS_F16_NORMALS: &str =
+    vertex_module!("vertex_pass.wgsl", "vertex_normals_f16.wgsl");
 pub const VERTEX_PASS_ENTRY: &str = "shade_vertices_pass";
 /// Points (items) a workgroup of every per-item kernel covers: as many
 /// invocations at one point an invocation, half or a quarter at two or four. Must
