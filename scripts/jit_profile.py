@@ -15,9 +15,9 @@ memory access in it:
   `cmp $0x8` (or `$0x10`), then `jae` to the loop's exit;
 - gathers: a value read lane by lane, by `vpextrd` (the lane's offset out of a
   vector), `vmovd`/`vpinsrd` from memory (the load into the lane), and the
-  bounds check before them (`vpcmpltud`). Mesa 22 reads uniform-buffer fields
-  this way even at a constant offset (broadcast from its constant pool), as
-  its disassembly shows.
+  bounds check before them (`vpcmpltud`). Mesa 22 reads a uniform-buffer field
+  this way, even at a constant offset, wherever the load sits inside a branch
+  (an early return's included); at a kernel's top level it loads it once.
 
 Needs perf (Debian: linux-perf) and objdump (binutils). The bench is this
 script's child, so reading its memory needs no privileges beyond the default

@@ -41,3 +41,9 @@ override NUMERICS: u32 = 0u; // NUMERICS_PRECISE
 // faster, llvmpipe before Mesa 25; Mesa 25 skips a branch side no lane takes
 // (docs/measurements.md). The values are the same bit for bit either way.
 override BRANCH_FREE_RANGES: bool = false;
+// The per-texel kernel shades every texel, background included, and keeps a
+// surface's color by a select, so no uniform load sits inside a branch: set by the
+// device (gpu/ranges.rs) with BRANCH_FREE_RANGES, for llvmpipe before Mesa 25,
+// which runs both sides of a divergent branch anyway and reads a uniform inside
+// one lane by lane (docs/measurements.md). Same bits either way (tested).
+override BRANCH_FREE_TEXELS: bool = false;

@@ -38,12 +38,24 @@ fn shade_index(i: u32) -> vec3<f32> {
     return shade_point(v.p, v.n);
 }
 
+// Every entry shades with a clamped index and guards only its stores, rather
+// than returning early past the last point. Mesa 22.3's llvmpipe reads a uniform
+// at a constant offset once at a kernel's top level, but lane by lane, with a
+// bounds check a lane, inside any branch, an early return's included: with one,
+// every light's and the scene's loads were gathered (8 diffuse-only directional
+// lights over 1,048,576 points: 17.1 ms, 8.3 without; docs/measurements.md).
+// Points past the last are clamped to it: an invocation that starts past it
+// stores nothing, and one that starts before it may write it more than once,
+// with the same value.
+
 // One point an invocation: point i.
 fn shade_one(i: u32) {
-    if (i >= arrayLength(&colors)) {
-        return;
+    let len = arrayLength(&colors);
+    let j = min(i, len - 1u);
+    let a = shade_index(j);
+    if (i < len) {
+        colors[j] = vec4<f32>(a, 1.0);
     }
-    colors[i] = vec4<f32>(shade_index(i), 1.0);
 }
 
 // Two and four points an invocation, from point i, in workgroups of
@@ -53,37 +65,37 @@ fn shade_one(i: u32) {
 // Mesa 22.3: 243 → 327 → 348 M vertex-lights/s at 1, 2, 4; Mesa 25.0 prefers 1
 // or 2; docs/measurements.md). Entry points of their own, not an override: the
 // driver inlines every call before it drops a dead branch, so one entry with all
-// three would compile the shading seven times over. Points past the last are
-// clamped to it, so the last invocation may shade it more than once, writing the
-// same value. Every point is loaded and shaded before any is stored: a store to
-// `colors` would otherwise keep the next point's loads behind it.
+// three would compile the shading seven times over. Every point is loaded and
+// shaded before any is stored: a store to `colors` would otherwise keep the next
+// point's loads behind it.
 fn shade_two(i: u32) {
     let len = arrayLength(&colors);
-    if (i >= len) {
-        return;
-    }
-    let j = min(i + 1u, len - 1u);
-    let a = shade_index(i);
+    let last = len - 1u;
+    let h = min(i, last);
+    let j = min(i + 1u, last);
+    let a = shade_index(h);
     let b = shade_index(j);
-    colors[i] = vec4<f32>(a, 1.0);
-    colors[j] = vec4<f32>(b, 1.0);
+    if (i < len) {
+        colors[h] = vec4<f32>(a, 1.0);
+        colors[j] = vec4<f32>(b, 1.0);
+    }
 }
 
 fn shade_four(i: u32) {
     let len = arrayLength(&colors);
-    if (i >= len) {
-        return;
-    }
     let last = len - 1u;
+    let h = min(i, last);
     let j = min(i + 1u, last);
     let k = min(i + 2u, last);
     let m = min(i + 3u, last);
-    let a = shade_index(i);
+    let a = shade_index(h);
     let b = shade_index(j);
     let c = shade_index(k);
     let d = shade_index(m);
-    colors[i] = vec4<f32>(a, 1.0);
-    colors[j] = vec4<f32>(b, 1.0);
-    colors[k] = vec4<f32>(c, 1.0);
-    colors[m] = vec4<f32>(d, 1.0);
+    if (i < len) {
+        colors[h] = vec4<f32>(a, 1.0);
+        colors[j] = vec4<f32>(b, 1.0);
+        colors[k] = vec4<f32>(c, 1.0);
+        colors[m] = vec4<f32>(d, 1.0);
+    }
 }

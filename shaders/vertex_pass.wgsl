@@ -13,10 +13,10 @@
 @compute @workgroup_size(VERTEX_WORKGROUP)
 fn shade_vertices_pass(@builtin(global_invocation_id) gid: vec3<u32>,
                        @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = vertex_index(gid, groups);
-    if (i >= arrayLength(&colors)) {
-        return;
-    }
+    // Clamped, not returned early, as in vertex.wgsl's shade_one.
+    let index = vertex_index(gid, groups);
+    let len = arrayLength(&colors);
+    let i = min(index, len - 1u);
     let w = world_vertex(i);
     let p = w.p;
     let s = params;
@@ -27,6 +27,9 @@ fn shade_vertices_pass(@builtin(global_invocation_id) gid: vec3<u32>,
         color = Sum(carry[2u * i].xyz, carry[2u * i + 1u].xyz);
     }
     light_loops(&color, s, p, n, v);
+    if (index >= len) {
+        return;
+    }
     if (pass_info.y == 1u) {
         colors[i] = vec4<f32>(apply_gamma(s, color.s), 1.0);
     } else {

@@ -66,7 +66,7 @@ impl Gpu {
             .map(|f| f.overrides())
             .unwrap_or_default();
         constants.push(("NUMERICS", 0.0));
-        constants.push(self.range_override());
+        constants.extend(self.branch_form_overrides());
         constants.push(("CULL_BIN_POINTS", f64::from(bin_points.max(1))));
         let shade_entry = |entry| {
             build_pipeline(

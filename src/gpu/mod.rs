@@ -70,6 +70,8 @@ pub struct Gpu {
     vertex_points: VertexPoints,
     /// The precise variant's range checks as selects (`ranges.rs`).
     branch_free_ranges: bool,
+    /// The per-texel kernel's surface test as a select (`ranges.rs`).
+    branch_free_texels: bool,
     /// Per-vertex entry points indexed by subgroup builtins (`vertex.rs`).
     subgroup_index: bool,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
@@ -459,6 +461,7 @@ impl Gpu {
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
             vertex_points: VertexPoints::One,
             branch_free_ranges,
+            branch_free_texels: branch_free_ranges,
             subgroup_index,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
@@ -546,7 +549,7 @@ impl Gpu {
         };
         let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
         constants.push(("NUMERICS", f64::from(numerics.code())));
-        constants.push(self.range_override());
+        constants.extend(self.branch_form_overrides());
         if let Some(side) = side {
             constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
         }

@@ -1,15 +1,21 @@
-//! How the precise variant's range checks are compiled on this device: as
-//! branches (the default) or as selects (`BRANCH_FREE_RANGES` in
-//! `shaders/features.wgsl`). The values are the same bit for bit either way
-//! (tested); only the cost differs, and which form is cheaper is a property of
-//! the driver's compiler.
+//! How the kernels' data-dependent branches are compiled on this device: as
+//! branches (the default) or as selects. The values are the same bit for bit
+//! either way (tested); only the cost differs, and which form is cheaper is a
+//! property of the driver's compiler. Two choices, made together by default:
+//! - the precise variant's range checks (`BRANCH_FREE_RANGES` in
+//!   `shaders/features.wgsl`);
+//! - the per-texel kernel's test for a surface (`BRANCH_FREE_TEXELS`): shade
+//!   every texel and select, or shade only surfaces.
 //!
 //! llvmpipe from Mesa 25 tests the lane mask around each side of a branch and
 //! skips a side no lane takes, so a scaled path that no point needs costs only
-//! its range test. Mesa 22.3.6 ran the selects faster: precise 192 against 170 M
-//! vertex-lights/s on the issue-18 workload, paired runs, where Mesa 25.0.7 ran
-//! them slower (412 against 452; docs/measurements.md). Mesa versions between
-//! were not measured: the cut is at 25.
+//! its range test, and a batch of background texels costs nothing. Mesa 22.3.6
+//! ran the selects faster: precise 192 against 170 M vertex-lights/s on the
+//! issue-18 workload, paired runs, where Mesa 25.0.7 ran them slower (412
+//! against 452; docs/measurements.md). Mesa 22 also reads a uniform lane by lane
+//! inside any branch, so a G-buffer shaded under the surface test ran at half
+//! the speed (the rendered view: 42 and 31 ms a frame against 22 and 23). Mesa
+//! versions between were not measured: the cut is at 25.
 
 use super::Gpu;
 
@@ -44,12 +50,27 @@ impl Gpu {
         }
     }
 
-    /// The device-level override every lighting pipeline gets.
-    pub(super) fn range_override(&self) -> (&'static str, f64) {
-        (
-            "BRANCH_FREE_RANGES",
-            if self.branch_free_ranges { 1.0 } else { 0.0 },
-        )
+    /// Whether the per-texel kernel shades every texel and keeps a surface's
+    /// color by a select (`BRANCH_FREE_TEXELS`) rather than branching on it.
+    pub fn branch_free_texels(&self) -> bool {
+        self.branch_free_texels
+    }
+
+    /// Chooses the per-texel form for pipelines built from now on.
+    pub fn set_branch_free_texels(&mut self, on: bool) {
+        if self.branch_free_texels != on {
+            self.branch_free_texels = on;
+            self.clear_pipelines();
+        }
+    }
+
+    /// The device-level overrides every lighting pipeline gets.
+    pub(super) fn branch_form_overrides(&self) -> [(&'static str, f64); 2] {
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        [
+            ("BRANCH_FREE_RANGES", flag(self.branch_free_ranges)),
+            ("BRANCH_FREE_TEXELS", flag(self.branch_free_texels)),
+        ]
     }
 }
 

@@ -339,3 +339,39 @@ fn an_8192_square_image_renders() {
         }
     }
 }
+
+/// The surface test as a branch and as a select (`Gpu::set_branch_free_texels`;
+/// which device gets which by default is in `gpu/ranges.rs`) give the same bits,
+/// background texels and a partial last workgroup included (widths 37 and 61 are
+/// no multiple of the workgroup's side).
+#[test]
+fn both_forms_of_the_texel_surface_test_give_the_same_bits() {
+    if gpu("both_forms_of_the_texel_surface_test").is_none() {
+        return;
+    }
+    let mut gpu = lightbench::Gpu::new().unwrap();
+    let mut outputs: Vec<Vec<[f32; 3]>> = Vec::new();
+    for branch_free in [false, true] {
+        gpu.set_branch_free_texels(branch_free);
+        assert_eq!(gpu.branch_free_texels(), branch_free);
+        let mut got = Vec::new();
+        for seed in 0..6 {
+            let scene = random_view_scene(seed);
+            let g = GBuffer::procedural(&scene, 61, 29);
+            got.extend(rgb(gpu.shade_texels(&scene, &g, &float_options()).unwrap()));
+            let mut r = rng(300 + seed);
+            let scene = random_scene(&mut r);
+            let points = random_points(&mut r, &scene, 400);
+            let (scene, points) = world_points(&scene, &points);
+            let g = GBuffer::from_points(&points, 37);
+            got.extend(rgb(gpu.shade_texels(&scene, &g, &float_options()).unwrap()));
+        }
+        outputs.push(got);
+    }
+    let background = outputs[0].iter().filter(|c| **c == [0.0; 3]).count();
+    assert!(background > 100, "too few background texels: {background}");
+    assert_eq!(outputs[0].len(), outputs[1].len());
+    for (i, (a, b)) in outputs[0].iter().zip(&outputs[1]).enumerate() {
+        assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "texel {i}");
+    }
+}
