@@ -15,6 +15,9 @@ override SPOT_EXPONENT: bool = true;
 // The one attenuation model every positioned light uses (ATTENUATION_*),
 // ATTENUATION_SKIP where all are 1, or ATTENUATION_RUNTIME: each light's kind.z.
 override ATTENUATION_MODEL: u32 = 3u; // ATTENUATION_RUNTIME
+// Specialized only: the polynomial's orders (LightData.kind.w) where every
+// polynomial light has the same, else ORDERS_RUNTIME: each light's kind.w.
+override ATTENUATION_ORDERS: u32 = 16u; // ORDERS_RUNTIME
 override SPECULAR: bool = true;
 // emissive + ambient is non-zero
 override BASE: bool = true;

@@ -141,6 +141,9 @@ pub struct Features {
     pub unit_attenuation: bool,
     /// Some point or spot light has a windowed model (glTF, Filament, Bevy, three.js).
     pub windowed: bool,
+    /// The polynomial's orders (`LightData.kind.w`) that every point and spot
+    /// light with a polynomial attenuation shares, else `ORDERS_RUNTIME`.
+    pub attenuation_orders: u32,
     /// The material's specular color is non-zero (else no specular term, no pow).
     pub specular: bool,
     pub specular_model: SpecularModel,
@@ -172,6 +175,7 @@ impl Features {
             attenuation: false,
             unit_attenuation: false,
             windowed: false,
+            attenuation_orders: ORDERS_RUNTIME,
             specular,
             specular_model: scene.specular_model,
             // The uploaded f32 exponent, which the uber kernel tests; without a
@@ -193,14 +197,20 @@ impl Features {
             uniform_lights: scene.lights.len() <= UNIFORM_LIGHT_CAPACITY,
             model_matrix: scene.model_matrix.is_some(),
         };
-        let mut note = |a: &Attenuation| match *a {
-            Attenuation::Polynomial {
-                constant,
-                linear,
-                quadratic,
-            } if (constant, linear, quadratic) == (1.0, 0.0, 0.0) => f.unit_attenuation = true,
-            Attenuation::Polynomial { .. } => f.attenuation = true,
-            _ => f.windowed = true,
+        let mut orders: Vec<u32> = Vec::new();
+        let mut note = |a: &Attenuation| {
+            if matches!(a, Attenuation::Polynomial { .. }) && !orders.contains(&packed_orders(a)) {
+                orders.push(packed_orders(a));
+            }
+            match *a {
+                Attenuation::Polynomial {
+                    constant,
+                    linear,
+                    quadratic,
+                } if (constant, linear, quadratic) == (1.0, 0.0, 0.0) => f.unit_attenuation = true,
+                Attenuation::Polynomial { .. } => f.attenuation = true,
+                _ => f.windowed = true,
+            }
         };
         let mut profiles = [false; 4];
         let mut exponent = false;
@@ -227,6 +237,9 @@ impl Features {
         f.spot = spot;
         f.spot_profiles = profiles;
         f.spot_exponent = exponent;
+        if let [one] = orders[..] {
+            f.attenuation_orders = one;
+        }
         f
     }
 
@@ -263,6 +276,7 @@ impl Features {
             ("SPOT_PROFILE", f64::from(self.spot_profile())),
             ("SPOT_EXPONENT", b(self.spot_exponent)),
             ("ATTENUATION_MODEL", f64::from(self.attenuation_model())),
+            ("ATTENUATION_ORDERS", f64::from(self.attenuation_orders)),
             ("SPECULAR", b(self.specular)),
             ("BASE", b(self.base)),
             (
@@ -374,5 +388,34 @@ mod tests {
             f.describe(),
             "point gamma:skip no-ambient lights:0/1/0 uniform"
         );
+    }
+
+    fn orders_of(lights: &str) -> u32 {
+        let json = format!(r#"{{"lights":[{lights}]}}"#);
+        Features::of(&Scene::from_json(&json, "s.json").unwrap()).attenuation_orders
+    }
+
+    #[test]
+    fn shared_polynomial_orders_are_compiled_in_and_mixed_ones_read_per_light() {
+        let near_far = r#"{"kind":"point","position":[0,0,1],"attenuation":{"constant":1,"linear":0.1,"quadratic":0.01}}"#;
+        let quadratic = r#"{"kind":"spot","position":[0,0,1],"direction":[0,0,-1],"outer_deg":30,"attenuation":{"constant":0,"linear":0,"quadratic":2}}"#;
+        let unit = r#"{"kind":"point","position":[1,0,1]}"#;
+        let windowed =
+            r#"{"kind":"point","position":[1,0,1],"attenuation":{"model":"windowed","range":4}}"#;
+        let directional = r#"{"kind":"directional","direction":[0,0,-1]}"#;
+        // lowest | highest << 2, as LightData.kind.w
+        assert_eq!(orders_of(&format!("{near_far},{near_far}")), 2 << 2);
+        assert_eq!(orders_of(&format!("{near_far},{directional}")), 2 << 2);
+        assert_eq!(orders_of(quadratic), 2 | 2 << 2);
+        assert_eq!(orders_of(unit), 0);
+        // The windowed model has no orders: it does not mix.
+        assert_eq!(orders_of(&format!("{near_far},{windowed}")), 2 << 2);
+        assert_eq!(
+            orders_of(&format!("{near_far},{quadratic}")),
+            ORDERS_RUNTIME
+        );
+        assert_eq!(orders_of(&format!("{near_far},{unit}")), ORDERS_RUNTIME);
+        assert_eq!(orders_of(directional), ORDERS_RUNTIME);
+        assert_eq!(orders_of(windowed), ORDERS_RUNTIME);
     }
 }

@@ -5,6 +5,7 @@
 //! asserts below catch a field added on one side only.
 
 use crate::scene::cone::Edge;
+use crate::scene::Attenuation;
 
 use bytemuck::{Pod, Zeroable};
 
@@ -31,6 +32,9 @@ pub const ATTENUATION_POLYNOMIAL: u32 = 0;
 pub const ATTENUATION_WINDOWED: u32 = 1;
 pub const ATTENUATION_SKIP: u32 = 2;
 pub const ATTENUATION_RUNTIME: u32 = 3;
+/// The `ATTENUATION_ORDERS` override's uber default: read each light's orders
+/// from `kind.w` (packed `lowest | highest << 2`, at most 10).
+pub const ORDERS_RUNTIME: u32 = 16;
 /// `SceneParams.modes.x` values (mirrors `SPECULAR_*`); `SPECULAR_RUNTIME` is the
 /// `SPECULAR_MODEL` override's uber default: read the model from `modes.x`.
 pub const SPECULAR_PHONG: u32 = 0;
@@ -69,7 +73,7 @@ pub struct LightData {
     pub cone: [f32; 4],
     /// x: `LIGHT_*`, y: `CONE_*`, z: `ATTENUATION_*`, w: the polynomial's lowest
     /// and highest power of d with a non-zero coefficient, `lowest | highest << 2`
-    /// (`model::attenuation_orders`).
+    /// (`attenuation_orders`).
     pub kind: [u32; 4],
 }
 
@@ -195,3 +199,28 @@ const _: () = assert!(std::mem::size_of::<CullParams>() == 48);
 const _: () = assert!(std::mem::size_of::<TreeNode>() == 80);
 const _: () = assert!(std::mem::size_of::<BinBounds>() == 64);
 const _: () = assert!(std::mem::size_of::<LightPeaks>() == 32);
+
+/// The lowest and the highest power of d with a non-zero coefficient (0, 1 or 2).
+/// The kernels divide by the polynomial only after factoring these out, so no
+/// denominator can vanish or overflow: 1/(k_s d^s + …) near 0 and
+/// r^q/(k_q + …) with r = 1/d far away.
+pub fn attenuation_orders(a: &Attenuation) -> (u32, u32) {
+    let Attenuation::Polynomial {
+        constant,
+        linear,
+        quadratic,
+    } = *a
+    else {
+        return (0, 0);
+    };
+    let k = [constant, linear, quadratic];
+    let lowest = k.iter().position(|&c| c != 0.0).unwrap_or(0) as u32;
+    let highest = k.iter().rposition(|&c| c != 0.0).unwrap_or(0) as u32;
+    (lowest, highest)
+}
+
+/// `LightData.kind.w`: the polynomial's orders, `lowest | highest << 2`.
+pub fn packed_orders(a: &Attenuation) -> u32 {
+    let (lo, hi) = attenuation_orders(a);
+    lo | hi << 2
+}

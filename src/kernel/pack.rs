@@ -18,25 +18,6 @@ fn vec4(v: DVec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
 }
 
-/// The lowest and the highest power of d with a non-zero coefficient (0, 1 or 2).
-/// The kernels divide by the polynomial only after factoring these out, so no
-/// denominator can vanish or overflow: 1/(k_s d^s + …) near 0 and
-/// r^q/(k_q + …) with r = 1/d far away.
-pub fn attenuation_orders(a: &Attenuation) -> (u32, u32) {
-    let Attenuation::Polynomial {
-        constant,
-        linear,
-        quadratic,
-    } = *a
-    else {
-        return (0, 0);
-    };
-    let k = [constant, linear, quadratic];
-    let lowest = k.iter().position(|&c| c != 0.0).unwrap_or(0) as u32;
-    let highest = k.iter().rposition(|&c| c != 0.0).unwrap_or(0) as u32;
-    (lowest, highest)
-}
-
 /// The packed attenuation constants in f64 (see `LightData::attenuation`) and the
 /// `ATTENUATION_*` model.
 pub fn attenuation_constants(a: &Attenuation) -> ([f64; 4], u32) {
@@ -164,12 +145,6 @@ impl ExactLight {
             kind: self.kind,
         }
     }
-}
-
-/// `LightData.kind.w`: the polynomial's orders, `lowest | highest << 2`.
-fn packed_orders(a: &Attenuation) -> u32 {
-    let (lo, hi) = attenuation_orders(a);
-    lo | hi << 2
 }
 
 /// The orders packed in `kind.w`: (lowest, highest).

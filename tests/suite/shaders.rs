@@ -306,6 +306,7 @@ fn shared_constants_match_naga() {
         ("ATTENUATION_WINDOWED", layout::ATTENUATION_WINDOWED),
         ("ATTENUATION_SKIP", layout::ATTENUATION_SKIP),
         ("ATTENUATION_RUNTIME", layout::ATTENUATION_RUNTIME),
+        ("ORDERS_RUNTIME", layout::ORDERS_RUNTIME),
         ("SPECULAR_PHONG", layout::SPECULAR_PHONG),
         ("SPECULAR_BLINN", layout::SPECULAR_BLINN),
         ("GAMMA_POWER", layout::GAMMA_POWER),
