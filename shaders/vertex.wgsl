@@ -62,8 +62,8 @@ fn shade_one(i: u32) {
 // VERTEX_WORKGROUP / 2 and / 4 invocations, so every workgroup covers as many
 // points: on llvmpipe the points' work is independent and interleaves, and a
 // light's uniform loads serve them all (8 point lights, 1,048,576 vertices,
-// Mesa 22.3, median M vertex-lights/s at 1, 2, 4: precise 276, 287, 276, fast 408,
-// 384, 389; docs/measurements.md). Entry points of their own, not an override: the
+// Mesa 22.3, median M vertex-lights/s at 1, 2, 4: precise 300, 302, 303, fast 397,
+// 375, 390; docs/measurements.md). Entry points of their own, not an override: the
 // driver inlines every call before it drops a dead branch, so one entry with all
 // three would compile the shading seven times over. Every point is loaded and
 // shaded before any is stored: a store to `colors` would otherwise keep the next

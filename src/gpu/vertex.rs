@@ -12,9 +12,9 @@ use crate::scene::Scene;
 /// Points one invocation of the per-vertex kernel shades (its entry point in
 /// vertex.wgsl). More share each light's loads and give the driver independent
 /// work to interleave, at the cost of registers and compile time; the colors are
-/// the same bit for bit whatever the count. The default is one: on llvmpipe one
-/// or two points are the fastest for the fast variant, and two are ahead of one
-/// for the precise variant by 10–28% on Mesa 22.3, within the drift on Mesa 25.0
+/// the same bit for bit whatever the count. The default is one: on llvmpipe (Mesa
+/// 22.3 and 25.0) one or two points are the fastest for the fast variant, and one
+/// to four are within the drift of each other for the precise one
 /// (docs/measurements.md), and four points' pipelines take 4.5× as long to
 /// build (two: 2×), which a short run or a test suite pays many times over;
 /// `Gpu::set_vertex_points` (`--vertex-points`) chooses more.
