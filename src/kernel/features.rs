@@ -198,19 +198,23 @@ impl Features {
             model_matrix: scene.model_matrix.is_some(),
         };
         let mut orders: Vec<u32> = Vec::new();
-        let mut note = |a: &Attenuation| {
-            if matches!(a, Attenuation::Polynomial { .. }) && !orders.contains(&packed_orders(a)) {
-                orders.push(packed_orders(a));
+        let mut note = |a: &Attenuation| match *a {
+            Attenuation::Polynomial {
+                constant,
+                linear,
+                quadratic,
+            } => {
+                let o = packed_orders(a);
+                if !orders.contains(&o) {
+                    orders.push(o);
+                }
+                if (constant, linear, quadratic) == (1.0, 0.0, 0.0) {
+                    f.unit_attenuation = true;
+                } else {
+                    f.attenuation = true;
+                }
             }
-            match *a {
-                Attenuation::Polynomial {
-                    constant,
-                    linear,
-                    quadratic,
-                } if (constant, linear, quadratic) == (1.0, 0.0, 0.0) => f.unit_attenuation = true,
-                Attenuation::Polynomial { .. } => f.attenuation = true,
-                _ => f.windowed = true,
-            }
+            _ => f.windowed = true,
         };
         let mut profiles = [false; 4];
         let mut exponent = false;
