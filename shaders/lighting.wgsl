@@ -309,8 +309,13 @@ fn spot_factor(light: LightData, cos_t: f32) -> f32 {
     return f;
 }
 
-fn phong_base(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f32 {
-    return dot(reflect(-l, n), v);
+// reflect(-l, n) . v, with reflect(-l, n) = -l - 2 dot(n, -l) n spelled through
+// ndl = dot(n, l): dot(n, -l) is -ndl to the bit (negation is exact, and
+// round-to-nearest is symmetric), and -l - (2 (-ndl)) n rounds as (2 ndl) n - l,
+// so these are reflect's bits without its second dot product, which llvmpipe's
+// compiler does not find to be the first one negated.
+fn phong_base(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ndl: f32) -> f32 {
+    return dot((2.0 * ndl) * n - l, v);
 }
 
 fn blinn_base(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f32 {
@@ -319,18 +324,18 @@ fn blinn_base(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f32 {
 
 // The specular factor s; called only where n.l > 0. The model comes from the
 // SPECULAR_MODEL override, or from SceneParams in the uber kernel.
-fn specular_term(s: SceneParams, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> f32 {
+fn specular_term(s: SceneParams, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ndl: f32) -> f32 {
     var x: f32;
     if (SPECULAR_MODEL == SPECULAR_RUNTIME) {
         if (s.modes.x == SPECULAR_BLINN) {
             x = blinn_base(n, l, v);
         } else {
-            x = phong_base(n, l, v);
+            x = phong_base(n, l, v, ndl);
         }
     } else if (SPECULAR_MODEL == SPECULAR_BLINN) {
         x = blinn_base(n, l, v);
     } else {
-        x = phong_base(n, l, v);
+        x = phong_base(n, l, v, ndl);
     }
     return specular_power(max(x, 0.0), s.specular.w);
 }
@@ -398,7 +403,7 @@ fn surface_response(s: SceneParams, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) ->
     }
     var r = s.diffuse.rgb * ndl;
     if (SPECULAR) {
-        r += s.specular.rgb * specular_term(s, n, l, v);
+        r += s.specular.rgb * specular_term(s, n, l, v, ndl);
     }
     return r;
 }

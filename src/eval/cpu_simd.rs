@@ -237,15 +237,8 @@ fn surface_response<F: Lanes, const SPECULAR: bool, const BLINN: bool>(
         let x = if BLINN {
             f.n.dot(safe_normalize(l.add(f.v)))
         } else {
-            // reflect(-l, n) = -l - 2 dot(n, -l) n, as cpu::reflect.
-            let neg = V {
-                x: -l.x,
-                y: -l.y,
-                z: -l.z,
-            };
-            let d = f.n.dot(neg);
-            let two_d = F::splat(2.0) * d;
-            neg.sub(f.n.scale(two_d)).dot(f.v)
+            // cpu::phong_base: reflect(-l, n)·v through n·l, the same bits.
+            f.n.scale(F::splat(2.0) * ndl).sub(l).dot(f.v)
         };
         let spec = pow0(x.max(F::splat(0.0)), s.specular[3]);
         r = r.add(V::splat(s.specular).scale(spec));

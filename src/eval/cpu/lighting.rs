@@ -288,13 +288,10 @@ pub fn spot_factor<const N: u32>(light: &LightData, cos_t: f32) -> f32 {
     f
 }
 
-/// WGSL's `reflect(e1, e2) = e1 - 2 dot(e2, e1) e2`.
-fn reflect(e1: Vec3, e2: Vec3) -> Vec3 {
-    e1 - 2.0 * e2.dot(e1) * e2
-}
-
-pub fn phong_base(n: Vec3, l: Vec3, v: Vec3) -> f32 {
-    reflect(-l, n).dot(v)
+/// `reflect(-l, n)·v` through `ndl = n·l`, the same bits as WGSL's
+/// `reflect(e1, e2) = e1 - 2 dot(e2, e1) e2` (lighting.wgsl says why).
+pub fn phong_base(n: Vec3, l: Vec3, v: Vec3, ndl: f32) -> f32 {
+    ((2.0 * ndl) * n - l).dot(v)
 }
 
 pub fn blinn_base<const N: u32>(n: Vec3, l: Vec3, v: Vec3) -> f32 {
@@ -306,6 +303,7 @@ pub fn specular_term<const MODEL: u32, const N: u32>(
     n: Vec3,
     l: Vec3,
     v: Vec3,
+    ndl: f32,
 ) -> f32 {
     let blinn = if MODEL == SPECULAR_RUNTIME {
         s.modes[0] == SPECULAR_BLINN
@@ -315,7 +313,7 @@ pub fn specular_term<const MODEL: u32, const N: u32>(
     let x = if blinn {
         blinn_base::<N>(n, l, v)
     } else {
-        phong_base(n, l, v)
+        phong_base(n, l, v, ndl)
     };
     specular_power::<N>(x.max(0.0), s.specular[3])
 }
@@ -376,7 +374,7 @@ pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     }
     let mut r = xyz(s.diffuse) * ndl;
     if SPECULAR {
-        r += xyz(s.specular) * specular_term::<MODEL, N>(s, n, l, v);
+        r += xyz(s.specular) * specular_term::<MODEL, N>(s, n, l, v, ndl);
     }
     r
 }
@@ -693,5 +691,39 @@ mod tests {
         let at_light = scaled_incidence::<true>(&light, xyz(light.position));
         assert_eq!(at_light, Vec4::ZERO);
         assert_eq!(scaled_normalize(Vec3::ZERO), Vec3::ZERO);
+    }
+
+    /// WGSL's reflect as written, `e1 - 2 dot(e2, e1) e2`, which phong_base
+    /// replaces.
+    fn reflect(e1: Vec3, e2: Vec3) -> Vec3 {
+        e1 - 2.0 * e2.dot(e1) * e2
+    }
+
+    #[test]
+    fn phong_base_through_n_dot_l_gives_reflects_bits() {
+        let mut next = sequence(0x9e37_79b9);
+        let unit = |next: &mut dyn FnMut() -> u32| {
+            let mut c = || (next() >> 8) as f32 / 8_388_608.0 - 1.0;
+            Vec3::new(c(), c(), c()).normalize_or_zero()
+        };
+        let mut checked = 0;
+        for e in -60..=60 {
+            for _ in 0..200 {
+                // Unit vectors as the kernels pass them, and vectors of any length
+                // (an unnormalized light vector), so rounding happens at every scale.
+                let (n, v) = (unit(&mut next), unit(&mut next));
+                let l = if checked % 2 == 0 {
+                    unit(&mut next)
+                } else {
+                    vector_near(e, &mut next)
+                };
+                let ndl = n.dot(l);
+                let want = reflect(-l, n).dot(v);
+                let got = phong_base(n, l, v, ndl);
+                assert_eq!(got.to_bits(), want.to_bits(), "n {n:?}, l {l:?}, v {v:?}");
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 121 * 200);
     }
 }
