@@ -187,6 +187,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         .map(|(i, ((kind, spec), (_, uber)))| {
             let c = |d, pick: Pick| r.cost_of(d, pick)[i];
             let setup = |d, pick: Pick| r.first_light_setup(d, pick)[i];
+            let resolved = |pick: Pick| r.resolved(&r.vertex, pick)[i];
             json!({
                 "kind": kind.name(),
                 "ns_per_vertex_light": {
@@ -195,6 +196,11 @@ pub fn report_json(r: &MainJobReport) -> Value {
                     "cpu_simd": c(&r.vertex, |p| p.simd),
                     "gpu_uber": c(&r.vertex_uber, |p| p.gpu),
                     "gpu_specialized": c(&r.vertex, |p| p.gpu),
+                },
+                "ns_per_vertex_light_resolved": {
+                    "cpu_specialized": resolved(|p| Some(p.cpu)),
+                    "cpu_simd": resolved(|p| p.simd),
+                    "gpu_specialized": resolved(|p| p.gpu),
                 },
                 "first_light_setup_ns_per_vertex": {
                     "cpu_specialized": setup(&r.vertex, |p| Some(p.cpu)),

@@ -337,31 +337,51 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
             setups(job, &job.vertex, &PROFILE_BACKENDS)
         )?;
     }
+    let noisy = std::cell::Cell::new(false);
     let dir_point = |d: &DomainCosts, pick: &dyn Fn(&PerBackend) -> Option<Measured>| {
         let c = job.cost(d, pick);
-        ratio(c[0], c[1])
+        let cell = opt(ratio(c[0], c[1]), 2);
+        if job.resolved(d, pick)[..2].contains(&Some(false)) {
+            noisy.set(true);
+            return format!("{cell} (in the noise)");
+        }
+        cell
     };
     let simd = |p: &PerBackend| p.simd;
     writeln!(
         f,
         "  directional/point cost, specialized: cpu {}, cpu-simd {}, gpu {}; diffuse only (no specular pow): cpu {}, gpu {}",
-        opt(dir_point(&job.vertex, &cpu), 2),
-        opt(dir_point(&job.vertex, &simd), 2),
-        opt(dir_point(&job.vertex, &gpu), 2),
-        opt(dir_point(&job.diffuse_only, &cpu), 2),
-        opt(dir_point(&job.diffuse_only, &gpu), 2),
+        dir_point(&job.vertex, &cpu),
+        dir_point(&job.vertex, &simd),
+        dir_point(&job.vertex, &gpu),
+        dir_point(&job.diffuse_only, &cpu),
+        dir_point(&job.diffuse_only, &gpu),
     )?;
-    let diffuse = [
-        job.cost(&job.diffuse_only, cpu),
-        job.cost(&job.diffuse_only, gpu),
-    ];
+    if noisy.get() {
+        let (more, fewer) = match job.options.lights_per_kind {
+            1 => ("one-light".to_string(), "no-light"),
+            k => (format!("{k}-light"), "one-light"),
+        };
+        writeln!(
+            f,
+            "    (in the noise: for a kind of that ratio, the {more} runs' fastest was not slower than the {fewer} runs' slowest, so its marginal cost is within the run-to-run spread; more --runs or --vertices resolve it)"
+        )?;
+    }
+    // A cost within the runs' spread is marked as in the ratios above.
+    let diffuse = |pick: &dyn Fn(&PerBackend) -> Option<Measured>, kind: usize| {
+        let cell = opt(job.cost(&job.diffuse_only, pick)[kind], 3);
+        match job.resolved(&job.diffuse_only, pick)[kind] {
+            Some(false) => format!("{cell} (in the noise)"),
+            _ => cell,
+        }
+    };
     writeln!(
         f,
         "  diffuse only, specialized, ns per vertex-light: directional cpu {} gpu {}, point cpu {} gpu {}",
-        opt(diffuse[0][0], 3),
-        opt(diffuse[1][0], 3),
-        opt(diffuse[0][1], 3),
-        opt(diffuse[1][1], 3),
+        diffuse(&cpu, 0),
+        diffuse(&gpu, 0),
+        diffuse(&cpu, 1),
+        diffuse(&gpu, 1),
     )?;
     let ms = |d: Option<Duration>| d.map(|d| d.as_secs_f64() * 1e3);
     let compiles: Vec<String> = job

@@ -851,6 +851,26 @@ impl DomainCosts {
             .collect()
     }
 
+    /// Whether each kind's marginal cost stands out of the run-to-run spread: the
+    /// K-light runs' fastest slower than the one-light runs' slowest (the no-light
+    /// runs' where K is 1). Where it does not, the difference of medians is within
+    /// the noise (on a busy 2-vCPU VM a few ns a vertex), and a ratio of it means
+    /// little: more runs or vertices resolve it.
+    pub fn resolved(
+        &self,
+        k: usize,
+        pick: impl Fn(&PerBackend) -> Option<Measured>,
+    ) -> Vec<Option<bool>> {
+        self.kinds
+            .iter()
+            .zip(&self.one_light)
+            .map(|((_, p), one)| {
+                let base = if k == 1 { &self.baseline } else { one };
+                Some(pick(p)?.min > pick(base)?.max)
+            })
+            .collect()
+    }
+
     /// What the first light of each kind adds per point beyond its marginal cost
     /// (ns): the per-point work a kernel with no lights skips, such as loading and
     /// normalizing the normal and the view vector.
@@ -921,6 +941,16 @@ impl MainJobReport {
         pick: impl Fn(&PerBackend) -> Option<Measured>,
     ) -> Vec<Option<f64>> {
         d.marginal(self.options.vertices, self.options.lights_per_kind, pick)
+    }
+
+    /// `DomainCosts::resolved` of `d`: which kinds' marginal costs stand out of
+    /// the runs' spread.
+    pub fn resolved(
+        &self,
+        d: &DomainCosts,
+        pick: impl Fn(&PerBackend) -> Option<Measured>,
+    ) -> Vec<Option<bool>> {
+        d.resolved(self.options.lights_per_kind, pick)
     }
 
     /// `DomainCosts::first_light_setup` of `d`, ns per vertex.
@@ -1072,5 +1102,37 @@ mod tests {
             costs().first_light_setup(1_000_000, 8, simd),
             vec![None, None]
         );
+    }
+
+    /// `timed(ms)` whose runs spread over [lo, hi] ms.
+    fn spread(ms: f64, lo: f64, hi: f64) -> PerBackend {
+        let mut p = timed(ms);
+        p.cpu.min = Duration::from_secs_f64(lo * 1e-3);
+        p.cpu.max = Duration::from_secs_f64(hi * 1e-3);
+        p
+    }
+
+    #[test]
+    fn a_marginal_cost_is_resolved_only_when_the_runs_do_not_overlap() {
+        let cpu = |p: &PerBackend| Some(p.cpu);
+        let mut c = costs();
+        // Directional: eight lights 10.5 (9.0-12) against one 7 (6.5-9.5): the
+        // fastest eight-light run is faster than the slowest one-light run.
+        c.one_light = vec![spread(7.0, 6.5, 9.5), spread(8.0, 7.5, 8.5)];
+        c.kinds = vec![
+            (Kind::Directional, spread(10.5, 9.0, 12.0)),
+            (Kind::Point, spread(22.0, 20.0, 25.0)),
+        ];
+        assert_eq!(c.resolved(8, cpu), vec![Some(false), Some(true)]);
+        // A run exactly as slow as the other's slowest does not stand out either.
+        c.kinds[1].1 = spread(22.0, 8.5, 25.0);
+        assert_eq!(c.resolved(8, cpu), vec![Some(false), Some(false)]);
+        // With one light a kind, against the no-light runs.
+        c.baseline = spread(4.0, 3.0, 5.0);
+        assert_eq!(c.resolved(1, cpu), vec![Some(true), Some(true)]);
+        c.baseline = spread(4.0, 3.0, 9.0);
+        assert_eq!(c.resolved(1, cpu), vec![Some(false), Some(false)]);
+        let simd = |p: &PerBackend| p.simd;
+        assert_eq!(c.resolved(8, simd), vec![None, None]);
     }
 }

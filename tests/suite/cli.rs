@@ -538,6 +538,22 @@ fn main_job_reports_costs_and_errors() {
         "{}",
         json["light_kind"][0]
     );
+    // Each marginal cost says whether it stands out of the runs' spread, and a
+    // ratio of one that does not is marked in the text.
+    for kind in json["light_kind"].as_array().unwrap() {
+        let resolved = &kind["ns_per_vertex_light_resolved"];
+        assert!(resolved["cpu_specialized"].is_boolean(), "{kind}");
+        assert!(resolved["cpu_simd"].is_boolean() || resolved["cpu_simd"].is_null());
+    }
+    let noisy = json["light_kind"].as_array().unwrap()[..2]
+        .iter()
+        .any(|k| k["ns_per_vertex_light_resolved"]["cpu_specialized"] == false);
+    let ratios = out
+        .lines()
+        .find(|l| l.contains("directional/point cost, specialized:"))
+        .unwrap();
+    let cpu_cell = ratios.split("cpu-simd").next().unwrap();
+    assert_eq!(cpu_cell.contains("(in the noise)"), noisy, "{ratios}");
     // The default scene is the lecture's: no exposure, a scale of 1, said so.
     assert_eq!(json["render"]["exposure_scale"], 1.0);
     assert!(json["render"]["exposure"]
