@@ -830,6 +830,19 @@ fn ns_per_point_light(
 }
 
 impl DomainCosts {
+    /// Per kind, its K-light measurement and what its marginal cost is taken
+    /// over: the one-light measurement, or the no-light one where K is 1, with
+    /// that measurement's light count.
+    fn against(&self, k: usize) -> impl Iterator<Item = (&PerBackend, &PerBackend, usize)> {
+        self.kinds
+            .iter()
+            .zip(&self.one_light)
+            .map(move |((_, p), one)| match k {
+                1 => (p, &self.baseline, 0),
+                _ => (p, one, 1),
+            })
+    }
+
     /// Marginal ns per point-light of each kind over `points` points with `k`
     /// lights a kind: K lights over one, or one light over none where K is 1.
     pub fn marginal(
@@ -838,15 +851,9 @@ impl DomainCosts {
         k: usize,
         pick: impl Fn(&PerBackend) -> Option<Measured>,
     ) -> Vec<Option<f64>> {
-        self.kinds
-            .iter()
-            .zip(&self.one_light)
-            .map(|((_, p), one)| {
-                let (base, from) = match k {
-                    1 => (pick(&self.baseline)?, 0),
-                    _ => (pick(one)?, 1),
-                };
-                Some(ns_per_point_light(&pick(p)?, &base, points, k, from))
+        self.against(k)
+            .map(|(p, base, from)| {
+                Some(ns_per_point_light(&pick(p)?, &pick(base)?, points, k, from))
             })
             .collect()
     }
@@ -861,13 +868,8 @@ impl DomainCosts {
         k: usize,
         pick: impl Fn(&PerBackend) -> Option<Measured>,
     ) -> Vec<Option<bool>> {
-        self.kinds
-            .iter()
-            .zip(&self.one_light)
-            .map(|((_, p), one)| {
-                let base = if k == 1 { &self.baseline } else { one };
-                Some(pick(p)?.min > pick(base)?.max)
-            })
+        self.against(k)
+            .map(|(p, base, _)| Some(pick(p)?.min > pick(base)?.max))
             .collect()
     }
 
