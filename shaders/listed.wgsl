@@ -43,12 +43,15 @@ fn shade_point_listed(p: vec3<f32>, n_raw: vec3<f32>, range: vec4<u32>) -> vec3<
 @compute @workgroup_size(VERTEX_WORKGROUP)
 fn shade_binned(@builtin(global_invocation_id) gid: vec3<u32>,
                 @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = gid.x + gid.y * groups.x * VERTEX_WORKGROUP;
-    if (i >= arrayLength(&colors)) {
-        return;
-    }
+    // Clamped, with only the store guarded (vertex.wgsl's shade_one says why).
+    let index = gid.x + gid.y * groups.x * VERTEX_WORKGROUP;
+    let len = arrayLength(&colors);
+    let i = min(index, len - 1u);
     let range = bin_lists[i / CULL_BIN_POINTS];
-    colors[i] = vec4<f32>(shade_point_listed(positions[i].xyz, normals[i].xyz, range), 1.0);
+    let color = shade_point_listed(positions[i].xyz, normals[i].xyz, range);
+    if (index < len) {
+        colors[i] = vec4<f32>(color, 1.0);
+    }
 }
 
 // Per-texel culling: the G-buffer row-major in `positions` and `normals` (w = 0:
@@ -63,15 +66,20 @@ const TILE_SIDE: u32 = 16u;
 fn shade_tiles(@builtin(global_invocation_id) gid: vec3<u32>,
                @builtin(workgroup_id) wg: vec3<u32>,
                @builtin(num_workgroups) groups: vec3<u32>) {
-    if (gid.x >= image.x || gid.y >= image.y) {
-        return;
-    }
-    let i = gid.y * image.x + gid.x;
+    // Clamped and the store guarded, and the surface test a select where
+    // BRANCH_FREE_TEXELS asks for one, as in texel.wgsl.
+    let t = min(gid.xy, image.xy - 1u);
+    let i = t.y * image.x + t.x;
     let p = positions[i];
+    let range = bin_lists[wg.x + wg.y * groups.x];
     var color = vec4<f32>(0.0);
-    if (p.w != 0.0) {
-        let range = bin_lists[wg.x + wg.y * groups.x];
+    if (BRANCH_FREE_TEXELS) {
+        let shaded = vec4<f32>(shade_point_listed(p.xyz, normals[i].xyz, range), 1.0);
+        color = select(color, shaded, p.w != 0.0);
+    } else if (p.w != 0.0) {
         color = vec4<f32>(shade_point_listed(p.xyz, normals[i].xyz, range), 1.0);
     }
-    colors[i] = color;
+    if (all(gid.xy < image.xy)) {
+        colors[i] = color;
+    }
 }

@@ -46,11 +46,12 @@ impl Gpu {
         self.check_loop(scene.lights.len())?;
         self.scoped(&format!("building {}", f.path), || {
             let model = (scene.model_matrix.is_some()) as u32 as f64;
+            let lights = scene.lights.len() as f64;
             let pipeline = self.auto_pipeline(
                 &f.path,
                 &f.source,
                 wgsl::USER_ENTRY,
-                &[("HAS_MODEL_MATRIX", model)],
+                &[("HAS_MODEL_MATRIX", model), ("USER_LIGHTS", lights)],
             );
             let storage = wgpu::BufferUsages::STORAGE;
             let inputs = self.user_inputs(scene, points);
@@ -132,7 +133,7 @@ impl Gpu {
         let packed = PackedScene::new(scene);
         let mut lights = user_lights(scene);
         // A scene without lights binds one slot the harness never reads (it
-        // loops over the scene's light count).
+        // reads the scene's light count, USER_LIGHTS, of them).
         if lights.is_empty() {
             lights.push(bytemuck::Zeroable::zeroed());
         }

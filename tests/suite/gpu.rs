@@ -248,3 +248,56 @@ fn roofline_roofs_are_positive_and_consistent() {
     assert!((r.fma_flops_per_second * r.fma_seconds / flops - 1.0).abs() < 1e-9);
     assert!((r.copy_items_per_second * r.copy_seconds / r.copy_items as f64 - 1.0).abs() < 1e-9);
 }
+
+/// The light-function harness spells up to 8 lights out with constant indices
+/// and loops past that: the lecture example, on the default scene's four kinds
+/// repeated to 0, 1, 7, 8, 9 and 20 lights (on a point count that ends inside a
+/// workgroup, whose last invocations store nothing), passes `validate
+/// --light-fn`'s check at every count, and is not the output with one light fewer.
+#[test]
+fn the_light_function_harness_sums_every_light_unrolled_or_looped() {
+    let Some(gpu) = gpu("light function harness") else {
+        return;
+    };
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/light-fns/lecture.wgsl");
+    let f = lightbench::kernel::user::LightFn::load(&path).unwrap();
+    let base = default_scene();
+    let points = torus(1000);
+    assert_ne!(
+        points.len() % lightbench::kernel::wgsl::VERTEX_WORKGROUP as usize,
+        0
+    );
+    let case = |count: usize| {
+        let mut scene = base.clone();
+        scene.lights = (0..count)
+            .map(|i| base.lights[i % base.lights.len()])
+            .collect();
+        lightbench::input::suite::Case {
+            name: "harness light count",
+            what: "the default scene's lights repeated",
+            scene,
+            points: points.clone(),
+            exact: None,
+        }
+    };
+    for count in [0, 1, 7, 8, 9, 20] {
+        let r = lightbench::study::light_fn::run(&[case(count)], gpu, &f, None).unwrap();
+        assert_eq!(r.failed(), 0, "{count} lights: {:?}", r.results[0].failure);
+        // The scene with one light fewer is not what the harness computed.
+        if count > 0 {
+            let values = gpu
+                .evaluate_light_fn(&f, &case(count).scene, &points)
+                .unwrap();
+            let fewer = reference::evaluate(&case(count - 1).scene, &points);
+            let differs = values.iter().zip(&fewer).any(|(v, e)| {
+                (0..3).any(|c| (f64::from(v[c]) - e[c]).abs() > 1e-4 * e[c].abs().max(1e-3))
+            });
+            assert!(
+                differs,
+                "{count} lights: the output is that of {}",
+                count - 1
+            );
+        }
+    }
+}
