@@ -79,18 +79,30 @@ pub fn light_fn(r: &crate::study::light_fn::LightFnBench) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<16} {:>12} {:>12} {:>7}   {:>12}",
-        "kind", "yours", "built-in", "ratio", "your max abs"
+        "{:<16} {:>14} {:>14} {:>7}   {:>12}",
+        "kind", "yours  ", "built-in  ", "ratio", "your max abs"
     );
+    // A cost within the runs' spread is marked, and said what the mark means.
+    let cell = |ns: f64, resolved: bool| format!("{ns:.3}{}", if resolved { "  " } else { " ~" });
     for k in &r.kinds {
         let _ = writeln!(
             s,
-            "{:<16} {:>12.3} {:>12.3} {:>7.2}   {:>12.3e}",
+            "{:<16} {:>14} {:>14} {:>7.2}   {:>12.3e}",
             k.kind,
-            k.user_ns_per_vertex_light,
-            k.builtin_ns_per_vertex_light,
+            cell(k.user_ns_per_vertex_light, k.user_resolved),
+            cell(k.builtin_ns_per_vertex_light, k.builtin_resolved),
             k.ratio,
             k.user_check.max_abs
+        );
+    }
+    if r.kinds
+        .iter()
+        .any(|k| !(k.user_resolved && k.builtin_resolved))
+    {
+        let _ = writeln!(
+            s,
+            "~ in the noise: the {}-light runs' fastest was not slower than the one-light runs' slowest, so that cost (and its ratio) is within the run-to-run spread; more --runs or --vertices resolve it",
+            r.lights_per_kind
         );
     }
     let _ = writeln!(

@@ -228,6 +228,10 @@ pub struct KindCost {
     pub builtin_ns_per_vertex_light: f64,
     /// user / built-in.
     pub ratio: f64,
+    /// Whether each cost stands out of the runs' spread
+    /// (`study::timing::stands_out`): where not, it is within the noise.
+    pub user_resolved: bool,
+    pub builtin_resolved: bool,
     /// The user's sampled result against the reference: every case passed.
     pub user_check: LightFnResult,
 }
@@ -261,7 +265,7 @@ pub fn bench(
     tolerance: Option<f64>,
 ) -> Result<LightFnBench> {
     use crate::input::builtin::{single_kind_scene, Kind};
-    use crate::study::timing::{interleaved, Runner};
+    use crate::study::timing::{interleaved, stands_out, Runner};
     let precise = Variant::new(Kernel::Specialized, Numerics::Precise);
     // The kinds the scene has (a scene of point lights times point lights only).
     let present: Vec<Kind> = Kind::ALL
@@ -332,11 +336,14 @@ pub fn bench(
             per(times[2 * i].median, times[2 * k].median),
             per(times[2 * i + 1].median, times[2 * k + 1].median),
         );
+        let resolved = |j: usize| stands_out(times[2 * i + j].min, times[2 * k + j].max);
         kinds.push(KindCost {
             kind: kind.name(),
             user_ns_per_vertex_light: u,
             builtin_ns_per_vertex_light: b,
             ratio: u / b,
+            user_resolved: resolved(0),
+            builtin_resolved: resolved(1),
             user_check: check,
         });
     }

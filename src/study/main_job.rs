@@ -31,7 +31,7 @@ use crate::numerics::fit::{linear_fit, weighted_linear_fit};
 use crate::numerics::stats::ErrorStats;
 use crate::scene::Scene;
 use crate::study::picture::{choose_exposure, ExposureChoice};
-use crate::study::timing::{interleaved, Runner};
+use crate::study::timing::{interleaved, stands_out, Runner};
 
 #[derive(Debug, Clone)]
 pub struct MainJobOptions {
@@ -869,7 +869,7 @@ impl DomainCosts {
         pick: impl Fn(&PerBackend) -> Option<Measured>,
     ) -> Vec<Option<bool>> {
         self.against(k)
-            .map(|(p, base, _)| Some(pick(p)?.min > pick(base)?.max))
+            .map(|(p, base, _)| Some(stands_out(pick(p)?.min, pick(base)?.max)))
             .collect()
     }
 

@@ -31,6 +31,14 @@ impl Runs {
     }
 }
 
+/// Whether a difference of two configurations' medians stands out of their runs'
+/// spread: the slower one's fastest run (`slower_min`) is slower than the faster
+/// one's slowest (`faster_max`). Where it is not, the difference is within the
+/// machine's run-to-run noise, and a marginal cost taken from it means little.
+pub(crate) fn stands_out(slower_min: Duration, faster_max: Duration) -> bool {
+    slower_min > faster_max
+}
+
 /// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
 /// so drift in the machine's speed affects every scene alike; returns per runner
 /// the warm-up time and the spread of the timed runs.

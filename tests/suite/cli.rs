@@ -2755,7 +2755,15 @@ fn validate_judges_a_users_light_function() {
     );
     let kinds = r["kinds"].as_array().unwrap();
     assert_eq!(kinds.len(), 4, "{r}");
+    // A cost within the runs' spread is marked in the text, and only then is the
+    // mark explained.
+    let noisy = kinds
+        .iter()
+        .any(|k| k["user_resolved"] == false || k["builtin_resolved"] == false);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(text.contains("~ in the noise"), noisy, "{text}");
     for k in kinds {
+        assert!(k["user_resolved"].is_boolean() && k["builtin_resolved"].is_boolean());
         assert_eq!(k["user_check"]["pass"], true, "{k}");
         let ratio = k["ratio"].as_f64().unwrap();
         let (u, b) = (
