@@ -33,7 +33,7 @@ fn user_lights_sum(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: v
         return;
     }
     for (var k = 0u; k < USER_LIGHTS; k += 1u) {
-        sum_add(color, user_light(user_lights[k], user_material, p, n, v), s.gamma.z);
+        user_at(color, k, s, p, n, v);
     }
 }
 
