@@ -3,7 +3,7 @@
 
 Runs the peer (../shared/tools/mesa_ff_peer.py, itself the best of 3 draws) and
 `lightbench bench` for each backend and numerics variant on the same scene and
-vertex count, ROUNDS times in turn. The gpu runs at each of --vertex-points
+vertex count, ROUNDS times in turn, each round starting one configuration later. The gpu runs at each of --vertex-points
 (points an invocation; which count is fastest depends on the driver).
 
 The VM these figures come from drifts by up to 40% over minutes, the peer as
@@ -77,10 +77,18 @@ def main():
     runs = configs(points)
     rates = {label: [] for label, _, _ in runs}
     peer, names = [], {}
-    for _ in range(a.rounds):
-        names["peer"], r = peer_rate(a.peer, a.scene, a.vertices)
-        peer.append(r)
-        for label, _, args in runs:
+    # Each round starts one configuration later (the peer is one of them): on
+    # this VM a run's place in the round shifts it by up to 10% (an A/A pair,
+    # docs/measurements.md), so no configuration keeps the same place.
+    order = [None] + list(range(len(runs)))
+    for round_ in range(a.rounds):
+        k = round_ % len(order)
+        for i in order[k:] + order[:k]:
+            if i is None:
+                names["peer"], r = peer_rate(a.peer, a.scene, a.vertices)
+                peer.append(r)
+                continue
+            label, _, args = runs[i]
             driver, r = bench_rate(a.lightbench, a.scene, a.vertices, args)
             if driver:
                 names["gpu"] = driver

@@ -41,16 +41,21 @@ pub(crate) fn stands_out(slower_min: Duration, faster_max: Duration) -> bool {
 
 /// Runs every runner once to warm up, then `runs` rounds of all runners in turn,
 /// so drift in the machine's speed affects every scene alike; returns per runner
-/// the warm-up time and the spread of the timed runs.
+/// the warm-up time and the spread of the timed runs. Round r starts at runner
+/// r mod n: a runner's place in a round matters on llvmpipe (an A/A pair of the
+/// same kernel had the one run second up to 10% slower, docs/measurements.md),
+/// and rotating the start gives each runner every place in turn rather than
+/// always the same one.
 pub(crate) fn interleaved(runs: usize, runners: &mut [Runner]) -> Result<Vec<Runs>> {
     let firsts = runners
         .iter_mut()
         .map(|r| r())
         .collect::<Result<Vec<_>>>()?;
-    let mut times = vec![Vec::with_capacity(runs); runners.len()];
-    for _ in 0..runs {
-        for (t, r) in times.iter_mut().zip(runners.iter_mut()) {
-            t.push(r()?);
+    let n = runners.len();
+    let mut times = vec![Vec::with_capacity(runs); n];
+    for round in 0..runs {
+        for i in (0..n).map(|k| (k + round) % n) {
+            times[i].push(runners[i]()?);
         }
     }
     Ok(firsts
@@ -86,4 +91,44 @@ pub(crate) fn timed_with<T>(
         times.push(t);
     }
     Ok((last.expect("at least one run"), Runs::of(first, times)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+
+    #[test]
+    fn interleaved_rounds_start_one_runner_later_each_time_and_keep_each_runners_times() {
+        let calls = RefCell::new(Vec::new());
+        let counts = RefCell::new([0u64; 3]);
+        let mut runners: Vec<Runner> = (0..3usize)
+            .map(|i| -> Runner {
+                let (calls, counts) = (&calls, &counts);
+                Box::new(move || {
+                    calls.borrow_mut().push(i);
+                    let c = &mut counts.borrow_mut()[i];
+                    *c += 1;
+                    // Runner i's k-th call takes 100 i + k ms: its own times only.
+                    Ok(Duration::from_millis(100 * i as u64 + *c))
+                })
+            })
+            .collect();
+        let runs = interleaved(4, &mut runners).unwrap();
+        drop(runners);
+        // The warm-up in order, then rounds starting at 0, 1, 2, 0.
+        assert_eq!(
+            calls.into_inner(),
+            [0, 1, 2, 0, 1, 2, 1, 2, 0, 2, 0, 1, 0, 1, 2]
+        );
+        for (i, r) in runs.iter().enumerate() {
+            let ms = |k: u64| Duration::from_millis(100 * i as u64 + k);
+            assert_eq!(r.first, ms(1), "runner {i}");
+            assert_eq!(
+                (r.min, r.median, r.max),
+                (ms(2), ms(4), ms(5)),
+                "runner {i}"
+            );
+        }
+    }
 }
