@@ -126,5 +126,6 @@ def main():
         print(f"precise / fast cost on the gpu, {name} runs ({chosen['precise']} against "
               f"{chosen['fast']}), per round: {median_range(cost)}")
 
+
 if __name__ == "__main__":
     main()
