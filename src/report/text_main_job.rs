@@ -338,14 +338,16 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
         )?;
     }
     let noisy = std::cell::Cell::new(false);
+    // A cell resting on a cost within the runs' spread says so.
+    let marked = |cell: String, in_noise: bool| match in_noise {
+        true => format!("{cell} (in the noise)"),
+        false => cell,
+    };
     let dir_point = |d: &DomainCosts, pick: &dyn Fn(&PerBackend) -> Option<Measured>| {
         let c = job.cost(d, pick);
-        let cell = opt(ratio(c[0], c[1]), 2);
-        if job.resolved(d, pick)[..2].contains(&Some(false)) {
-            noisy.set(true);
-            return format!("{cell} (in the noise)");
-        }
-        cell
+        let in_noise = job.resolved(d, pick)[..2].contains(&Some(false));
+        noisy.set(noisy.get() || in_noise);
+        marked(opt(ratio(c[0], c[1]), 2), in_noise)
     };
     let simd = |p: &PerBackend| p.simd;
     writeln!(
@@ -367,13 +369,9 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
             "    (in the noise: for a kind of that ratio, the {more} runs' fastest was not slower than the {fewer} runs' slowest, so its marginal cost is within the run-to-run spread; more --runs or --vertices resolve it)"
         )?;
     }
-    // A cost within the runs' spread is marked as in the ratios above.
     let diffuse = |pick: &dyn Fn(&PerBackend) -> Option<Measured>, kind: usize| {
-        let cell = opt(job.cost(&job.diffuse_only, pick)[kind], 3);
-        match job.resolved(&job.diffuse_only, pick)[kind] {
-            Some(false) => format!("{cell} (in the noise)"),
-            _ => cell,
-        }
+        let in_noise = job.resolved(&job.diffuse_only, pick)[kind] == Some(false);
+        marked(opt(job.cost(&job.diffuse_only, pick)[kind], 3), in_noise)
     };
     writeln!(
         f,
