@@ -7,7 +7,7 @@ bench` with the given arguments and many runs, lets it warm up, samples it with
 `perf record`, copies the JIT-compiled code out of /proc/PID/mem (the anonymous
 executable mappings), disassembles it with objdump, and stops the bench.
 
-It then reports the share of samples in JIT code, and two kinds of per-lane
+It then reports the share of samples in JIT code, and three kinds of per-lane
 memory access in it:
 - storage loops: Mesa 22 turns a storage load or store at a per-lane offset
   into a loop over the lanes, with a mask test per lane and a bounds check and
@@ -17,7 +17,12 @@ memory access in it:
   vector), `vmovd`/`vpinsrd` from memory (the load into the lane), and the
   bounds check before them (`vpcmpltud`). Mesa 22 reads a uniform-buffer field
   this way, even at a constant offset, wherever the load sits inside a branch
-  (an early return's included); at a kernel's top level it loads it once.
+  (an early return's included); at a kernel's top level it loads it once;
+- bounds-checked lane accesses: Mesa 25 reads and writes a storage buffer at a
+  per-lane offset one lane and one component at a time, each behind a test of
+  the offset against the buffer's size, a `cmp` of two registers and a `jae`
+  past the access. The count is of those tests; the share is of the samples
+  within 8 instructions of one (a window, so an estimate).
 
 Needs perf (Debian: linux-perf) and objdump (binutils). The bench is this
 script's child, so reading its memory needs no privileges beyond the default
@@ -70,6 +75,13 @@ def lane_loops(code):
             # The loop's head (the counter's increment) sits just above the test.
             loops.append((addr - 0x20, int(nxt[2].split()[0], 16)))
     return loops
+
+
+def lane_checks(code):
+    """Indices of the bounds tests of lane-by-lane accesses: `cmp %eX,%eY; jae`."""
+    return [i for i in range(1, len(code))
+            if code[i][1] == "jae" and code[i - 1][1] == "cmp"
+            and re.fullmatch(r"%e\w+,%e\w+", code[i - 1][2])]
 
 
 def is_gather(op, arg):
@@ -131,6 +143,12 @@ def main():
     in_gathers = sum(at.get(addr, 0.0) for addr in gathers)
     print(f"in gathers: {len(gathers)} instructions, {in_gathers:.1f}% of the samples "
           f"({100 * in_gathers / max(jit, 1e-9):.0f}% of the JIT code's)")
+    checks = lane_checks(code)
+    near = {j for i in checks for j in range(max(0, i - 8), min(len(code), i + 9))}
+    in_checked = sum(at.get(code[j][0], 0.0) for j in near)
+    print(f"bounds-checked lane accesses: {len(checks)} tests, {in_checked:.1f}% of the "
+          f"samples within 8 instructions of one ({100 * in_checked / max(jit, 1e-9):.0f}% "
+          f"of the JIT code's)")
     print(f"JIT code: {len(code)} instructions; loop sizes in bytes: "
           f"{', '.join(str(hi - lo) for lo, hi in loops)}")
 
