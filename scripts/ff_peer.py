@@ -54,13 +54,17 @@ def bench_rate(lightbench, scene, vertices, args):
     return (driver.group(1) if driver else ""), rate, rate * median / fastest
 
 
+def per_invocation(p):
+    """'1 point an invocation', '4 points an invocation'."""
+    return f"{p} point an invocation" if p == "1" else f"{p} points an invocation"
+
+
 def configs(points):
     """(label, variant or None, bench arguments) for every configuration."""
     out = []
     for variant, args in VARIANTS:
         for p in points:
-            per = "point an invocation" if p == "1" else "points an invocation"
-            out.append((f"gpu, {variant}, {p} {per}", variant,
+            out.append((f"gpu, {variant}, {per_invocation(p)}", variant,
                         ["--backend", "gpu", "--vertex-points", p] + args))
     return out + [(label, None, args) for label, args in CPU]
 

@@ -18,13 +18,13 @@ Usage: scripts/precise_fast.py [--scene scenes/ff_peer.json] [--vertices 1048576
 """
 import argparse, os, statistics, sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from ff_peer import ROOT, VARIANTS, bench_rate  # noqa: E402
+# Python puts this script's folder first on the path, so ff_peer.py is found.
+from ff_peer import ROOT, VARIANTS, bench_rate, per_invocation
 
 
 def spread(xs):
     """Median, quartiles and range of xs."""
-    q1, q2, q3 = statistics.quantiles(xs, n=4) if len(xs) > 1 else (xs[0],) * 3
+    q1, _, q3 = statistics.quantiles(xs, n=4) if len(xs) > 1 else (xs[0],) * 3
     return (f"median {statistics.median(xs):.3f}, quartiles {q1:.3f}-{q3:.3f}, "
             f"range {min(xs):.3f}-{max(xs):.3f}")
 
@@ -58,8 +58,7 @@ def main():
     print(f"gpu driver: {driver}; {a.vertices} vertices, {a.rounds} rounds, "
           f"points an invocation {a.vertex_points}")
     for key in median_rate:
-        per = "point an invocation" if key[1] == "1" else "points an invocation"
-        print(f"  {key[0]}, {key[1]} {per}: median "
+        print(f"  {key[0]}, {per_invocation(key[1])}: median "
               f"{statistics.median(median_rate[key]):.0f} M vertex-lights/s")
     for label, rates in (("median runs", median_rate), ("fastest runs", fastest_rate)):
         cost = []
