@@ -99,11 +99,9 @@ pub fn light_fn(r: &crate::study::light_fn::LightFnBench) -> String {
         .iter()
         .any(|k| !(k.user_resolved && k.builtin_resolved))
     {
-        let _ = writeln!(
-            s,
-            "~ in the noise: the {}-light runs' fastest was not slower than the one-light runs' slowest, so that cost (and its ratio) is within the run-to-run spread; more --runs or --vertices resolve it",
-            r.lights_per_kind
-        );
+        let more = format!("{}-light", r.lights_per_kind);
+        let why = super::within_spread(&more, "one-light", "that cost (and its ratio)");
+        let _ = writeln!(s, "~ in the noise: {why}");
     }
     let _ = writeln!(
         s,

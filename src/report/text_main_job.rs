@@ -364,10 +364,8 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
             1 => ("one-light".to_string(), "no-light"),
             k => (format!("{k}-light"), "one-light"),
         };
-        writeln!(
-            f,
-            "    (in the noise: for a kind of that ratio, the {more} runs' fastest was not slower than the {fewer} runs' slowest, so its marginal cost is within the run-to-run spread; more --runs or --vertices resolve it)"
-        )?;
+        let why = super::within_spread(&more, fewer, "its marginal cost");
+        writeln!(f, "    (in the noise: for a kind of that ratio, {why})")?;
     }
     let diffuse = |pick: &dyn Fn(&PerBackend) -> Option<Measured>, kind: usize| {
         let in_noise = job.resolved(&job.diffuse_only, pick)[kind] == Some(false);
