@@ -106,8 +106,27 @@ fn shininess_case(name: &'static str, what: &'static str, shininess: f32) -> Cas
 
 /// The cases, in a fixed order.
 pub fn cases() -> Vec<Case> {
-    let base_only = |n: usize| Some(vec![BASE; n]);
-    let mut v = vec![
+    let mut v = [
+        attenuation_cases(),
+        normal_cases(),
+        cone_cases(),
+        specular_cases(),
+        output_cases(),
+        magnitude_cases(),
+        engine_cases(),
+    ]
+    .concat();
+    v.shrink_to_fit();
+    v
+}
+
+fn base_only(n: usize) -> Option<Vec<[f64; 3]>> {
+    Some(vec![BASE; n])
+}
+
+/// Distances and attenuation coefficients at the edges of f32.
+fn attenuation_cases() -> Vec<Case> {
+    vec![
         Case {
             name: "d=0",
             what: "point light exactly at the surface point",
@@ -198,6 +217,12 @@ pub fn cases() -> Vec<Case> {
             ]),
             exact: None,
         },
+    ]
+}
+
+/// Degenerate, unnormalized and grazing normals.
+fn normal_cases() -> Vec<Case> {
+    vec![
         Case {
             name: "zero normal",
             what: "a zero normal: ambient only",
@@ -258,6 +283,12 @@ pub fn cases() -> Vec<Case> {
             points: points(&[(ORIGIN, UP)]),
             exact: None,
         },
+    ]
+}
+
+/// Spot cones from 0° to 180°, hard and smooth edges.
+fn cone_cases() -> Vec<Case> {
+    vec![
         Case {
             name: "cone 0°",
             what: "a hard cone of 0°: only the axis is lit",
@@ -301,6 +332,12 @@ pub fn cases() -> Vec<Case> {
             exact: None,
         },
         hard_cone_ulp_case(),
+    ]
+}
+
+/// Specular exponents, 0^0, and a camera at the shaded point.
+fn specular_cases() -> Vec<Case> {
+    vec![
         shininess_case(
             "shininess 0",
             "Phong exponent 0: the specular term is 1",
@@ -336,6 +373,12 @@ pub fn cases() -> Vec<Case> {
             // v = 0: r·v = 0, 0^8 = 0; base + diffuse.
             exact: Some(vec![LIT]),
         },
+    ]
+}
+
+/// Colors at 0 and beyond f32, and the gamma curve.
+fn output_cases() -> Vec<Case> {
+    vec![
         Case {
             name: "color 0",
             what: "lights of color 0 and of intensity 0",
@@ -392,6 +435,12 @@ pub fn cases() -> Vec<Case> {
             points: points(&[(ORIGIN, UP), ([0.5, 0.5, 0.0], [0.0, 0.6, 0.8])]),
             exact: None,
         },
+    ]
+}
+
+/// Large coordinates, and lights bright and dim.
+fn magnitude_cases() -> Vec<Case> {
+    vec![
         Case {
             name: "position 1e6",
             what: "points at 1e6 with a light 0.5 away (exact in f32: spacing 1/16)",
@@ -415,6 +464,13 @@ pub fn cases() -> Vec<Case> {
             exact: None,
         },
         bright_and_dim_case(),
+    ]
+}
+
+/// The engines' attenuation forms (windowed, inverse square, three.js decay) and
+/// exposure.
+fn engine_cases() -> Vec<Case> {
+    vec![
         Case {
             name: "windowed far",
             what: "Filament's window (range 10) with the light 1e30 away: (d/r)⁴ overflows, the window is exactly 0",
@@ -483,9 +539,7 @@ pub fn cases() -> Vec<Case> {
             points: points(&[(ORIGIN, UP), ([1.0, 0.0, 0.0], UP), ([3.0, 1.0, 0.0], UP)]),
             exact: None,
         },
-    ];
-    v.shrink_to_fit();
-    v
+    ]
 }
 
 /// Points whose f32 cos_t is one ULP above, at, and one ULP below cos(outer) of a

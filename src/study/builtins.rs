@@ -86,6 +86,19 @@ fn length3(a: [f64; 4]) -> f64 {
 
 /// The builtins, in the order the table lists them.
 pub fn builtins() -> Vec<Builtin> {
+    [
+        power_builtins(),
+        angle_builtins(),
+        vector_builtins(),
+        exact_builtins(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// The powers and roots: pow, exp2, log2, inverseSqrt, sqrt.
+fn power_builtins() -> Vec<Builtin> {
     vec![
         Builtin {
             name: "pow",
@@ -137,6 +150,12 @@ pub fn builtins() -> Vec<Builtin> {
             exact: |a, _| a[0].sqrt(),
             allowed: |_, e| Some(4.5 * ulp(e)),
         },
+    ]
+}
+
+/// The cone's angles: acos, cos.
+fn angle_builtins() -> Vec<Builtin> {
+    vec![
         Builtin {
             name: "acos",
             code: 5,
@@ -151,10 +170,23 @@ pub fn builtins() -> Vec<Builtin> {
             code: 6,
             allowance: "absolute 2^-11 on [-π, π]",
             components: 1,
-            inputs: |g| [g.range(-std::f64::consts::PI, std::f64::consts::PI), 0.0, 0.0, 0.0],
+            inputs: |g| {
+                [
+                    g.range(-std::f64::consts::PI, std::f64::consts::PI),
+                    0.0,
+                    0.0,
+                    0.0,
+                ]
+            },
             exact: |a, _| a[0].cos(),
             allowed: |a, _| (a[0].abs() <= std::f64::consts::PI).then_some(2f64.powi(-11)),
         },
+    ]
+}
+
+/// The vector and edge functions: normalize, length, smoothstep.
+fn vector_builtins() -> Vec<Builtin> {
+    vec![
         Builtin {
             name: "normalize",
             code: 7,
@@ -162,7 +194,12 @@ pub fn builtins() -> Vec<Builtin> {
             components: 3,
             inputs: |g| {
                 let s = g.log(1e-18, 1e18);
-                [g.range(-1.0, 1.0) * s, g.range(-1.0, 1.0) * s, g.range(-1.0, 1.0) * s, 0.0]
+                [
+                    g.range(-1.0, 1.0) * s,
+                    g.range(-1.0, 1.0) * s,
+                    g.range(-1.0, 1.0) * s,
+                    0.0,
+                ]
             },
             exact: |a, c| a[c] / length3(a),
             allowed: |_, _| Some(10.0 * U),
@@ -174,7 +211,12 @@ pub fn builtins() -> Vec<Builtin> {
             components: 1,
             inputs: |g| {
                 let s = g.log(1e-18, 1e18);
-                [g.range(-1.0, 1.0) * s, g.range(-1.0, 1.0) * s, g.range(-1.0, 1.0) * s, 0.0]
+                [
+                    g.range(-1.0, 1.0) * s,
+                    g.range(-1.0, 1.0) * s,
+                    g.range(-1.0, 1.0) * s,
+                    0.0,
+                ]
             },
             exact: |a, _| length3(a),
             allowed: |_, e| Some(7.0 * ulp(e)),
@@ -196,6 +238,12 @@ pub fn builtins() -> Vec<Builtin> {
             },
             allowed: |_, _| Some(16.0 * U),
         },
+    ]
+}
+
+/// Division and the exponent functions: division, ldexp, frexp.
+fn exact_builtins() -> Vec<Builtin> {
+    vec![
         Builtin {
             name: "division",
             code: 10,
@@ -208,7 +256,9 @@ pub fn builtins() -> Vec<Builtin> {
             exact: |a, _| a[0] / a[1],
             allowed: |a, e| {
                 let y = a[1].abs();
-                (2f64.powi(-126)..=2f64.powi(126)).contains(&y).then(|| 2.5 * ulp(e))
+                (2f64.powi(-126)..=2f64.powi(126))
+                    .contains(&y)
+                    .then(|| 2.5 * ulp(e))
             },
         },
         Builtin {
