@@ -287,6 +287,33 @@ impl Gpu {
         )
     }
 
+    /// The job's positions and normals (one zero point for none, as a binding may
+    /// not be empty) and its colors, `n` of them.
+    fn point_buffers(&self, inputs: [&[[f32; 4]]; 2], n: usize) -> [wgpu::Buffer; 3] {
+        let nonempty = |v: &[[f32; 4]]| -> Vec<[f32; 4]> {
+            if v.is_empty() {
+                vec![[0.0f32; 4]]
+            } else {
+                v.to_vec()
+            }
+        };
+        let [positions, normals] =
+            [("positions", inputs[0]), ("normals", inputs[1])].map(|(label, v)| {
+                self.filled_buffer(
+                    label,
+                    bytemuck::cast_slice(&nonempty(v)),
+                    wgpu::BufferUsages::STORAGE,
+                )
+            });
+        let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("colors"),
+            size: (n.max(1) as u64) * POINT_BYTES,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        [positions, normals, colors]
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn culled_job<'g>(
         &'g self,
@@ -324,30 +351,7 @@ impl Gpu {
             };
             let pipelines = self.culled_pipelines(scene_buffers.features, bin_points)?;
             let light_counts = scene_buffers.features.counts;
-            let storage = |label, data: &[u8], extra| {
-                self.filled_buffer(label, data, wgpu::BufferUsages::STORAGE | extra)
-            };
-            let none = wgpu::BufferUsages::empty();
-            let one = [[0.0f32; 4]];
-            let nonempty = |v: &[[f32; 4]]| -> Vec<[f32; 4]> {
-                if v.is_empty() {
-                    one.to_vec()
-                } else {
-                    v.to_vec()
-                }
-            };
-            let positions = storage(
-                "positions",
-                bytemuck::cast_slice(&nonempty(inputs[0])),
-                none,
-            );
-            let normals = storage("normals", bytemuck::cast_slice(&nonempty(inputs[1])), none);
-            let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("colors"),
-                size: (n.max(1) as u64) * POINT_BYTES,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
+            let [positions, normals, colors] = self.point_buffers(inputs, n);
             let (peaks, cull_params) = self.cull_constants(&cs, options, bin_count, steps);
             let tree = self.tree_buffers(cs.tree(), bin_count);
             let image_size = match mode {

@@ -111,6 +111,122 @@ struct Timestamps {
     period_ns: f64,
 }
 
+impl Timestamps {
+    /// A query set and its buffers, where the device has `TIMESTAMP_QUERY`.
+    fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Timestamps> {
+        device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| Timestamps {
+                set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("pass timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp resolve"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                readback: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp readback"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                period_ns: f64::from(queue.get_timestamp_period()),
+            })
+    }
+}
+
+/// The bind group layouts every pipeline of a kind shares, created once per device:
+/// f32 and f16 normals per vertex, rgba32float and rgba8unorm output per texel.
+struct Layouts {
+    vertex: [wgpu::BindGroupLayout; 2],
+    vertex_pass: [wgpu::BindGroupLayout; 2],
+    texel: [wgpu::BindGroupLayout; 2],
+    texel_pass: [wgpu::BindGroupLayout; 2],
+}
+
+impl Layouts {
+    fn new(device: &wgpu::Device) -> Result<Layouts> {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let [params, lights, uniform_lights] = scene_entries();
+        let vertex = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench vertex"),
+                entries: &[
+                    params,
+                    lights,
+                    uniform_lights,
+                    storage_entry(2, true, POINT_BYTES as usize),
+                    storage_entry(3, true, normal_bytes as usize),
+                    storage_entry(4, false, POINT_BYTES as usize),
+                ],
+            })
+        });
+        let vertex_pass = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lightbench vertex pass"),
+                entries: &[
+                    params,
+                    lights,
+                    uniform_lights,
+                    storage_entry(2, true, POINT_BYTES as usize),
+                    storage_entry(3, true, normal_bytes as usize),
+                    storage_entry(4, false, POINT_BYTES as usize),
+                    layout_entry(6, wgpu::BufferBindingType::Uniform, 16),
+                    storage_entry(7, false, 2 * POINT_BYTES as usize),
+                ],
+            })
+        });
+        let texel = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
+            .map(|output| texel::bind_group_layout(device, output));
+        let texel_pass = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
+            .map(|output| texel::pass_bind_group_layout(device, output));
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::gpu(
+                GpuFault::Validation,
+                format!(
+                    "creating the bind group layouts failed: {}",
+                    one_line(&e.to_string())
+                ),
+            ));
+        }
+        Ok(Layouts {
+            vertex,
+            vertex_pass,
+            texel,
+            texel_pass,
+        })
+    }
+}
+
+/// The slot the first device error lands in: an uncaptured-error handler and a
+/// device-lost callback on `device`, each keeping the first message.
+fn fault_slot(device: &wgpu::Device) -> Arc<Mutex<Option<String>>> {
+    let fault = Arc::new(Mutex::new(None::<String>));
+    let sink = fault.clone();
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert_with(|| one_line(&e.to_string()));
+    }));
+    let sink = fault.clone();
+    device.set_device_lost_callback(move |reason, message| {
+        let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert_with(|| {
+            let detail = if message.is_empty() {
+                String::new()
+            } else {
+                format!(": {message}")
+            };
+            format!("device lost ({reason:?}){detail}; create a new Gpu to continue")
+        });
+    });
+    fault
+}
+
 /// One pass of a light loop over a job's chunks or tiles: its scene (all the
 /// lights, or a window of them), pipeline, a bind group per chunk or tile, and
 /// for a split loop its pass info.
@@ -361,101 +477,19 @@ impl Gpu {
         queue: wgpu::Queue,
         info: wgpu::AdapterInfo,
     ) -> Result<Gpu> {
-        let fault = Arc::new(Mutex::new(None::<String>));
-        let sink = fault.clone();
-        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
-            slot.get_or_insert_with(|| one_line(&e.to_string()));
-        }));
-        let sink = fault.clone();
-        device.set_device_lost_callback(move |reason, message| {
-            let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
-            slot.get_or_insert_with(|| {
-                let detail = if message.is_empty() {
-                    String::new()
-                } else {
-                    format!(": {message}")
-                };
-                format!("device lost ({reason:?}){detail}; create a new Gpu to continue")
-            });
-        });
-
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let [params, lights, uniform_lights] = scene_entries();
-        let vertex_layouts = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("lightbench vertex"),
-                entries: &[
-                    params,
-                    lights,
-                    uniform_lights,
-                    storage_entry(2, true, POINT_BYTES as usize),
-                    storage_entry(3, true, normal_bytes as usize),
-                    storage_entry(4, false, POINT_BYTES as usize),
-                ],
-            })
-        });
-        let vertex_pass_layouts = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("lightbench vertex pass"),
-                entries: &[
-                    params,
-                    lights,
-                    uniform_lights,
-                    storage_entry(2, true, POINT_BYTES as usize),
-                    storage_entry(3, true, normal_bytes as usize),
-                    storage_entry(4, false, POINT_BYTES as usize),
-                    layout_entry(6, wgpu::BufferBindingType::Uniform, 16),
-                    storage_entry(7, false, 2 * POINT_BYTES as usize),
-                ],
-            })
-        });
-        let texel_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
-            .map(|output| texel::bind_group_layout(&device, output));
-        let texel_pass_layouts = [TexelOutput::Rgba32Float, TexelOutput::Rgba8Unorm]
-            .map(|output| texel::pass_bind_group_layout(&device, output));
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::gpu(
-                GpuFault::Validation,
-                format!(
-                    "creating the bind group layouts failed: {}",
-                    one_line(&e.to_string())
-                ),
-            ));
-        }
-        let timestamps = device
-            .features()
-            .contains(wgpu::Features::TIMESTAMP_QUERY)
-            .then(|| Timestamps {
-                set: device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("pass timestamps"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count: 2,
-                }),
-                resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamp resolve"),
-                    size: 16,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-                readback: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamp readback"),
-                    size: 16,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
-                period_ns: f64::from(queue.get_timestamp_period()),
-            });
+        let fault = fault_slot(&device);
+        let layouts = Layouts::new(&device)?;
+        let timestamps = Timestamps::new(&device, &queue);
         let branch_free_ranges = ranges::branch_free_by_default(&info);
         let subgroup_index = vertex::subgroup_index_by_default(&info, device.features());
         let gpu = Gpu {
             device,
             queue,
             info,
-            vertex_layouts,
-            vertex_pass_layouts,
-            texel_layouts,
-            texel_pass_layouts,
+            vertex_layouts: layouts.vertex,
+            vertex_pass_layouts: layouts.vertex_pass,
+            texel_layouts: layouts.texel,
+            texel_pass_layouts: layouts.texel_pass,
             pipelines: Mutex::new(HashMap::new()),
             fault,
             max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
