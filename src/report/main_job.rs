@@ -176,10 +176,9 @@ fn secs(m: Option<Measured>) -> Value {
     m.map_or(Value::Null, |m| json!(m.median.as_secs_f64()))
 }
 
-/// The report's numbers as one JSON object (times in seconds or ns as named).
-pub fn report_json(r: &MainJobReport) -> Value {
-    let kinds: Vec<Value> = r
-        .vertex
+/// Per light kind: costs per backend and kernel, and the gpu kernel's error.
+fn kinds_json(r: &MainJobReport) -> Vec<Value> {
+    r.vertex
         .kinds
         .iter()
         .zip(&r.vertex_uber.kinds)
@@ -215,8 +214,12 @@ pub fn report_json(r: &MainJobReport) -> Value {
                 "gpu_max_abs_error": spec.gpu.map(|g| g.error.max_abs),
             })
         })
-        .collect();
-    let fits: Value = BACKENDS
+        .collect()
+}
+
+/// Per backend: the light-count and size profiles and their fits.
+fn profiles_json(r: &MainJobReport) -> Value {
+    BACKENDS
         .iter()
         .map(|(name, pick)| {
             let fit = r
@@ -233,7 +236,41 @@ pub fn report_json(r: &MainJobReport) -> Value {
             )
         })
         .collect::<serde_json::Map<_, _>>()
-        .into();
+        .into()
+}
+
+/// Per preset: its models, costs per backend, and its difference from the lecture.
+fn presets_json(r: &MainJobReport) -> Vec<Value> {
+    r.presets
+        .iter()
+        .map(|p| {
+            let n = r.options.profile_vertices.max(1) as f64 * p.lights.max(1) as f64;
+            let ns = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64() * 1e9 / n);
+            let error = |m: Option<Measured>| m.map(|m| m.error.max_abs);
+            json!({
+                "preset": p.preset,
+                "models": p.models,
+                "ns_per_vertex_light": {
+                    "cpu": ns(Some(p.pair.cpu)),
+                    "cpu_simd": ns(p.pair.simd),
+                    "gpu": ns(p.pair.gpu),
+                },
+                "max_abs_error": {
+                    "cpu": p.pair.cpu.error.max_abs,
+                    "cpu_simd": error(p.pair.simd),
+                    "gpu": error(p.pair.gpu),
+                },
+                "displayed_difference_from_lecture": {
+                    "max": p.vs_lecture_max,
+                    "mean": p.vs_lecture_mean,
+                },
+            })
+        })
+        .collect()
+}
+
+/// The report's numbers as one JSON object (times in seconds or ns as named).
+pub fn report_json(r: &MainJobReport) -> Value {
     let mut doc = serde_json::to_value(&r.provenance).expect("provenance serializes");
     let body = json!({
         "workload": r.workload,
@@ -244,8 +281,8 @@ pub fn report_json(r: &MainJobReport) -> Value {
         "vertices": r.options.vertices,
         "lights_per_kind": r.options.lights_per_kind,
         "runs": r.options.runs,
-        "light_kind": kinds,
-        "profiles": fits,
+        "light_kind": kinds_json(r),
+        "profiles": profiles_json(r),
         "profile_vertices": r.options.profile_vertices,
         "numerics": trade_offs(r).iter().map(|t| json!({
             "variant": t.label,
@@ -256,17 +293,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         "accumulation": r.accumulation,
         "rebase": r.rebase,
         "many_lights": {"backend": r.many_lights_backend, "rows": r.many_lights},
-        "presets": r.presets.iter().map(|p| {
-            let n = r.options.profile_vertices.max(1) as f64 * p.lights.max(1) as f64;
-            let ns = |m: Option<Measured>| m.map(|m| m.median.as_secs_f64() * 1e9 / n);
-            json!({
-                "preset": p.preset,
-                "models": p.models,
-                "ns_per_vertex_light": {"cpu": ns(Some(p.pair.cpu)), "cpu_simd": ns(p.pair.simd), "gpu": ns(p.pair.gpu)},
-                "max_abs_error": {"cpu": p.pair.cpu.error.max_abs, "cpu_simd": p.pair.simd.map(|m| m.error.max_abs), "gpu": p.pair.gpu.map(|m| m.error.max_abs)},
-                "displayed_difference_from_lecture": {"max": p.vs_lecture_max, "mean": p.vs_lecture_mean},
-            })
-        }).collect::<Vec<_>>(),
+        "presets": presets_json(r),
         "roofline": r.roofline,
         "last_level_cache": r.last_level_cache.map(|(level, bytes)| json!({"level": level, "bytes": bytes})),
         "render": {

@@ -250,6 +250,36 @@ pub struct LightFnBench {
 /// Lights of each kind in `bench --light-fn`'s scenes.
 pub const BENCH_LIGHTS: usize = 8;
 
+/// The user's colors on `sample` of `scene`, judged as `validate --light-fn`
+/// judges them; a failure is an error naming the function and the kind.
+fn judge_sample(
+    f: &LightFn,
+    kind: &'static str,
+    scene: &crate::scene::Scene,
+    sample: &crate::input::points::Points,
+    mine: &[[f32; 3]],
+    tolerance: Option<f64>,
+) -> Result<LightFnResult> {
+    let case = Case {
+        name: kind,
+        what: "bench --light-fn's sample",
+        scene: scene.clone(),
+        points: sample.clone(),
+        exact: None,
+    };
+    let reference = crate::eval::reference::evaluate(scene, sample);
+    let bounds = case_bounds(scene, sample, Numerics::Precise);
+    let check = judge(&case, mine, &reference, &bounds, tolerance);
+    if !check.pass {
+        return Err(crate::error::Error::Check(format!(
+            "{} on the {kind} scene: {}",
+            f.path,
+            check.failure.as_deref().unwrap_or("failed")
+        )));
+    }
+    Ok(check)
+}
+
 /// Times `f` beside the built-in specialized precise kernel on each light kind
 /// of `base` (`BENCH_LIGHTS` copies of its light of that kind over one copy: the
 /// marginal cost, as the main job takes it), in one interleaved set of `runs`, and
@@ -314,24 +344,7 @@ pub fn bench(
         let colors = builtin[i].read()?;
         crate::study::bench::check_sample(scene, points, &colors, precise, step, "built-in")?;
         let mine: Vec<[f32; 3]> = user[i].read()?.into_iter().step_by(step).collect();
-        let case = Case {
-            name: kind.name(),
-            what: "bench --light-fn's sample",
-            scene: scene.clone(),
-            points: sample.clone(),
-            exact: None,
-        };
-        let reference = crate::eval::reference::evaluate(scene, &sample);
-        let bounds = case_bounds(scene, &sample, Numerics::Precise);
-        let check = judge(&case, &mine, &reference, &bounds, tolerance);
-        if !check.pass {
-            return Err(crate::error::Error::Check(format!(
-                "{} on the {} scene: {}",
-                f.path,
-                kind.name(),
-                check.failure.as_deref().unwrap_or("failed")
-            )));
-        }
+        let check = judge_sample(f, kind.name(), scene, &sample, &mine, tolerance)?;
         let (u, b) = (
             per(times[2 * i].median, times[2 * k].median),
             per(times[2 * i + 1].median, times[2 * k + 1].median),

@@ -547,16 +547,44 @@ fn preset_rows(gpu: Option<&Gpu>, profile: &Workload) -> Result<Vec<PresetRow>> 
 /// Lamp counts of the main job's many-light rows.
 pub const MANY_LIGHTS: [usize; 2] = [64, 1024];
 
+impl MainJobOptions {
+    /// The options with every count at least 1.
+    fn clamped(&self) -> MainJobOptions {
+        MainJobOptions {
+            vertices: self.vertices.max(1),
+            lights_per_kind: self.lights_per_kind.max(1),
+            runs: self.runs.max(1),
+            sample_step: self.sample_step.max(1),
+            texel_width: self.texel_width.max(1),
+            ..self.clone()
+        }
+    }
+}
+
+/// What the main job measured on: the scene, the points, and the settings that
+/// shape its tables.
+fn workload_id(
+    base: &Scene,
+    points: &Points,
+    options: &MainJobOptions,
+) -> crate::study::provenance::WorkloadId {
+    crate::study::provenance::WorkloadId {
+        settings: serde_json::json!({
+            "lights_per_kind": options.lights_per_kind,
+            "sample_step": options.sample_step,
+            "texel_width": options.texel_width,
+            "render_size": [options.render_size.0, options.render_size.1],
+            "profile_vertices": options.profile_vertices,
+            "profile_lights": options.profile_lights,
+            "sizes": options.sizes,
+        }),
+        ..crate::study::provenance::WorkloadId::new("main_job", base, points, "all")
+    }
+}
+
 /// Runs the main job; `gpu: None` measures the CPU only.
 pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJobReport> {
-    let options = MainJobOptions {
-        vertices: options.vertices.max(1),
-        lights_per_kind: options.lights_per_kind.max(1),
-        runs: options.runs.max(1),
-        sample_step: options.sample_step.max(1),
-        texel_width: options.texel_width.max(1),
-        ..options.clone()
-    };
+    let options = options.clamped();
     let points = builtin::torus(options.vertices);
     let sample = Sample {
         step: options.sample_step,
@@ -619,18 +647,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
     let many_lights = many_lights(gpu, &options)?;
     step("light models of other systems");
     let presets = preset_rows(gpu, &profile)?;
-    let workload = crate::study::provenance::WorkloadId {
-        settings: serde_json::json!({
-            "lights_per_kind": options.lights_per_kind,
-            "sample_step": options.sample_step,
-            "texel_width": options.texel_width,
-            "render_size": [options.render_size.0, options.render_size.1],
-            "profile_vertices": options.profile_vertices,
-            "profile_lights": options.profile_lights,
-            "sizes": options.sizes,
-        }),
-        ..crate::study::provenance::WorkloadId::new("main_job", &base, &points, "all")
-    };
+    let workload = workload_id(&base, &points, &options);
     let report = MainJobReport {
         provenance: crate::study::provenance::Provenance::now("main_job", gpu),
         workload,
