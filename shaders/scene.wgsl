@@ -66,14 +66,15 @@ fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
     }
 }
 
-// Up to this many lights of a kind, the specialized kernels spell their loop
-// out, one call per light with a constant index. The driver's compiler then
-// folds each light's uniform loads and interleaves the lights' work; llvmpipe's
-// LLVM does that to a short loop of the fast variant by itself, but not to the
-// precise variant's longer body (8 point lights over 1,048,576 vertices:
-// 108 → 187 M vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa 25.0; measured in
-// docs/measurements.md). The sums are the loop's, in the same order.
-const UNROLLED_LIGHTS: u32 = 8u;
+// Up to UNROLLED_LIGHTS lights of a kind, the specialized kernels spell their
+// loop out, one call per light with a constant index (`*_unrolled`, from
+// unrolled_8.wgsl, unrolled_16.wgsl or unrolled_32.wgsl: `kernel::wgsl::unroll_tier`
+// picks the smallest that holds the scene). The driver's compiler then folds each
+// light's uniform loads and interleaves the lights' work; llvmpipe's LLVM does
+// that to a short loop of the fast variant by itself, but not to the precise
+// variant's longer body (8 point lights over 1,048,576 vertices: 108 → 187 M
+// vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa 25.0; 16 and 32 lights 1.3-2.8×
+// the loop's rate; docs/measurements.md). The sums are the loop's, in the same order.
 // (One function per kind, not one taking the kind: naga keeps a branch on an
 // argument in the IR even where every call passes a constant, and
 // tests/suite/shaders.rs checks that a scene's unused kinds compile no code.)
@@ -100,14 +101,7 @@ fn spot_at(color: ptr<function, Sum>, s: SceneParams, k: u32, p: vec3<f32>, n: v
 
 fn directional_lights(color: ptr<function, Sum>, s: SceneParams, n: vec3<f32>, v: vec3<f32>) {
     if (N_DIRECTIONAL <= UNROLLED_LIGHTS) {
-        directional_at(color, s, 0u, n, v);
-        directional_at(color, s, 1u, n, v);
-        directional_at(color, s, 2u, n, v);
-        directional_at(color, s, 3u, n, v);
-        directional_at(color, s, 4u, n, v);
-        directional_at(color, s, 5u, n, v);
-        directional_at(color, s, 6u, n, v);
-        directional_at(color, s, 7u, n, v);
+        directional_unrolled(color, s, n, v);
         return;
     }
     for (var k = 0u; k < N_DIRECTIONAL; k += 1u) {
@@ -115,16 +109,22 @@ fn directional_lights(color: ptr<function, Sum>, s: SceneParams, n: vec3<f32>, v
     }
 }
 
+// Lights `first` to `first` + 7 of the kind; a constant `first` gives each a
+// constant index.
+fn directional_block(color: ptr<function, Sum>, s: SceneParams, first: u32, n: vec3<f32>, v: vec3<f32>) {
+    directional_at(color, s, first, n, v);
+    directional_at(color, s, first + 1u, n, v);
+    directional_at(color, s, first + 2u, n, v);
+    directional_at(color, s, first + 3u, n, v);
+    directional_at(color, s, first + 4u, n, v);
+    directional_at(color, s, first + 5u, n, v);
+    directional_at(color, s, first + 6u, n, v);
+    directional_at(color, s, first + 7u, n, v);
+}
+
 fn point_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
     if (N_POINT <= UNROLLED_LIGHTS) {
-        point_at(color, s, 0u, p, n, v);
-        point_at(color, s, 1u, p, n, v);
-        point_at(color, s, 2u, p, n, v);
-        point_at(color, s, 3u, p, n, v);
-        point_at(color, s, 4u, p, n, v);
-        point_at(color, s, 5u, p, n, v);
-        point_at(color, s, 6u, p, n, v);
-        point_at(color, s, 7u, p, n, v);
+        point_unrolled(color, s, p, n, v);
         return;
     }
     for (var k = 0u; k < N_POINT; k += 1u) {
@@ -132,19 +132,38 @@ fn point_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3
     }
 }
 
+// Lights `first` to `first` + 7 of the kind; a constant `first` gives each a
+// constant index.
+fn point_block(color: ptr<function, Sum>, s: SceneParams, first: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
+    point_at(color, s, first, p, n, v);
+    point_at(color, s, first + 1u, p, n, v);
+    point_at(color, s, first + 2u, p, n, v);
+    point_at(color, s, first + 3u, p, n, v);
+    point_at(color, s, first + 4u, p, n, v);
+    point_at(color, s, first + 5u, p, n, v);
+    point_at(color, s, first + 6u, p, n, v);
+    point_at(color, s, first + 7u, p, n, v);
+}
+
 fn spot_lights(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
     if (N_SPOT <= UNROLLED_LIGHTS) {
-        spot_at(color, s, 0u, p, n, v);
-        spot_at(color, s, 1u, p, n, v);
-        spot_at(color, s, 2u, p, n, v);
-        spot_at(color, s, 3u, p, n, v);
-        spot_at(color, s, 4u, p, n, v);
-        spot_at(color, s, 5u, p, n, v);
-        spot_at(color, s, 6u, p, n, v);
-        spot_at(color, s, 7u, p, n, v);
+        spot_unrolled(color, s, p, n, v);
         return;
     }
     for (var k = 0u; k < N_SPOT; k += 1u) {
         sum_add(color, spot_contribution(s, light_at(N_DIRECTIONAL + N_POINT + k), p, n, v), s.gamma.z);
     }
+}
+
+// Lights `first` to `first` + 7 of the kind; a constant `first` gives each a
+// constant index.
+fn spot_block(color: ptr<function, Sum>, s: SceneParams, first: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) {
+    spot_at(color, s, first, p, n, v);
+    spot_at(color, s, first + 1u, p, n, v);
+    spot_at(color, s, first + 2u, p, n, v);
+    spot_at(color, s, first + 3u, p, n, v);
+    spot_at(color, s, first + 4u, p, n, v);
+    spot_at(color, s, first + 5u, p, n, v);
+    spot_at(color, s, first + 6u, p, n, v);
+    spot_at(color, s, first + 7u, p, n, v);
 }

@@ -310,10 +310,11 @@ pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
 /// A pipeline: which kernel (uber, or specialized for these features) for which domain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum PipelineKey {
-    Vertex(Option<Features>, Numerics, VertexPoints),
+    /// The last field: the unrolling tier (`wgsl::unroll_tier`).
+    Vertex(Option<Features>, Numerics, VertexPoints, usize),
     /// One pass of a split per-vertex light loop.
     VertexPass(Option<Features>, Numerics),
-    Texel(TexelOutput, u32, Option<Features>, Numerics),
+    Texel(TexelOutput, u32, Option<Features>, Numerics, usize),
     /// One pass of a split per-texel light loop.
     TexelPass(TexelOutput, u32, Option<Features>, Numerics),
 }
@@ -540,10 +541,10 @@ impl Gpu {
             return Ok((b.pipeline.clone(), None));
         }
         let (layout, label, source, entry, features, side, numerics) = match key {
-            PipelineKey::Vertex(f, numerics, points) => (
+            PipelineKey::Vertex(f, numerics, points, tier) => (
                 &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
                 "vertex.wgsl",
-                self.vertex_source(numerics),
+                self.vertex_source(numerics, tier),
                 points.entry(),
                 f,
                 None,
@@ -562,10 +563,10 @@ impl Gpu {
                 None,
                 numerics,
             ),
-            PipelineKey::Texel(output, side, f, numerics) => (
+            PipelineKey::Texel(output, side, f, numerics, tier) => (
                 &self.texel_layouts[output.index()],
                 "texel.wgsl",
-                output.source(),
+                output.source(tier),
                 wgsl::TEXEL_ENTRY,
                 f,
                 Some(side),
@@ -629,14 +630,25 @@ impl Gpu {
                     Some(f) => format!("specialized [{}]", f.describe()),
                 };
                 let name = match k {
-                    PipelineKey::Vertex(f, n, p) => {
-                        format!("vertex {}/{} x{}", what(f), n.name(), p.count())
+                    PipelineKey::Vertex(f, n, p, t) => {
+                        let spelled = wgsl::UNROLL_TIERS[*t];
+                        format!(
+                            "vertex {}/{} x{} spelled {spelled}",
+                            what(f),
+                            n.name(),
+                            p.count()
+                        )
                     }
                     PipelineKey::VertexPass(f, n) => {
                         format!("vertex pass {}/{}", what(f), n.name())
                     }
-                    PipelineKey::Texel(o, side, f, n) => {
-                        format!("texel {o:?} {side}x{side} {}/{}", what(f), n.name())
+                    PipelineKey::Texel(o, side, f, n, t) => {
+                        let spelled = wgsl::UNROLL_TIERS[*t];
+                        format!(
+                            "texel {o:?} {side}x{side} {}/{} spelled {spelled}",
+                            what(f),
+                            n.name()
+                        )
                     }
                     PipelineKey::TexelPass(o, side, f, n) => {
                         format!("texel pass {o:?} {side}x{side} {}/{}", what(f), n.name())

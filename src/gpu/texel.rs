@@ -33,11 +33,10 @@ impl TexelOutput {
         }
     }
 
-    pub(super) fn source(self) -> &'static str {
-        match self {
-            TexelOutput::Rgba32Float => wgsl::TEXEL_RGBA32F,
-            TexelOutput::Rgba8Unorm => wgsl::TEXEL_RGBA8,
-        }
+    /// The module writing this output, spelling out the light loops of tier
+    /// `tier` ([`wgsl::unroll_tier`]).
+    pub(super) fn source(self, tier: usize) -> &'static str {
+        wgsl::TEXEL_UNROLLED[tier][self.index()]
     }
 
     /// One pass of a split light loop, writing this output.
@@ -276,7 +275,13 @@ impl Gpu {
         let (output, side, numerics) = (options.output, options.workgroup, options.numerics);
         let (key, layout) = match info {
             None => (
-                PipelineKey::Texel(output, side, features, numerics),
+                PipelineKey::Texel(
+                    output,
+                    side,
+                    features,
+                    numerics,
+                    wgsl::unroll_tier(features.as_ref(), 1, texels(tiles)),
+                ),
                 &self.texel_layouts[output.index()],
             ),
             Some(_) => (
@@ -412,6 +417,11 @@ impl Gpu {
 /// Bytes per row of a readback copy: a multiple of 256, as wgpu requires.
 fn padded_row(width: u32, output: TexelOutput) -> u32 {
     (width * output.texel_bytes()).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+}
+
+/// The texels of every tile.
+fn texels(tiles: &[Tile]) -> usize {
+    tiles.iter().map(|t| t.w as usize * t.h as usize).sum()
 }
 
 struct Tile {

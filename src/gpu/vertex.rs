@@ -68,14 +68,12 @@ impl Gpu {
         on
     }
 
-    /// The per-vertex module for `numerics` with this device's index.
-    pub(super) fn vertex_source(&self, numerics: Numerics) -> &'static str {
-        match (numerics.f16_vertex_normals(), self.subgroup_index) {
-            (false, false) => wgsl::VERTEX,
-            (true, false) => wgsl::VERTEX_F16_NORMALS,
-            (false, true) => wgsl::VERTEX_SUBGROUPS,
-            (true, true) => wgsl::VERTEX_F16_NORMALS_SUBGROUPS,
-        }
+    /// The per-vertex module for `numerics` with this device's index, spelling
+    /// out the light loops of tier `tier` ([`wgsl::unroll_tier`]).
+    pub(super) fn vertex_source(&self, numerics: Numerics, tier: usize) -> &'static str {
+        let column =
+            usize::from(numerics.f16_vertex_normals()) + 2 * usize::from(self.subgroup_index);
+        wgsl::VERTEX_UNROLLED[tier][column]
     }
 
     /// Points one invocation of the per-vertex kernel shades.
@@ -250,7 +248,16 @@ impl Gpu {
         let f16 = usize::from(variant.numerics.f16_vertex_normals());
         let (key, layout) = match info {
             None => (
-                PipelineKey::Vertex(features, variant.numerics, per_invocation),
+                PipelineKey::Vertex(
+                    features,
+                    variant.numerics,
+                    per_invocation,
+                    wgsl::unroll_tier(
+                        features.as_ref(),
+                        per_invocation.count(),
+                        chunks.iter().map(|c| c.points).sum(),
+                    ),
+                ),
                 &self.vertex_layouts[f16],
             ),
             Some(_) => (

@@ -10,20 +10,93 @@ pub const LIGHTING: &str = include_str!("../../shaders/lighting.wgsl");
 /// Scene bindings and the light loop.
 pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
 
-/// The per-vertex kernel's sources with one entry-point file (global-id or
-/// subgroup index, or the split loop's pass) and one normal format.
-macro_rules! vertex_module {
-    ($entries:literal, $normals:literal) => {
+/// The sources every lighting kernel starts with: types, overrides, the lighting
+/// functions, the scene's bindings and light loops, and the loops' spelled-out
+/// part for up to 8, 16 or 32 lights of a kind (`$unrolled`, [`unroll_tier`]).
+macro_rules! lighting_prefix {
+    ($unrolled:literal) => {
         concat!(
             include_str!("../../shaders/types.wgsl"),
             include_str!("../../shaders/features.wgsl"),
             include_str!("../../shaders/lighting.wgsl"),
             include_str!("../../shaders/scene.wgsl"),
+            include_str!(concat!("../../shaders/", $unrolled)),
+        )
+    };
+}
+
+/// The per-vertex kernel's sources with one entry-point file (global-id or
+/// subgroup index, or the split loop's pass), one normal format and one
+/// unrolling tier.
+macro_rules! vertex_module {
+    ($entries:literal, $normals:literal) => {
+        vertex_module!($entries, $normals, "unrolled_8.wgsl")
+    };
+    ($entries:literal, $normals:literal, $unrolled:literal) => {
+        concat!(
+            lighting_prefix!($unrolled),
             include_str!("../../shaders/vertex.wgsl"),
             include_str!(concat!("../../shaders/", $entries)),
             include_str!(concat!("../../shaders/", $normals)),
         )
     };
+}
+
+/// The per-texel kernel's sources with one output format and one unrolling tier.
+macro_rules! texel_module {
+    ($output:literal) => {
+        texel_module!($output, "unrolled_8.wgsl")
+    };
+    ($output:literal, $unrolled:literal) => {
+        concat!(
+            lighting_prefix!($unrolled),
+            include_str!("../../shaders/texel.wgsl"),
+            include_str!(concat!("../../shaders/", $output)),
+        )
+    };
+}
+
+/// The light counts a specialized kernel can spell out ([`UNROLLED`]): the
+/// smallest that holds the scene's largest kind is used, up to
+/// [`MAX_SPELLED_LIGHTS`] lights times points an invocation.
+pub const UNROLL_TIERS: [u32; 3] = [8, 16, 32];
+
+/// The most light calls one invocation spells out: build time grows with them
+/// (Mesa 22.3, precise, one point an invocation: 0.5-0.9 s at 8, 1.1-1.8 s at 16,
+/// 2.1-3.6 s at 32; four points at 32: 13-20 s; docs/measurements.md).
+pub const MAX_SPELLED_LIGHTS: u32 = 32;
+
+/// Jobs of fewer points or texels keep the 8-light tier: their dispatches take
+/// about a millisecond or less, which the longer build would not pay back (a test
+/// suite builds hundreds of such kernels).
+pub const SPELL_OUT_MIN_ITEMS: usize = 1 << 16;
+
+/// The unrolling tier (an index into [`UNROLL_TIERS`]) of a kernel over `items`
+/// points or texels: 0 for the uber kernel (`features` None, no specialized loops)
+/// and for fewer than [`SPELL_OUT_MIN_ITEMS`] items; else the smallest tier that
+/// holds every kind of at most 32 lights, where that tier times `points` (points
+/// an invocation) is at most [`MAX_SPELLED_LIGHTS`], and 0 where none is. Kinds of
+/// more lights loop, whatever the tier.
+pub fn unroll_tier(
+    features: Option<&crate::kernel::features::Features>,
+    points: u32,
+    items: usize,
+) -> usize {
+    let Some(f) = features.filter(|_| items >= SPELL_OUT_MIN_ITEMS) else {
+        return 0;
+    };
+    let last = UNROLL_TIERS[UNROLL_TIERS.len() - 1];
+    let widest = f
+        .counts
+        .iter()
+        .copied()
+        .filter(|&n| n <= last)
+        .max()
+        .unwrap_or(0);
+    UNROLL_TIERS
+        .iter()
+        .position(|&t| t >= widest && t * points.max(1) <= MAX_SPELLED_LIGHTS)
+        .unwrap_or(0)
 }
 
 /// The per-vertex kernel, entry point [`VERTEX_ENTRY`] (and `_x2`, `_x4`).
@@ -38,6 +111,60 @@ pub const VERTEX_SUBGROUPS: &str =
 /// [`VERTEX_F16_NORMALS`] indexed by subgroup builtins.
 pub const VERTEX_F16_NORMALS_SUBGROUPS: &str =
     vertex_module!("vertex_entries_subgroups.wgsl", "vertex_normals_f16.wgsl");
+/// [`VERTEX`], [`VERTEX_F16_NORMALS`], [`VERTEX_SUBGROUPS`] and
+/// [`VERTEX_F16_NORMALS_SUBGROUPS`] for each tier of [`UNROLL_TIERS`].
+pub const VERTEX_UNROLLED: [[&str; 4]; 3] = [
+    [
+        VERTEX,
+        VERTEX_F16_NORMALS,
+        VERTEX_SUBGROUPS,
+        VERTEX_F16_NORMALS_SUBGROUPS,
+    ],
+    [
+        vertex_module!(
+            "vertex_entries.wgsl",
+            "vertex_normals_f32.wgsl",
+            "unrolled_16.wgsl"
+        ),
+        vertex_module!(
+            "vertex_entries.wgsl",
+            "vertex_normals_f16.wgsl",
+            "unrolled_16.wgsl"
+        ),
+        vertex_module!(
+            "vertex_entries_subgroups.wgsl",
+            "vertex_normals_f32.wgsl",
+            "unrolled_16.wgsl"
+        ),
+        vertex_module!(
+            "vertex_entries_subgroups.wgsl",
+            "vertex_normals_f16.wgsl",
+            "unrolled_16.wgsl"
+        ),
+    ],
+    [
+        vertex_module!(
+            "vertex_entries.wgsl",
+            "vertex_normals_f32.wgsl",
+            "unrolled_32.wgsl"
+        ),
+        vertex_module!(
+            "vertex_entries.wgsl",
+            "vertex_normals_f16.wgsl",
+            "unrolled_32.wgsl"
+        ),
+        vertex_module!(
+            "vertex_entries_subgroups.wgsl",
+            "vertex_normals_f32.wgsl",
+            "unrolled_32.wgsl"
+        ),
+        vertex_module!(
+            "vertex_entries_subgroups.wgsl",
+            "vertex_normals_f16.wgsl",
+            "unrolled_32.wgsl"
+        ),
+    ],
+];
 pub const VERTEX_ENTRY: &str = "shade_vertices";
 /// The per-vertex entry points shading two and four points an invocation.
 pub const VERTEX_X2_ENTRY: &str = "shade_vertices_x2";
@@ -55,40 +182,32 @@ pub const VERTEX_PASS_ENTRY: &str = "shade_vertices_pass";
 pub const VERTEX_WORKGROUP: u32 = 256;
 
 /// The per-texel kernel writing `rgba32float`, entry point [`TEXEL_ENTRY`].
-pub const TEXEL_RGBA32F: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/texel.wgsl"),
-    include_str!("../../shaders/texel_rgba32f.wgsl"),
-);
+pub const TEXEL_RGBA32F: &str = texel_module!("texel_rgba32f.wgsl");
 /// The per-texel kernel writing `rgba8unorm`.
-pub const TEXEL_RGBA8: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
-    include_str!("../../shaders/texel.wgsl"),
-    include_str!("../../shaders/texel_rgba8.wgsl"),
-);
+pub const TEXEL_RGBA8: &str = texel_module!("texel_rgba8.wgsl");
+/// [`TEXEL_RGBA32F`] and [`TEXEL_RGBA8`] for each tier of [`UNROLL_TIERS`].
+pub const TEXEL_UNROLLED: [[&str; 2]; 3] = [
+    [TEXEL_RGBA32F, TEXEL_RGBA8],
+    [
+        texel_module!("texel_rgba32f.wgsl", "unrolled_16.wgsl"),
+        texel_module!("texel_rgba8.wgsl", "unrolled_16.wgsl"),
+    ],
+    [
+        texel_module!("texel_rgba32f.wgsl", "unrolled_32.wgsl"),
+        texel_module!("texel_rgba8.wgsl", "unrolled_32.wgsl"),
+    ],
+];
 pub const TEXEL_ENTRY: &str = "shade_texels";
 /// One pass of a per-texel light loop split across passes, entry point
 /// [`TEXEL_PASS_ENTRY`]; writing `rgba32float` and `rgba8unorm`.
 pub const TEXEL_PASS_RGBA32F: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
+    lighting_prefix!("unrolled_8.wgsl"),
     include_str!("../../shaders/texel.wgsl"),
     include_str!("../../shaders/texel_pass.wgsl"),
     include_str!("../../shaders/texel_rgba32f.wgsl"),
 );
 pub const TEXEL_PASS_RGBA8: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
+    lighting_prefix!("unrolled_8.wgsl"),
     include_str!("../../shaders/texel.wgsl"),
     include_str!("../../shaders/texel_pass.wgsl"),
     include_str!("../../shaders/texel_rgba8.wgsl"),
@@ -117,10 +236,7 @@ pub const ROOFLINE_FMA_STEPS: &str = "FMA_STEPS";
 /// The culled per-vertex kernel (lights from each bin's list), entry point
 /// [`LISTED_ENTRY`].
 pub const LISTED: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
+    lighting_prefix!("unrolled_8.wgsl"),
     include_str!("../../shaders/listed.wgsl"),
 );
 pub const LISTED_ENTRY: &str = "shade_binned";
@@ -146,7 +262,14 @@ pub const BUILTINS_OVERRIDE: &str = "BUILTIN";
 
 /// The modules of [`ALL`] that need `wgpu::Features::SUBGROUP` (naga's
 /// `Capabilities::SUBGROUP`).
-pub const NEEDS_SUBGROUPS: &[&str] = &["vertex_subgroups", "vertex_f16_normals_subgroups"];
+pub const NEEDS_SUBGROUPS: &[&str] = &[
+    "vertex_subgroups",
+    "vertex_f16_normals_subgroups",
+    "vertex_subgroups_unrolled_16",
+    "vertex_f16_normals_subgroups_unrolled_16",
+    "vertex_subgroups_unrolled_32",
+    "vertex_f16_normals_subgroups_unrolled_32",
+];
 
 /// Every complete shader module the crate ships: (name, source).
 pub const ALL: &[(&str, &str)] = &[
@@ -166,6 +289,24 @@ pub const ALL: &[(&str, &str)] = &[
     ("listed", LISTED),
     ("cull_lists", CULL_LISTS),
     ("gbuffer", GBUFFER),
+    ("vertex_unrolled_16", VERTEX_UNROLLED[1][0]),
+    ("vertex_f16_normals_unrolled_16", VERTEX_UNROLLED[1][1]),
+    ("vertex_subgroups_unrolled_16", VERTEX_UNROLLED[1][2]),
+    (
+        "vertex_f16_normals_subgroups_unrolled_16",
+        VERTEX_UNROLLED[1][3],
+    ),
+    ("vertex_unrolled_32", VERTEX_UNROLLED[2][0]),
+    ("vertex_f16_normals_unrolled_32", VERTEX_UNROLLED[2][1]),
+    ("vertex_subgroups_unrolled_32", VERTEX_UNROLLED[2][2]),
+    (
+        "vertex_f16_normals_subgroups_unrolled_32",
+        VERTEX_UNROLLED[2][3],
+    ),
+    ("texel_rgba32f_unrolled_16", TEXEL_UNROLLED[1][0]),
+    ("texel_rgba8_unrolled_16", TEXEL_UNROLLED[1][1]),
+    ("texel_rgba32f_unrolled_32", TEXEL_UNROLLED[2][0]),
+    ("texel_rgba8_unrolled_32", TEXEL_UNROLLED[2][1]),
 ];
 
 /// The modules built from the lighting sources (they set every feature override).
@@ -179,16 +320,15 @@ pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("texel_pass_rgba32f", TEXEL_PASS_RGBA32F),
     ("probe", PROBE),
     ("listed", LISTED),
+    ("vertex_unrolled_32", VERTEX_UNROLLED[2][0]),
+    ("texel_rgba32f_unrolled_16", TEXEL_UNROLLED[1][0]),
 ];
 
 /// What lightbench puts before a user's light function: the kernels' types,
 /// overrides, lighting functions and scene bindings, then the interface
 /// (`shaders/user_types.wgsl`).
 pub const USER_PREFIX: &str = concat!(
-    include_str!("../../shaders/types.wgsl"),
-    include_str!("../../shaders/features.wgsl"),
-    include_str!("../../shaders/lighting.wgsl"),
-    include_str!("../../shaders/scene.wgsl"),
+    lighting_prefix!("unrolled_8.wgsl"),
     include_str!("../../shaders/user_types.wgsl"),
 );
 /// The interface alone, as users read it.
@@ -205,3 +345,55 @@ pub const USER_FUNCTION: &str = "user_light";
 pub const GBUFFER: &str = include_str!("../../shaders/gbuffer.wgsl");
 pub const GBUFFER_VERTEX_ENTRY: &str = "gbuffer_vertex";
 pub const GBUFFER_FRAGMENT_ENTRY: &str = "gbuffer_fragment";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::features::Features;
+
+    fn tier(counts: [u32; 3], points: u32) -> u32 {
+        let mut f = Features::of(&crate::input::builtin::default_scene());
+        f.counts = counts;
+        UNROLL_TIERS[unroll_tier(Some(&f), points, SPELL_OUT_MIN_ITEMS)]
+    }
+
+    #[test]
+    fn the_smallest_tier_that_holds_the_largest_spelled_out_kind() {
+        assert_eq!(
+            UNROLL_TIERS[unroll_tier(None, 1, 1 << 20)],
+            8,
+            "the uber kernel"
+        );
+        let mut f = Features::of(&crate::input::builtin::default_scene());
+        f.counts = [16, 0, 0];
+        let small = unroll_tier(Some(&f), 1, SPELL_OUT_MIN_ITEMS - 1);
+        assert_eq!(UNROLL_TIERS[small], 8, "a small job");
+        assert_eq!(tier([0, 0, 0], 1), 8);
+        assert_eq!(tier([8, 8, 8], 1), 8);
+        assert_eq!(tier([9, 0, 0], 1), 16);
+        assert_eq!(tier([1, 16, 2], 1), 16);
+        assert_eq!(tier([0, 0, 17], 1), 32);
+        assert_eq!(tier([32, 1, 0], 1), 32);
+        // A kind past the largest tier loops; the others still get theirs.
+        assert_eq!(tier([33, 0, 0], 1), 8);
+        assert_eq!(tier([40, 12, 0], 1), 16);
+        // Tier times points an invocation within MAX_SPELLED_LIGHTS, else the loop.
+        assert_eq!(tier([12, 0, 0], 2), 16);
+        assert_eq!(tier([17, 0, 0], 2), 8);
+        assert_eq!(tier([9, 0, 0], 4), 8);
+        assert_eq!(tier([8, 0, 0], 4), 8);
+    }
+
+    #[test]
+    fn every_tier_spells_out_as_many_lights_as_it_says() {
+        for (i, t) in UNROLL_TIERS.iter().enumerate() {
+            let module = VERTEX_UNROLLED[i][0];
+            assert!(
+                module.contains(&format!("const UNROLLED_LIGHTS: u32 = {t}u;")),
+                "tier {t}"
+            );
+            let blocks = module.matches("    point_block(color, s, ").count() as u32;
+            assert_eq!(blocks * 8, *t, "tier {t}: point blocks");
+        }
+    }
+}

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::eval::{reference, Backend};
 use crate::gpu::{describe_adapter, Gpu, Roofline};
 use crate::input::points::Points;
-use crate::kernel::features::{Features, Variant};
+use crate::kernel::features::{Features, Kernel, Variant};
 use crate::kernel::pack::PackedScene;
 use crate::numerics::stats::ErrorStats;
 use crate::scene::Scene;
@@ -179,6 +179,19 @@ impl BenchResult {
     }
 }
 
+/// How many lights of a kind the specialized kernel's loops spell out
+/// (`wgsl::unroll_tier`), for the device line; nothing for the uber kernel.
+fn spelled_out(scene: &Scene, items: usize, kernel: Kernel, points: u32) -> String {
+    if kernel != Kernel::Specialized {
+        return String::new();
+    }
+    let tier = crate::kernel::wgsl::unroll_tier(Some(&Features::of(scene)), points, items);
+    format!(
+        ", light loops spelled out up to {} lights of a kind",
+        crate::kernel::wgsl::UNROLL_TIERS[tier]
+    )
+}
+
 /// The result before timing: what was run, nothing measured.
 fn empty_result(
     scene: &Scene,
@@ -192,10 +205,12 @@ fn empty_result(
         min: 0.0,
         max: 0.0,
     };
-    let device = match backend {
-        Backend::Gpu(g) => format!(
+    let device =
+        match backend {
+            Backend::Gpu(g) => {
+                format!(
             // The chosen count; a scene past the loop budget runs fewer.
-            "{}, points per invocation {}, precise range checks as {}, vertex index from {}",
+            "{}, points per invocation {}, precise range checks as {}, vertex index from {}{}",
             describe_adapter(g.adapter_info()),
             g.vertex_points().count(),
             if g.branch_free_ranges() {
@@ -207,15 +222,17 @@ fn empty_result(
                 "subgroups"
             } else {
                 "global id"
+            },
+            spelled_out(scene, points.len(), options.variant.kernel, g.vertex_points().count()),
+        )
             }
-        ),
-        Backend::CpuSimd => format!(
-            "{} rayon threads{}",
-            rayon::current_num_threads(),
-            crate::eval::cpu_simd::describe()
-        ),
-        _ => format!("{} rayon threads", rayon::current_num_threads()),
-    };
+            Backend::CpuSimd => format!(
+                "{} rayon threads{}",
+                rayon::current_num_threads(),
+                crate::eval::cpu_simd::describe()
+            ),
+            _ => format!("{} rayon threads", rayon::current_num_threads()),
+        };
     BenchResult {
         provenance: crate::study::provenance::Provenance::now("bench", backend.gpu()),
         workload: crate::study::provenance::WorkloadId::new(

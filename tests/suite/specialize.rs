@@ -276,3 +276,129 @@ fn cpu_simd_matches_the_reference_on_every_feature_combination() {
         worst.assert_within(&name);
     }
 }
+
+/// `specialized` equals `uber` bit for bit, and every 16th point of it lies in its
+/// derived bound (`validate::case_bounds`; the issue-2 tolerance of `check_pair`
+/// does not hold for these scenes' dark points, where the default gamma's slope
+/// near 0 magnifies the sum's rounding).
+fn same_bits_within_bounds(
+    name: &str,
+    scene: &Scene,
+    points: &Points,
+    uber: &[[f32; 3]],
+    specialized: &[[f32; 3]],
+) {
+    use lightbench::kernel::features::Numerics;
+    use lightbench::study::validate::case_bounds;
+    assert_eq!(uber.len(), points.len(), "{name}: uber rows");
+    assert_eq!(specialized.len(), points.len(), "{name}: specialized rows");
+    for (i, (u, s)) in uber.iter().zip(specialized).enumerate() {
+        assert_eq!(
+            u.map(f32::to_bits),
+            s.map(f32::to_bits),
+            "{name}: point {i}: uber {u:?} vs specialized {s:?}"
+        );
+    }
+    const STEP: usize = 16;
+    let bounds = case_bounds(scene, &points.every(STEP), Numerics::Precise);
+    for (j, b) in bounds.iter().enumerate() {
+        let i = j * STEP;
+        for c in 0..3 {
+            let x = specialized[i][c];
+            assert!(
+                b.channels[c].contains(x.into()),
+                "{name}: point {i} channel {c}: {x} outside its bound {:?}",
+                b.channels[c]
+            );
+        }
+    }
+}
+
+/// A scene with `counts` directional, point and spot lights, each a little apart.
+fn kinds_scene(counts: [usize; 3]) -> Scene {
+    let mut lights = Vec::new();
+    for i in 0..counts[0] {
+        let x = 0.1 * i as f32 - 1.0;
+        lights.push(format!(
+            r#"{{"kind": "directional", "direction": [{x}, -1, -0.5], "intensity": 0.05}}"#
+        ));
+    }
+    for i in 0..counts[1] {
+        let x = 0.3 * i as f32 - 4.0;
+        lights.push(format!(
+            r#"{{"kind": "point", "position": [{x}, 2, 3], "intensity": 0.1,
+                 "attenuation": {{"constant": 1, "linear": 0.1, "quadratic": 0.05}}}}"#
+        ));
+    }
+    for i in 0..counts[2] {
+        let x = 0.25 * i as f32 - 3.0;
+        lights.push(format!(
+            r#"{{"kind": "spot", "position": [{x}, 3, 2], "direction": [0, -1, -0.2],
+                 "outer_deg": 40, "inner_deg": 30, "intensity": 0.1}}"#
+        ));
+    }
+    let json = format!(
+        r#"{{"camera": [0, 0, 6], "material": {{"diffuse": [0.7, 0.7, 0.7],
+             "specular": [0.5, 0.5, 0.5], "shininess": 32}}, "lights": [{}]}}"#,
+        lights.join(", ")
+    );
+    Scene::from_json(&json, "kinds.json").unwrap()
+}
+
+/// Kinds of 9 to 32 lights get their loops spelled out in blocks of 8
+/// (unrolled_16.wgsl, unrolled_32.wgsl) in jobs of SPELL_OUT_MIN_ITEMS points or
+/// texels, a kind of more loops beside them, and two points an invocation halve
+/// the lights spelled out: every combination sums as the uber kernel does, bit
+/// for bit, per vertex and per texel.
+#[test]
+fn gpu_spelled_out_light_loops_agree_with_the_uber_kernel() {
+    use lightbench::gpu::{TexelOptions, VertexPoints};
+    use lightbench::input::gbuffer::GBuffer;
+    use lightbench::kernel::wgsl::{unroll_tier, SPELL_OUT_MIN_ITEMS, UNROLL_TIERS};
+    let Some(shared) = gpu("gpu_spelled_out_light_loops_agree") else {
+        return;
+    };
+    let mut two = lightbench::Gpu::new().unwrap();
+    two.set_vertex_points(VertexPoints::Two);
+    let n = SPELL_OUT_MIN_ITEMS;
+    let cases: [([usize; 3], &lightbench::Gpu, u32); 4] = [
+        ([9, 16, 3], shared, 16),
+        ([17, 40, 32], shared, 32),
+        ([12, 0, 9], &two, 16),
+        ([17, 0, 0], &two, 8),
+    ];
+    for (k, (counts, gpu, tier)) in cases.into_iter().enumerate() {
+        let scene = kinds_scene(counts);
+        let per = gpu.vertex_points().count();
+        let features = Features::of(&scene);
+        let used = UNROLL_TIERS[unroll_tier(Some(&features), per, n)];
+        assert_eq!(used, tier, "{counts:?} at {per} points an invocation");
+        let points = random_points(&mut rng(500 + k as u64), &scene, n);
+        let uber = gpu.evaluate_with(&scene, &points, Kernel::Uber).unwrap();
+        let spec = gpu
+            .evaluate_with(&scene, &points, Kernel::Specialized)
+            .unwrap();
+        let name = format!("gpu {counts:?} lights, tier {tier}, {per} points");
+        same_bits_within_bounds(&name, &scene, &points, &uber, &spec);
+        if k == 1 {
+            // Per texel, one an invocation, tier 32: the G-buffer's rows hold the
+            // points in order, the rest of its last row is background.
+            let g = GBuffer::from_points(&points, 256);
+            let shade = |kernel| {
+                let options = TexelOptions {
+                    kernel,
+                    ..TexelOptions::default()
+                };
+                let mut rgb = gpu
+                    .shade_texels(&scene, &g, &options)
+                    .unwrap()
+                    .rgb()
+                    .unwrap();
+                rgb.truncate(points.len());
+                rgb
+            };
+            let (uber, spec) = (shade(Kernel::Uber), shade(Kernel::Specialized));
+            same_bits_within_bounds("texels", &scene, &points, &uber, &spec);
+        }
+    }
+}

@@ -2,9 +2,10 @@
 //! specialized kernels, and the model-matrix transform. WGSL's `light_loops`
 //! (split out so a pass of a split loop can carry its sum) is the loop part of
 //! `shade_point_uber` and `shade_point_specialized` here: the cpu has no loop
-//! budget, so it never splits. The WGSL spells out up to `UNROLLED_LIGHTS` of a
-//! kind with constant indices (`point_lights` and its siblings), for llvmpipe's
-//! compiler; that is the same sum in the same order as the loop here.
+//! budget, so it never splits. The WGSL spells out up to `UNROLLED_LIGHTS` (8, 16
+//! or 32, `kernel::wgsl::unroll_tier`) of a kind with constant indices
+//! (`point_lights` and its siblings), for llvmpipe's compiler; that is the same sum
+//! in the same order as the loop here.
 
 use glam::Vec3;
 
