@@ -56,20 +56,22 @@ macro_rules! texel_module {
     };
 }
 
-/// The light counts a specialized kernel can spell out ([`UNROLLED`]): the
-/// smallest that holds the scene's largest kind is used, up to
-/// [`MAX_SPELLED_LIGHTS`] lights times points an invocation.
+/// The light counts a specialized kernel can spell out, one module each
+/// ([`VERTEX_UNROLLED`], [`TEXEL_UNROLLED`]): [`unroll_tier`] picks one.
 pub const UNROLL_TIERS: [u32; 3] = [8, 16, 32];
 
 /// The most light calls one invocation spells out: build time grows with them
-/// (Mesa 22.3, precise, one point an invocation: 0.5-0.9 s at 8, 1.1-1.8 s at 16,
-/// 2.1-3.6 s at 32; four points at 32: 13-20 s; docs/measurements.md).
+/// (Mesa 22.3, cold shader cache, one point an invocation: 0.7-0.9 s at 8,
+/// 1.8-2.0 s at 16, 3.9-4.2 s at 32; four points at 32: 13-20 s;
+/// docs/measurements.md).
 pub const MAX_SPELLED_LIGHTS: u32 = 32;
 
-/// Jobs of fewer points or texels keep the 8-light tier: their dispatches take
-/// about a millisecond or less, which the longer build would not pay back (a test
-/// suite builds hundreds of such kernels).
-pub const SPELL_OUT_MIN_ITEMS: usize = 1 << 16;
+/// Jobs of fewer points or texels keep the 8-light tier. On Mesa 22.3 a larger
+/// kernel's dispatch costs a few milliseconds more whatever its size (16 point
+/// lights, against the loop: slower up to 131,072 vertices, even at 262,144, 1.4×
+/// as fast at 524,288; Mesa 25.0 is 2-2.5× as fast from 65,536 up), and small
+/// jobs would not pay back the longer build (the test suite builds hundreds).
+pub const SPELL_OUT_MIN_ITEMS: usize = 1 << 19;
 
 /// The unrolling tier (an index into [`UNROLL_TIERS`]) of a kernel over `items`
 /// points or texels: 0 for the uber kernel (`features` None, no specialized loops)

@@ -277,7 +277,7 @@ fn cpu_simd_matches_the_reference_on_every_feature_combination() {
     }
 }
 
-/// `specialized` equals `uber` bit for bit, and every 16th point of it lies in its
+/// `specialized` equals `uber` bit for bit, and every 128th point of it lies in its
 /// derived bound (`validate::case_bounds`; the issue-2 tolerance of `check_pair`
 /// does not hold for these scenes' dark points, where the default gamma's slope
 /// near 0 magnifies the sum's rounding).
@@ -299,7 +299,7 @@ fn same_bits_within_bounds(
             "{name}: point {i}: uber {u:?} vs specialized {s:?}"
         );
     }
-    const STEP: usize = 16;
+    const STEP: usize = 128;
     let bounds = case_bounds(scene, &points.every(STEP), Numerics::Precise);
     for (j, b) in bounds.iter().enumerate() {
         let i = j * STEP;
@@ -383,7 +383,7 @@ fn gpu_spelled_out_light_loops_agree_with_the_uber_kernel() {
         if k == 1 {
             // Per texel, one an invocation, tier 32: the G-buffer's rows hold the
             // points in order, the rest of its last row is background.
-            let g = GBuffer::from_points(&points, 256);
+            let g = GBuffer::from_points(&points, 1024);
             let shade = |kernel| {
                 let options = TexelOptions {
                     kernel,
