@@ -303,12 +303,10 @@ fn same_bits_within_bounds(
     let bounds = case_bounds(scene, &points.every(STEP), Numerics::Precise);
     for (j, b) in bounds.iter().enumerate() {
         let i = j * STEP;
-        for c in 0..3 {
-            let x = specialized[i][c];
+        for (c, (iv, &x)) in b.channels.iter().zip(&specialized[i]).enumerate() {
             assert!(
-                b.channels[c].contains(x.into()),
-                "{name}: point {i} channel {c}: {x} outside its bound {:?}",
-                b.channels[c]
+                iv.contains(x.into()),
+                "{name}: point {i} channel {c}: {x} outside its bound {iv:?}"
             );
         }
     }
