@@ -70,6 +70,9 @@ pub struct Gpu {
     vertex_points: VertexPoints,
     /// The precise variant's range checks as selects (`ranges.rs`).
     branch_free_ranges: bool,
+    /// The smallest job whose light loops are spelled out past 8 lights of a kind
+    /// (`wgsl::unroll_tier`).
+    spell_out_min_items: usize,
     /// The per-texel kernel's surface test as a select (`ranges.rs`).
     branch_free_texels: bool,
     /// Per-vertex entry points indexed by subgroup builtins (`vertex.rs`).
@@ -482,6 +485,7 @@ impl Gpu {
         let layouts = Layouts::new(&device)?;
         let timestamps = Timestamps::new(&device, &queue);
         let branch_free_ranges = ranges::branch_free_by_default(&info);
+        let spell_out_min_items = ranges::spell_out_min_items_by_default(&info);
         let subgroup_index = vertex::subgroup_index_by_default(&info, device.features());
         let gpu = Gpu {
             device,
@@ -497,6 +501,7 @@ impl Gpu {
             vertex_points: VertexPoints::One,
             branch_free_ranges,
             branch_free_texels: branch_free_ranges,
+            spell_out_min_items,
             subgroup_index,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,

@@ -18,6 +18,7 @@
 //! versions between were not measured: the cut is at 25.
 
 use super::Gpu;
+use crate::kernel::wgsl;
 
 /// Whether a device with this adapter info compiles branch-free range checks by
 /// default: llvmpipe from a Mesa release before 25.
@@ -30,12 +31,31 @@ fn branch_free_for(name: &str, driver_info: &str) -> bool {
 }
 
 /// The major version in a driver string such as "Mesa 22.3.6 (LLVM 15.0.6)".
+/// The smallest job (points or texels) whose specialized kernels spell their
+/// light loops out past 8 lights of a kind: [`wgsl::SPELL_OUT_MIN_ITEMS`] on
+/// llvmpipe before Mesa 25, whose larger kernels cost a few milliseconds more a
+/// dispatch (16 point lights: slower than the loop up to 131,072 vertices, 1.4×
+/// as fast at 524,288), else [`wgsl::SPELL_OUT_MIN_ITEMS_ELSEWHERE`], from which
+/// Mesa 25.0 runs them 2-2.5× as fast as the loop (docs/measurements.md). Real GPUs are not measured yet.
+pub fn spell_out_min_items_by_default(info: &wgpu::AdapterInfo) -> usize {
+    if branch_free_for(&info.name, &info.driver_info) {
+        wgsl::SPELL_OUT_MIN_ITEMS
+    } else {
+        wgsl::SPELL_OUT_MIN_ITEMS_ELSEWHERE
+    }
+}
+
 fn mesa_major(driver_info: &str) -> Option<u32> {
     let rest = driver_info.split("Mesa ").nth(1)?;
     rest.split('.').next()?.trim().parse().ok()
 }
 
 impl Gpu {
+    /// The smallest job whose light loops are spelled out past 8 lights of a kind.
+    pub fn spell_out_min_items(&self) -> usize {
+        self.spell_out_min_items
+    }
+
     /// Whether the precise kernels' range checks are selects on this device.
     pub fn branch_free_ranges(&self) -> bool {
         self.branch_free_ranges

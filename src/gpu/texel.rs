@@ -280,7 +280,12 @@ impl Gpu {
                     side,
                     features,
                     numerics,
-                    wgsl::unroll_tier(features.as_ref(), 1, texels(tiles)),
+                    wgsl::unroll_tier(
+                        features.as_ref(),
+                        1,
+                        texels(tiles),
+                        self.spell_out_min_items(),
+                    ),
                 ),
                 &self.texel_layouts[output.index()],
             ),

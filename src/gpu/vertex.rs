@@ -256,6 +256,7 @@ impl Gpu {
                         features.as_ref(),
                         per_invocation.count(),
                         chunks.iter().map(|c| c.points).sum(),
+                        self.spell_out_min_items,
                     ),
                 ),
                 &self.vertex_layouts[f16],

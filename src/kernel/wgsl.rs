@@ -66,16 +66,18 @@ pub const UNROLL_TIERS: [u32; 3] = [8, 16, 32];
 /// docs/measurements.md).
 pub const MAX_SPELLED_LIGHTS: u32 = 32;
 
-/// Jobs of fewer points or texels keep the 8-light tier. On Mesa 22.3 a larger
-/// kernel's dispatch costs a few milliseconds more whatever its size (16 point
-/// lights, against the loop: slower up to 131,072 vertices, even at 262,144, 1.4×
-/// as fast at 524,288; Mesa 25.0 is 2-2.5× as fast from 65,536 up), and small
-/// jobs would not pay back the longer build (the test suite builds hundreds).
+/// The fewest points or texels a job needs for its light loops to be spelled out
+/// past 8 lights of a kind on llvmpipe before Mesa 25, whose larger kernels cost
+/// a few milliseconds more a dispatch (`Gpu::spell_out_min_items`). Smaller jobs
+/// keep the 8-light tier; they would not pay back the longer build either (a
+/// test suite builds hundreds of them).
 pub const SPELL_OUT_MIN_ITEMS: usize = 1 << 19;
+/// The same on every other device.
+pub const SPELL_OUT_MIN_ITEMS_ELSEWHERE: usize = 1 << 16;
 
 /// The unrolling tier (an index into [`UNROLL_TIERS`]) of a kernel over `items`
 /// points or texels: 0 for the uber kernel (`features` None, no specialized loops)
-/// and for fewer than [`SPELL_OUT_MIN_ITEMS`] items; else the smallest tier that
+/// and for fewer than `min_items` items (`Gpu::spell_out_min_items`); else the smallest tier that
 /// holds every kind of at most 32 lights, where that tier times `points` (points
 /// an invocation) is at most [`MAX_SPELLED_LIGHTS`], and 0 where none is. Kinds of
 /// more lights loop, whatever the tier.
@@ -83,8 +85,9 @@ pub fn unroll_tier(
     features: Option<&crate::kernel::features::Features>,
     points: u32,
     items: usize,
+    min_items: usize,
 ) -> usize {
-    let Some(f) = features.filter(|_| items >= SPELL_OUT_MIN_ITEMS) else {
+    let Some(f) = features.filter(|_| items >= min_items) else {
         return 0;
     };
     let last = UNROLL_TIERS[UNROLL_TIERS.len() - 1];
@@ -356,19 +359,19 @@ mod tests {
     fn tier(counts: [u32; 3], points: u32) -> u32 {
         let mut f = Features::of(&crate::input::builtin::default_scene());
         f.counts = counts;
-        UNROLL_TIERS[unroll_tier(Some(&f), points, SPELL_OUT_MIN_ITEMS)]
+        UNROLL_TIERS[unroll_tier(Some(&f), points, SPELL_OUT_MIN_ITEMS, SPELL_OUT_MIN_ITEMS)]
     }
 
     #[test]
     fn the_smallest_tier_that_holds_the_largest_spelled_out_kind() {
         assert_eq!(
-            UNROLL_TIERS[unroll_tier(None, 1, 1 << 20)],
+            UNROLL_TIERS[unroll_tier(None, 1, 1 << 20, 1 << 16)],
             8,
             "the uber kernel"
         );
         let mut f = Features::of(&crate::input::builtin::default_scene());
         f.counts = [16, 0, 0];
-        let small = unroll_tier(Some(&f), 1, SPELL_OUT_MIN_ITEMS - 1);
+        let small = unroll_tier(Some(&f), 1, (1 << 16) - 1, 1 << 16);
         assert_eq!(UNROLL_TIERS[small], 8, "a small job");
         assert_eq!(tier([0, 0, 0], 1), 8);
         assert_eq!(tier([8, 8, 8], 1), 8);

@@ -181,11 +181,16 @@ impl BenchResult {
 
 /// How many lights of a kind the specialized kernel's loops spell out
 /// (`wgsl::unroll_tier`), for the device line; nothing for the uber kernel.
-fn spelled_out(scene: &Scene, items: usize, kernel: Kernel, points: u32) -> String {
+fn spelled_out(scene: &Scene, items: usize, kernel: Kernel, gpu: &Gpu) -> String {
     if kernel != Kernel::Specialized {
         return String::new();
     }
-    let tier = crate::kernel::wgsl::unroll_tier(Some(&Features::of(scene)), points, items);
+    let tier = crate::kernel::wgsl::unroll_tier(
+        Some(&Features::of(scene)),
+        gpu.vertex_points().count(),
+        items,
+        gpu.spell_out_min_items(),
+    );
     format!(
         ", light loops spelled out up to {} lights of a kind",
         crate::kernel::wgsl::UNROLL_TIERS[tier]
@@ -205,34 +210,33 @@ fn empty_result(
         min: 0.0,
         max: 0.0,
     };
-    let device =
-        match backend {
-            Backend::Gpu(g) => {
-                format!(
-            // The chosen count; a scene past the loop budget runs fewer.
-            "{}, points per invocation {}, precise range checks as {}, vertex index from {}{}",
-            describe_adapter(g.adapter_info()),
-            g.vertex_points().count(),
-            if g.branch_free_ranges() {
-                "selects"
-            } else {
-                "branches"
-            },
-            if g.subgroup_index() {
-                "subgroups"
-            } else {
-                "global id"
-            },
-            spelled_out(scene, points.len(), options.variant.kernel, g.vertex_points().count()),
-        )
-            }
-            Backend::CpuSimd => format!(
-                "{} rayon threads{}",
-                rayon::current_num_threads(),
-                crate::eval::cpu_simd::describe()
-            ),
-            _ => format!("{} rayon threads", rayon::current_num_threads()),
-        };
+    let device = match backend {
+        Backend::Gpu(g) => {
+            format!(
+                // The chosen count; a scene past the loop budget runs fewer.
+                "{}, points per invocation {}, precise range checks as {}, vertex index from {}{}",
+                describe_adapter(g.adapter_info()),
+                g.vertex_points().count(),
+                if g.branch_free_ranges() {
+                    "selects"
+                } else {
+                    "branches"
+                },
+                if g.subgroup_index() {
+                    "subgroups"
+                } else {
+                    "global id"
+                },
+                spelled_out(scene, points.len(), options.variant.kernel, g),
+            )
+        }
+        Backend::CpuSimd => format!(
+            "{} rayon threads{}",
+            rayon::current_num_threads(),
+            crate::eval::cpu_simd::describe()
+        ),
+        _ => format!("{} rayon threads", rayon::current_num_threads()),
+    };
     BenchResult {
         provenance: crate::study::provenance::Provenance::now("bench", backend.gpu()),
         workload: crate::study::provenance::WorkloadId::new(

@@ -344,7 +344,7 @@ fn kinds_scene(counts: [usize; 3]) -> Scene {
 }
 
 /// Kinds of 9 to 32 lights get their loops spelled out in blocks of 8
-/// (unrolled_16.wgsl, unrolled_32.wgsl) in jobs of SPELL_OUT_MIN_ITEMS points or
+/// (unrolled_16.wgsl, unrolled_32.wgsl) in jobs of the device's threshold of points or
 /// texels, a kind of more loops beside them, and two points an invocation halve
 /// the lights spelled out: every combination sums as the uber kernel does, bit
 /// for bit, per vertex and per texel.
@@ -352,13 +352,15 @@ fn kinds_scene(counts: [usize; 3]) -> Scene {
 fn gpu_spelled_out_light_loops_agree_with_the_uber_kernel() {
     use lightbench::gpu::{TexelOptions, VertexPoints};
     use lightbench::input::gbuffer::GBuffer;
-    use lightbench::kernel::wgsl::{unroll_tier, SPELL_OUT_MIN_ITEMS, UNROLL_TIERS};
+    use lightbench::kernel::wgsl::{unroll_tier, UNROLL_TIERS};
     let Some(shared) = gpu("gpu_spelled_out_light_loops_agree") else {
         return;
     };
     let mut two = lightbench::Gpu::new().unwrap();
     two.set_vertex_points(VertexPoints::Two);
-    let n = SPELL_OUT_MIN_ITEMS;
+    // The device's threshold (Mesa 22.3: 524,288; Mesa 25: 65,536).
+    let n = shared.spell_out_min_items();
+    assert_eq!(two.spell_out_min_items(), n);
     let cases: [([usize; 3], &lightbench::Gpu, u32); 4] = [
         ([9, 16, 3], shared, 16),
         ([17, 40, 32], shared, 32),
@@ -369,7 +371,7 @@ fn gpu_spelled_out_light_loops_agree_with_the_uber_kernel() {
         let scene = kinds_scene(counts);
         let per = gpu.vertex_points().count();
         let features = Features::of(&scene);
-        let used = UNROLL_TIERS[unroll_tier(Some(&features), per, n)];
+        let used = UNROLL_TIERS[unroll_tier(Some(&features), per, n, n)];
         assert_eq!(used, tier, "{counts:?} at {per} points an invocation");
         let points = random_points(&mut rng(500 + k as u64), &scene, n);
         let uber = gpu.evaluate_with(&scene, &points, Kernel::Uber).unwrap();
