@@ -69,12 +69,13 @@ fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
 // Up to UNROLLED_LIGHTS lights of a kind, the specialized kernels spell their
 // loop out, one call per light with a constant index (`*_unrolled`, from
 // unrolled_8.wgsl, unrolled_16.wgsl or unrolled_32.wgsl: `kernel::wgsl::unroll_tier`
-// picks the smallest that holds the scene). The driver's compiler then folds each
-// light's uniform loads and interleaves the lights' work; llvmpipe's LLVM does
-// that to a short loop of the fast variant by itself, but not to the precise
-// variant's longer body (8 point lights over 1,048,576 vertices: 108 → 187 M
-// vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa 25.0; 16 and 32 lights 1.3-2.8×
-// the loop's rate; docs/measurements.md). The sums are the loop's, in the same order.
+// picks the smallest that holds the scene, in jobs large enough for the device).
+// The driver's compiler then folds each light's uniform loads and interleaves the
+// lights' work; llvmpipe's LLVM does that to a short loop of the fast variant by
+// itself, but not to the precise variant's longer body (8 point lights over
+// 1,048,576 vertices: 108 → 187 M vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa
+// 25.0; 16 and 32 lights 1.7-1.9× the loop's rate on Mesa 22.3, 2.2-3.3× on 25.0;
+// docs/measurements.md). The sums are the loop's, in the same order.
 // (One function per kind, not one taking the kind: naga keeps a branch on an
 // argument in the IR even where every call passes a constant, and
 // tests/suite/shaders.rs checks that a scene's unused kinds compile no code.)
