@@ -19,6 +19,7 @@ mod texel;
 mod user_fn;
 mod vertex;
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::sync::{Arc, Mutex};
@@ -38,7 +39,7 @@ use crate::error::{one_line, Error, GpuFault, Result};
 use crate::kernel::features::Features;
 use crate::kernel::layout::{LightData, SceneParams, UNIFORM_LIGHT_CAPACITY};
 use crate::kernel::pack::PackedScene;
-use crate::kernel::wgsl;
+use crate::kernel::{prune, wgsl};
 use crate::scene::Scene;
 
 /// Bytes per point in each of the position, normal and color buffers (one vec4).
@@ -1169,9 +1170,16 @@ fn build_pipeline(
             immediate_size: 0,
         })
     });
+    // The module with its overrides applied and its dead branches pruned: the
+    // same code, built 10-20× as fast on lavapipe (kernel/prune.rs). Should that
+    // fail, wgpu gets the WGSL and says what is wrong in its own terms.
+    let (source, constants) = match prune::specialize(source, entry, constants) {
+        Ok(module) => (wgpu::ShaderSource::Naga(Cow::Owned(module)), &[][..]),
+        Err(_) => (wgpu::ShaderSource::Wgsl(source.into()), constants),
+    };
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
+        source,
     });
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(label),

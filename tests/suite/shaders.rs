@@ -342,7 +342,9 @@ fn shared_constants_match_naga() {
 /// What the compiled module can execute: the functions reachable from `entry` and
 /// whether a `pow` is evaluated, walking only the live side of branches whose
 /// condition became a constant when naga processed the overrides (naga keeps such
-/// branches in the IR; the driver's compiler drops them).
+/// branches in the IR; `kernel::prune` drops them before the driver sees the
+/// module, and the last tests below hold it to this walk).
+#[derive(Debug, Default, PartialEq)]
 struct Reachable {
     functions: std::collections::BTreeSet<String>,
     pow: bool,
@@ -350,6 +352,8 @@ struct Reachable {
     math: std::collections::BTreeSet<String>,
     /// The functions in which a `select` is evaluated.
     selects: std::collections::BTreeSet<String>,
+    /// Branches on a constant condition met on the way.
+    constant_branches: usize,
 }
 
 fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)]) -> Reachable {
@@ -367,18 +371,17 @@ fn reachable_after_overrides(source: &str, entry: &str, overrides: &[(&str, f64)
         &constants,
     )
     .expect("override processing");
-    let mut r = Reachable {
-        functions: Default::default(),
-        pow: false,
-        math: Default::default(),
-        selects: Default::default(),
-    };
+    reachable_from(&module, entry)
+}
+
+fn reachable_from(module: &naga::Module, entry: &str) -> Reachable {
+    let mut r = Reachable::default();
     let ep = module
         .entry_points
         .iter()
         .find(|e| e.name == entry)
         .unwrap();
-    walk(&module, &ep.function, &ep.function.body, &mut r);
+    walk(module, &ep.function, &ep.function.body, &mut r);
     r
 }
 
@@ -433,8 +436,10 @@ fn walk(module: &naga::Module, f: &naga::Function, block: &naga::Block, r: &mut 
                 accept,
                 reject,
             } => match const_bool(module, f, *condition) {
-                Some(true) => walk(module, f, accept, r),
-                Some(false) => walk(module, f, reject, r),
+                Some(taken) => {
+                    r.constant_branches += 1;
+                    walk(module, f, if taken { accept } else { reject }, r)
+                }
                 None => {
                     let a = walk(module, f, accept, r);
                     let b = walk(module, f, reject, r);
@@ -806,4 +811,104 @@ fn the_light_function_harness_validates_and_its_structs_match_rust() {
     ] {
         assert_eq!(u32_constant(&module, name), value, "{name}");
     }
+}
+
+/// The module lightbench hands the driver (`kernel::prune::specialize`) is the
+/// live code of the full one: the same functions, builtins and selects as the
+/// walk of the live sides above finds, no branch left on a constant, and no
+/// function besides those. Every variant, per vertex (tiers 8 and 16) and per texel.
+#[test]
+fn the_pruned_kernel_is_exactly_the_live_code_of_the_full_one() {
+    use lightbench::kernel::features::{Features, Numerics};
+    use lightbench::kernel::prune;
+    let scenes = [
+        // The main job's default scene: every kind, gamma.
+        lightbench::input::builtin::default_scene(),
+        lightbench::Scene::from_json(
+            r#"{"gamma":"none","material":{"specular":[1,1,1],"shininess":20.5},
+                "lights":[{"kind":"point","position":[0,1,0]},{"kind":"point","position":[1,1,0]},
+                          {"kind":"spot","position":[0,1,0],"direction":[0,-1,0],"outer_deg":30,"inner_deg":20,
+                           "profile":"squared","attenuation":{"model":"windowed","range":5}}]}"#,
+            "test.json",
+        )
+        .unwrap(),
+    ];
+    let kernels = [
+        (wgsl::VERTEX, wgsl::VERTEX_F16_NORMALS, wgsl::VERTEX_ENTRY),
+        (
+            wgsl::VERTEX_UNROLLED[1][0],
+            wgsl::VERTEX_UNROLLED[1][1],
+            wgsl::VERTEX_X4_ENTRY,
+        ),
+        (wgsl::TEXEL_RGBA32F, wgsl::TEXEL_RGBA32F, wgsl::TEXEL_ENTRY),
+    ];
+    let mut checked = 0;
+    for scene in &scenes {
+        // The uber kernel (no feature overrides) and the scene's specialized one.
+        for features in [None, Some(Features::of(scene).overrides())] {
+            for n in [
+                Numerics::Precise,
+                Numerics::Lecture,
+                Numerics::Fast,
+                Numerics::Compensated,
+            ] {
+                let mut o = features.clone().unwrap_or_default();
+                o.push(("NUMERICS", f64::from(n.code())));
+                for &(f32_normals, f16_normals, entry) in &kernels {
+                    let source = if n.f16_vertex_normals() {
+                        f16_normals
+                    } else {
+                        f32_normals
+                    };
+                    let live = reachable_after_overrides(source, entry, &o);
+                    assert!(live.constant_branches > 0, "{entry}: nothing to prune");
+                    let module = prune::specialize(source, entry, &o)
+                        .unwrap_or_else(|e| panic!("{entry} {n:?}: {e}"));
+                    let pruned = reachable_from(&module, entry);
+                    let what = format!("{entry} {n:?}, specialized: {}", features.is_some());
+                    assert_eq!(pruned.constant_branches, 0, "{what}");
+                    assert_eq!(
+                        Reachable {
+                            constant_branches: live.constant_branches,
+                            ..pruned
+                        },
+                        live,
+                        "{what}"
+                    );
+                    let kept: std::collections::BTreeSet<String> = module
+                        .functions
+                        .iter()
+                        .map(|(_, f)| f.name.clone().unwrap_or_default())
+                        .collect();
+                    assert_eq!(kept, live.functions, "{what}");
+                    assert_eq!(module.entry_points.len(), 1, "{what}");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 2 * 2 * 4 * kernels.len());
+}
+
+/// Every compute entry point of every shipped module prunes with its overrides'
+/// defaults (the probes and the roofline are built so), and a broken source is
+/// an error, not a module.
+#[test]
+fn every_shipped_kernel_prunes() {
+    use lightbench::kernel::prune;
+    for (name, source) in wgsl::ALL {
+        let module = parse(name, source);
+        for ep in &module.entry_points {
+            if ep.stage != naga::ShaderStage::Compute {
+                continue;
+            }
+            let pruned = prune::specialize(source, &ep.name, &[])
+                .unwrap_or_else(|e| panic!("{name} {}: {e}", ep.name));
+            assert_eq!(pruned.entry_points.len(), 1, "{name}");
+            assert!(pruned.overrides.is_empty(), "{name}: overrides left");
+        }
+    }
+    let broken = wgsl::VERTEX.replace("inverseSqrt(dot(u, u))", "inverseSqrt(dot(u, 1u))");
+    assert!(prune::specialize(&broken, wgsl::VERTEX_ENTRY, &[]).is_err());
+    assert!(prune::specialize(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &[("NO_SUCH", 1.0)]).is_err());
 }
