@@ -65,7 +65,9 @@ fn shade_one(i: u32) {
 // Mesa 22.3, median M vertex-lights/s at 1, 2, 4: precise 300, 302, 303, fast 397,
 // 375, 390; docs/measurements.md). Entry points of their own, not an override: the
 // driver inlines every call before it drops a dead branch, so one entry with all
-// three would compile the shading seven times over. Every point is loaded and
+// three compiled the shading seven times over (kernel/prune.rs now removes such
+// branches first; the entries keep each pipeline's module to its own code
+// without it). Every point is loaded and
 // shaded before any is stored: a store to `colors` would otherwise keep the next
 // point's loads behind it.
 fn shade_two(i: u32) {

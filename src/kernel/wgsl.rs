@@ -61,8 +61,9 @@ macro_rules! texel_module {
 pub const UNROLL_TIERS: [u32; 3] = [8, 16, 32];
 
 /// The most light calls one invocation spells out: build time grows with them
-/// (Mesa 22.3, cold shader cache, one point an invocation: 0.7-0.9 s at 8,
-/// 1.8-2.0 s at 16, 3.9-4.2 s at 32; four points at 32: 13-20 s;
+/// (Mesa 22.3, cold shader cache, one point an invocation, pipeline and first
+/// dispatch together: about 0.25 s at 8, 0.4 s at 16, 0.9 s at 32; four points
+/// at 32 took 13-20 s before the modules were pruned, unmeasured since;
 /// docs/measurements.md).
 pub const MAX_SPELLED_LIGHTS: u32 = 32;
 
