@@ -891,8 +891,9 @@ fn the_pruned_kernel_is_exactly_the_live_code_of_the_full_one() {
 }
 
 /// Every compute entry point of every shipped module prunes with its overrides'
-/// defaults (the probes and the roofline are built so), and a broken source is
-/// an error, not a module.
+/// defaults (the probes and the roofline are built so), and so does every
+/// example light function in its harness; a broken source is an error, not a
+/// module.
 #[test]
 fn every_shipped_kernel_prunes() {
     use lightbench::kernel::prune;
@@ -908,6 +909,21 @@ fn every_shipped_kernel_prunes() {
             assert!(pruned.overrides.is_empty(), "{name}: overrides left");
         }
     }
+    // The example light functions in their harness, with the overrides the
+    // harness is built with.
+    let examples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/light-fns");
+    let mut light_fns = 0;
+    for entry in std::fs::read_dir(&examples).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "wgsl") {
+            let f = lightbench::kernel::user::LightFn::load(&path).unwrap();
+            let overrides = [("HAS_MODEL_MATRIX", 0.0), ("USER_LIGHTS", 4.0)];
+            prune::specialize(&f.source, wgsl::USER_ENTRY, &overrides)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            light_fns += 1;
+        }
+    }
+    assert!(light_fns >= 4, "{light_fns} example light functions");
     let broken = wgsl::VERTEX.replace("inverseSqrt(dot(u, u))", "inverseSqrt(dot(u, 1u))");
     assert!(prune::specialize(&broken, wgsl::VERTEX_ENTRY, &[]).is_err());
     assert!(prune::specialize(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &[("NO_SUCH", 1.0)]).is_err());
