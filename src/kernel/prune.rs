@@ -16,16 +16,33 @@
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use naga::{Block, Expression, Function, Literal, Module, ShaderStage, Statement};
 
+/// Why a module could not be specialized: the step that failed, in naga's words.
+#[derive(Debug, thiserror::Error)]
+pub enum PruneError {
+    #[error("parsing: {0}")]
+    Parse(String),
+    #[error("validation: {0}")]
+    Validation(String),
+    #[error("applying the overrides: {0}")]
+    Overrides(String),
+    #[error("validation after pruning: {0}")]
+    Pruned(String),
+}
+
 /// `source`'s module for the compute entry point `entry` with `constants`
 /// applied to its overrides (every other override keeps its default) and the
-/// branches they decide pruned, validated again. An error says which step
-/// failed; the caller can then hand wgpu the WGSL itself, which reports the
-/// problem in its own terms.
-pub fn specialize(source: &str, entry: &str, constants: &[(&str, f64)]) -> Result<Module, String> {
-    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+/// branches they decide pruned, validated again. On an error the caller can
+/// hand wgpu the WGSL itself, which reports the problem in its own terms.
+pub fn specialize(
+    source: &str,
+    entry: &str,
+    constants: &[(&str, f64)],
+) -> Result<Module, PruneError> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| PruneError::Parse(e.emit_to_string(source)))?;
     let info = validator()
         .validate(&module)
-        .map_err(|e| format!("validation: {e}"))?;
+        .map_err(|e| PruneError::Validation(e.to_string()))?;
     let constants: naga::back::PipelineConstants =
         constants.iter().map(|&(k, v)| (k.to_string(), v)).collect();
     let (module, _) = naga::back::pipeline_constants::process_overrides(
@@ -34,12 +51,12 @@ pub fn specialize(source: &str, entry: &str, constants: &[(&str, f64)]) -> Resul
         Some((ShaderStage::Compute, entry)),
         &constants,
     )
-    .map_err(|e| format!("overrides: {e}"))?;
+    .map_err(|e| PruneError::Overrides(e.to_string()))?;
     let mut module = module.into_owned();
     prune_module(&mut module);
     validator()
         .validate(&module)
-        .map_err(|e| format!("validation after pruning: {e}"))?;
+        .map_err(|e| PruneError::Pruned(e.to_string()))?;
     Ok(module)
 }
 

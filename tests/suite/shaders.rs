@@ -925,6 +925,13 @@ fn every_shipped_kernel_prunes() {
     }
     assert!(light_fns >= 4, "{light_fns} example light functions");
     let broken = wgsl::VERTEX.replace("inverseSqrt(dot(u, u))", "inverseSqrt(dot(u, 1u))");
-    assert!(prune::specialize(&broken, wgsl::VERTEX_ENTRY, &[]).is_err());
-    assert!(prune::specialize(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &[("NO_SUCH", 1.0)]).is_err());
+    assert!(matches!(
+        prune::specialize(&broken, wgsl::VERTEX_ENTRY, &[]),
+        // naga's WGSL front end checks types as it lowers.
+        Err(prune::PruneError::Parse(_))
+    ));
+    assert!(matches!(
+        prune::specialize(wgsl::VERTEX, wgsl::VERTEX_ENTRY, &[("NO_SUCH", 1.0)]),
+        Err(prune::PruneError::Overrides(_))
+    ));
 }
