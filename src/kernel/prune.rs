@@ -66,7 +66,7 @@ fn validator() -> Validator {
 }
 
 /// Prunes every function and entry point, then drops what is no longer used.
-pub fn prune_module(module: &mut Module) {
+fn prune_module(module: &mut Module) {
     let mut functions = std::mem::take(&mut module.functions);
     for (_, f) in functions.iter_mut() {
         prune_function(module, f);
