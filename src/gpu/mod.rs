@@ -1171,8 +1171,8 @@ fn build_pipeline(
         })
     });
     // The module with its overrides applied and its dead branches pruned: the
-    // same code, built 10-30× as fast on lavapipe (kernel/prune.rs). Should that
-    // fail, wgpu gets the WGSL and says what is wrong in its own terms.
+    // same code, its pipeline built 6-30× as fast on lavapipe (kernel/prune.rs).
+    // Should that fail, wgpu gets the WGSL and says what is wrong in its own terms.
     let (source, constants) = match prune::specialize(source, entry, constants) {
         Ok(module) => (wgpu::ShaderSource::Naga(Cow::Owned(module)), &[][..]),
         Err(_) => (wgpu::ShaderSource::Wgsl(source.into()), constants),
