@@ -1,6 +1,6 @@
 //! `lightbench diff` on real timings: two runs of one configuration are not
-//! called slower, and the same configuration with lavapipe held to one thread
-//! (`LP_NUM_THREADS=1`) is. A test binary of its own, so that cargo runs it
+//! called slower, and the same configuration on a slowed lavapipe (one thread,
+//! LLVM's optimization passes off) is. A test binary of its own, so that cargo runs it
 //! after the suite, with the machine to itself: the suite's tests run in
 //! parallel and would make the timings as noisy as they are.
 
@@ -40,36 +40,44 @@ fn bench(json: &Path, env: &[(&str, &str)]) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// The slowed driver: `LP_NUM_THREADS=1` halves lavapipe's threads and
+/// `GALLIVM_PERF=nopt` skips LLVM's optimization passes (about 2× each, 4× both,
+/// docs/measurements.md). Both, because one thread alone was no slower in a CI
+/// run: its kernel medians 41–52 ms against two threads' 34–47 ms, every range
+/// overlapping, as when only one core is free. `nopt` costs the same whatever
+/// the cores.
+const SLOWED: &[(&str, &str)] = &[("LP_NUM_THREADS", "1"), ("GALLIVM_PERF", "nopt")];
+
 /// This VM's speed drifts between identical runs by up to 40%
 /// (docs/measurements.md), so a rerun is judged at a 50% threshold: not slower,
-/// in every attempt. One thread against two (about 1.6× on lavapipe) is judged
-/// at the default 5%: slower, in one of up to three attempts of the three runs,
-/// the best of several as every timing here. A `diff` whose verdicts were
-/// wrong would fail every attempt.
+/// in every attempt. The slowed driver (about 4×, at least 2×) is judged at the
+/// default 5%: slower, in one of up to three attempts of the three runs, the
+/// best of several as every timing here. A `diff` whose verdicts were wrong
+/// would fail every attempt.
 #[test]
-fn diff_calls_one_thread_slower_and_a_rerun_not() {
+fn diff_calls_a_slowed_driver_slower_and_a_rerun_not() {
     let adapters = lightbench(&["adapters"], &[]);
     if !String::from_utf8_lossy(&adapters.stdout).contains("llvmpipe") {
         skip::skip("diff on lavapipe timings", "no llvmpipe adapter");
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let (a, b, one) = (
+    let (a, b, slow) = (
         dir.path().join("a.json"),
         dir.path().join("b.json"),
-        dir.path().join("one.json"),
+        dir.path().join("slow.json"),
     );
     let s = |p: &Path| p.to_str().unwrap().to_string();
     let mut seen = Vec::new();
     for _ in 0..3 {
         bench(&a, &[]);
-        bench(&one, &[("LP_NUM_THREADS", "1")]);
+        bench(&slow, SLOWED);
         bench(&b, &[]);
         let same = lightbench(&["diff", &s(&a), &s(&b), "--threshold", "50%"], &[]);
         let text = String::from_utf8_lossy(&same.stdout);
         assert_eq!(same.status.code(), Some(0), "a rerun: {text}");
         assert!(!text.contains("SLOWER"), "a rerun: {text}");
-        let slower = lightbench(&["diff", &s(&a), &s(&one)], &[]);
+        let slower = lightbench(&["diff", &s(&a), &s(&slow)], &[]);
         let text = String::from_utf8_lossy(&slower.stdout).into_owned();
         let called = text
             .lines()
@@ -82,5 +90,8 @@ fn diff_calls_one_thread_slower_and_a_rerun_not() {
         }
         seen.push(text);
     }
-    panic!("one thread was never called slower:\n{}", seen.join("\n"));
+    panic!(
+        "the slowed driver was never called slower:\n{}",
+        seen.join("\n")
+    );
 }
