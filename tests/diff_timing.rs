@@ -1,8 +1,8 @@
 //! `lightbench diff` on real timings: two runs of one configuration are not
 //! called slower, and the same configuration on a slowed lavapipe (one thread,
-//! LLVM's optimization passes off) is. A test binary of its own, so that cargo runs it
-//! after the suite, with the machine to itself: the suite's tests run in
-//! parallel and would make the timings as noisy as they are.
+//! LLVM's optimization passes off) is. A test binary of its own: cargo runs
+//! test binaries one at a time, so it has the machine to itself, where inside
+//! the suite, whose tests run in parallel, its timings would be far noisier.
 
 #[path = "suite/common/skip.rs"]
 mod skip;
