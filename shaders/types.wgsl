@@ -8,6 +8,10 @@
 // 1.17-1.21x the vertex-lights/s of 64 on Mesa 25.0, 1.04-1.08x on Mesa 22.3
 // (docs/measurements.md).
 const VERTEX_WORKGROUP: u32 = 256u;
+// Texels a row of the per-vertex kernels' input textures
+// (vertex_inputs_textures.wgsl; src/kernel/wgsl.rs mirrors it): a power of two,
+// within WebGPU's least 2-D texture size (8192).
+const VERTEX_TEXTURE_WIDTH: u32 = 4096u;
 
 // Lights a specialized kernel reads from a uniform buffer (when they fit).
 const UNIFORM_LIGHT_CAPACITY: u32 = 512u;

@@ -1,8 +1,8 @@
 // Per-vertex (Gouraud) lighting: one invocation per point.
 
-@group(0) @binding(2) var<storage, read> positions: array<vec4<f32>>;
-// Binding 3, the normals, and `vertex_normal(i)` come from vertex_normals_f32.wgsl
-// or vertex_normals_f16.wgsl.
+// Bindings 2 and 3, the positions and normals, and `vertex_position(i)` and
+// `vertex_normal(i)` come from vertex_inputs_f32.wgsl, vertex_inputs_f16.wgsl
+// (storage buffers) or vertex_inputs_textures.wgsl.
 @group(0) @binding(4) var<storage, read_write> colors: array<vec4<f32>>;
 
 // A 2-D grid of workgroups, so a chunk may exceed 65535 workgroups in x; the bound
@@ -25,7 +25,7 @@ struct WorldVertex {
 }
 
 fn world_vertex(i: u32) -> WorldVertex {
-    var v = WorldVertex(positions[i].xyz, vertex_normal(i));
+    var v = WorldVertex(vertex_position(i), vertex_normal(i));
     if (HAS_MODEL_MATRIX) {
         v.p = model_point(params, v.p);
         v.n = model_normal(params, v.n);

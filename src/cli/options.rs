@@ -227,6 +227,17 @@ pub(crate) struct DeviceArgs {
     /// same whatever the count; more build slower and, on llvmpipe, run faster [default: 1].
     #[arg(long, value_name = "N")]
     pub(crate) vertex_points: Option<VertexPointsArg>,
+    /// Where the per-vertex kernels read their points: storage buffers or
+    /// textures; the colors are the same either way [default: textures on
+    /// llvmpipe before Mesa 25, whose buffer loads go lane by lane; else buffers].
+    #[arg(long, value_name = "FROM")]
+    pub(crate) vertex_inputs: Option<VertexInputsArg>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum VertexInputsArg {
+    Buffers,
+    Textures,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -272,6 +283,15 @@ impl DeviceArgs {
     pub(crate) fn configure(&self, gpu: &mut Gpu) {
         if let Some(p) = self.vertex_points {
             gpu.set_vertex_points(p.points());
+        }
+        if let Some(inputs) = self.vertex_inputs {
+            let textures = inputs == VertexInputsArg::Textures;
+            if gpu.set_texture_inputs(textures) != textures {
+                eprintln!(
+                    "note: --vertex-inputs textures: this device's textures are under {} texels a side; reading storage buffers",
+                    lightbench::kernel::wgsl::VERTEX_TEXTURE_WIDTH
+                );
+            }
         }
     }
 }

@@ -57,6 +57,8 @@ pub struct Gpu {
     info: wgpu::AdapterInfo,
     /// Indexed by `f16_vertex_normals` (0: f32 normals, 1: f16).
     vertex_layouts: [wgpu::BindGroupLayout; 2],
+    /// The per-vertex kernels reading their points from textures (either format).
+    vertex_texture_layout: wgpu::BindGroupLayout,
     /// The same with a split loop's pass info and carried sums (vertex_pass.wgsl).
     vertex_pass_layouts: [wgpu::BindGroupLayout; 2],
     texel_layouts: [wgpu::BindGroupLayout; 2],
@@ -78,6 +80,8 @@ pub struct Gpu {
     branch_free_texels: bool,
     /// Per-vertex entry points indexed by subgroup builtins (`vertex.rs`).
     subgroup_index: bool,
+    /// One-pass per-vertex kernels read their points from textures (`vertex.rs`).
+    texture_inputs: bool,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
@@ -148,6 +152,7 @@ impl Timestamps {
 /// f32 and f16 normals per vertex, rgba32float and rgba8unorm output per texel.
 struct Layouts {
     vertex: [wgpu::BindGroupLayout; 2],
+    vertex_textures: wgpu::BindGroupLayout,
     vertex_pass: [wgpu::BindGroupLayout; 2],
     texel: [wgpu::BindGroupLayout; 2],
     texel_pass: [wgpu::BindGroupLayout; 2],
@@ -169,6 +174,17 @@ impl Layouts {
                     storage_entry(4, false, POINT_BYTES as usize),
                 ],
             })
+        });
+        let vertex_textures = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("lightbench vertex textures"),
+            entries: &[
+                params,
+                lights,
+                uniform_lights,
+                texture_entry(2),
+                texture_entry(3),
+                storage_entry(4, false, POINT_BYTES as usize),
+            ],
         });
         let vertex_pass = [POINT_BYTES, F16_NORMAL_BYTES].map(|normal_bytes| {
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -200,6 +216,7 @@ impl Layouts {
         }
         Ok(Layouts {
             vertex,
+            vertex_textures,
             vertex_pass,
             texel,
             texel_pass,
@@ -488,11 +505,13 @@ impl Gpu {
         let branch_free_ranges = ranges::branch_free_by_default(&info);
         let spell_out_min_items = ranges::spell_out_min_items_by_default(&info);
         let subgroup_index = vertex::subgroup_index_by_default(&info, device.features());
+        let texture_inputs = vertex::texture_inputs_by_default(&info, &device.limits());
         let gpu = Gpu {
             device,
             queue,
             info,
             vertex_layouts: layouts.vertex,
+            vertex_texture_layout: layouts.vertex_textures,
             vertex_pass_layouts: layouts.vertex_pass,
             texel_layouts: layouts.texel,
             texel_pass_layouts: layouts.texel_pass,
@@ -504,6 +523,7 @@ impl Gpu {
             branch_free_texels: branch_free_ranges,
             spell_out_min_items,
             subgroup_index,
+            texture_inputs,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
@@ -528,7 +548,8 @@ impl Gpu {
     }
 
     /// Drops every cached lighting pipeline, for a device-level choice that is
-    /// not part of their keys (`set_branch_free_ranges`, `set_subgroup_index`).
+    /// not part of their keys (`set_branch_free_ranges`, `set_subgroup_index`,
+    /// `set_texture_inputs`).
     fn clear_pipelines(&mut self) {
         self.pipelines
             .get_mut()
@@ -548,7 +569,7 @@ impl Gpu {
         }
         let (layout, label, source, entry, features, side, numerics) = match key {
             PipelineKey::Vertex(f, numerics, points, tier) => (
-                &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())],
+                self.vertex_layout(numerics),
                 "vertex.wgsl",
                 self.vertex_source(numerics, tier),
                 points.entry(),
@@ -1242,6 +1263,20 @@ fn storage_entry(binding: u32, read_only: bool, element: usize) -> wgpu::BindGro
         wgpu::BufferBindingType::Storage { read_only },
         element,
     )
+}
+
+/// A 2-D float texture read by `textureLoad` (no sampler, so any float format).
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
 }
 
 fn whole(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {

@@ -23,10 +23,12 @@ use crate::kernel::wgsl;
 /// Whether a device with this adapter info compiles branch-free range checks by
 /// default: llvmpipe from a Mesa release before 25.
 pub fn branch_free_by_default(info: &wgpu::AdapterInfo) -> bool {
-    branch_free_for(&info.name, &info.driver_info)
+    llvmpipe_before_mesa_25(&info.name, &info.driver_info)
 }
 
-fn branch_free_for(name: &str, driver_info: &str) -> bool {
+/// llvmpipe from a Mesa release before 25, by adapter name and driver string:
+/// the driver whose compiler several of the kernels' forms are chosen for.
+pub(super) fn llvmpipe_before_mesa_25(name: &str, driver_info: &str) -> bool {
     name.starts_with("llvmpipe") && mesa_major(driver_info).is_some_and(|m| m < 25)
 }
 
@@ -38,7 +40,7 @@ fn branch_free_for(name: &str, driver_info: &str) -> bool {
 /// as fast at 524,288), else [`wgsl::SPELL_OUT_MIN_ITEMS_ELSEWHERE`], from which
 /// Mesa 25.0 runs them 2-2.5× as fast as the loop (docs/measurements.md). Real GPUs are not measured yet.
 pub fn spell_out_min_items_by_default(info: &wgpu::AdapterInfo) -> usize {
-    if branch_free_for(&info.name, &info.driver_info) {
+    if llvmpipe_before_mesa_25(&info.name, &info.driver_info) {
         wgsl::SPELL_OUT_MIN_ITEMS
     } else {
         wgsl::SPELL_OUT_MIN_ITEMS_ELSEWHERE
@@ -109,13 +111,13 @@ mod tests {
     #[test]
     fn only_llvmpipe_before_mesa_25_defaults_to_selects() {
         let lp = "llvmpipe (LLVM 15.0.6, 256 bits)";
-        assert!(branch_free_for(lp, "Mesa 22.3.6 (LLVM 15.0.6)"));
-        assert!(!branch_free_for(lp, "Mesa 25.0.7 (LLVM 15.0.6)"));
-        assert!(!branch_free_for(lp, "an unknown driver"));
-        assert!(!branch_free_for(
+        assert!(llvmpipe_before_mesa_25(lp, "Mesa 22.3.6 (LLVM 15.0.6)"));
+        assert!(!llvmpipe_before_mesa_25(lp, "Mesa 25.0.7 (LLVM 15.0.6)"));
+        assert!(!llvmpipe_before_mesa_25(lp, "an unknown driver"));
+        assert!(!llvmpipe_before_mesa_25(
             "AMD Radeon RX 7600 (RADV NAVI33)",
             "Mesa 24.2.8"
         ));
-        assert!(!branch_free_for("NVIDIA H100", "535.104.05"));
+        assert!(!llvmpipe_before_mesa_25("NVIDIA H100", "535.104.05"));
     }
 }

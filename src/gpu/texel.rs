@@ -134,23 +134,13 @@ fn layout_with(
     output: TexelOutput,
     extra: &[wgpu::BindGroupLayoutEntry],
 ) -> wgpu::BindGroupLayout {
-    let texture = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    };
     let [params, lights, uniform_lights] = scene_entries();
     let mut entries = vec![
         params,
         lights,
         uniform_lights,
-        texture(2),
-        texture(3),
+        super::texture_entry(2),
+        super::texture_entry(3),
         wgpu::BindGroupLayoutEntry {
             binding: 4,
             visibility: wgpu::ShaderStages::COMPUTE,

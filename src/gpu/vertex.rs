@@ -50,7 +50,49 @@ pub fn subgroup_index_by_default(info: &wgpu::AdapterInfo, features: wgpu::Featu
     info.name.starts_with("llvmpipe") && features.contains(wgpu::Features::SUBGROUP)
 }
 
+/// Whether the one-pass per-vertex kernels read their points from textures on
+/// this device: on llvmpipe before Mesa 25, where the device holds a texture row
+/// of `wgsl::VERTEX_TEXTURE_WIDTH`. Mesa 22.3's llvmpipe reads a storage buffer
+/// at a per-lane offset one lane at a time, in a loop with a bounds check a
+/// component, and gathers a texel fetch: loading a million points' positions and
+/// normals and storing their colors took 29-34 ms from buffers and 5.5-5.7 from
+/// textures on a Zen 3 VM, where Mesa 25.0 took about 5.4 either way
+/// (docs/measurements.md). Other devices keep the storage buffers. The colors
+/// are the same bit for bit either way (tested). The split loop's passes read
+/// buffers everywhere.
+pub fn texture_inputs_by_default(info: &wgpu::AdapterInfo, limits: &wgpu::Limits) -> bool {
+    super::ranges::llvmpipe_before_mesa_25(&info.name, &info.driver_info)
+        && limits.max_texture_dimension_2d >= wgsl::VERTEX_TEXTURE_WIDTH
+}
+
 impl Gpu {
+    /// Whether the one-pass per-vertex kernels read their points from textures.
+    pub fn texture_inputs(&self) -> bool {
+        self.texture_inputs
+    }
+
+    /// Chooses textures or storage buffers for the points of jobs uploaded from
+    /// now on (the pipeline cache is cleared). Textures need a row of
+    /// `wgsl::VERTEX_TEXTURE_WIDTH` texels: without it buffers stay, and the
+    /// result says which is in use.
+    pub fn set_texture_inputs(&mut self, on: bool) -> bool {
+        let on = on && self.device.limits().max_texture_dimension_2d >= wgsl::VERTEX_TEXTURE_WIDTH;
+        if self.texture_inputs != on {
+            self.texture_inputs = on;
+            self.clear_pipelines();
+        }
+        on
+    }
+
+    /// The one-pass per-vertex kernel's bind group layout for `numerics`.
+    pub(super) fn vertex_layout(&self, numerics: Numerics) -> &wgpu::BindGroupLayout {
+        if self.texture_inputs {
+            &self.vertex_texture_layout
+        } else {
+            &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())]
+        }
+    }
+
     /// Whether the per-vertex kernels are indexed by subgroup builtins.
     pub fn subgroup_index(&self) -> bool {
         self.subgroup_index
@@ -68,11 +110,14 @@ impl Gpu {
         on
     }
 
-    /// The per-vertex module for `numerics` with this device's index, spelling
-    /// out the light loops of tier `tier` ([`wgsl::unroll_tier`]).
+    /// The per-vertex module for `numerics` with this device's index and
+    /// inputs, spelling out the light loops of tier `tier` ([`wgsl::unroll_tier`]).
     pub(super) fn vertex_source(&self, numerics: Numerics, tier: usize) -> &'static str {
-        let column =
-            usize::from(numerics.f16_vertex_normals()) + 2 * usize::from(self.subgroup_index);
+        let column = wgsl::vertex_column(
+            numerics.f16_vertex_normals(),
+            self.subgroup_index,
+            self.texture_inputs,
+        );
         wgsl::VERTEX_UNROLLED[tier][column]
     }
 
@@ -107,7 +152,13 @@ impl Gpu {
         // Keep a chunk's 2-D grid within the per-dimension limit in both dimensions.
         let per_dim = u64::from(limits.max_compute_workgroups_per_dimension);
         let by_grid = per_dim * per_dim * u64::from(wgsl::VERTEX_WORKGROUP);
-        let n = by_binding.min(by_buffer).min(by_grid);
+        // And a chunk's input textures within the 2-D size.
+        let by_texture = if self.texture_inputs {
+            u64::from(wgsl::VERTEX_TEXTURE_WIDTH) * u64::from(limits.max_texture_dimension_2d)
+        } else {
+            u64::MAX
+        };
+        let n = by_binding.min(by_buffer).min(by_grid).min(by_texture);
         usize::try_from(n)
             .unwrap_or(usize::MAX)
             .min(self.max_chunk_points)
@@ -186,24 +237,12 @@ impl Gpu {
         let mut chunks = Vec::new();
         for start in (0..points.len()).step_by(chunk_points) {
             let end = (start + chunk_points).min(points.len());
-            let storage = |label, data: &[[f32; 4]]| {
-                self.filled_buffer(
-                    label,
-                    bytemuck::cast_slice(data),
-                    wgpu::BufferUsages::STORAGE,
-                )
-            };
-            let positions = storage("positions", &points.positions[start..end]);
-            let normals = if variant.numerics.f16_vertex_normals() {
-                let packed = f16_normals(&points.normals[start..end]);
-                self.filled_buffer(
-                    "normals (f16)",
-                    bytemuck::cast_slice(&packed),
-                    wgpu::BufferUsages::STORAGE,
-                )
-            } else {
-                storage("normals", &points.normals[start..end])
-            };
+            let inputs = self.upload_inputs(
+                &points.positions[start..end],
+                &points.normals[start..end],
+                variant.numerics.f16_vertex_normals(),
+                self.texture_inputs && !split,
+            );
             let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("colors"),
                 size: self.injected_size((end - start) as u64 * POINT_BYTES),
@@ -222,7 +261,7 @@ impl Gpu {
             let per_group = wgsl::VERTEX_WORKGROUP as usize;
             let groups = (end - start).div_ceil(per_group) as u32;
             chunks.push(Chunk {
-                inputs: [positions, normals],
+                inputs,
                 colors,
                 carry,
                 points: end - start,
@@ -259,7 +298,7 @@ impl Gpu {
                         self.spell_out_min_items,
                     ),
                 ),
-                &self.vertex_layouts[f16],
+                self.vertex_layout(variant.numerics),
             ),
             Some(_) => (
                 PipelineKey::VertexPass(features, variant.numerics),
@@ -276,8 +315,8 @@ impl Gpu {
                     b0,
                     b1,
                     b5,
-                    whole(2, &chunk.inputs[0]),
-                    whole(3, &chunk.inputs[1]),
+                    chunk.inputs.entry(2, 0),
+                    chunk.inputs.entry(3, 1),
                     whole(4, &chunk.colors),
                 ];
                 self.pass_bind_group("lightbench vertex", layout, entries, &info, &chunk.carry)
@@ -290,7 +329,113 @@ impl Gpu {
     }
 }
 
-/// Normals as pack2x16float pairs: (x, y) and (z, 0), as vertex_normals_f16.wgsl reads them.
+impl Gpu {
+    /// One chunk's positions and normals on the device: in storage buffers, or
+    /// in textures of `wgsl::VERTEX_TEXTURE_WIDTH` texels a row.
+    fn upload_inputs(
+        &self,
+        positions: &[[f32; 4]],
+        normals: &[[f32; 4]],
+        f16: bool,
+        textures: bool,
+    ) -> Inputs {
+        let packed = f16.then(|| f16_normals(normals));
+        let normal_bytes: &[u8] = match &packed {
+            Some(p) => bytemuck::cast_slice(p),
+            None => bytemuck::cast_slice(normals),
+        };
+        if !textures {
+            let storage =
+                |label, bytes: &[u8]| self.filled_buffer(label, bytes, wgpu::BufferUsages::STORAGE);
+            let label = if f16 { "normals (f16)" } else { "normals" };
+            return Inputs::Buffers([
+                storage("positions", bytemuck::cast_slice(positions)),
+                storage(label, normal_bytes),
+            ]);
+        }
+        // f16_normals' pairs are the halves x, y, z, 0 in memory: rgba16float texels.
+        let normal_format = if f16 {
+            wgpu::TextureFormat::Rgba16Float
+        } else {
+            wgpu::TextureFormat::Rgba32Float
+        };
+        let texture = |label, format, bytes: &[u8], texel_bytes: usize| {
+            let t = self.rows_texture(label, format, positions.len());
+            self.write_rows(&t, bytes, texel_bytes);
+            t.create_view(&Default::default())
+        };
+        let (f32_bytes, normal_texel) = (POINT_BYTES as usize, if f16 { 8 } else { 16 });
+        Inputs::Textures([
+            texture(
+                "positions",
+                wgpu::TextureFormat::Rgba32Float,
+                bytemuck::cast_slice(positions),
+                f32_bytes,
+            ),
+            texture("normals", normal_format, normal_bytes, normal_texel),
+        ])
+    }
+
+    /// A texture of `n` texels in rows of `wgsl::VERTEX_TEXTURE_WIDTH` (one
+    /// shorter row when `n` is smaller), the last row padded.
+    fn rows_texture(&self, label: &str, format: wgpu::TextureFormat, n: usize) -> wgpu::Texture {
+        let width = wgsl::VERTEX_TEXTURE_WIDTH as usize;
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: n.clamp(1, width) as u32,
+                height: n.div_ceil(width).max(1) as u32,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        })
+    }
+
+    /// Writes `bytes` (texels of `texel_bytes`) into `texture` row by row: the
+    /// full rows in one copy, then the partial last row.
+    fn write_rows(&self, texture: &wgpu::Texture, bytes: &[u8], texel_bytes: usize) {
+        let width = texture.width() as usize;
+        let n = bytes.len() / texel_bytes;
+        let (full, rest) = (n / width, n % width);
+        let write = |y: usize, texels: usize, rows: usize, data: &[u8]| {
+            self.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: y as u32,
+                        z: 0,
+                    },
+                    ..texture.as_image_copy()
+                },
+                data,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some((texels * texel_bytes) as u32),
+                    rows_per_image: Some(rows as u32),
+                },
+                wgpu::Extent3d {
+                    width: texels as u32,
+                    height: rows as u32,
+                    depth_or_array_layers: 1,
+                },
+            );
+        };
+        let split = full * width * texel_bytes;
+        if full > 0 {
+            write(0, width, full, &bytes[..split]);
+        }
+        if rest > 0 {
+            write(full, rest, 1, &bytes[split..]);
+        }
+    }
+}
+
+/// Normals as pack2x16float pairs: (x, y) and (z, 0), as vertex_inputs_f16.wgsl reads them.
 fn f16_normals(normals: &[[f32; 4]]) -> Vec<[u32; 2]> {
     let h = |x: f32| u32::from(half::f16::from_f32(x).to_bits());
     normals
@@ -299,8 +444,29 @@ fn f16_normals(normals: &[[f32; 4]]) -> Vec<[u32; 2]> {
         .collect()
 }
 
+/// A chunk's positions and normals, in storage buffers or in textures
+/// (vertex_inputs_*.wgsl).
+enum Inputs {
+    Buffers([wgpu::Buffer; 2]),
+    /// The textures' views (a view keeps its texture alive).
+    Textures([wgpu::TextureView; 2]),
+}
+
+impl Inputs {
+    /// Input `k` (0: positions, 1: normals) bound at `binding`.
+    fn entry(&self, binding: u32, k: usize) -> wgpu::BindGroupEntry<'_> {
+        match self {
+            Inputs::Buffers(b) => whole(binding, &b[k]),
+            Inputs::Textures(t) => wgpu::BindGroupEntry {
+                binding,
+                resource: wgpu::BindingResource::TextureView(&t[k]),
+            },
+        }
+    }
+}
+
 struct Chunk {
-    inputs: [wgpu::Buffer; 2],
+    inputs: Inputs,
     colors: wgpu::Buffer,
     /// A split loop's running sums, two vec4 per point.
     carry: Option<wgpu::Buffer>,
@@ -394,5 +560,44 @@ impl VertexJob<'_> {
         }
         gpu.check_fault()?;
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info(name: &str, driver_info: &str) -> wgpu::AdapterInfo {
+        wgpu::AdapterInfo {
+            name: name.into(),
+            driver_info: driver_info.into(),
+            ..wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Vulkan)
+        }
+    }
+
+    #[test]
+    fn textures_by_default_only_on_llvmpipe_before_mesa_25_with_a_full_row() {
+        let lp = "llvmpipe (LLVM 15.0.6, 256 bits)";
+        let limits = wgpu::Limits::default();
+        assert!(texture_inputs_by_default(
+            &info(lp, "Mesa 22.3.6 (LLVM 15.0.6)"),
+            &limits
+        ));
+        assert!(!texture_inputs_by_default(
+            &info(lp, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
+            &limits
+        ));
+        assert!(!texture_inputs_by_default(
+            &info("NVIDIA H100", "535.104.05"),
+            &limits
+        ));
+        let small = wgpu::Limits {
+            max_texture_dimension_2d: wgsl::VERTEX_TEXTURE_WIDTH - 1,
+            ..limits
+        };
+        assert!(!texture_inputs_by_default(
+            &info(lp, "Mesa 22.3.6 (LLVM 15.0.6)"),
+            &small
+        ));
     }
 }

@@ -26,18 +26,18 @@ macro_rules! lighting_prefix {
 }
 
 /// The per-vertex kernel's sources with one entry-point file (global-id or
-/// subgroup index, or the split loop's pass), one normal format and one
-/// unrolling tier.
+/// subgroup index, or the split loop's pass), one input file (storage buffers
+/// with f32 or f16 normals, or textures) and one unrolling tier.
 macro_rules! vertex_module {
-    ($entries:literal, $normals:literal) => {
-        vertex_module!($entries, $normals, "unrolled_8.wgsl")
+    ($entries:literal, $inputs:literal) => {
+        vertex_module!($entries, $inputs, "unrolled_8.wgsl")
     };
-    ($entries:literal, $normals:literal, $unrolled:literal) => {
+    ($entries:literal, $inputs:literal, $unrolled:literal) => {
         concat!(
             lighting_prefix!($unrolled),
             include_str!("../../shaders/vertex.wgsl"),
             include_str!(concat!("../../shaders/", $entries)),
-            include_str!(concat!("../../shaders/", $normals)),
+            include_str!(concat!("../../shaders/", $inputs)),
         )
     };
 }
@@ -105,81 +105,80 @@ pub fn unroll_tier(
         .unwrap_or(0)
 }
 
-/// The per-vertex kernel, entry point [`VERTEX_ENTRY`] (and `_x2`, `_x4`).
-pub const VERTEX: &str = vertex_module!("vertex_entries.wgsl", "vertex_normals_f32.wgsl");
-/// The per-vertex kernel reading f16 normals (the fast variant's).
-pub const VERTEX_F16_NORMALS: &str =
-    vertex_module!("vertex_entries.wgsl", "vertex_normals_f16.wgsl");
-/// [`VERTEX`] with its entry points indexed by subgroup builtins (needs
-/// `wgpu::Features::SUBGROUP`; used on llvmpipe, `gpu::vertex`).
-pub const VERTEX_SUBGROUPS: &str =
-    vertex_module!("vertex_entries_subgroups.wgsl", "vertex_normals_f32.wgsl");
-/// [`VERTEX_F16_NORMALS`] indexed by subgroup builtins.
-pub const VERTEX_F16_NORMALS_SUBGROUPS: &str =
-    vertex_module!("vertex_entries_subgroups.wgsl", "vertex_normals_f16.wgsl");
-/// [`VERTEX`], [`VERTEX_F16_NORMALS`], [`VERTEX_SUBGROUPS`] and
-/// [`VERTEX_F16_NORMALS_SUBGROUPS`] for each tier of [`UNROLL_TIERS`].
-pub const VERTEX_UNROLLED: [[&str; 4]; 3] = [
-    [
-        VERTEX,
-        VERTEX_F16_NORMALS,
-        VERTEX_SUBGROUPS,
-        VERTEX_F16_NORMALS_SUBGROUPS,
-    ],
-    [
-        vertex_module!(
-            "vertex_entries.wgsl",
-            "vertex_normals_f32.wgsl",
-            "unrolled_16.wgsl"
-        ),
-        vertex_module!(
-            "vertex_entries.wgsl",
-            "vertex_normals_f16.wgsl",
-            "unrolled_16.wgsl"
-        ),
-        vertex_module!(
-            "vertex_entries_subgroups.wgsl",
-            "vertex_normals_f32.wgsl",
-            "unrolled_16.wgsl"
-        ),
-        vertex_module!(
-            "vertex_entries_subgroups.wgsl",
-            "vertex_normals_f16.wgsl",
-            "unrolled_16.wgsl"
-        ),
-    ],
-    [
-        vertex_module!(
-            "vertex_entries.wgsl",
-            "vertex_normals_f32.wgsl",
-            "unrolled_32.wgsl"
-        ),
-        vertex_module!(
-            "vertex_entries.wgsl",
-            "vertex_normals_f16.wgsl",
-            "unrolled_32.wgsl"
-        ),
-        vertex_module!(
-            "vertex_entries_subgroups.wgsl",
-            "vertex_normals_f32.wgsl",
-            "unrolled_32.wgsl"
-        ),
-        vertex_module!(
-            "vertex_entries_subgroups.wgsl",
-            "vertex_normals_f16.wgsl",
-            "unrolled_32.wgsl"
-        ),
-    ],
+/// One tier's row of [`VERTEX_UNROLLED`]: every index form and input form.
+macro_rules! vertex_tier {
+    ($unrolled:literal) => {
+        [
+            vertex_module!("vertex_entries.wgsl", "vertex_inputs_f32.wgsl", $unrolled),
+            vertex_module!("vertex_entries.wgsl", "vertex_inputs_f16.wgsl", $unrolled),
+            vertex_module!(
+                "vertex_entries_subgroups.wgsl",
+                "vertex_inputs_f32.wgsl",
+                $unrolled
+            ),
+            vertex_module!(
+                "vertex_entries_subgroups.wgsl",
+                "vertex_inputs_f16.wgsl",
+                $unrolled
+            ),
+            vertex_module!(
+                "vertex_entries.wgsl",
+                "vertex_inputs_textures.wgsl",
+                $unrolled
+            ),
+            vertex_module!(
+                "vertex_entries_subgroups.wgsl",
+                "vertex_inputs_textures.wgsl",
+                $unrolled
+            ),
+        ]
+    };
+}
+
+/// The per-vertex kernels for each tier of [`UNROLL_TIERS`], by column
+/// ([`vertex_column`]): points from storage buffers with f32 normals and with
+/// f16 normals (the fast variant's), the same two indexed by subgroup builtins
+/// (they need `wgpu::Features::SUBGROUP`; used on llvmpipe, `gpu::vertex`), and
+/// points from textures (either normal format), indexed by global id and by
+/// subgroup. Entry points [`VERTEX_ENTRY`], `_x2` and `_x4`.
+pub const VERTEX_UNROLLED: [[&str; 6]; 3] = [
+    vertex_tier!("unrolled_8.wgsl"),
+    vertex_tier!("unrolled_16.wgsl"),
+    vertex_tier!("unrolled_32.wgsl"),
 ];
+
+/// The column of [`VERTEX_UNROLLED`] for f16 normals or not, a subgroup index
+/// or not, and points from textures or from storage buffers.
+pub fn vertex_column(f16_normals: bool, subgroups: bool, textures: bool) -> usize {
+    if textures {
+        4 + usize::from(subgroups)
+    } else {
+        usize::from(f16_normals) + 2 * usize::from(subgroups)
+    }
+}
+
+/// The per-vertex kernel at 8 lights, points from buffers with f32 normals.
+pub const VERTEX: &str = VERTEX_UNROLLED[0][0];
+/// The same reading f16 normals (the fast variant's).
+pub const VERTEX_F16_NORMALS: &str = VERTEX_UNROLLED[0][1];
+/// [`VERTEX`] with its entry points indexed by subgroup builtins.
+pub const VERTEX_SUBGROUPS: &str = VERTEX_UNROLLED[0][2];
+/// [`VERTEX_F16_NORMALS`] indexed by subgroup builtins.
+pub const VERTEX_F16_NORMALS_SUBGROUPS: &str = VERTEX_UNROLLED[0][3];
+/// [`VERTEX`] reading its points from textures.
+pub const VERTEX_TEXTURES: &str = VERTEX_UNROLLED[0][4];
+/// Texels a row of the per-vertex input textures (`VERTEX_TEXTURE_WIDTH` in
+/// types.wgsl; checked in tests/suite/shaders.rs).
+pub const VERTEX_TEXTURE_WIDTH: u32 = 4096;
 pub const VERTEX_ENTRY: &str = "shade_vertices";
 /// The per-vertex entry points shading two and four points an invocation.
 pub const VERTEX_X2_ENTRY: &str = "shade_vertices_x2";
 pub const VERTEX_X4_ENTRY: &str = "shade_vertices_x4";
 /// One pass of a per-vertex light loop split across passes, entry point
 /// [`VERTEX_PASS_ENTRY`]; with f32 and with f16 normals.
-pub const VERTEX_PASS: &str = vertex_module!("vertex_pass.wgsl", "vertex_normals_f32.wgsl");
+pub const VERTEX_PASS: &str = vertex_module!("vertex_pass.wgsl", "vertex_inputs_f32.wgsl");
 pub const VERTEX_PASS_F16_NORMALS: &str =
-    vertex_module!("vertex_pass.wgsl", "vertex_normals_f16.wgsl");
+    vertex_module!("vertex_pass.wgsl", "vertex_inputs_f16.wgsl");
 pub const VERTEX_PASS_ENTRY: &str = "shade_vertices_pass";
 /// Points (items) a workgroup of every per-item kernel covers: as many
 /// invocations at one point an invocation, half or a quarter at two or four. Must
@@ -275,6 +274,9 @@ pub const NEEDS_SUBGROUPS: &[&str] = &[
     "vertex_f16_normals_subgroups_unrolled_16",
     "vertex_subgroups_unrolled_32",
     "vertex_f16_normals_subgroups_unrolled_32",
+    "vertex_textures_subgroups",
+    "vertex_textures_subgroups_unrolled_16",
+    "vertex_textures_subgroups_unrolled_32",
 ];
 
 /// Every complete shader module the crate ships: (name, source).
@@ -284,6 +286,8 @@ pub const ALL: &[(&str, &str)] = &[
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
     ("vertex_subgroups", VERTEX_SUBGROUPS),
     ("vertex_f16_normals_subgroups", VERTEX_F16_NORMALS_SUBGROUPS),
+    ("vertex_textures", VERTEX_TEXTURES),
+    ("vertex_textures_subgroups", VERTEX_UNROLLED[0][5]),
     ("vertex_pass", VERTEX_PASS),
     ("vertex_pass_f16_normals", VERTEX_PASS_F16_NORMALS),
     ("texel_rgba32f", TEXEL_RGBA32F),
@@ -302,12 +306,22 @@ pub const ALL: &[(&str, &str)] = &[
         "vertex_f16_normals_subgroups_unrolled_16",
         VERTEX_UNROLLED[1][3],
     ),
+    ("vertex_textures_unrolled_16", VERTEX_UNROLLED[1][4]),
+    (
+        "vertex_textures_subgroups_unrolled_16",
+        VERTEX_UNROLLED[1][5],
+    ),
     ("vertex_unrolled_32", VERTEX_UNROLLED[2][0]),
     ("vertex_f16_normals_unrolled_32", VERTEX_UNROLLED[2][1]),
     ("vertex_subgroups_unrolled_32", VERTEX_UNROLLED[2][2]),
     (
         "vertex_f16_normals_subgroups_unrolled_32",
         VERTEX_UNROLLED[2][3],
+    ),
+    ("vertex_textures_unrolled_32", VERTEX_UNROLLED[2][4]),
+    (
+        "vertex_textures_subgroups_unrolled_32",
+        VERTEX_UNROLLED[2][5],
     ),
     ("texel_rgba32f_unrolled_16", TEXEL_UNROLLED[1][0]),
     ("texel_rgba8_unrolled_16", TEXEL_UNROLLED[1][1]),
@@ -320,6 +334,7 @@ pub const LIGHTING_KERNELS: &[(&str, &str)] = &[
     ("vertex", VERTEX),
     ("vertex_f16_normals", VERTEX_F16_NORMALS),
     ("vertex_subgroups", VERTEX_SUBGROUPS),
+    ("vertex_textures", VERTEX_TEXTURES),
     ("vertex_pass", VERTEX_PASS),
     ("texel_rgba32f", TEXEL_RGBA32F),
     ("texel_rgba8", TEXEL_RGBA8),

@@ -214,7 +214,7 @@ fn empty_result(
         Backend::Gpu(g) => {
             format!(
                 // The chosen count; a scene past the loop budget runs fewer.
-                "{}, points per invocation {}, precise range checks as {}, vertex index from {}{}",
+                "{}, points per invocation {}, precise range checks as {}, vertex index from {}, points from {}{}",
                 describe_adapter(g.adapter_info()),
                 g.vertex_points().count(),
                 if g.branch_free_ranges() {
@@ -226,6 +226,11 @@ fn empty_result(
                     "subgroups"
                 } else {
                     "global id"
+                },
+                if g.texture_inputs() {
+                    "textures"
+                } else {
+                    "storage buffers"
                 },
                 spelled_out(scene, points.len(), options.variant.kernel, g),
             )

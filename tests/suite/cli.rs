@@ -1006,6 +1006,33 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
 }
 
 #[test]
+fn vertex_inputs_are_chosen_on_the_command_line_and_reported() {
+    let o = lightbench(&["bench", "--vertex-inputs", "images", "--backend", "cpu"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--vertex-inputs"), "{}", stderr(&o));
+    if crate::common::gpu("bench --vertex-inputs").is_none() {
+        return;
+    }
+    for (inputs, shown) in [("textures", "textures"), ("buffers", "storage buffers")] {
+        let o = lightbench(&[
+            "bench",
+            "--vertices",
+            "4099",
+            "--runs",
+            "1",
+            "--backend",
+            "gpu",
+            "--vertex-inputs",
+            inputs,
+        ]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{out}\n{}", stderr(&o));
+        assert!(out.contains(&format!(", points from {shown}")), "{out}");
+        assert!(out.contains("within their derived bounds"), "{out}");
+    }
+}
+
+#[test]
 fn vertex_points_are_chosen_on_the_command_line_and_reported() {
     // clap refuses a count the kernel has no code for, naming the option.
     let o = lightbench(&["bench", "--vertex-points", "3", "--backend", "cpu"]);

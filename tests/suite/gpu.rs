@@ -301,3 +301,75 @@ fn the_light_function_harness_sums_every_light_unrolled_or_looped() {
         }
     }
 }
+
+/// Points read from textures give the colors storage buffers give, bit for bit,
+/// for every numerics variant, both kernels and f16 or f32 normals: the
+/// extreme-case suite's points (infinities, subnormals, huge and tiny
+/// magnitudes) through the uber kernel, and through both kernels random scenes
+/// with and without a model matrix and point counts around the textures' row
+/// width, in chunks that end mid-row. Only the loads differ, so the suite's
+/// cases are not run again through a specialized pipeline each (they take as
+/// long as the rest together). The texture path is also held to the reference
+/// on a sample.
+#[test]
+fn texture_inputs_give_the_storage_buffers_colors_bit_for_bit() {
+    use crate::common::{random_model_matrix, random_points, random_scene, rng};
+    use lightbench::kernel::features::{Kernel, Numerics, Variant};
+    use lightbench::kernel::wgsl::VERTEX_TEXTURE_WIDTH;
+    if gpu("texture_inputs").is_none() {
+        return;
+    }
+    let mut own = Gpu::new().unwrap();
+    // Chunks of 10,000 points: two rows of 4,096 and a partial third.
+    own.set_max_chunk_points(10_000);
+    let width = VERTEX_TEXTURE_WIDTH as usize;
+    // (name, scene, points, run through the specialized kernel too)
+    let mut jobs: Vec<(String, Scene, Points, bool)> = lightbench::input::suite::cases()
+        .into_iter()
+        .map(|c| (c.name.to_string(), c.scene, c.points, false))
+        .collect();
+    for n in [1, 5, width - 1, width, width + 1, 23_001] {
+        jobs.push((format!("torus of {n}"), default_scene(), torus(n), true));
+    }
+    for seed in 0..4 {
+        let mut r = rng(900 + seed);
+        let mut scene = random_scene(&mut r);
+        if seed % 2 == 1 {
+            scene.model_matrix = Some(random_model_matrix(&mut r));
+        }
+        let points = random_points(&mut r, &scene, 2 * width + 37);
+        jobs.push((format!("random scene {seed}"), scene, points, true));
+    }
+    let bits = |c: &[f32; 3]| c.map(f32::to_bits);
+    for kernel in [Kernel::Uber, Kernel::Specialized] {
+        let jobs: Vec<_> = jobs
+            .iter()
+            .filter(|j| kernel == Kernel::Uber || j.3)
+            .collect();
+        for numerics in Numerics::ALL {
+            let v = Variant::new(kernel, numerics);
+            let mut colors = |textures: bool| -> Vec<Vec<[f32; 3]>> {
+                assert_eq!(own.set_texture_inputs(textures), textures);
+                assert_eq!(own.texture_inputs(), textures);
+                jobs.iter()
+                    .map(|(_, scene, points, _)| own.evaluate_with(scene, points, v).unwrap())
+                    .collect()
+            };
+            let buffers = colors(false);
+            let textures = colors(true);
+            for ((name, scene, points, _), (want, got)) in
+                jobs.iter().zip(buffers.iter().zip(&textures))
+            {
+                assert_eq!(got.len(), points.len(), "{name} {v:?}");
+                for (i, (a, b)) in want.iter().zip(got).enumerate() {
+                    assert_eq!(bits(a), bits(b), "{name} {v:?}: point {i}");
+                }
+                if v == Variant::new(Kernel::Specialized, Numerics::Precise)
+                    && name.starts_with("torus")
+                {
+                    check_sample(name, scene, points, got, 7);
+                }
+            }
+        }
+    }
+}

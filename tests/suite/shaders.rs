@@ -98,6 +98,11 @@ fn vertex_entry_point_and_workgroup_size_match_rust() {
         u32_constant(&module, "VERTEX_WORKGROUP"),
         wgsl::VERTEX_WORKGROUP
     );
+    let textures = validate("vertex_textures", wgsl::VERTEX_TEXTURES);
+    assert_eq!(
+        u32_constant(&textures, "VERTEX_TEXTURE_WIDTH"),
+        wgsl::VERTEX_TEXTURE_WIDTH
+    );
 }
 
 /// Every kernel the host dispatches in workgroups of `wgsl::VERTEX_WORKGROUP`

@@ -1,5 +1,5 @@
 //! The mirror of `shaders/vertex.wgsl` (with the f16 normals of
-//! `vertex_normals_f16.wgsl`): every point shaded, in parallel.
+//! `vertex_inputs_f16.wgsl`): every point shaded, in parallel.
 
 use glam::Vec3;
 use rayon::prelude::*;
