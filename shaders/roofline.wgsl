@@ -25,6 +25,25 @@ fn copy_items(@builtin(global_invocation_id) gid: vec3<u32>,
     colors[i] = positions[i] + normals[i];
 }
 
+// Texels a row of the textures below: VERTEX_TEXTURE_WIDTH in types.wgsl
+// (checked in tests/suite/shaders.rs).
+const ROOFLINE_TEXTURE_WIDTH: u32 = 4096u;
+@group(0) @binding(3) var roofline_positions: texture_2d<f32>;
+@group(0) @binding(4) var roofline_normals: texture_2d<f32>;
+
+// copy_items with the inputs read from textures, as the per-vertex kernels read
+// them where they read textures (src/gpu/vertex.rs).
+@compute @workgroup_size(ROOFLINE_WORKGROUP)
+fn copy_texels(@builtin(global_invocation_id) gid: vec3<u32>,
+               @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = item(gid, groups);
+    if (i >= arrayLength(&colors)) {
+        return;
+    }
+    let t = vec2<u32>(i % ROOFLINE_TEXTURE_WIDTH, i / ROOFLINE_TEXTURE_WIDTH);
+    colors[i] = textureLoad(roofline_positions, t, 0) + textureLoad(roofline_normals, t, 0);
+}
+
 // 4 independent chains (enough to hide fma latency), seeded from the input so
 // nothing folds; one 16-byte store an item.
 @compute @workgroup_size(ROOFLINE_WORKGROUP)

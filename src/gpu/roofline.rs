@@ -1,7 +1,9 @@
 //! Roofline probes: how fast the device moves the per-vertex kernel's bytes (a copy
 //! kernel reading 32 and writing 16 bytes an item) and how fast it does fma
 //! arithmetic (dependent chains), so a kernel's time can be read as a fraction of
-//! either roof.
+//! either roof. The copy kernel reads its inputs as the per-vertex kernels do:
+//! from textures where they read textures (`Gpu::texture_inputs`), else from
+//! storage buffers.
 
 use serde::Serialize;
 
@@ -55,55 +57,31 @@ impl Gpu {
 
     /// One roofline kernel over `items`, ready to dispatch.
     pub fn roofline_job(&self, kernel: RooflineKernel, items: usize) -> Result<RooflineJob<'_>> {
+        let textures = kernel == RooflineKernel::Copy && self.texture_inputs;
         let entry = match kernel {
+            RooflineKernel::Copy if textures => wgsl::ROOFLINE_COPY_TEXELS_ENTRY,
             RooflineKernel::Copy => wgsl::ROOFLINE_COPY_ENTRY,
             RooflineKernel::Fma => wgsl::ROOFLINE_FMA_ENTRY,
         };
         let items = items.clamp(1, self.chunk_points());
         let (pipeline, bind_group, grid) = self.scoped("building the roofline kernels", || {
-            let constants = [(wgsl::ROOFLINE_FMA_STEPS, f64::from(FMA_STEPS))];
-            let pipeline = self.auto_pipeline("roofline.wgsl", wgsl::ROOFLINE, entry, &constants);
             let input: Vec<[f32; 4]> = (0..items)
                 .map(|i| {
                     let x = (i % 1024) as f32 / 1024.0;
                     [x, 1.0 - x, 0.5, 0.0]
                 })
                 .collect();
-            let storage = |label| {
-                self.filled_buffer(
-                    label,
-                    bytemuck::cast_slice(&input),
-                    wgpu::BufferUsages::STORAGE,
-                )
-            };
-            let buffers = [
-                storage("roofline positions"),
-                storage("roofline normals"),
-                self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("roofline out"),
-                    size: (items * 16) as u64,
-                    usage: wgpu::BufferUsages::STORAGE,
-                    mapped_at_creation: false,
-                }),
-            ];
-            // The fma kernel does not use the normals: its automatic layout has no
-            // binding 1.
-            let used: &[u32] = match kernel {
-                RooflineKernel::Fma => &[0, 2],
-                RooflineKernel::Copy => &[0, 1, 2],
-            };
-            let entries: Vec<wgpu::BindGroupEntry> = used
-                .iter()
-                .map(|&b| wgpu::BindGroupEntry {
-                    binding: b,
-                    resource: buffers[b as usize].as_entire_binding(),
-                })
-                .collect();
-            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(entry),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
+            let out = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("roofline out"),
+                size: (items * 16) as u64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
             });
+            let (pipeline, bind_group) = if textures {
+                self.texture_copy(&input, &out)
+            } else {
+                self.buffer_roofline(kernel, entry, &input, &out)
+            };
             let groups = items.div_ceil(wgsl::VERTEX_WORKGROUP as usize) as u32;
             let per_dim = self.device.limits().max_compute_workgroups_per_dimension;
             Ok((pipeline, bind_group, super::balanced_grid(groups, per_dim)))
@@ -115,6 +93,83 @@ impl Gpu {
             bind_group,
             grid,
         })
+    }
+
+    /// The copy kernel from textures, with its layout (automatic layouts take a
+    /// texture as filterable, which rgba32float is not).
+    fn texture_copy(
+        &self,
+        input: &[[f32; 4]],
+        out: &wgpu::Buffer,
+    ) -> (wgpu::ComputePipeline, wgpu::BindGroup) {
+        let layout = self
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("roofline textures"),
+                entries: &[
+                    super::storage_entry(2, false, 16),
+                    super::texture_entry(3),
+                    super::texture_entry(4),
+                ],
+            });
+        let pipeline = super::build_pipeline(
+            &self.device,
+            Some(&layout),
+            "roofline.wgsl",
+            wgsl::ROOFLINE,
+            wgsl::ROOFLINE_COPY_TEXELS_ENTRY,
+            &[],
+        );
+        let inputs = self.upload_inputs(input, input, false, true);
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(wgsl::ROOFLINE_COPY_TEXELS_ENTRY),
+            layout: &layout,
+            entries: &[super::whole(2, out), inputs.entry(3, 0), inputs.entry(4, 1)],
+        });
+        (pipeline, bind_group)
+    }
+
+    /// The copy or fma kernel from storage buffers.
+    fn buffer_roofline(
+        &self,
+        kernel: RooflineKernel,
+        entry: &str,
+        input: &[[f32; 4]],
+        out: &wgpu::Buffer,
+    ) -> (wgpu::ComputePipeline, wgpu::BindGroup) {
+        let constants = [(wgsl::ROOFLINE_FMA_STEPS, f64::from(FMA_STEPS))];
+        let pipeline = self.auto_pipeline("roofline.wgsl", wgsl::ROOFLINE, entry, &constants);
+        let storage = |label| {
+            self.filled_buffer(
+                label,
+                bytemuck::cast_slice(&input),
+                wgpu::BufferUsages::STORAGE,
+            )
+        };
+        let buffers = [
+            &storage("roofline positions"),
+            &storage("roofline normals"),
+            out,
+        ];
+        // The fma kernel does not use the normals: its automatic layout has no
+        // binding 1.
+        let used: &[u32] = match kernel {
+            RooflineKernel::Fma => &[0, 2],
+            RooflineKernel::Copy => &[0, 1, 2],
+        };
+        let entries: Vec<wgpu::BindGroupEntry> = used
+            .iter()
+            .map(|&b| wgpu::BindGroupEntry {
+                binding: b,
+                resource: buffers[b as usize].as_entire_binding(),
+            })
+            .collect();
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(entry),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        (pipeline, bind_group)
     }
 }
 

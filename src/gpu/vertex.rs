@@ -332,7 +332,7 @@ impl Gpu {
 impl Gpu {
     /// One chunk's positions and normals on the device: in storage buffers, or
     /// in textures of `wgsl::VERTEX_TEXTURE_WIDTH` texels a row.
-    fn upload_inputs(
+    pub(super) fn upload_inputs(
         &self,
         positions: &[[f32; 4]],
         normals: &[[f32; 4]],
@@ -446,7 +446,7 @@ fn f16_normals(normals: &[[f32; 4]]) -> Vec<[u32; 2]> {
 
 /// A chunk's positions and normals, in storage buffers or in textures
 /// (vertex_inputs_*.wgsl).
-enum Inputs {
+pub(super) enum Inputs {
     Buffers([wgpu::Buffer; 2]),
     /// The textures' views (a view keeps its texture alive).
     Textures([wgpu::TextureView; 2]),
@@ -454,7 +454,7 @@ enum Inputs {
 
 impl Inputs {
     /// Input `k` (0: positions, 1: normals) bound at `binding`.
-    fn entry(&self, binding: u32, k: usize) -> wgpu::BindGroupEntry<'_> {
+    pub(super) fn entry(&self, binding: u32, k: usize) -> wgpu::BindGroupEntry<'_> {
         match self {
             Inputs::Buffers(b) => whole(binding, &b[k]),
             Inputs::Textures(t) => wgpu::BindGroupEntry {

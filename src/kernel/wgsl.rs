@@ -230,10 +230,11 @@ pub const PROBE: &str = concat!(
 );
 pub const PROBE_ENTRY: &str = "probe";
 
-/// The roofline probes (`gpu::roofline`): entry points [`ROOFLINE_COPY_ENTRY`] and
-/// [`ROOFLINE_FMA_ENTRY`].
+/// The roofline probes (`gpu::roofline`): entry points [`ROOFLINE_COPY_ENTRY`]
+/// (or, from textures, [`ROOFLINE_COPY_TEXELS_ENTRY`]) and [`ROOFLINE_FMA_ENTRY`].
 pub const ROOFLINE: &str = include_str!("../../shaders/roofline.wgsl");
 pub const ROOFLINE_COPY_ENTRY: &str = "copy_items";
+pub const ROOFLINE_COPY_TEXELS_ENTRY: &str = "copy_texels";
 pub const ROOFLINE_FMA_ENTRY: &str = "fma_chain";
 /// The `override` with the fma kernel's steps per item (32 flops each).
 pub const ROOFLINE_FMA_STEPS: &str = "FMA_STEPS";

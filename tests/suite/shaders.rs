@@ -742,7 +742,15 @@ fn each_numerics_variant_compiles_only_its_own_formulas() {
 #[test]
 fn roofline_kernels_share_the_vertex_workgroup_size() {
     let module = validate("roofline", wgsl::ROOFLINE);
-    for entry in [wgsl::ROOFLINE_COPY_ENTRY, wgsl::ROOFLINE_FMA_ENTRY] {
+    assert_eq!(
+        u32_constant(&module, "ROOFLINE_TEXTURE_WIDTH"),
+        wgsl::VERTEX_TEXTURE_WIDTH
+    );
+    for entry in [
+        wgsl::ROOFLINE_COPY_ENTRY,
+        wgsl::ROOFLINE_COPY_TEXELS_ENTRY,
+        wgsl::ROOFLINE_FMA_ENTRY,
+    ] {
         let ep = module
             .entry_points
             .iter()
