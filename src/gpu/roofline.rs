@@ -142,7 +142,7 @@ impl Gpu {
         let storage = |label| {
             self.filled_buffer(
                 label,
-                bytemuck::cast_slice(&input),
+                bytemuck::cast_slice(input),
                 wgpu::BufferUsages::STORAGE,
             )
         };
