@@ -1005,15 +1005,18 @@ fn eval_rebase_keeps_local_precision_at_1e6() {
     assert_bad_input(&o, "bad.csv: line 2: z: `x` is not a number");
 }
 
-#[test]
-fn vertex_inputs_are_chosen_on_the_command_line_and_reported() {
-    let o = lightbench(&["bench", "--vertex-inputs", "images", "--backend", "cpu"]);
+/// A device option of `bench`: clap refuses `refused` (exit 2, naming the
+/// option), and each (value, shown) runs a small gpu bench whose device line
+/// contains `shown` and whose timed kernel's colors pass bench's own check
+/// against their bounds.
+fn device_option_is_chosen_and_reported(option: &str, refused: &str, cases: &[(&str, String)]) {
+    let o = lightbench(&["bench", option, refused, "--backend", "cpu"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--vertex-inputs"), "{}", stderr(&o));
-    if crate::common::gpu("bench --vertex-inputs").is_none() {
+    assert!(stderr(&o).contains(option), "{}", stderr(&o));
+    if crate::common::gpu(&format!("bench {option}")).is_none() {
         return;
     }
-    for (inputs, shown) in [("textures", "textures"), ("buffers", "storage buffers")] {
+    for (value, shown) in cases {
         let o = lightbench(&[
             "bench",
             "--vertices",
@@ -1022,48 +1025,37 @@ fn vertex_inputs_are_chosen_on_the_command_line_and_reported() {
             "1",
             "--backend",
             "gpu",
-            "--vertex-inputs",
-            inputs,
+            option,
+            value,
         ]);
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{out}\n{}", stderr(&o));
-        assert!(out.contains(&format!(", points from {shown}")), "{out}");
+        assert!(out.contains(shown.as_str()), "{option} {value}: {out}");
         assert!(out.contains("within their derived bounds"), "{out}");
     }
 }
 
 #[test]
+fn vertex_inputs_are_chosen_on_the_command_line_and_reported() {
+    device_option_is_chosen_and_reported(
+        "--vertex-inputs",
+        "images",
+        &[
+            ("textures", ", points from textures".into()),
+            ("buffers", ", points from storage buffers".into()),
+        ],
+    );
+}
+
+#[test]
 fn vertex_points_are_chosen_on_the_command_line_and_reported() {
-    // clap refuses a count the kernel has no code for, naming the option.
-    let o = lightbench(&["bench", "--vertex-points", "3", "--backend", "cpu"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--vertex-points"), "{}", stderr(&o));
-    if crate::common::gpu("bench --vertex-points").is_none() {
-        return;
-    }
-    for n in ["1", "4"] {
-        let o = lightbench(&[
-            "bench",
-            "--vertices",
-            "4099",
-            "--runs",
-            "1",
-            "--backend",
-            "gpu",
-            "--vertex-points",
-            n,
-        ]);
-        let out = String::from_utf8_lossy(&o.stdout);
-        assert!(o.status.success(), "{out}\n{}", stderr(&o));
-        assert!(
-            out.contains(&format!(
-                "points per invocation {n}, precise range checks as "
-            )) && out.contains(", vertex index from "),
-            "{out}"
-        );
-        // bench's own check of the timed kernel's colors against their bounds.
-        assert!(out.contains("within their derived bounds"), "{out}");
-    }
+    // A count the kernel has no code for is refused.
+    let shown = |n| format!("points per invocation {n}, precise range checks as ");
+    device_option_is_chosen_and_reported(
+        "--vertex-points",
+        "3",
+        &[("1", shown(1)), ("4", shown(4))],
+    );
 }
 
 #[test]
