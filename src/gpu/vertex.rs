@@ -2,7 +2,10 @@
 
 use std::time::Duration;
 
-use super::{scene_bindings, specialization, whole, Gpu, LightPass, PipelineKey, POINT_BYTES};
+use super::{
+    scene_bindings, specialization, whole, Gpu, LightPass, PipelineKey, F16_NORMAL_BYTES,
+    POINT_BYTES,
+};
 use crate::error::Result;
 use crate::input::points::Points;
 use crate::kernel::features::{Kernel, Numerics, Variant};
@@ -56,13 +59,18 @@ pub fn subgroup_index_by_default(info: &wgpu::AdapterInfo, features: wgpu::Featu
 /// at a per-lane offset one lane at a time, in a loop with a bounds check a
 /// component, and gathers a texel fetch: loading a million points' positions and
 /// normals and storing their colors took 29-34 ms from buffers and 5.5-5.7 from
-/// textures on a Zen 3 VM, where Mesa 25.0 took about 5.4 either way
-/// (docs/measurements.md). Other devices keep the storage buffers. The colors
-/// are the same bit for bit either way (tested). The split loop's passes read
-/// buffers everywhere.
+/// textures on a Zen 3 VM, where Mesa 25.0 took 5-9 either way and ran the
+/// lighting kernels slower from textures (docs/measurements.md). Other devices
+/// keep the storage buffers. The colors are the same bit for bit either way
+/// (tested). The split loop's passes read buffers everywhere.
 pub fn texture_inputs_by_default(info: &wgpu::AdapterInfo, limits: &wgpu::Limits) -> bool {
     super::ranges::llvmpipe_before_mesa_25(&info.name, &info.driver_info)
-        && limits.max_texture_dimension_2d >= wgsl::VERTEX_TEXTURE_WIDTH
+        && holds_texture_rows(limits)
+}
+
+/// Whether a device's 2-D textures hold a row of `wgsl::VERTEX_TEXTURE_WIDTH`.
+fn holds_texture_rows(limits: &wgpu::Limits) -> bool {
+    limits.max_texture_dimension_2d >= wgsl::VERTEX_TEXTURE_WIDTH
 }
 
 impl Gpu {
@@ -76,7 +84,7 @@ impl Gpu {
     /// `wgsl::VERTEX_TEXTURE_WIDTH` texels: without it buffers stay, and the
     /// result says which is in use.
     pub fn set_texture_inputs(&mut self, on: bool) -> bool {
-        let on = on && self.device.limits().max_texture_dimension_2d >= wgsl::VERTEX_TEXTURE_WIDTH;
+        let on = on && holds_texture_rows(&self.device.limits());
         if self.texture_inputs != on {
             self.texture_inputs = on;
             self.clear_pipelines();
@@ -364,15 +372,20 @@ impl Gpu {
             self.write_rows(&t, bytes, texel_bytes);
             t.create_view(&Default::default())
         };
-        let (f32_bytes, normal_texel) = (POINT_BYTES as usize, if f16 { 8 } else { 16 });
+        let normal_texel = if f16 { F16_NORMAL_BYTES } else { POINT_BYTES };
         Inputs::Textures([
             texture(
                 "positions",
                 wgpu::TextureFormat::Rgba32Float,
                 bytemuck::cast_slice(positions),
-                f32_bytes,
+                POINT_BYTES as usize,
             ),
-            texture("normals", normal_format, normal_bytes, normal_texel),
+            texture(
+                "normals",
+                normal_format,
+                normal_bytes,
+                normal_texel as usize,
+            ),
         ])
     }
 
