@@ -95,8 +95,8 @@ impl Gpu {
         })
     }
 
-    /// The copy kernel from textures, with its layout (automatic layouts take a
-    /// texture as filterable, which rgba32float is not).
+    /// The copy kernel from textures, with an explicit layout: its textures are
+    /// unfilterable float, as the per-vertex kernels' are (`texture_entry`).
     fn texture_copy(
         &self,
         input: &[[f32; 4]],
