@@ -539,33 +539,93 @@ fn evaluate_lanes<F: Lanes>(scene: &PackedScene, points: &Points) -> Vec<[f32; 3
     let shade = tile_fn::<F>(scene);
     let lanes = F::N;
     let tile = TILE_BATCHES * lanes;
-    let mut out = vec![[0.0f32; 3]; points.len()];
-    out.par_chunks_mut(tile).enumerate().for_each(|(t, dst)| {
-        let start = t * tile;
-        let batches = dst.len().div_ceil(lanes);
-        // The last batch repeats its last point in the unused lanes.
-        let at = |b: usize, i: usize| (start + b * lanes + i).min(points.len() - 1);
-        let load = |arr: &[[f32; 4]], b: usize| V {
-            x: F::from_fn(|i| arr[at(b, i)][0]),
-            y: F::from_fn(|i| arr[at(b, i)][1]),
-            z: F::from_fn(|i| arr[at(b, i)][2]),
-        };
-        let mut p: [V<F>; TILE_BATCHES] = std::array::from_fn(|b| load(&points.positions, b));
-        let mut n: [V<F>; TILE_BATCHES] = std::array::from_fn(|b| load(&points.normals, b));
-        if scene.features.model_matrix {
-            let s = &scene.params;
-            for (p, n) in p.iter_mut().zip(n.iter_mut()) {
-                *p = columns(p, [s.model_x, s.model_y, s.model_z], Some(s.model_w));
-                *n = columns(n, [s.normal_x, s.normal_y, s.normal_z], None);
+    let len = points.len();
+    // Written in place, not zeroed first: zeroing the output cost about 5% of a
+    // one-light run (glibc reuses the last run's freed block, so calloc clears it).
+    let mut out: Vec<[f32; 3]> = Vec::with_capacity(len);
+    out.spare_capacity_mut()[..len]
+        .par_chunks_mut(tile)
+        .enumerate()
+        .for_each(|(t, dst)| {
+            let start = t * tile;
+            let batches = dst.len().div_ceil(lanes);
+            let mut p: [V<F>; TILE_BATCHES] =
+                std::array::from_fn(|b| load_batch(&points.positions, start + b * lanes));
+            let mut n: [V<F>; TILE_BATCHES] =
+                std::array::from_fn(|b| load_batch(&points.normals, start + b * lanes));
+            if scene.features.model_matrix {
+                let s = &scene.params;
+                for (p, n) in p.iter_mut().zip(n.iter_mut()) {
+                    *p = columns(p, [s.model_x, s.model_y, s.model_z], Some(s.model_w));
+                    *n = columns(n, [s.normal_x, s.normal_y, s.normal_z], None);
+                }
             }
-        }
-        let mut colors = [V::splat([0.0; 4]); TILE_BATCHES];
-        shade(scene, &p[..batches], &n[..batches], &mut colors);
-        for (c, dst) in colors.iter().zip(dst.chunks_mut(lanes)) {
-            for (i, d) in dst.iter_mut().enumerate() {
-                *d = [c.x.lane(i), c.y.lane(i), c.z.lane(i)];
+            let mut colors = [V::splat([0.0; 4]); TILE_BATCHES];
+            shade(scene, &p[..batches], &n[..batches], &mut colors);
+            for (c, dst) in colors.iter().zip(dst.chunks_mut(lanes)) {
+                for (i, d) in dst.iter_mut().enumerate() {
+                    d.write([c.x.lane(i), c.y.lane(i), c.z.lane(i)]);
+                }
             }
-        }
-    });
+        });
+    // SAFETY: the chunks above cover out's first `len` elements and every one of
+    // them was written (each chunk's batches cover it whole).
+    unsafe { out.set_len(len) };
     out
+}
+
+/// The batch of `F::N` points from `first` as lanes; past the end of `arr`, the
+/// last point repeats (the last batch's unused lanes, and a tile's unused batches).
+#[inline(always)]
+fn load_batch<F: Lanes>(arr: &[[f32; 4]], first: usize) -> V<F> {
+    let [x, y, z] = match arr.get(first..first + F::N) {
+        Some(batch) => F::from_points(batch),
+        None => [0, 1, 2].map(|c| F::from_fn(|i| arr[(first + i).min(arr.len() - 1)][c])),
+    };
+    V { x, y, z }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::builtin::{default_scene, torus};
+
+    /// A batch's lanes are the points from `first`, and past the end the last
+    /// point repeats, whichever load path builds them.
+    #[test]
+    fn batches_hold_their_points_lane_by_lane() {
+        let arr: Vec<[f32; 4]> = (0..21)
+            .map(|i| [i as f32, 100.0 + i as f32, 200.0 + i as f32, -1.0])
+            .collect();
+        for first in [0, 5, 13, 16, 20] {
+            let v = load_batch::<wide::f32x8>(&arr, first);
+            for i in 0..8 {
+                let k = (first + i).min(20) as f32;
+                assert_eq!(
+                    v.lane(i).to_array(),
+                    [k, 100.0 + k, 200.0 + k],
+                    "first {first}, lane {i}"
+                );
+            }
+        }
+    }
+
+    /// Tiles, batches and the output's order: each point, shaded among two whole
+    /// tiles and a part tile whose last batch is partial, gets the bits it gets
+    /// shaded alone (in a batch of copies of itself). The default scene keeps
+    /// every lane on the vector path, which is per lane.
+    #[test]
+    fn each_point_gets_the_color_it_gets_alone() {
+        let scene = PackedScene::new(&default_scene());
+        let all = torus(2 * TILE_BATCHES * 8 + 3 * 8 + 5);
+        let colors = evaluate_packed_at(&scene, &all, Width::Lanes8);
+        assert_eq!(colors.len(), all.len());
+        for (i, c) in colors.iter().enumerate() {
+            let mut one = Points::with_capacity(1);
+            let (p, n) = (all.positions[i], all.normals[i]);
+            one.push([p[0], p[1], p[2]], [n[0], n[1], n[2]]);
+            let alone = evaluate_packed_at(&scene, &one, Width::Lanes8)[0];
+            assert_eq!(c.map(f32::to_bits), alone.map(f32::to_bits), "point {i}");
+        }
+    }
 }

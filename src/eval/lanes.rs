@@ -44,6 +44,12 @@ pub trait Lanes:
     fn sqrt(self) -> Self;
     fn ln(self) -> Self;
     fn exp(self) -> Self;
+    /// x, y and z of `Self::N` points (xyzw each, `points.len() == N`) as lanes:
+    /// lane i of each from point i.
+    #[inline(always)]
+    fn from_points(points: &[[f32; 4]]) -> [Self; 3] {
+        [0, 1, 2].map(|c| Self::from_fn(|i| points[i][c]))
+    }
 }
 
 impl Lanes for f32x8 {
@@ -118,6 +124,34 @@ impl Lanes for f32x8 {
     #[inline(always)]
     fn exp(self) -> Self {
         f32x8::exp(self)
+    }
+
+    /// A 4 × 4 transpose in each 128-bit half: eight 16-byte loads and eight
+    /// shuffles, where building each lane from a scalar store stalls on store
+    /// forwarding (the loads were 30% of a one-light cpu-simd run).
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    fn from_points(points: &[[f32; 4]]) -> [Self; 3] {
+        use std::arch::x86_64::*;
+        let p: &[[f32; 4]; 8] = points.try_into().expect("eight points");
+        // SAFETY: AVX is enabled at compile time (the cfg above), and every load
+        // reads one whole [f32; 4] of `p`.
+        unsafe {
+            let row = |i: usize| _mm_loadu_ps(p[i].as_ptr());
+            // Point i in the low half, point i + 4 in the high half.
+            let pair =
+                |i: usize| _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(row(i)), row(i + 4));
+            let (r0, r1, r2, r3) = (pair(0), pair(1), pair(2), pair(3));
+            // Per half: x0 x1 y0 y1 | x2 x3 y2 y3 | z0 z1 w0 w1 | z2 z3 w2 w3.
+            let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpacklo_ps(r2, r3));
+            let (t2, t3) = (_mm256_unpackhi_ps(r0, r1), _mm256_unpackhi_ps(r2, r3));
+            let lanes = |v: __m256| f32x8::from(std::mem::transmute::<__m256, [f32; 8]>(v));
+            [
+                lanes(_mm256_shuffle_ps::<0x44>(t0, t1)),
+                lanes(_mm256_shuffle_ps::<0xEE>(t0, t1)),
+                lanes(_mm256_shuffle_ps::<0x44>(t2, t3)),
+            ]
+        }
     }
 }
 
