@@ -341,6 +341,14 @@ mod avx512 {
         fn exp(self) -> Self {
             F32x16::from_halves(self.halves().map(f32x8::exp))
         }
+
+        /// Two halves by f32x8's transpose.
+        #[inline(always)]
+        fn from_points(points: &[[f32; 4]]) -> [Self; 3] {
+            let (lo, hi) = points.split_at(8);
+            let (lo, hi) = (f32x8::from_points(lo), f32x8::from_points(hi));
+            [0, 1, 2].map(|c| F32x16::from_halves([lo[c], hi[c]]))
+        }
     }
 }
 
