@@ -28,10 +28,11 @@ override SPECULAR_MODEL: u32 = 2u; // SPECULAR_RUNTIME
 // 1..=MAX_WHOLE_POWER (raised by whole_power), else 0.
 override SPECULAR_POWER: u32 = 0u;
 override GAMMA_MODE: u32 = 4u; // GAMMA_RUNTIME
-// Specialized only: the lights are in the uniform array (at most
-// UNIFORM_LIGHT_CAPACITY), and how many of each kind, so the loop bounds are
-// known when the pipeline is compiled.
+// The lights are in the uniform array (at most UNIFORM_LIGHT_CAPACITY): set for
+// uber and specialized kernels alike.
 override UNIFORM_LIGHTS: bool = false;
+// Specialized only: how many lights of each kind, so the loop bounds are known
+// when the pipeline is compiled.
 override N_DIRECTIONAL: u32 = 0u;
 override N_POINT: u32 = 0u;
 override N_SPOT: u32 = 0u;

@@ -59,16 +59,12 @@ fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
         if (HAS_SPOT) {
             spot_lights(color, s, p, n, v);
         }
-    } else if (s.modes.z <= UNIFORM_LIGHT_CAPACITY) {
-        // The uber kernel learns the light count at run time, so it picks the
-        // uniform copy here, by a branch every lane takes alike: from the storage
-        // buffer, Mesa 22.3's llvmpipe loads each light lane by lane.
-        for (var i = 0u; i < s.modes.z; i += 1u) {
-            sum_add(color, light_contribution(s, uniform_lights[i], p, n, v), s.gamma.z);
-        }
     } else {
+        // light_at here too (UNIFORM_LIGHTS is set for the uber kernel as well):
+        // from the storage buffer, Mesa 22.3's llvmpipe loads each light lane by
+        // lane, which made this loop 4x as slow (docs/measurements.md).
         for (var i = 0u; i < s.modes.z; i += 1u) {
-            sum_add(color, light_contribution(s, lights[i], p, n, v), s.gamma.z);
+            sum_add(color, light_contribution(s, light_at(i), p, n, v), s.gamma.z);
         }
     }
 }

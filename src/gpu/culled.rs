@@ -8,14 +8,14 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::{
-    balanced_grid, build_pipeline, layout_entry, scene_bindings, scene_entries, specialization,
-    storage_entry, whole, Gpu, SceneBuffers, POINT_BYTES,
+    balanced_grid, build_pipeline, layout_entry, scene_bindings, scene_entries, storage_entry,
+    whole, Gpu, KernelSpec, SceneBuffers, POINT_BYTES,
 };
 use crate::cull::{self, Bins, CullOptions, CullScene, LightLists, ListRange};
 use crate::error::{one_line, Error, GpuFault, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::input::points::Points;
-use crate::kernel::features::{Features, Kernel};
+use crate::kernel::features::Features;
 use crate::kernel::layout::{
     BinBounds, CullParams, LightPeaks, TreeNode, CUT_OVERFLOW, SEARCH_OPEN, TREE_STACK,
 };
@@ -62,9 +62,7 @@ impl Gpu {
             )
         };
         let (search, write) = (list(wgsl::CULL_SEARCH_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
-        let mut constants = specialization(Kernel::Specialized, &features)
-            .map(|f| f.overrides())
-            .unwrap_or_default();
+        let mut constants = KernelSpec::Specialized(features).overrides();
         constants.push(("NUMERICS", 0.0));
         constants.extend(self.branch_form_overrides());
         constants.push(("CULL_BIN_POINTS", f64::from(bin_points.max(1))));

@@ -328,16 +328,16 @@ pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
     s.trim_end().to_string()
 }
 
-/// A pipeline: which kernel (uber, or specialized for these features) for which domain.
+/// A pipeline: which kernel for which domain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum PipelineKey {
     /// The last field: the unrolling tier (`wgsl::unroll_tier`).
-    Vertex(Option<Features>, Numerics, VertexPoints, usize),
+    Vertex(KernelSpec, Numerics, VertexPoints, usize),
     /// One pass of a split per-vertex light loop.
-    VertexPass(Option<Features>, Numerics),
-    Texel(TexelOutput, u32, Option<Features>, Numerics, usize),
+    VertexPass(KernelSpec, Numerics),
+    Texel(TexelOutput, u32, KernelSpec, Numerics, usize),
     /// One pass of a split per-texel light loop.
-    TexelPass(TexelOutput, u32, Option<Features>, Numerics),
+    TexelPass(TexelOutput, u32, KernelSpec, Numerics),
 }
 
 #[derive(Clone)]
@@ -348,9 +348,54 @@ struct Built {
     compile: Duration,
 }
 
-/// The specialization of `kernel` for a scene with `features` (`None`: uber).
-fn specialization(kernel: Kernel, features: &Features) -> Option<Features> {
-    (kernel == Kernel::Specialized).then_some(*features)
+/// What a pipeline compiles for a scene: the uber kernel, whose one choice is
+/// where its lights come from (the uniform copy where the scene's lights fit it:
+/// `Features::uniform_lights`), or the kernel specialized to the scene's features.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum KernelSpec {
+    Uber { uniform_lights: bool },
+    Specialized(Features),
+}
+
+impl KernelSpec {
+    fn of(kernel: Kernel, features: &Features) -> KernelSpec {
+        match kernel {
+            Kernel::Uber => KernelSpec::Uber {
+                uniform_lights: features.uniform_lights,
+            },
+            Kernel::Specialized => KernelSpec::Specialized(*features),
+        }
+    }
+
+    /// The specialized kernel's features; `None` for the uber kernel.
+    fn features(&self) -> Option<&Features> {
+        match self {
+            KernelSpec::Uber { .. } => None,
+            KernelSpec::Specialized(f) => Some(f),
+        }
+    }
+
+    /// The `override` values this kernel compiles with (NUMERICS aside).
+    fn overrides(&self) -> Vec<(&'static str, f64)> {
+        match self {
+            KernelSpec::Uber { uniform_lights } => {
+                vec![("UNIFORM_LIGHTS", f64::from(u8::from(*uniform_lights)))]
+            }
+            KernelSpec::Specialized(f) => f.overrides(),
+        }
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            KernelSpec::Uber {
+                uniform_lights: true,
+            } => "uber".to_string(),
+            KernelSpec::Uber {
+                uniform_lights: false,
+            } => "uber [storage lights]".to_string(),
+            KernelSpec::Specialized(f) => format!("specialized [{}]", f.describe()),
+        }
+    }
 }
 
 /// The scene's uniform and light buffers, shared by every kernel's bind group.
@@ -609,7 +654,7 @@ impl Gpu {
                 numerics,
             ),
         };
-        let mut constants = features.map(|f| f.overrides()).unwrap_or_default();
+        let mut constants = features.overrides();
         constants.push(("NUMERICS", f64::from(numerics.code())));
         constants.extend(self.branch_form_overrides());
         if let Some(side) = side {
@@ -652,10 +697,7 @@ impl Gpu {
         let mut v: Vec<(String, Duration)> = cache
             .iter()
             .map(|(k, b)| {
-                let what = |f: &Option<Features>| match f {
-                    None => "uber".to_string(),
-                    Some(f) => format!("specialized [{}]", f.describe()),
-                };
+                let what = KernelSpec::describe;
                 let name = match k {
                     PipelineKey::Vertex(f, n, p, t) => {
                         let spelled = wgsl::UNROLL_TIERS[*t];

@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::{scene_bindings, scene_entries, specialization, Gpu, LightPass, PipelineKey};
+use super::{scene_bindings, scene_entries, Gpu, KernelSpec, LightPass, PipelineKey};
 use crate::error::{Error, Result};
 use crate::input::gbuffer::GBuffer;
 use crate::kernel::features::{Kernel, Numerics};
@@ -261,7 +261,7 @@ impl Gpu {
         info: Option<[u32; 4]>,
     ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
-        let features = specialization(options.kernel, &scene_buffers.features);
+        let features = KernelSpec::of(options.kernel, &scene_buffers.features);
         let (output, side, numerics) = (options.output, options.workgroup, options.numerics);
         let (key, layout) = match info {
             None => (
@@ -271,7 +271,7 @@ impl Gpu {
                     features,
                     numerics,
                     wgsl::unroll_tier(
-                        features.as_ref(),
+                        features.features(),
                         1,
                         texels(tiles),
                         self.spell_out_min_items(),

@@ -3,8 +3,7 @@
 use std::time::Duration;
 
 use super::{
-    scene_bindings, specialization, whole, Gpu, LightPass, PipelineKey, F16_NORMAL_BYTES,
-    POINT_BYTES,
+    scene_bindings, whole, Gpu, KernelSpec, LightPass, PipelineKey, F16_NORMAL_BYTES, POINT_BYTES,
 };
 use crate::error::Result;
 use crate::input::points::Points;
@@ -291,7 +290,7 @@ impl Gpu {
         per_invocation: VertexPoints,
     ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
-        let features = specialization(variant.kernel, &scene_buffers.features);
+        let features = KernelSpec::of(variant.kernel, &scene_buffers.features);
         let f16 = usize::from(variant.numerics.f16_vertex_normals());
         let (key, layout) = match info {
             None => (
@@ -300,7 +299,7 @@ impl Gpu {
                     variant.numerics,
                     per_invocation,
                     wgsl::unroll_tier(
-                        features.as_ref(),
+                        features.features(),
                         per_invocation.count(),
                         chunks.iter().map(|c| c.points).sum(),
                         self.spell_out_min_items,
