@@ -612,7 +612,7 @@ impl Gpu {
         if let Some(b) = cache.get(&key) {
             return Ok((b.pipeline.clone(), None));
         }
-        let (layout, label, source, entry, features, side, numerics) = match key {
+        let (layout, label, source, entry, spec, side, numerics) = match key {
             PipelineKey::Vertex(f, numerics, points, tier) => (
                 self.vertex_layout(numerics),
                 "vertex.wgsl",
@@ -654,7 +654,7 @@ impl Gpu {
                 numerics,
             ),
         };
-        let mut constants = features.overrides();
+        let mut constants = spec.overrides();
         constants.push(("NUMERICS", f64::from(numerics.code())));
         constants.extend(self.branch_form_overrides());
         if let Some(side) = side {

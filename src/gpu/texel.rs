@@ -261,17 +261,17 @@ impl Gpu {
         info: Option<[u32; 4]>,
     ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
-        let features = KernelSpec::of(options.kernel, &scene_buffers.features);
+        let spec = KernelSpec::of(options.kernel, &scene_buffers.features);
         let (output, side, numerics) = (options.output, options.workgroup, options.numerics);
         let (key, layout) = match info {
             None => (
                 PipelineKey::Texel(
                     output,
                     side,
-                    features,
+                    spec,
                     numerics,
                     wgsl::unroll_tier(
-                        features.features(),
+                        spec.features(),
                         1,
                         texels(tiles),
                         self.spell_out_min_items(),
@@ -280,7 +280,7 @@ impl Gpu {
                 &self.texel_layouts[output.index()],
             ),
             Some(_) => (
-                PipelineKey::TexelPass(output, side, features, numerics),
+                PipelineKey::TexelPass(output, side, spec, numerics),
                 &self.texel_pass_layouts[output.index()],
             ),
         };

@@ -290,16 +290,16 @@ impl Gpu {
         per_invocation: VertexPoints,
     ) -> Result<(LightPass, Option<Duration>)> {
         let scene_buffers = self.upload_scene(scene)?;
-        let features = KernelSpec::of(variant.kernel, &scene_buffers.features);
+        let spec = KernelSpec::of(variant.kernel, &scene_buffers.features);
         let f16 = usize::from(variant.numerics.f16_vertex_normals());
         let (key, layout) = match info {
             None => (
                 PipelineKey::Vertex(
-                    features,
+                    spec,
                     variant.numerics,
                     per_invocation,
                     wgsl::unroll_tier(
-                        features.features(),
+                        spec.features(),
                         per_invocation.count(),
                         chunks.iter().map(|c| c.points).sum(),
                         self.spell_out_min_items,
@@ -308,7 +308,7 @@ impl Gpu {
                 self.vertex_layout(variant.numerics),
             ),
             Some(_) => (
-                PipelineKey::VertexPass(features, variant.numerics),
+                PipelineKey::VertexPass(spec, variant.numerics),
                 &self.vertex_pass_layouts[f16],
             ),
         };
