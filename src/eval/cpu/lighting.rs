@@ -1,5 +1,10 @@
 //! The mirror of `shaders/lighting.wgsl`: the pure lighting functions, with the
 //! same names and the same operation order.
+//!
+//! The per-light functions are `#[inline]`: `scene.rs` calls them once per light
+//! per point, and without the hint a release build (several codegen units) left
+//! most of them calls, which cost a directional light a quarter of its
+//! instructions (docs/measurements.md).
 
 use glam::{Vec3, Vec4};
 
@@ -46,6 +51,7 @@ pub const SAFE_LEN2_MAX: f32 = 1.2676506e30;
 
 /// x / |x|, or the zero vector for a zero-length x; outside the safe range scaled
 /// by a power of two first so the squared length can neither overflow nor underflow.
+#[inline]
 pub fn safe_normalize(x: Vec3) -> Vec3 {
     let len2 = x.dot(x);
     if (SAFE_LEN2_MIN..=SAFE_LEN2_MAX).contains(&len2) {
@@ -83,6 +89,7 @@ pub fn scaled_normalize(x: Vec3) -> Vec3 {
 }
 
 /// The unit vector of x by the variant's formula; zero for a zero x.
+#[inline]
 pub fn unit<const N: u32>(x: Vec3) -> Vec3 {
     if N == NUMERICS_FAST {
         return x * (1.0 / x.dot(x).max(FAST_LEN2_MIN).sqrt());
@@ -156,6 +163,7 @@ pub fn poly_pow(x: f32, e: f32) -> f32 {
 }
 
 /// x^n for n in 0..=2.
+#[inline]
 pub fn power(x: f32, n: u32) -> f32 {
     match n {
         0 => 1.0,
@@ -167,6 +175,7 @@ pub fn power(x: f32, n: u32) -> f32 {
 /// 1 / (constant + linear·d + quadratic·d²) for d and r = 1/d, with the powers of d
 /// below the lowest (`orders[0]`) and above the highest (`orders[1]`) non-zero
 /// coefficient factored out: Horner in d near the light, in r far away.
+#[inline]
 pub fn attenuation(k: Vec4, orders: [u32; 2], d: f32, r: f32) -> f32 {
     let near = match orders[0] {
         0 => k.x + d * (k.y + k.z * d),
@@ -191,6 +200,7 @@ pub fn orders_of(light: &LightData) -> [u32; 2] {
 }
 
 /// clamp(1 − (d·k0)⁴, 0, 1)^k3 · min(r^k1, k2): the engines' windowed form.
+#[inline]
 pub fn windowed_attenuation<const N: u32>(k: Vec4, d: f32, r: f32) -> f32 {
     let s = d * k.x;
     let s2 = s * s;
@@ -203,6 +213,7 @@ pub fn windowed_attenuation<const N: u32>(k: Vec4, d: f32, r: f32) -> f32 {
 }
 
 /// The lecture's polynomial by the variant's formula.
+#[inline]
 pub fn polynomial_attenuation<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
     let k = Vec4::from_array(light.attenuation);
     if N == NUMERICS_LECTURE {
@@ -215,6 +226,7 @@ pub fn polynomial_attenuation<const N: u32>(light: &LightData, d: f32, r: f32) -
 }
 
 /// The light's attenuation at distance d (r = 1/d), by its model (`kind.z`).
+#[inline]
 pub fn falloff<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
     if light.kind[2] == ATTENUATION_WINDOWED {
         return windowed_attenuation::<N>(Vec4::from_array(light.attenuation), d, r);
@@ -223,24 +235,29 @@ pub fn falloff<const N: u32>(light: &LightData, d: f32, r: f32) -> f32 {
 }
 
 /// clamp((cos_t − cos_outer)·scale, 0, 1).
+#[inline]
 pub fn edge_t(light: &LightData, cos_t: f32) -> f32 {
     ((cos_t - light.cone[0]) * light.cone[1]).clamp(0.0, 1.0)
 }
 
+#[inline]
 pub fn smooth_cone(light: &LightData, cos_t: f32) -> f32 {
     let t = edge_t(light, cos_t);
     t * t * (3.0 - 2.0 * t)
 }
 
+#[inline]
 pub fn linear_cone(light: &LightData, cos_t: f32) -> f32 {
     edge_t(light, cos_t)
 }
 
+#[inline]
 pub fn squared_cone(light: &LightData, cos_t: f32) -> f32 {
     let t = edge_t(light, cos_t);
     t * t
 }
 
+#[inline]
 pub fn edge_cone(light: &LightData, profile: u32, cos_t: f32) -> f32 {
     match profile {
         CONE_LINEAR => linear_cone(light, cos_t),
@@ -259,6 +276,7 @@ fn radians(x: f32) -> f32 {
 }
 
 /// `angle`: the lecture variant's angle in degrees.
+#[inline]
 pub fn hard_cone<const N: u32>(light: &LightData, cos_t: f32, angle: f32) -> f32 {
     if N == NUMERICS_LECTURE {
         return if angle > light.position[3] { 0.0 } else { 1.0 };
@@ -270,6 +288,7 @@ pub fn hard_cone<const N: u32>(light: &LightData, cos_t: f32, angle: f32) -> f32
     }
 }
 
+#[inline]
 pub fn spot_factor<const N: u32>(light: &LightData, cos_t: f32) -> f32 {
     let mut c = cos_t;
     let mut angle = 0.0;
@@ -290,14 +309,17 @@ pub fn spot_factor<const N: u32>(light: &LightData, cos_t: f32) -> f32 {
 
 /// `reflect(-l, n)·v` through `ndl = n·l`, the same bits as WGSL's
 /// `reflect(e1, e2) = e1 - 2 dot(e2, e1) e2` (lighting.wgsl says why).
+#[inline]
 pub fn phong_base(n: Vec3, l: Vec3, v: Vec3, ndl: f32) -> f32 {
     ((2.0 * ndl) * n - l).dot(v)
 }
 
+#[inline]
 pub fn blinn_base<const N: u32>(n: Vec3, l: Vec3, v: Vec3) -> f32 {
     n.dot(unit::<N>(l + v))
 }
 
+#[inline]
 pub fn specular_term<const MODEL: u32, const N: u32>(
     s: &SceneParams,
     n: Vec3,
@@ -324,28 +346,54 @@ pub use crate::kernel::features::whole_exponent;
 /// each set bit k of n, acc *= x^(2^k)), started at the lowest set bit, as 1·x is
 /// exact, and stopped after the highest. The kernels' fixed 17 steps, which their
 /// compiler folds for a known n, would here be a serial chain of 17 squarings.
-pub fn whole_power(x: f32, n: u32) -> f32 {
-    debug_assert!(n >= 1);
-    let mut base = x;
-    let mut m = n;
-    while m & 1 == 0 {
-        base *= base;
-        m >>= 1;
-    }
+/// Generic so that cpu-simd's lanes take the same products (`T` is `f32` or a
+/// vector of them).
+#[inline(always)]
+pub fn whole_power<T: Copy + std::ops::Mul<Output = T>>(x: T, n: u32) -> T {
+    debug_assert!((1..=65536).contains(&n));
+    let low = n.trailing_zeros();
+    let mut base = squarings(x, low);
     let mut acc = base;
-    m >>= 1;
+    let mut m = n >> low >> 1;
     while m != 0 {
-        base *= base;
+        base = base * base;
         if m & 1 == 1 {
-            acc *= base;
+            acc = acc * base;
         }
         m >>= 1;
     }
     acc
 }
 
+/// x^(2^k) by k squarings, spelled out up to k = 7: shininess is usually a power
+/// of two up to 128, and a loop on k would cost a count, a compare and a branch
+/// for each multiplication, which in `shade_tile` took more than the
+/// multiplications themselves (docs/measurements.md). One jump on k, the same
+/// for every point, picks the chain.
+#[inline(always)]
+fn squarings<T: Copy + std::ops::Mul<Output = T>>(x: T, k: u32) -> T {
+    let sq = |a: T| a * a;
+    match k {
+        0 => x,
+        1 => sq(x),
+        2 => sq(sq(x)),
+        3 => sq(sq(sq(x))),
+        4 => sq(sq(sq(sq(x)))),
+        5 => sq(sq(sq(sq(sq(x))))),
+        6 => sq(sq(sq(sq(sq(sq(x)))))),
+        _ => {
+            let mut b = sq(sq(sq(sq(sq(sq(sq(x)))))));
+            for _ in 7..k {
+                b = sq(b);
+            }
+            b
+        }
+    }
+}
+
 /// The specular power: `whole_power` for a whole-number exponent (not in the
 /// lecture's variant), `pow0` otherwise.
+#[inline]
 pub fn specular_power<const N: u32>(x: f32, e: f32) -> f32 {
     let n = whole_exponent(e);
     if N == NUMERICS_LECTURE || n == 0 {
@@ -355,6 +403,7 @@ pub fn specular_power<const N: u32>(x: f32, e: f32) -> f32 {
 }
 
 /// `pow0` for a whole exponent n >= 1.
+#[inline]
 pub fn whole_power0(x: f32, n: u32) -> f32 {
     if x <= 0.0 {
         return 0.0;
@@ -362,6 +411,7 @@ pub fn whole_power0(x: f32, n: u32) -> f32 {
     whole_power(x, n)
 }
 
+#[inline]
 pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     s: &SceneParams,
     n: Vec3,
@@ -379,6 +429,7 @@ pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     r
 }
 
+#[inline]
 pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     s: &SceneParams,
     light: &LightData,
@@ -391,6 +442,7 @@ pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32, const N:
 /// xyz: the unit vector toward a positioned light, w: its attenuation; zero for a
 /// light at the point itself. Halved before subtracting and scaled by a power of
 /// two (both exact), so nothing overflows for any finite inputs.
+#[inline]
 pub fn incidence<const ATTENUATION: bool, const N: u32>(light: &LightData, p: Vec3) -> Vec4 {
     let w = xyz(light.position) - p;
     if N == NUMERICS_LECTURE {
@@ -458,12 +510,14 @@ pub fn scaled_incidence<const ATTENUATION: bool>(light: &LightData, p: Vec3) -> 
 }
 
 /// f · radiance · response, 0 where radiance · response is 0 even for an infinite f.
+#[inline]
 pub fn attenuated(f: f32, radiance: Vec3, response: Vec3) -> Vec3 {
     let full = f * radiance * response;
     let lit = (radiance * response).cmpgt(Vec3::ZERO);
     Vec3::select(lit, full, Vec3::ZERO)
 }
 
+#[inline]
 pub fn point_contribution<
     const SPECULAR: bool,
     const ATTENUATION: bool,
@@ -481,6 +535,7 @@ pub fn point_contribution<
     attenuated(i.w, xyz(light.radiance), response)
 }
 
+#[inline]
 pub fn spot_contribution<
     const SPECULAR: bool,
     const ATTENUATION: bool,
@@ -575,6 +630,7 @@ pub struct Sum {
 }
 
 /// `one`: SceneParams.gamma.z, 1.0 (opaque to a shader compiler; see lighting.wgsl).
+#[inline]
 pub fn sum_add<const N: u32>(acc: &mut Sum, x: Vec3, one: f32) {
     if N == NUMERICS_COMPENSATED {
         let y = x - acc.c;
