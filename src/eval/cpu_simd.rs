@@ -95,14 +95,6 @@ impl<F: Lanes> V<F> {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
-    fn select(mask: F, t: V<F>, f: V<F>) -> V<F> {
-        V {
-            x: mask.blend(t.x, f.x),
-            y: mask.blend(t.y, f.y),
-            z: mask.blend(t.z, f.z),
-        }
-    }
-
     fn lane(self, i: usize) -> Vec3 {
         Vec3::new(self.x.lane(i), self.y.lane(i), self.z.lane(i))
     }
@@ -116,6 +108,14 @@ impl<F: Lanes> V<F> {
             z: F::from_fn(|i| v[i].z),
         }
     }
+}
+
+/// `x` where `mask` is set, else +0: a comparison's lanes are all ones or all
+/// zeros, so an and is that blend in one instruction (a blend against 0 became a
+/// sign test and an and).
+#[inline(always)]
+fn or_zero<F: Lanes>(mask: F, x: F) -> F {
+    mask.and(x)
 }
 
 fn in_safe_range<F: Lanes>(len2: F) -> bool {
@@ -146,34 +146,24 @@ fn pow0<F: Lanes>(x: F, e: f32) -> F {
         // A whole number, as shininess usually is: binary powering, as the
         // kernels' `whole_power` does for the specular term (docs/numerics.md: it
         // rounds well within WGSL's pow allowance).
-        return positive.blend(whole_power(x, n), F::splat(0.0));
+        return or_zero(positive, cpu::whole_power(x, n));
     }
     // exp(e·ln x): within WGSL's pow bound (inherited from exp2(e·log2 x)) and
     // cheaper than `powf`'s full special-case handling; the argument is kept
     // positive in the masked-off lanes, so ln sees no NaN.
     let p = (positive.blend(x, F::splat(1.0)).ln() * F::splat(e)).exp();
-    positive.blend(p, F::splat(0.0))
+    or_zero(positive, p)
 }
 
-/// `cpu::whole_power` per lane, n >= 1: the same products (its first, 1·x, is
-/// exact), without the squarings past n's highest bit.
+/// The specular power x^e: 2^SQUARINGS squarings where the scene's exponent is
+/// that power of two (`squarings_of`), else `pow0` on the exponent at run time;
+/// the same products either way.
 #[inline(always)]
-fn whole_power<F: Lanes>(x: F, mut n: u32) -> F {
-    let mut base = x;
-    while n & 1 == 0 {
-        base = base * base;
-        n >>= 1;
+fn specular_power<F: Lanes, const SQUARINGS: u32>(x: F, e: f32) -> F {
+    if SQUARINGS > 0 {
+        return or_zero(x.cmp_gt(F::splat(0.0)), cpu::whole_power(x, 1 << SQUARINGS));
     }
-    let mut acc = base;
-    n >>= 1;
-    while n != 0 {
-        base = base * base;
-        if n & 1 == 1 {
-            acc *= base;
-        }
-        n >>= 1;
-    }
-    acc
+    pow0(x, e)
 }
 
 #[inline(always)]
@@ -225,7 +215,7 @@ struct Frame<F> {
 }
 
 #[inline(always)]
-fn surface_response<F: Lanes, const SPECULAR: bool, const BLINN: bool>(
+fn surface_response<F: Lanes, const SPECULAR: bool, const BLINN: bool, const SQUARINGS: u32>(
     s: &SceneParams,
     f: &Frame<F>,
     l: V<F>,
@@ -240,11 +230,15 @@ fn surface_response<F: Lanes, const SPECULAR: bool, const BLINN: bool>(
             // cpu::phong_base: reflect(-l, n)·v through n·l, the same bits.
             f.n.scale(F::splat(2.0) * ndl).sub(l).dot(f.v)
         };
-        let spec = pow0(x.max(F::splat(0.0)), s.specular[3]);
+        let spec = specular_power::<F, SQUARINGS>(x.max(F::splat(0.0)), s.specular[3]);
         r = r.add(V::splat(s.specular).scale(spec));
     }
     let lit = ndl.cmp_gt(F::splat(0.0));
-    V::select(lit, r, V::splat([0.0; 4]))
+    V {
+        x: or_zero(lit, r.x),
+        y: or_zero(lit, r.y),
+        z: or_zero(lit, r.z),
+    }
 }
 
 /// `cpu::attenuated`: f · radiance · response, 0 where radiance · response is 0.
@@ -253,9 +247,9 @@ fn attenuated<F: Lanes>(f: F, radiance: V<F>, response: V<F>) -> V<F> {
     let rr = radiance.mul(response);
     let full = radiance.scale(f).mul(response);
     V {
-        x: rr.x.cmp_gt(F::splat(0.0)).blend(full.x, F::splat(0.0)),
-        y: rr.y.cmp_gt(F::splat(0.0)).blend(full.y, F::splat(0.0)),
-        z: rr.z.cmp_gt(F::splat(0.0)).blend(full.z, F::splat(0.0)),
+        x: or_zero(rr.x.cmp_gt(F::splat(0.0)), full.x),
+        y: or_zero(rr.y.cmp_gt(F::splat(0.0)), full.y),
+        z: or_zero(rr.z.cmp_gt(F::splat(0.0)), full.z),
     }
 }
 
@@ -339,7 +333,13 @@ const TILE_BATCHES: usize = 32;
 /// Shades up to `TILE_BATCHES` batches of `F::N` points (`p`, `n_raw`), writing their
 /// colors to `out`; lights packed by kind as in `PackedScene`.
 #[inline(always)]
-fn shade_tile<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool>(
+fn shade_tile<
+    F: Lanes,
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const BLINN: bool,
+    const SQUARINGS: u32,
+>(
     scene: &PackedScene,
     p: &[V<F>],
     n_raw: &[V<F>],
@@ -361,7 +361,7 @@ fn shade_tile<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const BLI
     for light in &scene.lights[..first_point] {
         let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
         for (c, f) in color.iter_mut().zip(frames) {
-            *c = c.add(radiance.mul(surface_response::<F, SPECULAR, BLINN>(s, f, l)));
+            *c = c.add(radiance.mul(surface_response::<F, SPECULAR, BLINN, SQUARINGS>(s, f, l)));
         }
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
@@ -380,7 +380,7 @@ fn shade_tile<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const BLI
                 Some((l, att)) => attenuated(
                     att,
                     radiance,
-                    surface_response::<F, SPECULAR, BLINN>(s, f, l),
+                    surface_response::<F, SPECULAR, BLINN, SQUARINGS>(s, f, l),
                 ),
                 None => scalar(light, false, p, f),
             };
@@ -401,7 +401,7 @@ fn shade_tile<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const BLI
                     attenuated(
                         fs,
                         radiance,
-                        surface_response::<F, SPECULAR, BLINN>(s, f, l),
+                        surface_response::<F, SPECULAR, BLINN, SQUARINGS>(s, f, l),
                     )
                 }
                 None => scalar(light, true, p, f),
@@ -444,15 +444,52 @@ fn scalar_lanes<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const M
 type TileFn<F> = fn(&PackedScene, &[V<F>], &[V<F>], &mut [V<F>]);
 
 fn tile_fn<F: Lanes>(scene: &PackedScene) -> TileFn<F> {
+    tile_fn_at(scene, squarings_of(scene.params.specular[3]))
+}
+
+/// `tile_fn` with the specular power compiled for 2^k (k from `squarings_of`),
+/// or raised at run time where k is 0.
+fn tile_fn_at<F: Lanes>(scene: &PackedScene, k: u32) -> TileFn<F> {
     let f = &scene.features;
     let blinn = f.specular_model == SpecularModel::Blinn;
     match (f.specular, f.attenuation_model() != ATTENUATION_SKIP, blinn) {
-        (true, true, true) => shade_tile::<F, true, true, true>,
-        (true, true, false) => shade_tile::<F, true, true, false>,
-        (true, false, true) => shade_tile::<F, true, false, true>,
-        (true, false, false) => shade_tile::<F, true, false, false>,
-        (false, true, _) => shade_tile::<F, false, true, false>,
-        (false, false, _) => shade_tile::<F, false, false, false>,
+        (true, true, true) => specular_tile_fn::<F, true, true>(k),
+        (true, true, false) => specular_tile_fn::<F, true, false>(k),
+        (true, false, true) => specular_tile_fn::<F, false, true>(k),
+        (true, false, false) => specular_tile_fn::<F, false, false>(k),
+        (false, true, _) => shade_tile::<F, false, true, false, 0>,
+        (false, false, _) => shade_tile::<F, false, false, false, 0>,
+    }
+}
+
+/// The exponents whose specular power `shade_tile` is compiled for: 2^k for k
+/// in this range (8 to 128, where the engines' shininess usually lies: 32 in
+/// LearnOpenGL and in this project's scenes). Others are raised at run time.
+const SQUARINGS_COMPILED: std::ops::RangeInclusive<u32> = 3..=7;
+
+/// k where the specular exponent e is 2^k with k in `SQUARINGS_COMPILED`, else 0.
+fn squarings_of(e: f32) -> u32 {
+    let n = cpu::whole_exponent(e);
+    let k = n.trailing_zeros();
+    if n.is_power_of_two() && SQUARINGS_COMPILED.contains(&k) {
+        k
+    } else {
+        0
+    }
+}
+
+/// With the exponent known at compile time the power is a straight chain of
+/// squarings: at run time its checks and the jump on k, in every batch for
+/// every light, took a third of a directional light's instructions (callgrind,
+/// docs/measurements.md).
+fn specular_tile_fn<F: Lanes, const ATTENUATION: bool, const BLINN: bool>(k: u32) -> TileFn<F> {
+    match k {
+        3 => shade_tile::<F, true, ATTENUATION, BLINN, 3>,
+        4 => shade_tile::<F, true, ATTENUATION, BLINN, 4>,
+        5 => shade_tile::<F, true, ATTENUATION, BLINN, 5>,
+        6 => shade_tile::<F, true, ATTENUATION, BLINN, 6>,
+        7 => shade_tile::<F, true, ATTENUATION, BLINN, 7>,
+        _ => shade_tile::<F, true, ATTENUATION, BLINN, 0>,
     }
 }
 
@@ -536,7 +573,15 @@ pub fn evaluate_packed_at(scene: &PackedScene, points: &Points, width: Width) ->
 }
 
 fn evaluate_lanes<F: Lanes>(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
-    let shade = tile_fn::<F>(scene);
+    evaluate_tiles(scene, points, tile_fn::<F>(scene))
+}
+
+/// Every point through `shade`, one tile of `TILE_BATCHES` batches at a time.
+fn evaluate_tiles<F: Lanes>(
+    scene: &PackedScene,
+    points: &Points,
+    shade: TileFn<F>,
+) -> Vec<[f32; 3]> {
     let lanes = F::N;
     let tile = TILE_BATCHES * lanes;
     let len = points.len();
@@ -626,6 +671,55 @@ mod tests {
             one.push([p[0], p[1], p[2]], [n[0], n[1], n[2]]);
             let alone = evaluate_packed_at(&scene, &one, Width::Lanes8)[0];
             assert_eq!(c.map(f32::to_bits), alone.map(f32::to_bits), "point {i}");
+        }
+    }
+
+    /// k for the exponents 2^k the tiles are compiled for, and 0 (run time)
+    /// for every other exponent.
+    #[test]
+    fn only_powers_of_two_from_8_to_128_get_a_compiled_power() {
+        for (e, k) in [(8.0, 3), (16.0, 4), (32.0, 5), (64.0, 6), (128.0, 7)] {
+            assert_eq!(squarings_of(e), k, "{e}");
+        }
+        for e in [
+            0.0, 1.0, 2.0, 4.0, 20.0, 31.0, 32.5, 48.0, 256.0, 65536.0, -32.0,
+        ] {
+            assert_eq!(squarings_of(e), 0, "{e}");
+        }
+    }
+
+    /// A compiled power gives the bits the run-time one does, for every light
+    /// kind (the default scene has one of each, attenuated) under both models.
+    #[test]
+    fn a_compiled_power_gives_the_run_time_bits() {
+        let points = torus(TILE_BATCHES * 8 + 13);
+        for model in [SpecularModel::Phong, SpecularModel::Blinn] {
+            for e in [8.0, 16.0, 32.0, 64.0, 128.0] {
+                let mut scene = default_scene();
+                scene.material.shininess = e;
+                scene.specular_model = model;
+                let packed = PackedScene::new(&scene);
+                let k = squarings_of(e);
+                let compiled =
+                    evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, k));
+                let run_time =
+                    evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, 0));
+                let lit = compiled
+                    .iter()
+                    .filter(|c| c.iter().any(|&x| x > 0.0))
+                    .count();
+                assert!(
+                    lit > points.len() / 4,
+                    "{model:?} {e}: only {lit} points lit"
+                );
+                for (i, (a, b)) in compiled.iter().zip(&run_time).enumerate() {
+                    assert_eq!(
+                        a.map(f32::to_bits),
+                        b.map(f32::to_bits),
+                        "{model:?} {e}, point {i}"
+                    );
+                }
+            }
         }
     }
 }
