@@ -30,6 +30,8 @@ pub trait Lanes:
     /// Lane i is `f(i)`.
     fn from_fn(f: impl FnMut(usize) -> f32) -> Self;
     fn lane(self, i: usize) -> f32;
+    /// The comparisons give masks: each lane all ones where it holds, all zeros
+    /// where not (cpu-simd's `or_zero` ands with them).
     fn cmp_ge(self, rhs: Self) -> Self;
     fn cmp_gt(self, rhs: Self) -> Self;
     fn cmp_le(self, rhs: Self) -> Self;
