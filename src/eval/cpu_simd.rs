@@ -214,22 +214,36 @@ struct Frame<F> {
     v: V<F>,
 }
 
+/// `cpu::surface_response` in two halves, which `shade_tile` runs in separate
+/// passes (`in_two_passes`). The first: n·l, and the specular base (0 without
+/// specular).
 #[inline(always)]
-fn surface_response<F: Lanes, const SPECULAR: bool, const BLINN: bool, const SQUARINGS: u32>(
-    s: &SceneParams,
+fn response_bases<F: Lanes, const SPECULAR: bool, const BLINN: bool>(
     f: &Frame<F>,
     l: V<F>,
-) -> V<F> {
+) -> (F, F) {
     let ndl = f.n.dot(l);
-    let diffuse = V::splat(s.diffuse).scale(ndl);
-    let mut r = diffuse;
+    if !SPECULAR {
+        return (ndl, F::splat(0.0));
+    }
+    let x = if BLINN {
+        f.n.dot(safe_normalize(l.add(f.v)))
+    } else {
+        // cpu::phong_base: reflect(-l, n)·v through n·l, the same bits.
+        f.n.scale(F::splat(2.0) * ndl).sub(l).dot(f.v)
+    };
+    (ndl, x)
+}
+
+/// The second: diffuse·n·l + specular·x^e, zero where n·l <= 0.
+#[inline(always)]
+fn response_from<F: Lanes, const SPECULAR: bool, const SQUARINGS: u32>(
+    s: &SceneParams,
+    ndl: F,
+    x: F,
+) -> V<F> {
+    let mut r = V::splat(s.diffuse).scale(ndl);
     if SPECULAR {
-        let x = if BLINN {
-            f.n.dot(safe_normalize(l.add(f.v)))
-        } else {
-            // cpu::phong_base: reflect(-l, n)·v through n·l, the same bits.
-            f.n.scale(F::splat(2.0) * ndl).sub(l).dot(f.v)
-        };
         let spec = specular_power::<F, SQUARINGS>(x.max(F::splat(0.0)), s.specular[3]);
         r = r.add(V::splat(s.specular).scale(spec));
     }
@@ -324,6 +338,36 @@ fn gamma<F: Lanes>(s: &SceneParams, linear: F) -> F {
     }
 }
 
+/// One light over a tile's batches in two passes: `first` on every batch (its
+/// frame and point), then `second` on each batch's first result, or where that
+/// is `None`, `whole` on the batch; the contribution is added to the batch's
+/// color. A light's work is one long dependency chain a batch (its squarings,
+/// square roots and divisions), of which the out-of-order window held about one
+/// batch's whole: in two passes it holds several batches' halves
+/// (docs/measurements.md). Each batch gets the same operations in the same
+/// order, so the same bits.
+#[inline(always)]
+fn in_two_passes<F: Lanes, T: Copy>(
+    color: &mut [V<F>],
+    frames: &[Frame<F>],
+    p: &[V<F>],
+    first: impl Fn(&Frame<F>, V<F>) -> Option<T>,
+    second: impl Fn(T) -> V<F>,
+    whole: impl Fn(&Frame<F>, V<F>) -> V<F>,
+) {
+    let mut firsts = [None; TILE_BATCHES];
+    for ((r, f), &p) in firsts.iter_mut().zip(frames).zip(p) {
+        *r = first(f, p);
+    }
+    for (((c, f), &p), r) in color.iter_mut().zip(frames).zip(p).zip(&firsts) {
+        let d = match *r {
+            Some(r) => second(r),
+            None => whole(f, p),
+        };
+        *c = c.add(d);
+    }
+}
+
 /// Batches shaded together: each light is applied to every batch of a tile before
 /// the next light, so consecutive iterations are independent (the out-of-order core
 /// overlaps their long sqrt/division/power chains) and the light's constants are
@@ -360,9 +404,17 @@ fn shade_tile<
     let first_spot = first_point + s.counts[1] as usize;
     for light in &scene.lights[..first_point] {
         let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
-        for (c, f) in color.iter_mut().zip(frames) {
-            *c = c.add(radiance.mul(surface_response::<F, SPECULAR, BLINN, SQUARINGS>(s, f, l)));
-        }
+        let bases = |f: &Frame<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
+        let response = |(ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x));
+        // Every batch has a first half here: `whole` is never taken.
+        in_two_passes(
+            color,
+            frames,
+            p,
+            |f, _| Some(bases(f)),
+            response,
+            |f, _| response(bases(f)),
+        );
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
     let scalar = |light: &LightData, spot: bool, p: V<F>, f: &Frame<F>| {
@@ -373,41 +425,47 @@ fn shade_tile<
             scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
         }
     };
+    // f · radiance · the response, from a first pass's f and response bases.
+    let attenuated_response = |radiance: V<F>, (f, (ndl, x))| {
+        attenuated(
+            f,
+            radiance,
+            response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x),
+        )
+    };
     for light in &scene.lights[first_point..first_spot] {
         let radiance = V::splat(light.radiance);
-        for ((c, f), &p) in color.iter_mut().zip(frames).zip(p) {
-            let d = match incidence::<F, ATTENUATION>(light, p) {
-                Some((l, att)) => attenuated(
-                    att,
-                    radiance,
-                    surface_response::<F, SPECULAR, BLINN, SQUARINGS>(s, f, l),
-                ),
-                None => scalar(light, false, p, f),
-            };
-            *c = c.add(d);
-        }
+        in_two_passes(
+            color,
+            frames,
+            p,
+            |f, p| {
+                let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
+                Some((att, response_bases::<F, SPECULAR, BLINN>(f, l)))
+            },
+            |r| attenuated_response(radiance, r),
+            |f, p| scalar(light, false, p, f),
+        );
     }
     for light in &scene.lights[first_spot..] {
         let (axis, radiance) = (V::splat(light.direction), V::splat(light.radiance));
-        for ((c, f), &p) in color.iter_mut().zip(frames).zip(p) {
-            let d = match incidence::<F, ATTENUATION>(light, p) {
-                Some((l, att)) => {
-                    let neg = V {
-                        x: -l.x,
-                        y: -l.y,
-                        z: -l.z,
-                    };
-                    let fs = att * spot_factor(light, neg.dot(axis));
-                    attenuated(
-                        fs,
-                        radiance,
-                        surface_response::<F, SPECULAR, BLINN, SQUARINGS>(s, f, l),
-                    )
-                }
-                None => scalar(light, true, p, f),
-            };
-            *c = c.add(d);
-        }
+        in_two_passes(
+            color,
+            frames,
+            p,
+            |f, p| {
+                let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
+                let neg = V {
+                    x: -l.x,
+                    y: -l.y,
+                    z: -l.z,
+                };
+                let fs = att * spot_factor(light, neg.dot(axis));
+                Some((fs, response_bases::<F, SPECULAR, BLINN>(f, l)))
+            },
+            |r| attenuated_response(radiance, r),
+            |f, p| scalar(light, true, p, f),
+        );
     }
     for c in color.iter_mut() {
         *c = V {
@@ -720,6 +778,40 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// A batch with a point past the safe range takes the scalar path with its
+    /// light's own kind: one batch of points outside a narrow spot cone but
+    /// facing the light, one of them 1e18 away (d² past the safe range), stays
+    /// dark under the spot light, and a point light in its place lights them all.
+    #[test]
+    fn a_batch_past_the_safe_range_keeps_its_light_kind() {
+        let scene = |light: &str| {
+            let json = format!(
+                r#"{{"camera": [0, 0, 5], "gamma": "none",
+                    "material": {{"diffuse": [1, 1, 1], "specular": [1, 1, 1], "shininess": 32}},
+                    "lights": [{{{light}, "position": [0, 0, 0],
+                                "attenuation": {{"constant": 1, "linear": 0, "quadratic": 0}}}}]}}"#
+            );
+            PackedScene::new(&crate::scene::Scene::from_json(&json, "test.json").unwrap())
+        };
+        let spot = scene(r#""kind": "spot", "direction": [1, 0, 0], "outer_deg": 10"#);
+        let point = scene(r#""kind": "point""#);
+        let mut points = Points::with_capacity(8);
+        for i in 0..8 {
+            let y = if i == 3 { 1e18 } else { 1.0 + i as f32 };
+            points.push([0.0, y, 0.0], [0.0, -1.0, 0.0]);
+        }
+        let dark = evaluate_packed_at(&spot, &points, Width::Lanes8);
+        let lit = evaluate_packed_at(&point, &points, Width::Lanes8);
+        for i in 0..8 {
+            assert_eq!(dark[i], [0.0; 3], "spot light, point {i}");
+            assert!(
+                lit[i].iter().all(|&c| c > 0.0),
+                "point light, point {i}: {:?}",
+                lit[i]
+            );
         }
     }
 }
