@@ -146,7 +146,7 @@ fn pow0<F: Lanes>(x: F, e: f32) -> F {
         // A whole number, as shininess usually is: binary powering, as the
         // kernels' `whole_power` does for the specular term (docs/numerics.md: it
         // rounds well within WGSL's pow allowance).
-        return or_zero(positive, cpu::whole_power(x, n));
+        return whole_power0(x, n);
     }
     // exp(e·ln x): within WGSL's pow bound (inherited from exp2(e·log2 x)) and
     // cheaper than `powf`'s full special-case handling; the argument is kept
@@ -155,13 +155,19 @@ fn pow0<F: Lanes>(x: F, e: f32) -> F {
     or_zero(positive, p)
 }
 
+/// `cpu::whole_power0` per lane: x^n for a whole n >= 1, 0 where x <= 0.
+#[inline(always)]
+fn whole_power0<F: Lanes>(x: F, n: u32) -> F {
+    or_zero(x.cmp_gt(F::splat(0.0)), cpu::whole_power(x, n))
+}
+
 /// The specular power x^e: 2^SQUARINGS squarings where the scene's exponent is
 /// that power of two (`squarings_of`), else `pow0` on the exponent at run time;
 /// the same products either way.
 #[inline(always)]
 fn specular_power<F: Lanes, const SQUARINGS: u32>(x: F, e: f32) -> F {
     if SQUARINGS > 0 {
-        return or_zero(x.cmp_gt(F::splat(0.0)), cpu::whole_power(x, 1 << SQUARINGS));
+        return whole_power0(x, 1 << SQUARINGS);
     }
     pow0(x, e)
 }
