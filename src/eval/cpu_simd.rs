@@ -14,6 +14,8 @@
 //! DQ enabled too, [`evaluate_packed`] runs 16 lanes; [`evaluate_packed_at`]
 //! still runs 8, which the tests hold to the same bounds.
 
+use std::mem::MaybeUninit;
+
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -125,12 +127,21 @@ fn in_safe_range<F: Lanes>(len2: F) -> bool {
 }
 
 /// `cpu::safe_normalize` lane by lane: the plain formula when every lane is in
-/// range, else the scalar function per lane.
+/// range, else the scalar function per lane. Inlined, with the rare scalar path
+/// out of line: as a call, the frames' two normalizations a batch cost about 8
+/// instructions a vertex (callgrind) in passing three vectors through memory.
+#[inline(always)]
 fn safe_normalize<F: Lanes>(x: V<F>) -> V<F> {
     let len2 = x.dot(x);
     if in_safe_range(len2) {
         return x.scale(F::splat(1.0) / len2.sqrt());
     }
+    safe_normalize_lanes(x)
+}
+
+#[cold]
+#[inline(never)]
+fn safe_normalize_lanes<F: Lanes>(x: V<F>) -> V<F> {
     V::from_lanes(|i| cpu::safe_normalize(x.lane(i)))
 }
 
@@ -161,13 +172,14 @@ fn whole_power0<F: Lanes>(x: F, n: u32) -> F {
     or_zero(x.cmp_gt(F::splat(0.0)), cpu::whole_power(x, n))
 }
 
-/// The specular power x^e: 2^SQUARINGS squarings where the scene's exponent is
-/// that power of two (`squarings_of`), else `pow0` on the exponent at run time;
-/// the same products either way.
+/// The specular power x^e of an x >= +0 (`at_least(0.0)`): 2^SQUARINGS
+/// squarings where the scene's exponent is that power of two (`squarings_of`),
+/// else `pow0` on the exponent at run time; the same products either way, and
+/// without `whole_power0`'s mask, since +0 squares to the +0 it would give.
 #[inline(always)]
 fn specular_power<F: Lanes, const SQUARINGS: u32>(x: F, e: f32) -> F {
     if SQUARINGS > 0 {
-        return whole_power0(x, 1 << SQUARINGS);
+        return cpu::whole_power(x, 1 << SQUARINGS);
     }
     pow0(x, e)
 }
@@ -205,9 +217,7 @@ fn attenuation<F: Lanes>(k: [f32; 4], orders: [u32; 2], d: F, r: F) -> F {
 fn windowed_attenuation<F: Lanes>(k: [f32; 4], d: F, r: F) -> F {
     let s = d * F::splat(k[0]);
     let s2 = s * s;
-    let mut w = (F::splat(1.0) - s2 * s2)
-        .max(F::splat(0.0))
-        .min(F::splat(1.0));
+    let mut w = (F::splat(1.0) - s2 * s2).at_least(0.0).at_most(1.0);
     if k[3] == 2.0 {
         w *= w;
     }
@@ -250,7 +260,7 @@ fn response_from<F: Lanes, const SPECULAR: bool, const SQUARINGS: u32>(
 ) -> V<F> {
     let mut r = V::splat(s.diffuse).scale(ndl);
     if SPECULAR {
-        let spec = specular_power::<F, SQUARINGS>(x.max(F::splat(0.0)), s.specular[3]);
+        let spec = specular_power::<F, SQUARINGS>(x.at_least(0.0), s.specular[3]);
         r = r.add(V::splat(s.specular).scale(spec));
     }
     let lit = ndl.cmp_gt(F::splat(0.0));
@@ -302,8 +312,8 @@ fn spot_factor<F: Lanes>(light: &LightData, cos_t: F) -> F {
     let co = F::splat(light.cone[0]);
     let edge = || {
         ((cos_t - co) * F::splat(light.cone[1]))
-            .max(F::splat(0.0))
-            .min(F::splat(1.0))
+            .at_least(0.0)
+            .at_most(1.0)
     };
     let mut f = match light.kind[1] {
         CONE_SMOOTH => {
@@ -318,7 +328,7 @@ fn spot_factor<F: Lanes>(light: &LightData, cos_t: F) -> F {
         _ => cos_t.cmp_ge(co).blend(F::splat(1.0), F::splat(0.0)),
     };
     if light.cone[2] != 0.0 {
-        f *= pow0(cos_t.max(F::splat(0.0)), light.cone[2]);
+        f *= pow0(cos_t.at_least(0.0), light.cone[2]);
     }
     f
 }
@@ -335,7 +345,7 @@ fn gamma<F: Lanes>(s: &SceneParams, linear: F) -> F {
             F::splat(s.gamma[1]) * pow0(c, g)
         }
         GAMMA_SRGB => {
-            let c = c.max(F::splat(0.0)).min(F::splat(1.0));
+            let c = c.at_least(0.0).at_most(1.0);
             let low = c.cmp_le(F::splat(0.0031308));
             let high = F::splat(1.055) * pow0(c, 1.0 / 2.4) - F::splat(0.055);
             low.blend(F::splat(12.92) * c, high)
@@ -345,32 +355,31 @@ fn gamma<F: Lanes>(s: &SceneParams, linear: F) -> F {
 }
 
 /// One light over a tile's batches in two passes: `first` on every batch (its
-/// frame and point), then `second` on each batch's first result, or where that
-/// is `None`, `whole` on the batch; the contribution is added to the batch's
-/// color. A light's work is one long dependency chain a batch (its squarings,
-/// square roots and divisions), of which the out-of-order window held about one
-/// batch's whole: in two passes it holds several batches' halves
-/// (docs/measurements.md). Each batch gets the same operations in the same
-/// order, so the same bits.
+/// frame and point), then `second` on each batch with its first result; the
+/// contribution is added to the batch's color. A light's work is one long
+/// dependency chain a batch (its squarings, square roots and divisions), of
+/// which the out-of-order window held about one batch's whole: in two passes it
+/// holds several batches' halves (docs/measurements.md). Each batch gets the
+/// same operations in the same order, so the same bits.
 #[inline(always)]
 fn in_two_passes<F: Lanes, T: Copy>(
     color: &mut [V<F>],
     frames: &[Frame<F>],
     p: &[V<F>],
-    first: impl Fn(&Frame<F>, V<F>) -> Option<T>,
-    second: impl Fn(T) -> V<F>,
-    whole: impl Fn(&Frame<F>, V<F>) -> V<F>,
+    first: impl Fn(&Frame<F>, V<F>) -> T,
+    second: impl Fn(&Frame<F>, V<F>, T) -> V<F>,
 ) {
-    let mut firsts = [None; TILE_BATCHES];
+    // Left unset, since setting it cost a memset a light (about an instruction
+    // a vertex-light, callgrind).
+    let mut firsts = [const { MaybeUninit::<T>::uninit() }; TILE_BATCHES];
     for ((r, f), &p) in firsts.iter_mut().zip(frames).zip(p) {
-        *r = first(f, p);
+        r.write(first(f, p));
     }
     for (((c, f), &p), r) in color.iter_mut().zip(frames).zip(p).zip(&firsts) {
-        let d = match *r {
-            Some(r) => second(r),
-            None => whole(f, p),
-        };
-        *c = c.add(d);
+        // SAFETY: this zip is no longer than the last loop's (it adds `color`),
+        // which wrote `r`.
+        let r = unsafe { r.assume_init() };
+        *c = c.add(second(f, p, r));
     }
 }
 
@@ -380,8 +389,11 @@ fn in_two_passes<F: Lanes, T: Copy>(
 /// splatted once per tile. A tile's state is about 12 KB, inside L1.
 const TILE_BATCHES: usize = 32;
 
-/// Shades up to `TILE_BATCHES` batches of `F::N` points (`p`, `n_raw`), writing their
-/// colors to `out`; lights packed by kind as in `PackedScene`.
+/// Shades up to `TILE_BATCHES` batches of `F::N` points (`p`, `n_raw`): their
+/// colors, in the first `p.len()` batches; lights packed by kind as in
+/// `PackedScene`. The colors start as the scene's base, filled once here: an
+/// array passed in had been zeroed first as well (a 3 KB memset a tile, about
+/// 12 instructions a vertex under callgrind).
 #[inline(always)]
 fn shade_tile<
     F: Lanes,
@@ -393,8 +405,7 @@ fn shade_tile<
     scene: &PackedScene,
     p: &[V<F>],
     n_raw: &[V<F>],
-    out: &mut [V<F>],
-) {
+) -> [V<F>; TILE_BATCHES] {
     let s = &scene.params;
     let frames: [Frame<F>; TILE_BATCHES] = std::array::from_fn(|b| {
         let (p, n) = (p[b.min(p.len() - 1)], n_raw[b.min(p.len() - 1)]);
@@ -404,22 +415,18 @@ fn shade_tile<
         }
     });
     let frames = &frames[..p.len()];
+    let mut out = [V::splat(s.base); TILE_BATCHES];
     let color = &mut out[..p.len()];
-    color.fill(V::splat(s.base));
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
     for light in &scene.lights[..first_point] {
         let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
-        let bases = |f: &Frame<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
-        let response = |(ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x));
-        // Every batch has a first half here: `whole` is never taken.
         in_two_passes(
             color,
             frames,
             p,
-            |f, _| Some(bases(f)),
-            response,
-            |f, _| response(bases(f)),
+            |f, _| response_bases::<F, SPECULAR, BLINN>(f, l),
+            |_, _, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x)),
         );
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
@@ -431,16 +438,17 @@ fn shade_tile<
             scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
         }
     };
-    // f · radiance · the response, from a first pass's f and response bases.
-    let attenuated_response = |radiance: V<F>, (f, (ndl, x))| {
-        attenuated(
-            f,
-            radiance,
-            response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x),
-        )
-    };
+    // f · radiance · the response from a first pass's f and response bases, or
+    // where the first pass found a lane out of range, the scalar functions.
+    let attenuated_response =
+        |light: &LightData, spot: bool, f: &Frame<F>, p: V<F>, first: Option<(F, (F, F))>| {
+            let Some((fs, (ndl, x))) = first else {
+                return scalar(light, spot, p, f);
+            };
+            let response = response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x);
+            attenuated(fs, V::splat(light.radiance), response)
+        };
     for light in &scene.lights[first_point..first_spot] {
-        let radiance = V::splat(light.radiance);
         in_two_passes(
             color,
             frames,
@@ -449,12 +457,11 @@ fn shade_tile<
                 let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
                 Some((att, response_bases::<F, SPECULAR, BLINN>(f, l)))
             },
-            |r| attenuated_response(radiance, r),
-            |f, p| scalar(light, false, p, f),
+            |f, p, r| attenuated_response(light, false, f, p, r),
         );
     }
     for light in &scene.lights[first_spot..] {
-        let (axis, radiance) = (V::splat(light.direction), V::splat(light.radiance));
+        let axis = V::splat(light.direction);
         in_two_passes(
             color,
             frames,
@@ -469,8 +476,7 @@ fn shade_tile<
                 let fs = att * spot_factor(light, neg.dot(axis));
                 Some((fs, response_bases::<F, SPECULAR, BLINN>(f, l)))
             },
-            |r| attenuated_response(radiance, r),
-            |f, p| scalar(light, true, p, f),
+            |f, p, r| attenuated_response(light, true, f, p, r),
         );
     }
     for c in color.iter_mut() {
@@ -480,6 +486,7 @@ fn shade_tile<
             z: gamma(s, c.z),
         };
     }
+    out
 }
 
 /// One light at a batch's points through the scalar cpu functions, lane by lane
@@ -505,7 +512,7 @@ fn scalar_lanes<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const M
     })
 }
 
-type TileFn<F> = fn(&PackedScene, &[V<F>], &[V<F>], &mut [V<F>]);
+type TileFn<F> = fn(&PackedScene, &[V<F>], &[V<F>]) -> [V<F>; TILE_BATCHES];
 
 fn tile_fn<F: Lanes>(scene: &PackedScene) -> TileFn<F> {
     tile_fn_at(scene, squarings_of(scene.params.specular[3]))
@@ -669,8 +676,7 @@ fn evaluate_tiles<F: Lanes>(
                     *n = columns(n, [s.normal_x, s.normal_y, s.normal_z], None);
                 }
             }
-            let mut colors = [V::splat([0.0; 4]); TILE_BATCHES];
-            shade(scene, &p[..batches], &n[..batches], &mut colors);
+            let colors = shade(scene, &p[..batches], &n[..batches]);
             for (c, dst) in colors.iter().zip(dst.chunks_mut(lanes)) {
                 for (i, d) in dst.iter_mut().enumerate() {
                     d.write([c.x.lane(i), c.y.lane(i), c.z.lane(i)]);

@@ -43,6 +43,12 @@ pub trait Lanes:
     fn and(self, rhs: Self) -> Self;
     fn max(self, rhs: Self) -> Self;
     fn min(self, rhs: Self) -> Self;
+    /// `max(splat(lo))` for a `lo` that is not NaN, the same bits (a NaN lane
+    /// gives `lo`) in one instruction: `max` also tests `rhs` for NaN, a test
+    /// the compiler does not fold away for a constant.
+    fn at_least(self, lo: f32) -> Self;
+    /// `min(splat(hi))` for a `hi` that is not NaN, as `at_least`.
+    fn at_most(self, hi: f32) -> Self;
     fn sqrt(self) -> Self;
     fn ln(self) -> Self;
     fn exp(self) -> Self;
@@ -111,6 +117,28 @@ impl Lanes for f32x8 {
     #[inline(always)]
     fn min(self, rhs: Self) -> Self {
         f32x8::min(self, rhs)
+    }
+
+    #[inline(always)]
+    fn at_least(self, lo: f32) -> Self {
+        debug_assert!(!lo.is_nan());
+        // `max` is `rhs.is_nan().blend(self, fast_max(self, rhs))` under AVX,
+        // and maxps gives its second operand where either is NaN.
+        if cfg!(target_feature = "avx") {
+            self.fast_max(f32x8::splat(lo))
+        } else {
+            f32x8::max(self, f32x8::splat(lo))
+        }
+    }
+
+    #[inline(always)]
+    fn at_most(self, hi: f32) -> Self {
+        debug_assert!(!hi.is_nan());
+        if cfg!(target_feature = "avx") {
+            self.fast_min(f32x8::splat(hi))
+        } else {
+            f32x8::min(self, f32x8::splat(hi))
+        }
     }
 
     #[inline(always)]
@@ -329,6 +357,18 @@ mod avx512 {
         }
 
         #[inline(always)]
+        fn at_least(self, lo: f32) -> Self {
+            // SAFETY: AVX-512F. The second operand where either is NaN.
+            F32x16(unsafe { _mm512_max_ps(self.0, _mm512_set1_ps(lo)) })
+        }
+
+        #[inline(always)]
+        fn at_most(self, hi: f32) -> Self {
+            // SAFETY: AVX-512F.
+            F32x16(unsafe { _mm512_min_ps(self.0, _mm512_set1_ps(hi)) })
+        }
+
+        #[inline(always)]
         fn sqrt(self) -> Self {
             // SAFETY: AVX-512F.
             F32x16(unsafe { _mm512_sqrt_ps(self.0) })
@@ -354,18 +394,13 @@ mod avx512 {
     }
 }
 
-#[cfg(all(
-    test,
-    target_arch = "x86_64",
-    target_feature = "avx512f",
-    target_feature = "avx512dq"
-))]
-mod tests {
+#[cfg(test)]
+mod test_values {
     use super::*;
 
     /// Inputs with the cases `wide`'s semantics single out: signed zeros, NaN,
     /// infinities, subnormals, and ordinary values.
-    fn inputs() -> Vec<f32> {
+    pub fn inputs() -> Vec<f32> {
         let mut v = vec![
             0.0,
             -0.0,
@@ -389,7 +424,7 @@ mod tests {
         v
     }
 
-    fn bits(x: f32) -> u32 {
+    pub fn bits(x: f32) -> u32 {
         // One NaN is as good as another.
         if x.is_nan() {
             0x7fc0_0000
@@ -397,6 +432,37 @@ mod tests {
             x.to_bits()
         }
     }
+
+    #[test]
+    fn a_bound_that_is_not_nan_gives_max_and_min_against_it() {
+        let a = inputs();
+        for &bound in a.iter().filter(|b| !b.is_nan()) {
+            for x in a.chunks_exact(8) {
+                let x = f32x8::from_fn(|i| x[i]);
+                let (lo, hi) = (x.at_least(bound), x.at_most(bound));
+                let (max, min) = (
+                    Lanes::max(x, f32x8::splat(bound)),
+                    Lanes::min(x, f32x8::splat(bound)),
+                );
+                for i in 0..8 {
+                    let at = format!("lane {}, bound {bound:e}", x.lane(i));
+                    assert_eq!(bits(lo.lane(i)), bits(max.lane(i)), "at_least, {at}");
+                    assert_eq!(bits(hi.lane(i)), bits(min.lane(i)), "at_most, {at}");
+                }
+            }
+        }
+    }
+}
+
+#[cfg(all(
+    test,
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512dq"
+))]
+mod tests {
+    use super::test_values::{bits, inputs};
+    use super::*;
 
     /// Each lane of a 16-lane result against the 8-lane one on the same lanes.
     fn same(
@@ -460,6 +526,23 @@ mod tests {
             same("div", &a, &b, |x, y| x / y, |x, y| x / y);
             same("max", &a, &b, Lanes::max, Lanes::max);
             same("min", &a, &b, Lanes::min, Lanes::min);
+            let lo = b[0];
+            if !lo.is_nan() {
+                same(
+                    "at_least",
+                    &a,
+                    &b,
+                    |x, _| x.at_least(lo),
+                    |x, _| x.at_least(lo),
+                );
+                same(
+                    "at_most",
+                    &a,
+                    &b,
+                    |x, _| x.at_most(lo),
+                    |x, _| x.at_most(lo),
+                );
+            }
             same("ge", &a, &b, Lanes::cmp_ge, Lanes::cmp_ge);
             same("gt", &a, &b, Lanes::cmp_gt, Lanes::cmp_gt);
             same("le", &a, &b, Lanes::cmp_le, Lanes::cmp_le);
