@@ -354,20 +354,21 @@ fn gamma<F: Lanes>(s: &SceneParams, linear: F) -> F {
     }
 }
 
-/// One light over a tile's batches in two passes: `first` on every batch (its
-/// frame and point), then `second` on each batch with its first result; the
-/// contribution is added to the batch's color. A light's work is one long
-/// dependency chain a batch (its squarings, square roots and divisions), of
-/// which the out-of-order window held about one batch's whole: in two passes it
-/// holds several batches' halves (docs/measurements.md). Each batch gets the
-/// same operations in the same order, so the same bits.
+/// One light (or a pair) over a tile's batches in two passes: `first` on every
+/// batch (its frame and point), then `second` on each batch with its first
+/// result and its color, giving the color with the contribution added. A
+/// light's work is one long dependency chain a batch (its squarings, square
+/// roots and divisions), of which the out-of-order window held about one
+/// batch's whole: in two passes it holds several batches' halves
+/// (docs/measurements.md). Each batch gets the same operations in the same
+/// order, so the same bits.
 #[inline(always)]
 fn in_two_passes<F: Lanes, T: Copy>(
     color: &mut [V<F>],
     frames: &[Frame<F>],
     p: &[V<F>],
     first: impl Fn(&Frame<F>, V<F>) -> T,
-    second: impl Fn(&Frame<F>, V<F>, T) -> V<F>,
+    second: impl Fn(&Frame<F>, V<F>, T, V<F>) -> V<F>,
 ) {
     // Left unset, since setting it cost a memset a light (about an instruction
     // a vertex-light, callgrind).
@@ -379,7 +380,7 @@ fn in_two_passes<F: Lanes, T: Copy>(
         // SAFETY: this zip is no longer than the last loop's (it adds `color`),
         // which wrote `r`.
         let r = unsafe { r.assume_init() };
-        *c = c.add(second(f, p, r));
+        *c = second(f, p, r, *c);
     }
 }
 
@@ -419,14 +420,33 @@ fn shade_tile<
     let color = &mut out[..p.len()];
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
-    for light in &scene.lights[..first_point] {
-        let (l, radiance) = (V::splat(light.direction), V::splat(light.radiance));
+    // Directional lights two at a time: a pair's passes load the frames and the
+    // colors once (callgrind: 7.25 → 6.76 instructions a vertex-light), and add
+    // the two in order, so the sum is the one light by light.
+    let directional = &scene.lights[..first_point];
+    let unit = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
+    let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
+    let lit =
+        |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x));
+    let mut pairs = directional.chunks_exact(2);
+    for pair in &mut pairs {
+        let ((la, ra), (lb, rb)) = (unit(&pair[0]), unit(&pair[1]));
         in_two_passes(
             color,
             frames,
             p,
-            |f, _| response_bases::<F, SPECULAR, BLINN>(f, l),
-            |_, _, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x)),
+            |f, _| (bases(f, la), bases(f, lb)),
+            |_, _, (a, b), c| c.add(lit(ra, a)).add(lit(rb, b)),
+        );
+    }
+    for light in pairs.remainder() {
+        let (l, radiance) = unit(light);
+        in_two_passes(
+            color,
+            frames,
+            p,
+            |f, _| bases(f, l),
+            |_, _, r, c| c.add(lit(radiance, r)),
         );
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
@@ -457,7 +477,7 @@ fn shade_tile<
                 let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
                 Some((att, response_bases::<F, SPECULAR, BLINN>(f, l)))
             },
-            |f, p, r| attenuated_response(light, false, f, p, r),
+            |f, p, r, c| c.add(attenuated_response(light, false, f, p, r)),
         );
     }
     for light in &scene.lights[first_spot..] {
@@ -476,7 +496,7 @@ fn shade_tile<
                 let fs = att * spot_factor(light, neg.dot(axis));
                 Some((fs, response_bases::<F, SPECULAR, BLINN>(f, l)))
             },
-            |f, p, r| attenuated_response(light, true, f, p, r),
+            |f, p, r, c| c.add(attenuated_response(light, true, f, p, r)),
         );
     }
     for c in color.iter_mut() {
@@ -789,6 +809,50 @@ mod tests {
                         "{model:?} {e}, point {i}"
                     );
                 }
+            }
+        }
+    }
+
+    /// Directional lights, shaded two at a time, sum as the scalar cpu path sums
+    /// them one by one: with no gamma and a compiled power both take the same
+    /// operations in the same order, so the bits agree for one to five lights
+    /// (pairs and a remainder), each different, under both models.
+    #[test]
+    fn directional_lights_in_pairs_give_the_scalar_sum() {
+        let points = torus(TILE_BATCHES * 8 + 13);
+        for model in [SpecularModel::Phong, SpecularModel::Blinn] {
+            for count in 1..=5 {
+                let mut scene = default_scene();
+                scene.gamma = crate::scene::Gamma::None;
+                scene.specular_model = model;
+                scene.lights = (0..count)
+                    .map(|i| crate::scene::Light {
+                        color: [1.0, 0.9 - 0.1 * i as f32, 0.8],
+                        intensity: 0.3 + 0.2 * i as f32,
+                        source: crate::scene::LightSource::Directional {
+                            direction: [-0.3 + 0.3 * i as f32, -1.0, -0.6],
+                        },
+                    })
+                    .collect();
+                let packed = PackedScene::new(&scene);
+                let simd = evaluate_packed_at(&packed, &points, Width::Lanes8);
+                let shade = cpu::shade_fn(&packed, crate::kernel::features::Kernel::Specialized);
+                let mut lit = 0;
+                for (i, c) in simd.iter().enumerate() {
+                    let (p, n) = (points.positions[i], points.normals[i]);
+                    let want = shade(
+                        &packed,
+                        Vec3::new(p[0], p[1], p[2]),
+                        Vec3::new(n[0], n[1], n[2]),
+                    );
+                    lit += usize::from(want.x > scene.ambient[0] * scene.material.ambient[0]);
+                    assert_eq!(
+                        c.map(f32::to_bits),
+                        want.to_array().map(f32::to_bits),
+                        "{model:?}, {count} lights, point {i}"
+                    );
+                }
+                assert!(lit > points.len() / 4, "{model:?}, {count}: {lit} lit");
             }
         }
     }
