@@ -424,29 +424,29 @@ fn shade_tile<
     // colors once (callgrind: 7.25 → 6.76 instructions a vertex-light), and add
     // the two in order, so the sum is the one light by light.
     let directional = &scene.lights[..first_point];
-    let unit = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
+    let splat_light = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
     let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
-    let lit =
+    let contribution =
         |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x));
     let mut pairs = directional.chunks_exact(2);
     for pair in &mut pairs {
-        let ((la, ra), (lb, rb)) = (unit(&pair[0]), unit(&pair[1]));
+        let ((la, ra), (lb, rb)) = (splat_light(&pair[0]), splat_light(&pair[1]));
         in_two_passes(
             color,
             frames,
             p,
             |f, _| (bases(f, la), bases(f, lb)),
-            |_, _, (a, b), c| c.add(lit(ra, a)).add(lit(rb, b)),
+            |_, _, (a, b), c| c.add(contribution(ra, a)).add(contribution(rb, b)),
         );
     }
     for light in pairs.remainder() {
-        let (l, radiance) = unit(light);
+        let (l, radiance) = splat_light(light);
         in_two_passes(
             color,
             frames,
             p,
             |f, _| bases(f, l),
-            |_, _, r, c| c.add(lit(radiance, r)),
+            |_, _, r, c| c.add(contribution(radiance, r)),
         );
     }
     // A light whose batch needs the scaled path: the scalar functions, lane by lane.
