@@ -128,8 +128,9 @@ fn in_safe_range<F: Lanes>(len2: F) -> bool {
 
 /// `cpu::safe_normalize` lane by lane: the plain formula when every lane is in
 /// range, else the scalar function per lane. Inlined, with the rare scalar path
-/// out of line: as a call, the frames' two normalizations a batch cost about 8
-/// instructions a vertex (callgrind) in passing three vectors through memory.
+/// out of line: as a call (its three vectors passed through memory) the
+/// frames' two normalizations a batch took about 5 instructions a vertex more
+/// (callgrind).
 #[inline(always)]
 fn safe_normalize<F: Lanes>(x: V<F>) -> V<F> {
     let len2 = x.dot(x);
