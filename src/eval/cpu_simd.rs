@@ -393,9 +393,9 @@ const TILE_BATCHES: usize = 32;
 
 /// Shades up to `TILE_BATCHES` batches of `F::N` points (`p`, `n_raw`): their
 /// colors, in the first `p.len()` batches; lights packed by kind as in
-/// `PackedScene`. The colors start as the scene's base, filled once here: an
-/// array passed in had been zeroed first as well (a 3 KB memset a tile, about
-/// 12 instructions a vertex under callgrind).
+/// `PackedScene`. The colors start as the scene's base, filled once here (a
+/// caller's array, zeroed first, cost a 3 KB memset a tile: about 12
+/// instructions a vertex under callgrind).
 #[inline(always)]
 fn shade_tile<
     F: Lanes,
@@ -424,12 +424,11 @@ fn shade_tile<
     // Directional lights two at a time: a pair's passes load the frames and the
     // colors once (callgrind: 7.25 → 6.76 instructions a vertex-light), and add
     // the two in order, so the sum is the one light by light.
-    let directional = &scene.lights[..first_point];
     let splat_light = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
     let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
     let contribution =
         |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x));
-    let mut pairs = directional.chunks_exact(2);
+    let mut pairs = scene.lights[..first_point].chunks_exact(2);
     for pair in &mut pairs {
         let ((la, ra), (lb, rb)) = (splat_light(&pair[0]), splat_light(&pair[1]));
         in_two_passes(
@@ -476,7 +475,7 @@ fn shade_tile<
             p,
             |f, p| {
                 let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
-                Some((att, response_bases::<F, SPECULAR, BLINN>(f, l)))
+                Some((att, bases(f, l)))
             },
             |f, p, r, c| c.add(attenuated_response(light, false, f, p, r)),
         );
@@ -495,7 +494,7 @@ fn shade_tile<
                     z: -l.z,
                 };
                 let fs = att * spot_factor(light, neg.dot(axis));
-                Some((fs, response_bases::<F, SPECULAR, BLINN>(f, l)))
+                Some((fs, bases(f, l)))
             },
             |f, p, r, c| c.add(attenuated_response(light, true, f, p, r)),
         );
