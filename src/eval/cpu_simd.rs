@@ -173,14 +173,14 @@ fn whole_power0<F: Lanes>(x: F, n: u32) -> F {
     or_zero(x.cmp_gt(F::splat(0.0)), cpu::whole_power(x, n))
 }
 
-/// The specular power x^e of an x >= +0 (`at_least(0.0)`): 2^SQUARINGS
-/// squarings where the scene's exponent is that power of two (`squarings_of`),
+/// The specular power x^e of an x >= +0 (`at_least(0.0)`): x^POWER where the
+/// scene's exponent is compiled in (`cpu::compiled_power`),
 /// else `pow0` on the exponent at run time; the same products either way, and
 /// without `whole_power0`'s mask, since +0 squares to the +0 it would give.
 #[inline(always)]
-fn specular_power<F: Lanes, const SQUARINGS: u32>(x: F, e: f32) -> F {
-    if SQUARINGS > 0 {
-        return cpu::whole_power(x, 1 << SQUARINGS);
+fn specular_power<F: Lanes, const POWER: u32>(x: F, e: f32) -> F {
+    if POWER > 0 {
+        return cpu::whole_power(x, POWER);
     }
     pow0(x, e)
 }
@@ -254,14 +254,14 @@ fn response_bases<F: Lanes, const SPECULAR: bool, const BLINN: bool>(
 
 /// The second: diffuse·n·l + specular·x^e, zero where n·l <= 0.
 #[inline(always)]
-fn response_from<F: Lanes, const SPECULAR: bool, const SQUARINGS: u32>(
+fn response_from<F: Lanes, const SPECULAR: bool, const POWER: u32>(
     s: &SceneParams,
     ndl: F,
     x: F,
 ) -> V<F> {
     let mut r = V::splat(s.diffuse).scale(ndl);
     if SPECULAR {
-        let spec = specular_power::<F, SQUARINGS>(x.at_least(0.0), s.specular[3]);
+        let spec = specular_power::<F, POWER>(x.at_least(0.0), s.specular[3]);
         r = r.add(V::splat(s.specular).scale(spec));
     }
     let lit = ndl.cmp_gt(F::splat(0.0));
@@ -402,7 +402,7 @@ fn shade_tile<
     const SPECULAR: bool,
     const ATTENUATION: bool,
     const BLINN: bool,
-    const SQUARINGS: u32,
+    const POWER: u32,
 >(
     scene: &PackedScene,
     p: &[V<F>],
@@ -427,7 +427,7 @@ fn shade_tile<
     let splat_light = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
     let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
     let contribution =
-        |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x));
+        |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, POWER>(s, ndl, x));
     let mut pairs = scene.lights[..first_point].chunks_exact(2);
     for pair in &mut pairs {
         let ((la, ra), (lb, rb)) = (splat_light(&pair[0]), splat_light(&pair[1]));
@@ -465,7 +465,7 @@ fn shade_tile<
             let Some((fs, (ndl, x))) = first else {
                 return scalar(light, spot, p, f);
             };
-            let response = response_from::<F, SPECULAR, SQUARINGS>(s, ndl, x);
+            let response = response_from::<F, SPECULAR, POWER>(s, ndl, x);
             attenuated(fs, V::splat(light.radiance), response)
         };
     for light in &scene.lights[first_point..first_spot] {
@@ -521,11 +521,11 @@ fn scalar_lanes<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const M
     V::from_lanes(|i| {
         let (pi, ni, vi) = (p.lane(i), f.n.lane(i), f.v.lane(i));
         if spot {
-            cpu::spot_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE>(
+            cpu::spot_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE, 0>(
                 s, light, pi, ni, vi,
             )
         } else {
-            cpu::point_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE>(
+            cpu::point_contribution::<SPECULAR, ATTENUATION, MODEL, NUMERICS_PRECISE, 0>(
                 s, light, pi, ni, vi,
             )
         }
@@ -535,51 +535,33 @@ fn scalar_lanes<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const M
 type TileFn<F> = fn(&PackedScene, &[V<F>], &[V<F>]) -> [V<F>; TILE_BATCHES];
 
 fn tile_fn<F: Lanes>(scene: &PackedScene) -> TileFn<F> {
-    tile_fn_at(scene, squarings_of(scene.params.specular[3]))
+    tile_fn_at(scene, cpu::compiled_power(scene.features.specular_power))
 }
 
-/// `tile_fn` with the specular power compiled for 2^k (k from `squarings_of`),
-/// or raised at run time where k is 0.
-fn tile_fn_at<F: Lanes>(scene: &PackedScene, k: u32) -> TileFn<F> {
+/// `tile_fn` with the specular power compiled for `power` (from
+/// `cpu::compiled_power`), or raised at run time where it is 0.
+fn tile_fn_at<F: Lanes>(scene: &PackedScene, power: u32) -> TileFn<F> {
     let f = &scene.features;
     let blinn = f.specular_model == SpecularModel::Blinn;
     match (f.specular, f.attenuation_model() != ATTENUATION_SKIP, blinn) {
-        (true, true, true) => specular_tile_fn::<F, true, true>(k),
-        (true, true, false) => specular_tile_fn::<F, true, false>(k),
-        (true, false, true) => specular_tile_fn::<F, false, true>(k),
-        (true, false, false) => specular_tile_fn::<F, false, false>(k),
+        (true, true, true) => specular_tile_fn::<F, true, true>(power),
+        (true, true, false) => specular_tile_fn::<F, true, false>(power),
+        (true, false, true) => specular_tile_fn::<F, false, true>(power),
+        (true, false, false) => specular_tile_fn::<F, false, false>(power),
         (false, true, _) => shade_tile::<F, false, true, false, 0>,
         (false, false, _) => shade_tile::<F, false, false, false, 0>,
     }
 }
 
-/// The exponents whose specular power `shade_tile` is compiled for: 2^k for k
-/// in this range (8 to 128, where the engines' shininess usually lies: 32 in
-/// LearnOpenGL and in this project's scenes). Others are raised at run time.
-const SQUARINGS_COMPILED: std::ops::RangeInclusive<u32> = 3..=7;
-
-/// k where the specular exponent e is 2^k with k in `SQUARINGS_COMPILED`, else 0.
-fn squarings_of(e: f32) -> u32 {
-    let n = cpu::whole_exponent(e);
-    let k = n.trailing_zeros();
-    if n.is_power_of_two() && SQUARINGS_COMPILED.contains(&k) {
-        k
-    } else {
-        0
-    }
-}
-
-/// With the exponent known at compile time the power is a straight chain of
-/// squarings: at run time its checks and the jump on k, in every batch for
-/// every light, took a third of a directional light's instructions (callgrind,
-/// docs/measurements.md).
-fn specular_tile_fn<F: Lanes, const ATTENUATION: bool, const BLINN: bool>(k: u32) -> TileFn<F> {
-    match k {
-        3 => shade_tile::<F, true, ATTENUATION, BLINN, 3>,
-        4 => shade_tile::<F, true, ATTENUATION, BLINN, 4>,
-        5 => shade_tile::<F, true, ATTENUATION, BLINN, 5>,
-        6 => shade_tile::<F, true, ATTENUATION, BLINN, 6>,
-        7 => shade_tile::<F, true, ATTENUATION, BLINN, 7>,
+/// `shade_tile` with a specular term, for each of `cpu::COMPILED_POWERS` and
+/// for the power at run time (0).
+fn specular_tile_fn<F: Lanes, const ATTENUATION: bool, const BLINN: bool>(power: u32) -> TileFn<F> {
+    match power {
+        8 => shade_tile::<F, true, ATTENUATION, BLINN, 8>,
+        16 => shade_tile::<F, true, ATTENUATION, BLINN, 16>,
+        32 => shade_tile::<F, true, ATTENUATION, BLINN, 32>,
+        64 => shade_tile::<F, true, ATTENUATION, BLINN, 64>,
+        128 => shade_tile::<F, true, ATTENUATION, BLINN, 128>,
         _ => shade_tile::<F, true, ATTENUATION, BLINN, 0>,
     }
 }
@@ -764,17 +746,16 @@ mod tests {
         }
     }
 
-    /// k for the exponents 2^k the tiles are compiled for, and 0 (run time)
-    /// for every other exponent.
+    /// Every compiled power has a tile of its own: a power missing from
+    /// `specular_tile_fn`'s match would fall back to the run-time tile and give
+    /// the same bits, only slower, so the bit test below would not see it.
     #[test]
-    fn only_powers_of_two_from_8_to_128_get_a_compiled_power() {
-        for (e, k) in [(8.0, 3), (16.0, 4), (32.0, 5), (64.0, 6), (128.0, 7)] {
-            assert_eq!(squarings_of(e), k, "{e}");
-        }
-        for e in [
-            0.0, 1.0, 2.0, 4.0, 20.0, 31.0, 32.5, 48.0, 256.0, 65536.0, -32.0,
-        ] {
-            assert_eq!(squarings_of(e), 0, "{e}");
+    fn each_compiled_power_has_its_own_tile() {
+        type T = wide::f32x8;
+        let run_time = specular_tile_fn::<T, true, false>(0) as usize;
+        for power in cpu::COMPILED_POWERS {
+            let compiled = specular_tile_fn::<T, true, false>(power) as usize;
+            assert_ne!(compiled, run_time, "{power}");
         }
     }
 
@@ -789,9 +770,10 @@ mod tests {
                 scene.material.shininess = e;
                 scene.specular_model = model;
                 let packed = PackedScene::new(&scene);
-                let k = squarings_of(e);
+                let power = cpu::compiled_power(packed.features.specular_power);
+                assert_eq!(power, e as u32);
                 let compiled =
-                    evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, k));
+                    evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, power));
                 let run_time =
                     evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, 0));
                 let lit = compiled

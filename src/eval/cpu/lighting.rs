@@ -320,7 +320,7 @@ pub fn blinn_base<const N: u32>(n: Vec3, l: Vec3, v: Vec3) -> f32 {
 }
 
 #[inline]
-pub fn specular_term<const MODEL: u32, const N: u32>(
+pub fn specular_term<const MODEL: u32, const N: u32, const POWER: u32>(
     s: &SceneParams,
     n: Vec3,
     l: Vec3,
@@ -337,7 +337,7 @@ pub fn specular_term<const MODEL: u32, const N: u32>(
     } else {
         phong_base(n, l, v, ndl)
     };
-    specular_power::<N>(x.max(0.0), s.specular[3])
+    specular_power::<N, POWER>(x.max(0.0), s.specular[3])
 }
 
 pub use crate::kernel::features::whole_exponent;
@@ -392,14 +392,39 @@ fn squarings<T: Copy + std::ops::Mul<Output = T>>(x: T, k: u32) -> T {
 }
 
 /// The specular power: `whole_power` for a whole-number exponent (not in the
-/// lecture's variant), `pow0` otherwise.
+/// lecture's variant), `pow0` otherwise. `POWER` is the kernels'
+/// `SPECULAR_POWER`: the scene's whole exponent compiled in (one of
+/// `COMPILED_POWERS`), where 0 means the exponent is tested here at run time,
+/// which raises it with the same products.
 #[inline]
-pub fn specular_power<const N: u32>(x: f32, e: f32) -> f32 {
+pub fn specular_power<const N: u32, const POWER: u32>(x: f32, e: f32) -> f32 {
+    if N != NUMERICS_LECTURE && POWER > 0 {
+        return whole_power0(x, POWER);
+    }
     let n = whole_exponent(e);
     if N == NUMERICS_LECTURE || n == 0 {
         return pow0::<N>(x, e);
     }
     whole_power0(x, n)
+}
+
+/// The specular exponents the cpu paths compile their shading for: the powers of
+/// two from 8 to 128, where the engines' shininess usually lies (32 in
+/// LearnOpenGL and in this project's scenes). With the exponent known the power
+/// is a straight chain of squarings, where at run time its test and the jump on
+/// the squarings, for every light at every point, took a third of a directional
+/// light's instructions (callgrind, docs/measurements.md). Every other exponent
+/// is raised at run time.
+pub const COMPILED_POWERS: [u32; 5] = [8, 16, 32, 64, 128];
+
+/// The power to compile for a scene's whole exponent n (`Features::specular_power`,
+/// 0 where the exponent is not whole): n if it is one of `COMPILED_POWERS`, else 0.
+pub fn compiled_power(n: u32) -> u32 {
+    if COMPILED_POWERS.contains(&n) {
+        n
+    } else {
+        0
+    }
 }
 
 /// `pow0` for a whole exponent n >= 1.
@@ -412,7 +437,7 @@ pub fn whole_power0(x: f32, n: u32) -> f32 {
 }
 
 #[inline]
-pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
+pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32, const POWER: u32>(
     s: &SceneParams,
     n: Vec3,
     l: Vec3,
@@ -424,19 +449,25 @@ pub fn surface_response<const SPECULAR: bool, const MODEL: u32, const N: u32>(
     }
     let mut r = xyz(s.diffuse) * ndl;
     if SPECULAR {
-        r += xyz(s.specular) * specular_term::<MODEL, N>(s, n, l, v, ndl);
+        r += xyz(s.specular) * specular_term::<MODEL, N, POWER>(s, n, l, v, ndl);
     }
     r
 }
 
 #[inline]
-pub fn directional_contribution<const SPECULAR: bool, const MODEL: u32, const N: u32>(
+pub fn directional_contribution<
+    const SPECULAR: bool,
+    const MODEL: u32,
+    const N: u32,
+    const POWER: u32,
+>(
     s: &SceneParams,
     light: &LightData,
     n: Vec3,
     v: Vec3,
 ) -> Vec3 {
-    xyz(light.radiance) * surface_response::<SPECULAR, MODEL, N>(s, n, xyz(light.direction), v)
+    let l = xyz(light.direction);
+    xyz(light.radiance) * surface_response::<SPECULAR, MODEL, N, POWER>(s, n, l, v)
 }
 
 /// xyz: the unit vector toward a positioned light, w: its attenuation; zero for a
@@ -523,6 +554,7 @@ pub fn point_contribution<
     const ATTENUATION: bool,
     const MODEL: u32,
     const N: u32,
+    const POWER: u32,
 >(
     s: &SceneParams,
     light: &LightData,
@@ -531,7 +563,7 @@ pub fn point_contribution<
     v: Vec3,
 ) -> Vec3 {
     let i = incidence::<ATTENUATION, N>(light, p);
-    let response = surface_response::<SPECULAR, MODEL, N>(s, n, i.truncate(), v);
+    let response = surface_response::<SPECULAR, MODEL, N, POWER>(s, n, i.truncate(), v);
     attenuated(i.w, xyz(light.radiance), response)
 }
 
@@ -541,6 +573,7 @@ pub fn spot_contribution<
     const ATTENUATION: bool,
     const MODEL: u32,
     const N: u32,
+    const POWER: u32,
 >(
     s: &SceneParams,
     light: &LightData,
@@ -554,7 +587,7 @@ pub fn spot_contribution<
     attenuated(
         f,
         xyz(light.radiance),
-        surface_response::<SPECULAR, MODEL, N>(s, n, l, v),
+        surface_response::<SPECULAR, MODEL, N, POWER>(s, n, l, v),
     )
 }
 
@@ -568,9 +601,9 @@ pub fn light_contribution<const N: u32>(
 ) -> Vec3 {
     const R: u32 = SPECULAR_RUNTIME;
     match light.kind[0] {
-        LIGHT_DIRECTIONAL => directional_contribution::<true, R, N>(s, light, n, v),
-        LIGHT_POINT => point_contribution::<true, true, R, N>(s, light, p, n, v),
-        _ => spot_contribution::<true, true, R, N>(s, light, p, n, v),
+        LIGHT_DIRECTIONAL => directional_contribution::<true, R, N, 0>(s, light, n, v),
+        LIGHT_POINT => point_contribution::<true, true, R, N, 0>(s, light, p, n, v),
+        _ => spot_contribution::<true, true, R, N, 0>(s, light, p, n, v),
     }
 }
 
@@ -647,6 +680,20 @@ pub fn sum_add<const N: u32>(acc: &mut Sum, x: Vec3, one: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The powers of two from 8 to 128 are compiled in; every other exponent,
+    /// whole or not, is raised at run time.
+    #[test]
+    fn only_powers_of_two_from_8_to_128_get_a_compiled_power() {
+        for e in [8.0, 16.0, 32.0, 64.0, 128.0] {
+            assert_eq!(compiled_power(whole_exponent(e)), e as u32, "{e}");
+        }
+        for e in [
+            0.0, 1.0, 2.0, 4.0, 20.0, 31.0, 32.5, 48.0, 256.0, 65536.0, -32.0,
+        ] {
+            assert_eq!(compiled_power(whole_exponent(e)), 0, "{e}");
+        }
+    }
 
     #[test]
     fn exponent_of_is_frexp_for_normal_and_subnormal_values() {

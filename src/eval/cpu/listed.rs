@@ -126,17 +126,17 @@ pub fn shade_point_listed<const SPECULAR: bool, const ATTENUATION: bool, const M
     let s = &scene.params;
     let (n, v, mut color) = frame::<N>(scene, p, n_raw);
     for light in &scene.lights[..s.counts[0] as usize] {
-        let x = directional_contribution::<SPECULAR, MODEL, N>(s, light, n, v);
+        let x = directional_contribution::<SPECULAR, MODEL, N, 0>(s, light, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for &i in &list[..n_point] {
         let light = &scene.lights[i as usize];
-        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N, 0>(s, light, p, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for &i in &list[n_point..] {
         let light = &scene.lights[i as usize];
-        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N, 0>(s, light, p, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     apply_gamma::<N>(s, color.s)

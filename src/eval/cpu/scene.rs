@@ -41,12 +41,14 @@ pub fn shade_point_uber<const N: u32>(scene: &PackedScene, p: Vec3, n_raw: Vec3)
     apply_gamma::<N>(s, color.s)
 }
 
-/// The specialized kernel: a loop per kind over the kind-packed lights.
+/// The specialized kernel: a loop per kind over the kind-packed lights, with the
+/// specular exponent compiled in as `POWER` (`specular_power` says how).
 pub fn shade_point_specialized<
     const SPECULAR: bool,
     const ATTENUATION: bool,
     const MODEL: u32,
     const N: u32,
+    const POWER: u32,
 >(
     scene: &PackedScene,
     p: Vec3,
@@ -57,15 +59,15 @@ pub fn shade_point_specialized<
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
     for light in &scene.lights[..first_point] {
-        let x = directional_contribution::<SPECULAR, MODEL, N>(s, light, n, v);
+        let x = directional_contribution::<SPECULAR, MODEL, N, POWER>(s, light, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for light in &scene.lights[first_point..first_spot] {
-        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N, POWER>(s, light, p, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for light in &scene.lights[first_spot..] {
-        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N>(s, light, p, n, v);
+        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N, POWER>(s, light, p, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     apply_gamma::<N>(s, color.s)
@@ -93,18 +95,38 @@ fn shade_fn_n<const N: u32>(scene: &PackedScene, kernel: Kernel) -> ShadeFn {
     }
     const P: u32 = SPECULAR_PHONG;
     const B: u32 = SPECULAR_BLINN;
+    let power = compiled_power(f.specular_power);
     match (
         f.specular,
         f.attenuation_model() != ATTENUATION_SKIP,
         f.specular_model,
     ) {
-        (true, true, SpecularModel::Phong) => shade_point_specialized::<true, true, P, N>,
-        (true, true, SpecularModel::Blinn) => shade_point_specialized::<true, true, B, N>,
-        (true, false, SpecularModel::Phong) => shade_point_specialized::<true, false, P, N>,
-        (true, false, SpecularModel::Blinn) => shade_point_specialized::<true, false, B, N>,
-        // Without specular the model is irrelevant.
-        (false, true, _) => shade_point_specialized::<false, true, P, N>,
-        (false, false, _) => shade_point_specialized::<false, false, P, N>,
+        (true, true, SpecularModel::Phong) => specular_shade_fn::<true, P, N>(power),
+        (true, true, SpecularModel::Blinn) => specular_shade_fn::<true, B, N>(power),
+        (true, false, SpecularModel::Phong) => specular_shade_fn::<false, P, N>(power),
+        (true, false, SpecularModel::Blinn) => specular_shade_fn::<false, B, N>(power),
+        // Without specular the model and the power are irrelevant.
+        (false, true, _) => shade_point_specialized::<false, true, P, N, 0>,
+        (false, false, _) => shade_point_specialized::<false, false, P, N, 0>,
+    }
+}
+
+/// The specialized kernel with a specular term, its power compiled for `power`
+/// (one of `COMPILED_POWERS`) or raised at run time (0, and in the lecture's
+/// variant, whose `pow` is as written).
+fn specular_shade_fn<const ATTENUATION: bool, const MODEL: u32, const N: u32>(
+    power: u32,
+) -> ShadeFn {
+    if N == NUMERICS_LECTURE {
+        return shade_point_specialized::<true, ATTENUATION, MODEL, N, 0>;
+    }
+    match power {
+        8 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 8>,
+        16 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 16>,
+        32 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 32>,
+        64 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 64>,
+        128 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 128>,
+        _ => shade_point_specialized::<true, ATTENUATION, MODEL, N, 0>,
     }
 }
 
@@ -116,4 +138,86 @@ pub fn model_point(s: &SceneParams, p: Vec3) -> Vec3 {
 /// `model_normal` in scene.wgsl.
 pub fn model_normal(s: &SceneParams, n: Vec3) -> Vec3 {
     xyz(s.normal_x) * n.x + xyz(s.normal_y) * n.y + xyz(s.normal_z) * n.z
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::builtin::{default_scene, torus};
+
+    fn colors(scene: &PackedScene, shade: ShadeFn) -> Vec<[u32; 3]> {
+        let points = torus(2000);
+        let pairs = points.positions.iter().zip(&points.normals);
+        pairs
+            .map(|(p, n)| shade(scene, xyz(*p), xyz(*n)).to_array().map(f32::to_bits))
+            .collect()
+    }
+
+    /// The shading that `shade_fn` picks for `numerics` has the power compiled
+    /// in (a function of its own, not the run-time one), and gives the run-time
+    /// power's bits at every point, most of them lit.
+    fn compiled_matches_run_time<const MODEL: u32, const N: u32>(
+        scene: &PackedScene,
+        numerics: Numerics,
+    ) {
+        let power = compiled_power(scene.features.specular_power);
+        let picked = shade_fn(scene, Variant::new(Kernel::Specialized, numerics));
+        let run_time = specular_shade_fn::<true, MODEL, N>(0);
+        assert_eq!(
+            picked as usize,
+            specular_shade_fn::<true, MODEL, N>(power) as usize
+        );
+        assert_ne!(picked as usize, run_time as usize, "{numerics:?} {power}");
+        let (compiled, reference) = (colors(scene, picked), colors(scene, run_time));
+        let lit = compiled
+            .iter()
+            .filter(|c| c.iter().any(|&x| x != 0))
+            .count();
+        assert!(lit > compiled.len() / 2, "{numerics:?} {power}: {lit} lit");
+        for (i, (a, b)) in compiled.iter().zip(&reference).enumerate() {
+            assert_eq!(a, b, "{numerics:?} {power}, point {i}");
+        }
+    }
+
+    /// Every compiled power, under both models and in each variant that
+    /// compiles it, gives the bits of the power raised at run time. The
+    /// default scene has a light of each kind, attenuated.
+    #[test]
+    fn a_compiled_power_gives_the_run_time_bits() {
+        const P: u32 = SPECULAR_PHONG;
+        const B: u32 = SPECULAR_BLINN;
+        for e in [8.0, 16.0, 32.0, 64.0, 128.0] {
+            for model in [SpecularModel::Phong, SpecularModel::Blinn] {
+                let mut scene = default_scene();
+                scene.material.shininess = e;
+                scene.specular_model = model;
+                let packed = PackedScene::new(&scene);
+                assert_eq!(compiled_power(packed.features.specular_power), e as u32);
+                if model == SpecularModel::Phong {
+                    compiled_matches_run_time::<P, NUMERICS_PRECISE>(&packed, Numerics::Precise);
+                    compiled_matches_run_time::<P, NUMERICS_FAST>(&packed, Numerics::Fast);
+                    let c = Numerics::Compensated;
+                    compiled_matches_run_time::<P, NUMERICS_COMPENSATED>(&packed, c);
+                } else {
+                    compiled_matches_run_time::<B, NUMERICS_PRECISE>(&packed, Numerics::Precise);
+                    compiled_matches_run_time::<B, NUMERICS_FAST>(&packed, Numerics::Fast);
+                    let c = Numerics::Compensated;
+                    compiled_matches_run_time::<B, NUMERICS_COMPENSATED>(&packed, c);
+                }
+            }
+        }
+    }
+
+    /// The lecture's variant raises its `pow` as written, so it compiles no power.
+    #[test]
+    fn the_lectures_variant_compiles_no_power() {
+        let packed = PackedScene::new(&default_scene());
+        assert_eq!(compiled_power(packed.features.specular_power), 32);
+        let picked = shade_fn(
+            &packed,
+            Variant::new(Kernel::Specialized, Numerics::Lecture),
+        );
+        let run_time = specular_shade_fn::<true, SPECULAR_PHONG, NUMERICS_LECTURE>(0);
+        assert_eq!(picked as usize, run_time as usize);
+    }
 }
