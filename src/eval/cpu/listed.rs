@@ -114,8 +114,14 @@ pub fn evaluate_culled(scene: &Scene, points: &Points, options: &CullOptions) ->
 /// directional light and only the listed point and spot lights (`list`: ascending
 /// indices into `scene.lights`, the first `n_point` of them point lights), so a
 /// culled sum adds the same terms in the same order as the full one, less the
-/// skipped ones.
-pub fn shade_point_listed<const SPECULAR: bool, const ATTENUATION: bool, const MODEL: u32>(
+/// skipped ones. The specular power is compiled in as in `shade_point_specialized`,
+/// so a culled sum pays for its lights what the full one does.
+pub fn shade_point_listed<
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const MODEL: u32,
+    const POWER: u32,
+>(
     scene: &PackedScene,
     p: Vec3,
     n_raw: Vec3,
@@ -126,17 +132,17 @@ pub fn shade_point_listed<const SPECULAR: bool, const ATTENUATION: bool, const M
     let s = &scene.params;
     let (n, v, mut color) = frame::<N>(scene, p, n_raw);
     for light in &scene.lights[..s.counts[0] as usize] {
-        let x = directional_contribution::<SPECULAR, MODEL, N, 0>(s, light, n, v);
+        let x = directional_contribution::<SPECULAR, MODEL, N, POWER>(s, light, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for &i in &list[..n_point] {
         let light = &scene.lights[i as usize];
-        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N, 0>(s, light, p, n, v);
+        let x = point_contribution::<SPECULAR, ATTENUATION, MODEL, N, POWER>(s, light, p, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     for &i in &list[n_point..] {
         let light = &scene.lights[i as usize];
-        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N, 0>(s, light, p, n, v);
+        let x = spot_contribution::<SPECULAR, ATTENUATION, MODEL, N, POWER>(s, light, p, n, v);
         sum_add::<N>(&mut color, x, s.gamma[2]);
     }
     apply_gamma::<N>(s, color.s)
@@ -150,16 +156,55 @@ pub fn listed_fn(scene: &PackedScene) -> ListedFn {
     const P: u32 = SPECULAR_PHONG;
     const B: u32 = SPECULAR_BLINN;
     let f = &scene.features;
+    let power = compiled_power(f.specular_power);
     match (
         f.specular,
         f.attenuation_model() != ATTENUATION_SKIP,
         f.specular_model,
     ) {
-        (true, true, SpecularModel::Phong) => shade_point_listed::<true, true, P>,
-        (true, true, SpecularModel::Blinn) => shade_point_listed::<true, true, B>,
-        (true, false, SpecularModel::Phong) => shade_point_listed::<true, false, P>,
-        (true, false, SpecularModel::Blinn) => shade_point_listed::<true, false, B>,
-        (false, true, _) => shade_point_listed::<false, true, P>,
-        (false, false, _) => shade_point_listed::<false, false, P>,
+        (true, true, SpecularModel::Phong) => specular_listed_fn::<true, P>(power),
+        (true, true, SpecularModel::Blinn) => specular_listed_fn::<true, B>(power),
+        (true, false, SpecularModel::Phong) => specular_listed_fn::<false, P>(power),
+        (true, false, SpecularModel::Blinn) => specular_listed_fn::<false, B>(power),
+        (false, true, _) => shade_point_listed::<false, true, P, 0>,
+        (false, false, _) => shade_point_listed::<false, false, P, 0>,
+    }
+}
+
+/// [`shade_point_listed`] with a specular term, its power compiled for `power`
+/// (one of `COMPILED_POWERS`) or raised at run time (0).
+fn specular_listed_fn<const ATTENUATION: bool, const MODEL: u32>(power: u32) -> ListedFn {
+    match power {
+        8 => shade_point_listed::<true, ATTENUATION, MODEL, 8>,
+        16 => shade_point_listed::<true, ATTENUATION, MODEL, 16>,
+        32 => shade_point_listed::<true, ATTENUATION, MODEL, 32>,
+        64 => shade_point_listed::<true, ATTENUATION, MODEL, 64>,
+        128 => shade_point_listed::<true, ATTENUATION, MODEL, 128>,
+        _ => shade_point_listed::<true, ATTENUATION, MODEL, 0>,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::builtin::default_scene;
+
+    /// `listed_fn` picks a function of its own for each compiled power: a power
+    /// missing from the match would fall back to the run-time power, with the
+    /// same bits (tests/suite/culling.rs holds the culled sum to the full one's
+    /// bits), only slower, which a sweep would then charge to the culling.
+    #[test]
+    fn each_compiled_power_has_its_own_listed_function() {
+        let run_time = specular_listed_fn::<true, SPECULAR_PHONG>(0) as usize;
+        for power in COMPILED_POWERS {
+            let mut scene = default_scene();
+            scene.material.shininess = power as f32;
+            let picked = listed_fn(&PackedScene::new(&scene)) as usize;
+            assert_eq!(
+                picked,
+                specular_listed_fn::<true, SPECULAR_PHONG>(power) as usize
+            );
+            assert_ne!(picked, run_time, "{power}");
+        }
     }
 }
