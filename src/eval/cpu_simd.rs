@@ -556,14 +556,7 @@ fn tile_fn_at<F: Lanes>(scene: &PackedScene, power: u32) -> TileFn<F> {
 /// `shade_tile` with a specular term, for each of `cpu::COMPILED_POWERS` and
 /// for the power at run time (0).
 fn specular_tile_fn<F: Lanes, const ATTENUATION: bool, const BLINN: bool>(power: u32) -> TileFn<F> {
-    match power {
-        8 => shade_tile::<F, true, ATTENUATION, BLINN, 8>,
-        16 => shade_tile::<F, true, ATTENUATION, BLINN, 16>,
-        32 => shade_tile::<F, true, ATTENUATION, BLINN, 32>,
-        64 => shade_tile::<F, true, ATTENUATION, BLINN, 64>,
-        128 => shade_tile::<F, true, ATTENUATION, BLINN, 128>,
-        _ => shade_tile::<F, true, ATTENUATION, BLINN, 0>,
-    }
+    cpu::with_compiled_power!(power, shade_tile::<F, true, ATTENUATION, BLINN>)
 }
 
 /// `cpu::model_point` / `cpu::model_normal` per lane: c0·x + c1·y + c2·z (+ c3).
@@ -747,7 +740,7 @@ mod tests {
     }
 
     /// Every compiled power has a tile of its own: a power missing from
-    /// `specular_tile_fn`'s match would fall back to the run-time tile and give
+    /// `with_compiled_power` would fall back to the run-time tile and give
     /// the same bits, only slower, so the bit test below would not see it.
     #[test]
     fn each_compiled_power_has_its_own_tile() {

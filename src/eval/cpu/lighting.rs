@@ -417,6 +417,24 @@ pub fn specular_power<const N: u32, const POWER: u32>(x: f32, e: f32) -> f32 {
 /// is raised at run time.
 pub const COMPILED_POWERS: [u32; 5] = [8, 16, 32, 64, 128];
 
+/// `$f::<ARGS, P>` for the compiled power P that `$power` is (one of
+/// `COMPILED_POWERS`, spelled out here since a const parameter cannot come from
+/// an array at run time), else `$f::<ARGS, 0>`, the power raised at run time:
+/// the one place that picks an instantiation for each compiled power.
+macro_rules! with_compiled_power {
+    ($power:expr, $f:ident::<$($arg:tt),*>) => {
+        match $power {
+            8 => $f::<$($arg),*, 8>,
+            16 => $f::<$($arg),*, 16>,
+            32 => $f::<$($arg),*, 32>,
+            64 => $f::<$($arg),*, 64>,
+            128 => $f::<$($arg),*, 128>,
+            _ => $f::<$($arg),*, 0>,
+        }
+    };
+}
+pub(crate) use with_compiled_power;
+
 /// The power to compile for a scene's whole exponent n (`Features::specular_power`,
 /// 0 where the exponent is not whole): n if it is one of `COMPILED_POWERS`, else 0.
 pub fn compiled_power(n: u32) -> u32 {

@@ -174,14 +174,7 @@ pub fn listed_fn(scene: &PackedScene) -> ListedFn {
 /// [`shade_point_listed`] with a specular term, its power compiled for `power`
 /// (one of `COMPILED_POWERS`) or raised at run time (0).
 fn specular_listed_fn<const ATTENUATION: bool, const MODEL: u32>(power: u32) -> ListedFn {
-    match power {
-        8 => shade_point_listed::<true, ATTENUATION, MODEL, 8>,
-        16 => shade_point_listed::<true, ATTENUATION, MODEL, 16>,
-        32 => shade_point_listed::<true, ATTENUATION, MODEL, 32>,
-        64 => shade_point_listed::<true, ATTENUATION, MODEL, 64>,
-        128 => shade_point_listed::<true, ATTENUATION, MODEL, 128>,
-        _ => shade_point_listed::<true, ATTENUATION, MODEL, 0>,
-    }
+    with_compiled_power!(power, shade_point_listed::<true, ATTENUATION, MODEL>)
 }
 
 #[cfg(test)]
@@ -189,10 +182,10 @@ mod tests {
     use super::*;
     use crate::input::builtin::default_scene;
 
-    /// `listed_fn` picks a function of its own for each compiled power: a power
-    /// missing from the match would fall back to the run-time power, with the
-    /// same bits (tests/suite/culling.rs holds the culled sum to the full one's
-    /// bits), only slower, which a sweep would then charge to the culling.
+    /// `listed_fn` picks a function of its own for each compiled power: a
+    /// power missing from `with_compiled_power` would fall back to the run-time
+    /// power, with the same bits (tests/suite/culling.rs holds the culled sum to
+    /// the full one's bits), only slower, which a sweep would charge to culling.
     #[test]
     fn each_compiled_power_has_its_own_listed_function() {
         let run_time = specular_listed_fn::<true, SPECULAR_PHONG>(0) as usize;

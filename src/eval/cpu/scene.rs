@@ -120,14 +120,10 @@ fn specular_shade_fn<const ATTENUATION: bool, const MODEL: u32, const N: u32>(
     if N == NUMERICS_LECTURE {
         return shade_point_specialized::<true, ATTENUATION, MODEL, N, 0>;
     }
-    match power {
-        8 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 8>,
-        16 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 16>,
-        32 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 32>,
-        64 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 64>,
-        128 => shade_point_specialized::<true, ATTENUATION, MODEL, N, 128>,
-        _ => shade_point_specialized::<true, ATTENUATION, MODEL, N, 0>,
-    }
+    with_compiled_power!(
+        power,
+        shade_point_specialized::<true, ATTENUATION, MODEL, N>
+    )
 }
 
 /// `model_point` in scene.wgsl: c_x·x + c_y·y + c_z·z + c_w, in that order.
