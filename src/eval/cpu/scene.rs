@@ -175,13 +175,18 @@ mod tests {
         }
     }
 
+    /// `compiled_matches_run_time` in each variant that compiles a power.
+    fn in_each_variant<const MODEL: u32>(scene: &PackedScene) {
+        compiled_matches_run_time::<MODEL, NUMERICS_PRECISE>(scene, Numerics::Precise);
+        compiled_matches_run_time::<MODEL, NUMERICS_FAST>(scene, Numerics::Fast);
+        compiled_matches_run_time::<MODEL, NUMERICS_COMPENSATED>(scene, Numerics::Compensated);
+    }
+
     /// Every compiled power, under both models and in each variant that
     /// compiles it, gives the bits of the power raised at run time. The
     /// default scene has a light of each kind, attenuated.
     #[test]
     fn a_compiled_power_gives_the_run_time_bits() {
-        const P: u32 = SPECULAR_PHONG;
-        const B: u32 = SPECULAR_BLINN;
         for e in [8.0, 16.0, 32.0, 64.0, 128.0] {
             for model in [SpecularModel::Phong, SpecularModel::Blinn] {
                 let mut scene = default_scene();
@@ -189,16 +194,9 @@ mod tests {
                 scene.specular_model = model;
                 let packed = PackedScene::new(&scene);
                 assert_eq!(compiled_power(packed.features.specular_power), e as u32);
-                if model == SpecularModel::Phong {
-                    compiled_matches_run_time::<P, NUMERICS_PRECISE>(&packed, Numerics::Precise);
-                    compiled_matches_run_time::<P, NUMERICS_FAST>(&packed, Numerics::Fast);
-                    let c = Numerics::Compensated;
-                    compiled_matches_run_time::<P, NUMERICS_COMPENSATED>(&packed, c);
-                } else {
-                    compiled_matches_run_time::<B, NUMERICS_PRECISE>(&packed, Numerics::Precise);
-                    compiled_matches_run_time::<B, NUMERICS_FAST>(&packed, Numerics::Fast);
-                    let c = Numerics::Compensated;
-                    compiled_matches_run_time::<B, NUMERICS_COMPENSATED>(&packed, c);
+                match model {
+                    SpecularModel::Phong => in_each_variant::<SPECULAR_PHONG>(&packed),
+                    SpecularModel::Blinn => in_each_variant::<SPECULAR_BLINN>(&packed),
                 }
             }
         }
