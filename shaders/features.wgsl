@@ -1,5 +1,5 @@
 // Specialization: `override` values set per scene at pipeline creation
-// (src/features.rs); naga substitutes them before code generation, so a branch on
+// (src/kernel/features.rs); naga substitutes them before code generation, so a branch on
 // a false gate is dead code. The defaults are the uber kernel: one loop over all
 // lights with a runtime branch on kind, every model read from SceneParams.
 // Each gate is one override (or a comparison of one): naga lowers `&&` and `||`

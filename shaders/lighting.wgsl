@@ -1,5 +1,5 @@
 // The lighting model, as pure functions. The single WGSL source of truth for every
-// kernel; src/cpu.rs mirrors it function for function, with the same names.
+// kernel; src/eval/cpu/lighting.rs mirrors it function for function, with the same names.
 
 fn max_abs(x: vec3<f32>) -> f32 {
     return max(abs(x.x), max(abs(x.y), abs(x.z)));
@@ -91,7 +91,7 @@ fn pow0(x: f32, e: f32) -> f32 {
 
 // log2(x) for finite x > 0 by a polynomial: x = m 2^e with m in [sqrt(1/2), sqrt(2)),
 // log2(m) = t q(t), t = m - 1, q fitted at Chebyshev nodes. Absolute error about
-// 2.8e-5 (POLY_LOG2_ERROR in src/bounds.rs). The fast variant's gamma.
+// 2.8e-5 (bounded by POLY_LOG2_ERROR in src/numerics/bounds.rs). The fast variant's gamma.
 fn poly_log2(x: f32) -> f32 {
     let fr = frexp(x);
     let low = fr.fract < 0.70710677;

@@ -1,4 +1,4 @@
-// Per-vertex lighting over each bin's light list (culling, src/cull.rs): the
+// Per-vertex lighting over each bin's light list (culling, src/cull/): the
 // points sorted into bins of CULL_BIN_POINTS, the lists built by cull_lists.wgsl.
 // Mirrored by `cpu::shade_point_listed`.
 

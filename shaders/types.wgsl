@@ -1,5 +1,5 @@
-// Structs shared with Rust: mirrored field for field in src/gpu_types.rs, every
-// field a vec4 so both sides agree without padding rules (checked by tests/shaders.rs).
+// Structs shared with Rust: mirrored field for field in src/kernel/layout.rs, every
+// field a vec4 so both sides agree without padding rules (checked by tests/suite/shaders.rs).
 
 // Points (items) a workgroup of the per-item kernels covers (per vertex, culled,
 // a user's light function; src/kernel/wgsl.rs mirrors it), one an invocation
@@ -36,7 +36,7 @@ const GAMMA_NONE: u32 = 1u;
 const GAMMA_SRGB: u32 = 2u;
 const GAMMA_SKIP: u32 = 3u;
 const GAMMA_RUNTIME: u32 = 4u;
-// Values of the NUMERICS override (src/features.rs `Numerics`).
+// Values of the NUMERICS override (src/kernel/features.rs `Numerics`).
 const NUMERICS_PRECISE: u32 = 0u;
 const NUMERICS_LECTURE: u32 = 1u;
 const NUMERICS_FAST: u32 = 2u;

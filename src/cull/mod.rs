@@ -41,7 +41,7 @@ use crate::scene::Scene;
 pub mod tree;
 pub use tree::LightTree;
 
-/// Points per bin (`CULL_BIN_POINTS` in listed.wgsl, checked by tests/shaders.rs).
+/// Points per bin (`CULL_BIN_POINTS` in listed.wgsl, checked by tests/suite/shaders.rs).
 /// Measured on the city at 4096 lamps over 1M points, ε = 1e-3 (lavapipe / cpu,
 /// frame time): 128: 6.3 lights a point, 1.77 s (lists 1.65 s) on the gpu; 256:
 /// 9.8, 0.96 / 0.51 s; 512: 15.7, 0.62 / 0.38 s. List building costs bins ×

@@ -3,7 +3,7 @@
 //! AVX-512 where the build targets it), tiles of `TILE_BATCHES` batches shaded
 //! light by light, rayon across tiles, the precise numerics of `cpu.rs` with the
 //! same operation order lane by lane. Two places round differently from `cpu.rs`,
-//! both inside the WGSL bounds that `tests/numerics.rs` checks: `pow` as
+//! both inside the WGSL bounds that `tests/suite/numerics.rs` checks: `pow` as
 //! exp(e·ln x), and whole-number exponents by repeated squaring. Where a lane
 //! needs the scaled (out-of-range) path of `safe_normalize` or `incidence`, that
 //! light's batch falls back to the scalar functions for every lane.

@@ -1,5 +1,5 @@
 //! The command line's value parsers, in the library so they can be fuzzed in
-//! process (`tests/fuzz.rs`). Each returns the one-line reason it refused a value.
+//! process (`tests/suite/fuzz.rs`). Each returns the one-line reason it refused a value.
 
 use crate::scene::Preset;
 

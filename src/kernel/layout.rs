@@ -1,7 +1,7 @@
 //! `#[repr(C)]` mirrors of the structs in `shaders/types.wgsl`, field for field.
 //!
 //! Every field is 16 bytes (a vec4) so std140/std430 and Rust agree without padding
-//! rules; `tests/shaders.rs` checks the offsets against naga's layouter, and the size
+//! rules; `tests/suite/shaders.rs` checks the offsets against naga's layouter, and the size
 //! asserts below catch a field added on one side only.
 
 use crate::scene::cone::Edge;

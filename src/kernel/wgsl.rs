@@ -1,5 +1,5 @@
 //! The only place WGSL text is assembled. Plain WGSL joined with `concat!`, so every
-//! string shipped to the device is valid WGSL as is (validated by `tests/shaders.rs`).
+//! string shipped to the device is valid WGSL as is (validated by `tests/suite/shaders.rs`).
 
 /// Shared struct definitions and constants (mirrors `gpu_types`).
 pub const TYPES: &str = include_str!("../../shaders/types.wgsl");

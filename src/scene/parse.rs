@@ -998,7 +998,7 @@ mod tests {
 
     #[test]
     fn control_characters_in_a_file_stay_out_of_the_message() {
-        // Found by tests/fuzz.rs: a field name with a newline made a two-line error.
+        // Found by tests/suite/fuzz.rs: a field name with a newline made a two-line error.
         assert_eq!(
             err("{\"lights\":[{\"kind\":\"point\",\"position\":[0,0,0],\"atten\\nuation\":1}]}"),
             "s.json: lights[0].atten\\nuation: unknown field (expected one of: kind, color, intensity, position, attenuation)"

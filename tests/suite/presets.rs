@@ -35,7 +35,7 @@ fn all_backends(scene: &Scene, points: &Points) -> Vec<(String, Vec<[f64; 3]>)> 
             Variant::new(Kernel::Uber, Numerics::Precise),
             // (The lecture and fast variants trade accuracy by design, acos/cos
             // and polynomial pow: they are held to their derived bounds in
-            // tests/numerics.rs, not to the agreement bound.)
+            // tests/suite/numerics.rs, not to the agreement bound.)
             Variant::new(Kernel::Specialized, Numerics::Compensated),
         ] {
             let colors = g.evaluate_with(scene, points, variant).unwrap();

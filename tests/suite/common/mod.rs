@@ -104,7 +104,7 @@ fn polynomial_attenuation(rng: &mut ChaCha8Rng) -> Attenuation {
 /// An exponent g > 1 multiplies the relative error of the linear color by g, and a
 /// specular exponent s multiplies the f32 rounding of reflect(−l,n)·v (a few ulp)
 /// by s: at s·g ≳ 300 no f32 evaluation meets 1e-4 relative. Decoding exponents
-/// are tested against that conditioning in tests/agreement.rs.
+/// are tested against that conditioning in tests/suite/agreement.rs.
 pub fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
     random_scene_with_gamma(rng, 0.3..=1.0)
 }
@@ -136,7 +136,7 @@ pub fn random_scene_with_gamma(
                         // A squared edge without an inner angle is as steep as
                         // its width floor (1e-3 in cosine): nearly hard, but not
                         // where near_hard_cone_edge excludes points, so such cones
-                        // are tested by hand (tests/presets.rs) instead.
+                        // are tested by hand (tests/suite/presets.rs) instead.
                         0 if profile != SpotProfile::Squared => None,
                         // inner >= outer: a hard cone written with both angles
                         1 if profile != SpotProfile::Squared => {
