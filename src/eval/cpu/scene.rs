@@ -15,16 +15,19 @@ use crate::kernel::layout::*;
 use crate::kernel::pack::PackedScene;
 use crate::scene::SpecularModel;
 
+/// The running sum's start: emissive + ambient (zero where the scene has neither,
+/// which is what the kernels' `BASE` gate skips).
+pub(crate) fn base_sum(s: &SceneParams) -> Sum {
+    Sum {
+        s: xyz(s.base),
+        c: Vec3::ZERO,
+    }
+}
+
+/// The unit normal, the unit view vector and the sum's start of point `p`.
 pub(crate) fn frame<const N: u32>(scene: &PackedScene, p: Vec3, n_raw: Vec3) -> (Vec3, Vec3, Sum) {
     let s = &scene.params;
-    (
-        unit::<N>(n_raw),
-        unit::<N>(xyz(s.camera) - p),
-        Sum {
-            s: xyz(s.base),
-            c: Vec3::ZERO,
-        },
-    )
+    (unit::<N>(n_raw), unit::<N>(xyz(s.camera) - p), base_sum(s))
 }
 
 /// The uber kernel: one loop over every light, branching on kind.
