@@ -166,3 +166,170 @@ fn the_checker_sees_a_planted_cycle_and_an_upward_import() {
     assert!(deps["scene"].contains("eval") && deps["eval"].contains("scene"));
     assert!(layer("eval") > layer("scene"));
 }
+
+/// The non-test code of every library file under `dir` (relative to src/),
+/// comments removed, by path.
+fn code_under(dir: &str) -> BTreeMap<String, String> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    let start = src.join(dir);
+    if start.is_file() {
+        files.push(start);
+    } else {
+        rust_files(&start, &mut files);
+    }
+    files
+        .into_iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(&f).unwrap();
+            let code: String = text
+                .split("#[cfg(test)]")
+                .next()
+                .unwrap()
+                .lines()
+                .map(|l| l.split("//").next().unwrap())
+                .collect::<Vec<_>>()
+                .join("\n");
+            (f.strip_prefix(&src).unwrap().display().to_string(), code)
+        })
+        .collect()
+}
+
+/// `file: word` for every word of `words` that the code names.
+fn naming(code: &BTreeMap<String, String>, words: &[&str]) -> Vec<String> {
+    let mut found = Vec::new();
+    for (file, text) in code {
+        for w in words {
+            if text.contains(w) {
+                found.push(format!("{file}: {w}"));
+            }
+        }
+    }
+    found
+}
+
+/// What writes a file, creates a folder or prints: none of it belongs in `study`.
+const WRITES: [&str; 9] = [
+    "fs::write",
+    "File::create",
+    "OpenOptions",
+    "create_dir",
+    "fs::rename",
+    "println!",
+    "eprintln!",
+    "print!(",
+    "stdout()",
+];
+
+#[test]
+fn study_returns_data_and_writes_nothing() {
+    let study = code_under("study");
+    assert!(study.len() > 10, "found only {} study files", study.len());
+    let writes = naming(&study, &WRITES);
+    assert!(writes.is_empty(), "study writes or prints: {writes:#?}");
+    // The checker sees a planted write.
+    let planted = BTreeMap::from([("study/x.rs".to_string(), "std::fs::write(p, b)".to_string())]);
+    assert_eq!(naming(&planted, &WRITES), ["study/x.rs: fs::write"]);
+}
+
+#[test]
+fn anyhow_only_in_the_binary() {
+    let library: BTreeMap<String, String> = code_under("")
+        .into_iter()
+        .filter(|(f, _)| !f.starts_with("cli/") && f != "main.rs")
+        .collect();
+    assert!(library.len() > 40);
+    let anyhow = naming(&library, &["anyhow"]);
+    assert!(anyhow.is_empty(), "anyhow in the library: {anyhow:#?}");
+    assert!(
+        !naming(&code_under("cli"), &["anyhow"]).is_empty(),
+        "the binary's use of anyhow is what this test tells apart"
+    );
+}
+
+#[test]
+fn wgsl_lives_once_in_shaders() {
+    // Only the assembly module includes shader files, and only from shaders/;
+    // no Rust file spells out WGSL of its own.
+    let all = code_under("");
+    let mut wrong = Vec::new();
+    for (file, code) in &all {
+        for (i, _) in code.match_indices("include_str!(") {
+            let arg = &code[i..code[i..].find(')').map_or(code.len(), |j| i + j)];
+            let shader = arg.contains(".wgsl") || arg.contains("shaders/");
+            if shader && (file != "kernel/wgsl.rs" || !arg.contains("../../shaders/")) {
+                wrong.push(format!("{file}: {arg}"));
+            }
+        }
+    }
+    wrong.extend(naming(
+        &all,
+        &[
+            "@compute",
+            "@group(",
+            "@workgroup_size",
+            "var<storage",
+            "var<uniform",
+        ],
+    ));
+    assert!(wrong.is_empty(), "WGSL outside shaders/: {wrong:#?}");
+}
+
+#[test]
+fn every_f32_evaluator_reads_packed_scene() {
+    // The cpu mirror, cpu-simd and the gpu jobs see lights only as packed
+    // (kernel::pack::PackedScene, LightData): never the scene's own light types,
+    // which only the f64 reference and the packing read.
+    let mut evaluators = code_under("eval/cpu");
+    evaluators.extend(code_under("eval/cpu_simd.rs"));
+    evaluators.extend(code_under("eval/lanes.rs"));
+    evaluators.extend(code_under("gpu"));
+    assert!(evaluators.len() > 15);
+    let scene_lights = [
+        "LightSource",
+        "SpotCone",
+        "scene::Light",
+        "scene::Attenuation",
+    ];
+    let mut wrong = naming(&evaluators, &scene_lights);
+    for (file, code) in &evaluators {
+        for name in scene_imports(code) {
+            if ["Light", "Attenuation"].contains(&name.as_str()) {
+                wrong.push(format!("{file}: use crate::scene::{name}"));
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "an f32 evaluator reads the scene's lights: {wrong:#?}"
+    );
+    let packed = naming(&evaluators, &["PackedScene"]);
+    assert!(
+        packed.len() >= 5,
+        "the evaluators name PackedScene in {packed:?}"
+    );
+    // The reference is what reads them, which is what this check tells apart.
+    assert!(!naming(&code_under("eval/reference.rs"), &["LightSource"]).is_empty());
+}
+
+/// The names a file imports from `crate::scene`, grouped or not.
+fn scene_imports(code: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    for (i, _) in code.match_indices("use crate::scene::") {
+        let rest = &code[i + "use crate::scene::".len()..];
+        let stmt = &rest[..rest.find(';').unwrap_or(rest.len())];
+        for part in stmt.split([',', '{', '}']) {
+            let name = part.trim().rsplit("::").next().unwrap_or("").trim();
+            if !name.is_empty() {
+                names.push(name.to_string());
+            }
+        }
+    }
+    names
+}
+
+#[test]
+fn the_import_reader_sees_grouped_scene_imports() {
+    let code = "use crate::scene::{Light, SpecularModel};\nuse crate::scene::cone::Edge;";
+    assert_eq!(scene_imports(code), ["Light", "SpecularModel", "Edge"]);
+}

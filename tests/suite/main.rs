@@ -1,6 +1,6 @@
-//! The integration tests, as one test binary: each module was a test file of
-//! its own, and linking wgpu into fourteen binaries dominated a fresh
-//! `cargo test` on two cores. GPU tests share one device (`common::gpu`).
+//! The integration tests, as one test binary, one module per topic: linking
+//! wgpu into a binary per topic would dominate a fresh `cargo test` on two
+//! cores. GPU tests share one device (`common::gpu`).
 
 mod common;
 
@@ -16,7 +16,9 @@ mod gltf;
 mod gpu;
 mod lecture;
 mod meshes;
+mod mirror;
 mod numerics;
+mod paths;
 mod pictures;
 mod presets;
 mod shaders;
