@@ -1,5 +1,5 @@
 //! `lightbench adapters`: every adapter wgpu finds, with the index `--adapter`
-//! takes.
+//! takes, and the device tuning each would run with.
 
 pub(crate) fn run() -> anyhow::Result<()> {
     let list = lightbench::gpu::adapters();
@@ -9,8 +9,21 @@ pub(crate) fn run() -> anyhow::Result<()> {
         }
         .into());
     }
-    for line in lightbench::gpu::describe_adapters(&list) {
+    for (line, adapter) in lightbench::gpu::describe_adapters(&list).iter().zip(&list) {
         println!("{line}");
+        let (defaults, tuning) = lightbench::gpu::adapter_tuning(adapter)?;
+        println!(
+            "   device tuning (override with {}=name=value,…):",
+            lightbench::gpu::TUNING_VAR
+        );
+        for ((name, value), (_, default)) in tuning.rows().iter().zip(defaults.rows()) {
+            let note = if *value == default {
+                String::new()
+            } else {
+                format!("  (default {default})")
+            };
+            println!("     {name:<20} {value}{note}");
+        }
     }
     Ok(())
 }

@@ -197,11 +197,6 @@ impl LightTree {
         self.nodes.len() * std::mem::size_of::<Node>() + self.lights.len() * 4
     }
 
-    /// Bytes per node.
-    pub fn node_bytes() -> usize {
-        std::mem::size_of::<Node>()
-    }
-
     /// Nodes on the longest path from the root to a leaf (0 without lights).
     pub fn depth(&self) -> usize {
         self.depth

@@ -24,7 +24,8 @@ pub enum Backend<'g> {
     Reference,
     /// f32, rayon over points; mirrors the WGSL function for function.
     Cpu,
-    /// 8-lane batches (`wide::f32x8`); the specialized precise kernel only.
+    /// Vector batches: 16 lanes where the CPU has AVX-512, else 8 (`wide::f32x8`);
+    /// the specialized precise kernel only.
     CpuSimd,
     /// The WGSL kernels on a device.
     Gpu(&'g Gpu),

@@ -16,6 +16,7 @@ mod ranges;
 mod raster;
 mod roofline;
 mod texel;
+mod tuning;
 mod user_fn;
 mod vertex;
 
@@ -32,6 +33,7 @@ pub use roofline::{
     Roofline, RooflineJob, RooflineKernel, COPY_BYTES_PER_ITEM, FLOPS_PER_FMA_STEP, FMA_STEPS,
 };
 pub use texel::{NormalFormat, TexelImage, TexelJob, TexelOptions, TexelOutput};
+pub use tuning::{DeviceTraits, DeviceTuning, DEFAULT_MAX_CHUNK_POINTS, TUNING_VAR};
 pub use user_fn::UserFnJob;
 pub use vertex::{VertexJob, VertexPoints};
 
@@ -46,9 +48,6 @@ use crate::scene::Scene;
 const POINT_BYTES: u64 = 16;
 /// A vertex normal as three f16 and a pad.
 const F16_NORMAL_BYTES: u64 = 8;
-/// Upper bound on points per chunk. 4 Mi points is 64 MiB per buffer: large enough
-/// that per-chunk overhead is negligible, small enough to bound staging memory.
-pub const DEFAULT_MAX_CHUNK_POINTS: usize = 1 << 22;
 
 /// A GPU evaluator: device, queue and pipelines, created once and reused.
 pub struct Gpu {
@@ -68,20 +67,8 @@ pub struct Gpu {
     pipelines: Mutex<HashMap<PipelineKey, Built>>,
     /// Errors that reached no error scope, and device loss; reported by the next call.
     fault: Arc<Mutex<Option<String>>>,
-    max_chunk_points: usize,
-    /// Points an invocation of the per-vertex kernel shades.
-    vertex_points: VertexPoints,
-    /// The precise variant's range checks as selects (`ranges.rs`).
-    branch_free_ranges: bool,
-    /// The smallest job whose light loops are spelled out past 8 lights of a kind
-    /// (`wgsl::unroll_tier`).
-    spell_out_min_items: usize,
-    /// The per-texel kernel's surface test as a select (`ranges.rs`).
-    branch_free_texels: bool,
-    /// Per-vertex entry points indexed by subgroup builtins (`vertex.rs`).
-    subgroup_index: bool,
-    /// One-pass per-vertex kernels read their points from textures (`vertex.rs`).
-    texture_inputs: bool,
+    /// Every per-device choice of form and size (`tuning.rs`).
+    tuning: DeviceTuning,
     /// The driver's total loop-iteration limit per invocation (`probe::loop_budget`).
     loop_budget: std::sync::OnceLock<Option<u32>>,
     /// Pass timestamps, when the device has `TIMESTAMP_QUERY`.
@@ -466,6 +453,22 @@ pub fn describe_adapters(list: &[wgpu::Adapter]) -> Vec<String> {
         .collect()
 }
 
+/// An adapter's tuning: its defaults, and what is in effect with
+/// `LIGHTBENCH_TUNING`'s overrides (the device a [`Gpu`] makes on it gets the second).
+pub fn adapter_tuning(adapter: &wgpu::Adapter) -> Result<(DeviceTuning, DeviceTuning)> {
+    let info = adapter.get_info();
+    let limits = adapter.limits();
+    let traits = DeviceTraits {
+        info: &info,
+        features: adapter.features() & wgpu::Features::SUBGROUP,
+        limits: &limits,
+    };
+    Ok((
+        DeviceTuning::defaults(&traits),
+        DeviceTuning::from_env(&traits)?,
+    ))
+}
+
 /// llvmpipe's total loop iterations per invocation (gallivm's loop limiter).
 const LLVMPIPE_LOOP_BUDGET: usize = 65535;
 
@@ -547,10 +550,11 @@ impl Gpu {
         let fault = fault_slot(&device);
         let layouts = Layouts::new(&device)?;
         let timestamps = Timestamps::new(&device, &queue);
-        let branch_free_ranges = ranges::branch_free_by_default(&info);
-        let spell_out_min_items = ranges::spell_out_min_items_by_default(&info);
-        let subgroup_index = vertex::subgroup_index_by_default(&info, device.features());
-        let texture_inputs = vertex::texture_inputs_by_default(&info, &device.limits());
+        let tuning = DeviceTuning::from_env(&DeviceTraits {
+            info: &info,
+            features: device.features(),
+            limits: &device.limits(),
+        })?;
         let gpu = Gpu {
             device,
             queue,
@@ -562,13 +566,7 @@ impl Gpu {
             texel_pass_layouts: layouts.texel_pass,
             pipelines: Mutex::new(HashMap::new()),
             fault,
-            max_chunk_points: DEFAULT_MAX_CHUNK_POINTS,
-            vertex_points: VertexPoints::One,
-            branch_free_ranges,
-            branch_free_texels: branch_free_ranges,
-            spell_out_min_items,
-            subgroup_index,
-            texture_inputs,
+            tuning,
             loop_budget: std::sync::OnceLock::new(),
             timestamps,
             culled: Mutex::new(HashMap::new()),
@@ -590,6 +588,12 @@ impl Gpu {
 
     pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
         &self.info
+    }
+
+    /// The per-device choices in effect: the device's defaults, `LIGHTBENCH_TUNING`
+    /// and any setter called since.
+    pub fn tuning(&self) -> DeviceTuning {
+        self.tuning
     }
 
     /// Drops every cached lighting pipeline, for a device-level choice that is
@@ -732,7 +736,7 @@ impl Gpu {
 
     /// Caps points per chunk (the device's limits cap it too).
     pub fn set_max_chunk_points(&mut self, max: usize) {
-        self.max_chunk_points = max.max(1);
+        self.tuning.max_chunk_points = max.max(1);
     }
 
     /// An error caught by an error scope, as one line; a lost device is named as such

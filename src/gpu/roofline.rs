@@ -57,7 +57,7 @@ impl Gpu {
 
     /// One roofline kernel over `items`, ready to dispatch.
     pub fn roofline_job(&self, kernel: RooflineKernel, items: usize) -> Result<RooflineJob<'_>> {
-        let textures = kernel == RooflineKernel::Copy && self.texture_inputs;
+        let textures = kernel == RooflineKernel::Copy && self.tuning.texture_inputs;
         let entry = match kernel {
             RooflineKernel::Copy if textures => wgsl::ROOFLINE_COPY_TEXELS_ENTRY,
             RooflineKernel::Copy => wgsl::ROOFLINE_COPY_ENTRY,

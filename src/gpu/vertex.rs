@@ -32,6 +32,15 @@ impl VertexPoints {
         self as u32
     }
 
+    /// The count as the device tuning holds it (1, 2 or 4; anything else is one).
+    pub fn from_count(count: u32) -> VertexPoints {
+        match count {
+            2 => VertexPoints::Two,
+            4 => VertexPoints::Four,
+            _ => VertexPoints::One,
+        }
+    }
+
     /// The vertex.wgsl entry point that shades this many points an invocation.
     pub fn entry(self) -> &'static str {
         match self {
@@ -42,40 +51,10 @@ impl VertexPoints {
     }
 }
 
-/// Whether the per-vertex kernels take their index from subgroup builtins on
-/// this device: on llvmpipe where the device has `Features::SUBGROUP`. llvmpipe
-/// computes `global_invocation_id` with an integer division a lane, which the
-/// subgroup builtins skip (docs/measurements.md); its subgroups are full and all
-/// of one size (8 or 16 lanes), which the index needs. Other devices get their
-/// ids from the hardware, and their subgroups need not be full.
-pub fn subgroup_index_by_default(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
-    info.name.starts_with("llvmpipe") && features.contains(wgpu::Features::SUBGROUP)
-}
-
-/// Whether the one-pass per-vertex kernels read their points from textures on
-/// this device: on llvmpipe before Mesa 25, where the device holds a texture row
-/// of `wgsl::VERTEX_TEXTURE_WIDTH`. Mesa 22.3's llvmpipe reads a storage buffer
-/// at a per-lane offset one lane at a time, in a loop with a bounds check a
-/// component, and gathers a texel fetch: loading a million points' positions and
-/// normals and storing their colors took 29-34 ms from buffers and 5.5-5.7 from
-/// textures on a Zen 3 VM, where Mesa 25.0 took 5-9 either way and ran the
-/// lighting kernels slower from textures (docs/measurements.md). Other devices
-/// keep the storage buffers. The colors are the same bit for bit either way
-/// (tested). The split loop's passes read buffers everywhere.
-pub fn texture_inputs_by_default(info: &wgpu::AdapterInfo, limits: &wgpu::Limits) -> bool {
-    super::ranges::llvmpipe_before_mesa_25(&info.name, &info.driver_info)
-        && holds_texture_rows(limits)
-}
-
-/// Whether a device's 2-D textures hold a row of `wgsl::VERTEX_TEXTURE_WIDTH`.
-fn holds_texture_rows(limits: &wgpu::Limits) -> bool {
-    limits.max_texture_dimension_2d >= wgsl::VERTEX_TEXTURE_WIDTH
-}
-
 impl Gpu {
     /// Whether the one-pass per-vertex kernels read their points from textures.
     pub fn texture_inputs(&self) -> bool {
-        self.texture_inputs
+        self.tuning.texture_inputs
     }
 
     /// Chooses textures or storage buffers for the points of jobs uploaded from
@@ -83,9 +62,9 @@ impl Gpu {
     /// `wgsl::VERTEX_TEXTURE_WIDTH` texels: without it buffers stay, and the
     /// result says which is in use.
     pub fn set_texture_inputs(&mut self, on: bool) -> bool {
-        let on = on && holds_texture_rows(&self.device.limits());
-        if self.texture_inputs != on {
-            self.texture_inputs = on;
+        let on = on && super::tuning::holds_texture_rows(&self.device.limits());
+        if self.tuning.texture_inputs != on {
+            self.tuning.texture_inputs = on;
             self.clear_pipelines();
         }
         on
@@ -93,7 +72,7 @@ impl Gpu {
 
     /// The one-pass per-vertex kernel's bind group layout for `numerics`.
     pub(super) fn vertex_layout(&self, numerics: Numerics) -> &wgpu::BindGroupLayout {
-        if self.texture_inputs {
+        if self.tuning.texture_inputs {
             &self.vertex_texture_layout
         } else {
             &self.vertex_layouts[usize::from(numerics.f16_vertex_normals())]
@@ -102,7 +81,7 @@ impl Gpu {
 
     /// Whether the per-vertex kernels are indexed by subgroup builtins.
     pub fn subgroup_index(&self) -> bool {
-        self.subgroup_index
+        self.tuning.subgroup_index
     }
 
     /// Chooses the per-vertex kernels' index for pipelines built from now on (the
@@ -110,8 +89,8 @@ impl Gpu {
     /// global id stays, and the result says which is in use.
     pub fn set_subgroup_index(&mut self, on: bool) -> bool {
         let on = on && self.device.features().contains(wgpu::Features::SUBGROUP);
-        if self.subgroup_index != on {
-            self.subgroup_index = on;
+        if self.tuning.subgroup_index != on {
+            self.tuning.subgroup_index = on;
             self.clear_pipelines();
         }
         on
@@ -122,27 +101,27 @@ impl Gpu {
     pub(super) fn vertex_source(&self, numerics: Numerics, tier: usize) -> &'static str {
         let column = wgsl::vertex_column(
             numerics.f16_vertex_normals(),
-            self.subgroup_index,
-            self.texture_inputs,
+            self.tuning.subgroup_index,
+            self.tuning.texture_inputs,
         );
         wgsl::VERTEX_UNROLLED[tier][column]
     }
 
     /// Points one invocation of the per-vertex kernel shades.
     pub fn vertex_points(&self) -> VertexPoints {
-        self.vertex_points
+        VertexPoints::from_count(self.tuning.vertex_points)
     }
 
     /// Sets the points an invocation shades for jobs uploaded from now on.
     pub fn set_vertex_points(&mut self, points: VertexPoints) {
-        self.vertex_points = points;
+        self.tuning.vertex_points = points.count();
     }
 
     /// The points an invocation shades for a one-pass light loop over `lights`:
     /// the chosen count, or fewer where the device's loop budget (per invocation,
     /// every point's loop counted) would stop the loops early.
     fn points_within_budget(&self, lights: usize) -> Result<VertexPoints> {
-        let chosen = self.vertex_points;
+        let chosen = VertexPoints::from_count(self.tuning.vertex_points);
         for p in [chosen, VertexPoints::Two] {
             if p.count() <= chosen.count() && self.loop_fits(lights * p.count() as usize)? {
                 return Ok(p);
@@ -160,7 +139,7 @@ impl Gpu {
         let per_dim = u64::from(limits.max_compute_workgroups_per_dimension);
         let by_grid = per_dim * per_dim * u64::from(wgsl::VERTEX_WORKGROUP);
         // And a chunk's input textures within the 2-D size.
-        let by_texture = if self.texture_inputs {
+        let by_texture = if self.tuning.texture_inputs {
             u64::from(wgsl::VERTEX_TEXTURE_WIDTH) * u64::from(limits.max_texture_dimension_2d)
         } else {
             u64::MAX
@@ -168,7 +147,7 @@ impl Gpu {
         let n = by_binding.min(by_buffer).min(by_grid).min(by_texture);
         usize::try_from(n)
             .unwrap_or(usize::MAX)
-            .min(self.max_chunk_points)
+            .min(self.tuning.max_chunk_points)
             .max(1)
     }
 
@@ -248,7 +227,7 @@ impl Gpu {
                 &points.positions[start..end],
                 &points.normals[start..end],
                 variant.numerics.f16_vertex_normals(),
-                self.texture_inputs && !split,
+                self.tuning.texture_inputs && !split,
             );
             let colors = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("colors"),
@@ -302,7 +281,7 @@ impl Gpu {
                         spec.features(),
                         per_invocation.count(),
                         chunks.iter().map(|c| c.points).sum(),
-                        self.spell_out_min_items,
+                        self.tuning.spell_out_min_items,
                     ),
                 ),
                 self.vertex_layout(variant.numerics),
@@ -572,44 +551,5 @@ impl VertexJob<'_> {
         }
         gpu.check_fault()?;
         Ok(out)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn info(name: &str, driver_info: &str) -> wgpu::AdapterInfo {
-        wgpu::AdapterInfo {
-            name: name.into(),
-            driver_info: driver_info.into(),
-            ..wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Vulkan)
-        }
-    }
-
-    #[test]
-    fn textures_by_default_only_on_llvmpipe_before_mesa_25_with_a_full_row() {
-        let lp = "llvmpipe (LLVM 15.0.6, 256 bits)";
-        let limits = wgpu::Limits::default();
-        assert!(texture_inputs_by_default(
-            &info(lp, "Mesa 22.3.6 (LLVM 15.0.6)"),
-            &limits
-        ));
-        assert!(!texture_inputs_by_default(
-            &info(lp, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
-            &limits
-        ));
-        assert!(!texture_inputs_by_default(
-            &info("NVIDIA H100", "535.104.05"),
-            &limits
-        ));
-        let small = wgpu::Limits {
-            max_texture_dimension_2d: wgsl::VERTEX_TEXTURE_WIDTH - 1,
-            ..limits
-        };
-        assert!(!texture_inputs_by_default(
-            &info(lp, "Mesa 22.3.6 (LLVM 15.0.6)"),
-            &small
-        ));
     }
 }

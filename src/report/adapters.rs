@@ -26,7 +26,7 @@ struct Column {
 }
 
 fn column(r: &MainJobReport) -> Column {
-    let kinds = r.cost_of(&r.vertex, |p| p.gpu);
+    let kinds = r.cost(&r.vertex, |p| p.gpu);
     Column {
         name: r.provenance.adapter.as_ref().map_or("no gpu".into(), |a| {
             format!("{} ({})", a.name, a.driver_info)

@@ -24,7 +24,7 @@ pub const REPORT_FILES: [&str; 8] = [
     "render.png",
 ];
 
-use crate::study::main_job::{Pick, BACKENDS as MAIN_BACKENDS, PROFILE_BACKENDS as BACKENDS};
+use crate::study::main_job::{Pick, ALL_BACKENDS, VARIANT_BACKENDS};
 
 /// Writes the report folder `dir` (created if needed).
 pub fn write_report(r: &MainJobReport, dir: &Path) -> Result<()> {
@@ -81,7 +81,7 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
         ("gpu specialized", &r.vertex, |p| p.gpu),
     ] {
         let points: Vec<(f64, f64)> = r
-            .cost_of(costs, pick)
+            .cost(costs, pick)
             .into_iter()
             .enumerate()
             .filter_map(|(i, c)| Some(((i + 1) as f64, c?)))
@@ -110,7 +110,7 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
         &kind_series,
     )?;
     let per_backend = |f: &dyn Fn(Pick) -> Vec<(f64, f64)>| -> Vec<Series> {
-        BACKENDS
+        ALL_BACKENDS
             .iter()
             .map(|(name, pick)| Series {
                 name: name.to_string(),
@@ -158,7 +158,7 @@ fn write_plots(r: &MainJobReport, dir: &Path) -> Result<()> {
 fn trade_offs(r: &MainJobReport) -> Vec<TradeOff> {
     let mut v = Vec::new();
     for (n, costs, default) in r.variants() {
-        for (series, (_, pick)) in MAIN_BACKENDS.into_iter().enumerate() {
+        for (series, (_, pick)) in VARIANT_BACKENDS.into_iter().enumerate() {
             if let Some((ns, e)) = r.trade_off(costs, default, pick) {
                 v.push(TradeOff {
                     label: n.name().to_string(),
@@ -184,7 +184,7 @@ fn kinds_json(r: &MainJobReport) -> Vec<Value> {
         .zip(&r.vertex_uber.kinds)
         .enumerate()
         .map(|(i, ((kind, spec), (_, uber)))| {
-            let c = |d, pick: Pick| r.cost_of(d, pick)[i];
+            let c = |d, pick: Pick| r.cost(d, pick)[i];
             let setup = |d, pick: Pick| r.first_light_setup(d, pick)[i];
             let resolved = |pick: Pick| r.resolved(&r.vertex, pick)[i];
             json!({
@@ -219,7 +219,7 @@ fn kinds_json(r: &MainJobReport) -> Vec<Value> {
 
 /// Per backend: the light-count and size profiles and their fits.
 fn profiles_json(r: &MainJobReport) -> Value {
-    BACKENDS
+    ALL_BACKENDS
         .iter()
         .map(|(name, pick)| {
             let fit = r
@@ -317,8 +317,8 @@ fn csv_rows(r: &MainJobReport) -> Vec<String> {
     let mut rows = Vec::new();
     let e = |x: f64| format!("{x:e}");
     for (variant, costs) in [("uber", &r.vertex_uber), ("specialized", &r.vertex)] {
-        for (backend, pick) in BACKENDS {
-            let c = r.cost_of(costs, pick);
+        for (backend, pick) in ALL_BACKENDS {
+            let c = r.cost(costs, pick);
             for (i, (kind, p)) in costs.kinds.iter().enumerate() {
                 if let (Some(ns), Some(m)) = (c[i], pick(p)) {
                     rows.push(format!(
@@ -340,7 +340,7 @@ fn csv_rows(r: &MainJobReport) -> Vec<String> {
             e(t.error)
         ));
     }
-    for (backend, pick) in BACKENDS {
+    for (backend, pick) in ALL_BACKENDS {
         for (l, ns) in r.light_count_series(pick) {
             rows.push(format!(
                 "light_count,{backend},specialized,{l},{},ns/vertex,",

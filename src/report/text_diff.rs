@@ -30,6 +30,20 @@ fn run(p: &Provenance) -> String {
     )
 }
 
+/// What differs between the two runs' device tunings, as `name old → new`
+/// (`None` where they agree or either run has none recorded).
+pub fn tuning_change(d: &Diff) -> Option<String> {
+    let (old, new) = (d.old.tuning?, d.new.tuning?);
+    let changed: Vec<String> = old
+        .rows()
+        .iter()
+        .zip(new.rows())
+        .filter(|((_, a), (_, b))| a != b)
+        .map(|((name, a), (_, b))| format!("{name} {a} → {b}"))
+        .collect();
+    (!changed.is_empty()).then(|| format!("device tuning changed: {}", changed.join(", ")))
+}
+
 /// `median [min, max]` for a time, the value for an error.
 fn value(m: &Option<Metric>) -> String {
     match m {
@@ -63,6 +77,9 @@ pub fn text(d: &Diff) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "old: {}", run(&d.old));
     let _ = writeln!(s, "new: {}", run(&d.new));
+    if let Some(change) = tuning_change(d) {
+        let _ = writeln!(s, "{change}");
+    }
     let _ = writeln!(
         s,
         "{:<48} {:>36} {:>36} {:>7}  verdict",
@@ -90,6 +107,9 @@ pub fn markdown(d: &Diff) -> String {
     let mut s = String::from("# lightbench diff\n\n");
     let _ = writeln!(s, "- old: {}", run(&d.old));
     let _ = writeln!(s, "- new: {}", run(&d.new));
+    if let Some(change) = tuning_change(d) {
+        let _ = writeln!(s, "- {change}");
+    }
     let _ = writeln!(s, "- {}\n", summary(d));
     s.push_str("| metric | unit | old | new | ratio | verdict |\n|---|---|---|---|---|---|\n");
     for v in VERDICTS {

@@ -57,7 +57,7 @@ fn light_count(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
             opt(ns(p.gpu), 2)
         )?;
     }
-    for (name, pick) in PROFILE_BACKENDS {
+    for (name, pick) in ALL_BACKENDS {
         if let Some((a, b)) = job.light_count_fit(pick) {
             writeln!(
                 f,
@@ -81,7 +81,7 @@ fn size_scaling(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
         "  {:>9} {:>10} {:>10} {:>10}",
         "vertices", "cpu", "cpu-simd", "gpu"
     )?;
-    let series: Vec<Vec<(f64, f64)>> = PROFILE_BACKENDS
+    let series: Vec<Vec<(f64, f64)>> = ALL_BACKENDS
         .iter()
         .map(|(_, p)| job.size_series(*p))
         .collect();
@@ -97,7 +97,7 @@ fn size_scaling(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result 
             opt(at(&series[2]), 3)
         )?;
     }
-    let exps: Vec<String> = PROFILE_BACKENDS
+    let exps: Vec<String> = ALL_BACKENDS
         .iter()
         .map(|(name, p)| format!("{name} {}", opt(job.size_exponent(*p), 3)))
         .collect();
@@ -334,7 +334,7 @@ fn vertex_ratios(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result
         writeln!(
             f,
             "  first light's setup, specialized (ns per vertex beyond its marginal cost: the loads and normalizations a kernel without lights skips): {}",
-            setups(job, &job.vertex, &PROFILE_BACKENDS)
+            setups(job, &job.vertex, &ALL_BACKENDS)
         )?;
     }
     let noisy = std::cell::Cell::new(false);
@@ -437,7 +437,7 @@ fn texel_costs(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
             "  first light's setup, ns per texel beyond its marginal cost: {}",
-            setups(job, &job.texel, &BACKENDS)
+            setups(job, &job.texel, &VARIANT_BACKENDS)
         )?;
     }
     writeln!(f)?;
@@ -482,7 +482,7 @@ fn numerics(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         "variant", "", "ns", "per kind", "max abs", "max rel", "mean abs"
     )?;
     for (n, costs, default) in job.variants() {
-        for (backend, pick) in BACKENDS {
+        for (backend, pick) in VARIANT_BACKENDS {
             let Some((ns, e)) = job.trade_off(costs, default, pick) else {
                 continue;
             };

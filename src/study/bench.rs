@@ -212,26 +212,12 @@ fn empty_result(
     };
     let device = match backend {
         Backend::Gpu(g) => {
+            // The tuning's points per invocation is the chosen count; a scene
+            // past the loop budget runs fewer.
             format!(
-                // The chosen count; a scene past the loop budget runs fewer.
-                "{}, points per invocation {}, precise range checks as {}, vertex index from {}, points from {}{}",
+                "{}, {}{}",
                 describe_adapter(g.adapter_info()),
-                g.vertex_points().count(),
-                if g.branch_free_ranges() {
-                    "selects"
-                } else {
-                    "branches"
-                },
-                if g.subgroup_index() {
-                    "subgroups"
-                } else {
-                    "global id"
-                },
-                if g.texture_inputs() {
-                    "textures"
-                } else {
-                    "storage buffers"
-                },
+                g.tuning().describe(),
                 spelled_out(scene, points.len(), options.variant.kernel, g),
             )
         }

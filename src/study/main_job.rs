@@ -113,8 +113,9 @@ pub struct DomainCosts {
 /// One backend's measurement of a pair.
 pub type Pick = fn(&PerBackend) -> Option<Measured>;
 
-/// The backends of a [`PerBackend`], by name.
-pub const BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
+/// The backends that run every kernel and numerics variant, per vertex and per
+/// texel (cpu-simd runs the specialized precise kernel per vertex only), by name.
+pub const VARIANT_BACKENDS: [(&str, Pick); 2] = [("cpu", |p| Some(p.cpu)), ("gpu", |p| p.gpu)];
 
 /// One numerics variant's costs and errors.
 #[derive(Debug, Clone)]
@@ -948,11 +949,6 @@ impl MainJobReport {
         Some((ns, e))
     }
 
-    /// Marginal ns per vertex-light of each kind in `d`, for one backend.
-    pub fn cost_of(&self, d: &DomainCosts, pick: Pick) -> Vec<Option<f64>> {
-        self.cost(d, pick)
-    }
-
     /// Marginal ns per vertex-light of each kind in `d` (`DomainCosts::marginal`).
     pub fn cost(
         &self,
@@ -982,8 +978,9 @@ impl MainJobReport {
     }
 }
 
-/// The three backends of a [`PerBackend`] that time the same scene per vertex.
-pub const PROFILE_BACKENDS: [(&str, Pick); 3] = [
+/// Every backend of a [`PerBackend`], by name: the three that time the same
+/// scene per vertex.
+pub const ALL_BACKENDS: [(&str, Pick); 3] = [
     ("cpu", |p| Some(p.cpu)),
     ("cpu-simd", |p| p.simd),
     ("gpu", |p| p.gpu),

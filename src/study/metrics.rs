@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Duration;
 
 use crate::numerics::stats::ErrorStats;
-use crate::study::main_job::{MainJobReport, Measured, PerBackend, PROFILE_BACKENDS};
+use crate::study::main_job::{MainJobReport, Measured, PerBackend, ALL_BACKENDS};
 
 /// Timed (lower is faster) or an error against the reference (lower is more
 /// accurate).
@@ -84,7 +84,7 @@ fn errors(out: &mut Vec<Metric>, name: &str, e: &ErrorStats) {
 }
 
 fn per_backend(out: &mut Vec<Metric>, name: &str, p: &PerBackend, per: f64) {
-    for (backend, pick) in PROFILE_BACKENDS {
+    for (backend, pick) in ALL_BACKENDS {
         if let Some(m) = pick(p) {
             measured(out, &format!("{name}/{backend}"), &m, per);
         }

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use std::hash::Hasher;
 
-use crate::gpu::Gpu;
+use crate::gpu::{DeviceTuning, Gpu};
 use crate::input::points::Points;
 use crate::scene::Scene;
 
@@ -28,6 +28,10 @@ pub struct Provenance {
     pub machine: Machine,
     /// The adapter the gpu measurements ran on (`None`: no gpu was used).
     pub adapter: Option<Adapter>,
+    /// The device tuning the gpu measurements ran with (absent in files written
+    /// before it was recorded).
+    #[serde(default)]
+    pub tuning: Option<DeviceTuning>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -76,6 +80,7 @@ impl Provenance {
                 cpu_threads: crate::study::machine::cpu_threads(),
             },
             adapter: gpu.map(|g| Adapter::of(g.adapter_info())),
+            tuning: gpu.map(Gpu::tuning),
         }
     }
 }

@@ -853,7 +853,7 @@ fn eval_texel_domain_matches_vertex_domain_number_for_number() {
 }
 
 /// `lightbench validate` on the cpu backend with the precise specialized kernel (the
-/// full matrix runs in tests/numerics.rs).
+/// full matrix runs in tests/suite/numerics.rs).
 fn validate(extra: &[&str]) -> Output {
     let mut args = vec![
         "validate",
@@ -1041,8 +1041,8 @@ fn vertex_inputs_are_chosen_on_the_command_line_and_reported() {
         "--vertex-inputs",
         "images",
         &[
-            ("textures", ", points from textures".into()),
-            ("buffers", ", points from storage buffers".into()),
+            ("textures", " texture_inputs=on ".into()),
+            ("buffers", " texture_inputs=off ".into()),
         ],
     );
 }
@@ -1050,7 +1050,7 @@ fn vertex_inputs_are_chosen_on_the_command_line_and_reported() {
 #[test]
 fn vertex_points_are_chosen_on_the_command_line_and_reported() {
     // A count the kernel has no code for is refused.
-    let shown = |n| format!("points per invocation {n}, precise range checks as ");
+    let shown = |n| format!("tuning vertex_points={n} branch_free_ranges=");
     device_option_is_chosen_and_reported(
         "--vertex-points",
         "3",
