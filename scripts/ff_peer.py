@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""lightbench beside Mesa's fixed-function GL lighting (issue 18's peer), in one go.
+"""lightbench beside Mesa's fixed-function GL lighting (the peer), in one go.
 
 Runs the peer (../shared/tools/mesa_ff_peer.py, itself the best of 3 draws) and
 `lightbench bench` for each backend and numerics variant on the same scene and
@@ -14,8 +14,8 @@ of the same round, measured a minute apart at most: the table gives the median
 of those per-round ratios with their range, beside the best and median rates.
 The peer reports the best of its 3 draws, and `bench` runs 3 times too after
 its warm-up: the ratio column divides bench's median run, the last column its
-fastest, best of 3 against best of 3, which is what issue 18 asks for ("taking
-the best of several runs").
+fastest, best of 3 against best of 3, as the peer's own instructions ask
+("take the best of several runs").
 For each gpu variant the points count with the higher median ratio is chosen,
 and precise/fast is the median over rounds of the chosen configurations' cost
 ratio (fast rate / precise rate) in the same round, for the median runs and for

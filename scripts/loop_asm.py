@@ -5,7 +5,7 @@ per-vertex kernel, by numerics variant and light kind.
 Mesa's llvmpipe prints the machine code it JIT-compiles under GALLIVM_DEBUG=asm
 (Mesa 25.0.7's bookworm-backports build does; Debian 12's 22.3.6 ignores it),
 with the shader cache off so that every pipeline is compiled. For each variant
-and kind this runs `lightbench eval` on one point, with the issue-18 workload's
+and kind this runs `lightbench eval` on one point, with the peer workload's
 light (attenuation 1, 0.1, 0.01, Blinn, shininess 32, no gamma) repeated, and
 takes the compute shader's body (`cs_co_variant`), one point an invocation
 (`--vertex-points 1`):

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What the precise variant costs against the fast one on the gpu, in paired rounds.
 
-Issue 18 asks that precise cost at most 1.3x fast. scripts/ff_peer.py gives that
+The target is precise within 1.3x of fast. scripts/ff_peer.py gives that
 ratio too, but its rounds run the peer and the cpu backends between the two
 variants, and on this VM the rate drifts by up to 40% over minutes, so its
 5-round figure spreads widely. This runs only `lightbench bench` for the two

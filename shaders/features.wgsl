@@ -41,13 +41,13 @@ override N_SPOT: u32 = 0u;
 // compensated sum over lights. Set for uber and specialized kernels alike.
 override NUMERICS: u32 = 0u; // NUMERICS_PRECISE
 // The precise variant's range checks (safe_normalize, incidence) as selects
-// rather than branches: set by the device (gpu/ranges.rs) where selects measured
+// rather than branches: set by the device tuning (gpu/tuning.rs) where selects measured
 // faster, llvmpipe before Mesa 25; Mesa 25 skips a branch side no lane takes
 // (docs/measurements.md). The values are the same bit for bit either way.
 override BRANCH_FREE_RANGES: bool = false;
 // The per-texel kernel shades every texel, background included, and keeps a
 // surface's color by a select, so no uniform load sits inside a branch: set by the
-// device (gpu/ranges.rs) with BRANCH_FREE_RANGES, for llvmpipe before Mesa 25,
+// device tuning (gpu/tuning.rs) with BRANCH_FREE_RANGES, for llvmpipe before Mesa 25,
 // which runs both sides of a divergent branch anyway and reads a uniform inside
 // one lane by lane (docs/measurements.md). Same bits either way (tested).
 override BRANCH_FREE_TEXELS: bool = false;

@@ -169,8 +169,7 @@ fn attenuation(k: vec4<f32>, orders: vec2<u32>, d: f32, r: f32) -> f32 {
 // The polynomial's orders, packed in kind.w as lowest | highest << 2; in a
 // specialized kernel whose lights share them, the ATTENUATION_ORDERS override, so
 // the compiler keeps one near and one far form: llvmpipe before Mesa 25 runs
-// every side of a branch on a loaded value (8 point lights, precise, Mesa 22.3:
-// 0.87-0.93x the time; docs/measurements.md).
+// every side of a branch on a loaded value (docs/measurements.md).
 fn orders_of(light: LightData) -> vec2<u32> {
     if (ATTENUATION_ORDERS != ORDERS_RUNTIME) {
         return vec2<u32>(ATTENUATION_ORDERS & 3u, ATTENUATION_ORDERS >> 2u);

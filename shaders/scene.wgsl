@@ -62,7 +62,7 @@ fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
     } else {
         // light_at here too (UNIFORM_LIGHTS is set for the uber kernel as well):
         // from the storage buffer, Mesa 22.3's llvmpipe loads each light lane by
-        // lane, which made this loop 4x as slow (docs/measurements.md).
+        // lane (docs/measurements.md, "Per-kind costs").
         for (var i = 0u; i < s.modes.z; i += 1u) {
             sum_add(color, light_contribution(s, light_at(i), p, n, v), s.gamma.z);
         }
@@ -75,10 +75,8 @@ fn light_loops(color: ptr<function, Sum>, s: SceneParams, p: vec3<f32>, n: vec3<
 // picks the smallest that holds the scene, in jobs large enough for the device).
 // The driver's compiler then folds each light's uniform loads and interleaves the
 // lights' work; llvmpipe's LLVM does that to a short loop of the fast variant by
-// itself, but not to the precise variant's longer body (8 point lights over
-// 1,048,576 vertices: 108 → 187 M vertex-lights/s on Mesa 22.3, 216 → 452 on Mesa
-// 25.0; 16 and 32 lights 1.7-1.9× the loop's rate on Mesa 22.3, 2.2-3.3× on 25.0;
-// docs/measurements.md). The sums are the loop's, in the same order.
+// itself, but not to the precise variant's longer body (docs/measurements.md,
+// "Light loops spelled out to 8 lights"). The sums are the loop's, in the same order.
 // (One function per kind, not one taking the kind: naga keeps a branch on an
 // argument in the IR even where every call passes a constant, and
 // tests/suite/shaders.rs checks that a scene's unused kinds compile no code.)

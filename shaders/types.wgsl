@@ -4,9 +4,8 @@
 // Points (items) a workgroup of the per-item kernels covers (per vertex, culled,
 // a user's light function; src/kernel/wgsl.rs mirrors it), one an invocation
 // unless an entry point says otherwise: WebGPU's default limit on invocations.
-// llvmpipe pays a setup per workgroup: at one point an invocation 256 ran
-// 1.17-1.21x the vertex-lights/s of 64 on Mesa 25.0, 1.04-1.08x on Mesa 22.3
-// (docs/measurements.md).
+// llvmpipe pays a setup per workgroup (docs/measurements.md, "Workgroups of 256
+// points").
 const VERTEX_WORKGROUP: u32 = 256u;
 // Texels a row of the per-vertex kernels' input textures
 // (vertex_inputs_textures.wgsl; src/kernel/wgsl.rs mirrors it): a power of two,

@@ -41,9 +41,9 @@ fn shade_index(i: u32) -> vec3<f32> {
 // Every entry shades with a clamped index and guards only its stores, rather
 // than returning early past the last point. Mesa 22.3's llvmpipe reads a uniform
 // at a constant offset once at a kernel's top level, but lane by lane, with a
-// bounds check a lane, inside any branch, an early return's included: with one,
-// every light's and the scene's loads were gathered (8 diffuse-only directional
-// lights over 1,048,576 points: 17.1 ms, 8.3 without; docs/measurements.md).
+// bounds check a lane, inside any branch, an early return's included, so an
+// early return would gather every light's and the scene's loads
+// (docs/measurements.md, "The index clamped").
 // Points past the last are clamped to it: an invocation that starts past it
 // stores nothing, and one that starts before it may write it more than once,
 // with the same value.
@@ -61,13 +61,11 @@ fn shade_one(i: u32) {
 // Two and four points an invocation, from point i, in workgroups of
 // VERTEX_WORKGROUP / 2 and / 4 invocations, so every workgroup covers as many
 // points: on llvmpipe the points' work is independent and interleaves, and a
-// light's uniform loads serve them all (8 point lights, 1,048,576 vertices,
-// Mesa 22.3, median M vertex-lights/s at 1, 2, 4: precise 300, 302, 303, fast 397,
-// 375, 390; docs/measurements.md). Entry points of their own, not an override: the
+// light's uniform loads serve them all (docs/measurements.md, "One point an
+// invocation by default"). Entry points of their own, not an override: the
 // driver inlines every call before it drops a dead branch, so one entry with all
-// three compiled the shading seven times over (kernel/prune.rs now removes such
-// branches first; the entries keep each pipeline's module to its own code
-// without it). Every point is loaded and
+// three would carry every count's shading into each pipeline's module where
+// pruning (kernel/prune.rs) does not run. Every point is loaded and
 // shaded before any is stored: a store to `colors` would otherwise keep the next
 // point's loads behind it.
 fn shade_two(i: u32) {

@@ -2,10 +2,9 @@
 // workgroup's first invocation plus subgroup_id * subgroup_size +
 // subgroup_invocation_id. llvmpipe derives global_invocation_id from a linear
 // index with one integer division per lane (its workgroup size is a run-time
-// value), which these builtins skip: precise 1.08x, fast 1.04x the vertex-lights/s
-// on Mesa 25.0 (docs/measurements.md). The index is a bijection only where every
+// value), which these builtins skip (docs/measurements.md). The index is a bijection only where every
 // subgroup is full and the same size, as on llvmpipe (8 or 16 lanes, a divisor of
-// every workgroup here); gpu/vertex.rs uses these entries there only.
+// every workgroup here); the device tuning (gpu/tuning.rs) uses them there only.
 
 // The invocation's index from subgroup builtins, in a grid of workgroups of
 // `size` invocations.

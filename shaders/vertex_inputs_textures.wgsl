@@ -3,7 +3,7 @@
 // (the fast variant's) rgba16float, whose texels a fetch converts to f32
 // exactly, as unpack2x16float does. Mesa 22.3's llvmpipe reads a storage buffer
 // at a per-lane offset one lane at a time, in a loop with a bounds check a
-// component, where it gathers a texel fetch (src/gpu/vertex.rs).
+// component, where it gathers a texel fetch (src/gpu/tuning.rs).
 @group(0) @binding(2) var vertex_positions: texture_2d<f32>;
 @group(0) @binding(3) var vertex_normals: texture_2d<f32>;
 

@@ -100,7 +100,11 @@ pub(crate) fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let gpu = gpu_for(args.backend, &args.device)?;
     let backend = backend(args.backend, gpu.as_ref());
     let name = match &gpu {
-        Some(g) => format!("gpu ({})", describe_adapter(g.adapter_info())),
+        Some(g) => format!(
+            "gpu ({}; {})",
+            describe_adapter(g.adapter_info()),
+            g.tuning().describe()
+        ),
         None => "cpu".to_string(),
     };
     eprintln!("lightbench sweep: {name}, specialized/precise, output transfer none (errors in linear color)");

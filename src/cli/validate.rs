@@ -138,7 +138,11 @@ pub(crate) fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         options.kernels.dedup();
     }
     if let Some(g) = &gpu {
-        println!("validate: gpu {}", describe_adapter(g.adapter_info()));
+        println!(
+            "validate: gpu {}; {}",
+            describe_adapter(g.adapter_info()),
+            g.tuning().describe()
+        );
     }
     let cases: Vec<_> = suite.into_iter().chain(own).collect();
     let report = lightbench::study::validate::run(&cases, &backends, &options)?;

@@ -409,26 +409,54 @@ fn shade_tile<
     n_raw: &[V<F>],
 ) -> [V<F>; TILE_BATCHES] {
     let s = &scene.params;
-    let frames: [Frame<F>; TILE_BATCHES] = std::array::from_fn(|b| {
-        let (p, n) = (p[b.min(p.len() - 1)], n_raw[b.min(p.len() - 1)]);
-        Frame {
-            n: safe_normalize(n),
-            v: safe_normalize(V::splat(s.camera).sub(p)),
-        }
-    });
+    let frames = tile_frames(s, p, n_raw);
     let frames = &frames[..p.len()];
     let mut out = [V::splat(s.base); TILE_BATCHES];
     let color = &mut out[..p.len()];
     let first_point = s.counts[0] as usize;
     let first_spot = first_point + s.counts[1] as usize;
-    // Directional lights two at a time: a pair's passes load the frames and the
-    // colors once (callgrind: 7.25 → 6.76 instructions a vertex-light), and add
-    // the two in order, so the sum is the one light by light.
+    let lights = &scene.lights;
+    directional_tile::<F, SPECULAR, BLINN, POWER>(s, &lights[..first_point], frames, p, color);
+    let positioned = (&lights[first_point..first_spot], &lights[first_spot..]);
+    positioned_tile::<F, SPECULAR, ATTENUATION, BLINN, POWER>(s, positioned, frames, p, color);
+    for c in color.iter_mut() {
+        *c = V {
+            x: gamma(s, c.x),
+            y: gamma(s, c.y),
+            z: gamma(s, c.z),
+        };
+    }
+    out
+}
+
+/// Each batch's unit normal and view vector; a partial tile repeats its last batch.
+#[inline(always)]
+fn tile_frames<F: Lanes>(s: &SceneParams, p: &[V<F>], n_raw: &[V<F>]) -> [Frame<F>; TILE_BATCHES] {
+    std::array::from_fn(|b| {
+        let (p, n) = (p[b.min(p.len() - 1)], n_raw[b.min(p.len() - 1)]);
+        Frame {
+            n: safe_normalize(n),
+            v: safe_normalize(V::splat(s.camera).sub(p)),
+        }
+    })
+}
+
+/// The directional lights into `color`, two at a time: a pair's passes load the
+/// frames and the colors once (docs/measurements.md), and add the two in order,
+/// so the sum is the one light by light.
+#[inline(always)]
+fn directional_tile<F: Lanes, const SPECULAR: bool, const BLINN: bool, const POWER: u32>(
+    s: &SceneParams,
+    lights: &[LightData],
+    frames: &[Frame<F>],
+    p: &[V<F>],
+    color: &mut [V<F>],
+) {
     let splat_light = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
     let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
     let contribution =
         |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, POWER>(s, ndl, x));
-    let mut pairs = scene.lights[..first_point].chunks_exact(2);
+    let mut pairs = lights.chunks_exact(2);
     for pair in &mut pairs {
         let ((la, ra), (lb, rb)) = (splat_light(&pair[0]), splat_light(&pair[1]));
         in_two_passes(
@@ -449,7 +477,25 @@ fn shade_tile<
             |_, _, r, c| c.add(contribution(radiance, r)),
         );
     }
-    // A light whose batch needs the scaled path: the scalar functions, lane by lane.
+}
+
+/// The point lights, then the spot lights, into `color`; a batch with a lane out
+/// of the safe range takes that light through the scalar functions.
+#[inline(always)]
+fn positioned_tile<
+    F: Lanes,
+    const SPECULAR: bool,
+    const ATTENUATION: bool,
+    const BLINN: bool,
+    const POWER: u32,
+>(
+    s: &SceneParams,
+    (points, spots): (&[LightData], &[LightData]),
+    frames: &[Frame<F>],
+    p: &[V<F>],
+    color: &mut [V<F>],
+) {
+    let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
     let scalar = |light: &LightData, spot: bool, p: V<F>, f: &Frame<F>| {
         if SPECULAR && BLINN {
             scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_BLINN>(s, light, spot, p, f)
@@ -468,7 +514,7 @@ fn shade_tile<
             let response = response_from::<F, SPECULAR, POWER>(s, ndl, x);
             attenuated(fs, V::splat(light.radiance), response)
         };
-    for light in &scene.lights[first_point..first_spot] {
+    for light in points {
         in_two_passes(
             color,
             frames,
@@ -480,7 +526,7 @@ fn shade_tile<
             |f, p, r, c| c.add(attenuated_response(light, false, f, p, r)),
         );
     }
-    for light in &scene.lights[first_spot..] {
+    for light in spots {
         let axis = V::splat(light.direction);
         in_two_passes(
             color,
@@ -499,14 +545,6 @@ fn shade_tile<
             |f, p, r, c| c.add(attenuated_response(light, true, f, p, r)),
         );
     }
-    for c in color.iter_mut() {
-        *c = V {
-            x: gamma(s, c.x),
-            y: gamma(s, c.y),
-            z: gamma(s, c.z),
-        };
-    }
-    out
 }
 
 /// One light at a batch's points through the scalar cpu functions, lane by lane

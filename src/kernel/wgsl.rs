@@ -62,9 +62,8 @@ pub const UNROLL_TIERS: [u32; 3] = [8, 16, 32];
 
 /// The most light calls one invocation spells out: build time grows with them
 /// (Mesa 22.3, cold shader cache, one point an invocation, pipeline and first
-/// dispatch together: about 0.25 s at 8, 0.4 s at 16, 0.9 s at 32; four points
-/// at 32 took 13-20 s before the modules were pruned, unmeasured since;
-/// docs/measurements.md).
+/// dispatch together: about 0.25 s at 8, 0.4 s at 16, 0.9 s at 32;
+/// docs/commands.md, "Device tuning").
 pub const MAX_SPELLED_LIGHTS: u32 = 32;
 
 /// The fewest points or texels a job needs for its light loops to be spelled out

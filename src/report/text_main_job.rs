@@ -207,6 +207,13 @@ fn header(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
             if let Some(l) = &job.device_limits {
                 writeln!(f, "gpu limits: {l}")?;
             }
+            if let Some(t) = &job.provenance.tuning {
+                writeln!(
+                    f,
+                    "gpu {} (docs/commands.md, `lightbench adapters`)",
+                    t.describe()
+                )?;
+            }
         }
         None => writeln!(f, "gpu: none (no adapter; CPU only)")?,
     }

@@ -14,7 +14,7 @@ use lightbench::Scene;
 const SCENES: u64 = 60;
 const POINTS_PER_SCENE: usize = 3000;
 /// Half-width of the band around a hard cone's edge where a rounding error in
-/// cos_t may legitimately flip the cone test (issue 2's exclusion).
+/// cos_t may legitimately flip the cone test (the agreement suite's exclusion).
 const HARD_EDGE_RAD: f64 = 1e-4;
 
 fn scenes() -> Vec<(Scene, Points)> {

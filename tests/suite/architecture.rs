@@ -333,3 +333,76 @@ fn the_import_reader_sees_grouped_scene_imports() {
     let code = "use crate::scene::{Light, SpecularModel};\nuse crate::scene::cone::Edge;";
     assert_eq!(scene_imports(code), ["Light", "SpecularModel", "Edge"]);
 }
+
+/// `(name, lines)` of every function in a source text, from its `fn` line to its
+/// closing brace (braces in strings and comments are rare enough in this code
+/// base that a line-level count suffices; a declaration without a body is none).
+fn function_lengths(text: &str) -> Vec<(String, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let code = line.split("//").next().unwrap();
+        let Some(at) = code.find("fn ") else { continue };
+        let before = code[..at].trim();
+        let words_ok = before.split_whitespace().all(|w| {
+            [
+                "pub",
+                "pub(crate)",
+                "pub(super)",
+                "const",
+                "unsafe",
+                "async",
+            ]
+            .contains(&w)
+        });
+        if !words_ok {
+            continue;
+        }
+        let name: String = code[at + 3..]
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let (mut depth, mut opened) = (0i32, false);
+        for (j, l) in lines.iter().enumerate().skip(i) {
+            let l = l.split("//").next().unwrap();
+            if !opened && l.trim_end().ends_with(';') && !l.contains('{') {
+                break;
+            }
+            for c in l.chars() {
+                match c {
+                    '{' => (depth, opened) = (depth + 1, true),
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            if opened && depth == 0 {
+                out.push((name.clone(), j - i + 1));
+                break;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_function_in_src_exceeds_100_lines() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut long = Vec::new();
+    let mut counted = 0;
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (name, n) in function_lengths(&text) {
+            counted += 1;
+            if n > 100 {
+                long.push(format!("{}: fn {name}, {n} lines", f.display()));
+            }
+        }
+    }
+    assert!(counted > 1000, "found only {counted} functions");
+    assert!(long.is_empty(), "split these into steps: {long:#?}");
+    // The counter itself, on a planted function.
+    let planted = format!("pub fn f() {{\n{}}}\nfn g();\n", "    x();\n".repeat(101));
+    assert_eq!(function_lengths(&planted), [("f".to_string(), 103)]);
+}

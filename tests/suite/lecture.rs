@@ -21,7 +21,7 @@ fn scene(json: &str) -> Scene {
 }
 
 /// Checks the reference against `expected` (f64 rounding only), and cpu and gpu
-/// against the same value within the agreement bound of issue 2.
+/// against the same value within the agreement bound (`common::within_tolerance`).
 fn check(json: &str, p: [f32; 3], n: [f32; 3], expected: [f64; 3], tol: f64) {
     let s = scene(json);
     let mut points = Points::default();

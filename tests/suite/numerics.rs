@@ -1,4 +1,4 @@
-//! The extreme-case suite, the derived bounds and `validate` (issue 5): every case
+//! The extreme-case suite, the derived bounds and `validate`: every case
 //! on cpu and gpu with every variant, a planted error that must be caught, the
 //! device probes, and the bounds on random scenes.
 

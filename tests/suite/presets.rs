@@ -82,7 +82,7 @@ fn spot_off_axis(angle_deg: f64, cone: &str, attenuation: &str) -> String {
 /// Checks the red channel on every backend: the reference to 1e-12 relative (the
 /// formulas below take the inputs as the evaluators read them, rounded to f32, so
 /// only f64 rounding separates the two), the f32 paths within the agreement bound
-/// (1e-4 relative + 1e-6, issue 2's).
+/// (1e-4 relative + 1e-6).
 fn check(what: &str, scene: &Scene, expected: f64) {
     for (backend, colors) in all_backends(scene, &origin_up()) {
         let got = colors[0][0];

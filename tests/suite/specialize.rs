@@ -278,7 +278,7 @@ fn cpu_simd_matches_the_reference_on_every_feature_combination() {
 }
 
 /// `specialized` equals `uber` bit for bit, and every 128th point of it lies in its
-/// derived bound (`validate::case_bounds`; the issue-2 tolerance of `check_pair`
+/// derived bound (`validate::case_bounds`; the agreement tolerance of `check_pair`
 /// does not hold for these scenes' dark points, where the default gamma's slope
 /// near 0 magnifies the sum's rounding).
 fn same_bits_within_bounds(

@@ -69,7 +69,7 @@ impl Worst {
         }
     }
 
-    /// Records an f32 channel against the agreement bound of issue 2:
+    /// Records an f32 channel against the agreement bound:
     /// |a − r| <= 1e-4·|r| + 1e-6.
     pub fn see(&mut self, a: f32, r: f64, what: impl FnOnce() -> String) {
         self.see_allowed(f64::from(a), r, 1e-4 * r.abs() + 1e-6, what);

@@ -266,7 +266,7 @@ pub fn near_hard_cone_edge(scene: &Scene, p: [f32; 4], tol: f64) -> bool {
     })
 }
 
-/// The agreement bound of issue 2: |a − r| <= 1e-4·|r| + 1e-6 per channel.
+/// The agreement bound: |a − r| <= 1e-4·|r| + 1e-6 per channel.
 pub fn within_tolerance(a: f32, r: f64) -> bool {
     (f64::from(a) - r).abs() <= 1e-4 * r.abs() + 1e-6
 }
