@@ -79,7 +79,8 @@ impl Layouts {
     }
 }
 
-pub(super) const UNIFORM_LIGHT_BYTES: usize = UNIFORM_LIGHT_CAPACITY * std::mem::size_of::<LightData>();
+pub(super) const UNIFORM_LIGHT_BYTES: usize =
+    UNIFORM_LIGHT_CAPACITY * std::mem::size_of::<LightData>();
 
 /// Bindings 0 (params), 1 (lights) and 5 (the uniform copy of the first lights),
 /// the same in every kernel (scene.wgsl).
@@ -121,7 +122,11 @@ pub(super) fn layout_entry(
     }
 }
 
-pub(super) fn storage_entry(binding: u32, read_only: bool, element: usize) -> wgpu::BindGroupLayoutEntry {
+pub(super) fn storage_entry(
+    binding: u32,
+    read_only: bool,
+    element: usize,
+) -> wgpu::BindGroupLayoutEntry {
     layout_entry(
         binding,
         wgpu::BufferBindingType::Storage { read_only },

@@ -89,8 +89,8 @@ pub struct Gpu {
 pub use device::{
     adapter_tuning, adapters, describe_adapter, describe_adapters, describe_limits, AdapterChoice,
 };
-pub use passes::PassTime;
-pub(crate) use passes::{balanced_grid, InOut, SceneBuffers};
 use layouts::*;
+pub use passes::PassTime;
 use passes::*;
+pub(crate) use passes::{balanced_grid, InOut, SceneBuffers};
 use pipelines::*;

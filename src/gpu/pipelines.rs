@@ -130,7 +130,10 @@ impl Gpu {
     }
 
     /// The pipeline for `key`, built now (returning its build time) or cached.
-    pub(super) fn pipeline(&self, key: PipelineKey) -> Result<(wgpu::ComputePipeline, Option<Duration>)> {
+    pub(super) fn pipeline(
+        &self,
+        key: PipelineKey,
+    ) -> Result<(wgpu::ComputePipeline, Option<Duration>)> {
         let mut cache = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(b) = cache.get(&key) {
             return Ok((b.pipeline.clone(), None));

@@ -228,8 +228,17 @@ fn the_main_job_compares_every_adapter() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let listed = String::from_utf8(lightbench(&["adapters"]).stdout).unwrap();
-    let lines: Vec<&str> = listed.lines().collect();
+    // One line an adapter, then its device tuning, indented.
+    let lines: Vec<&str> = listed.lines().filter(|l| !l.starts_with(' ')).collect();
     assert!(!lines.is_empty(), "{listed}");
+    for name in lightbench::gpu::DeviceTuning::NAMES {
+        let rows = listed.lines().filter(|l| l.trim_start().starts_with(name));
+        assert_eq!(
+            rows.count(),
+            lines.len(),
+            "{name} once an adapter: {listed}"
+        );
+    }
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("adapters.json")).unwrap()).unwrap();
     assert_schema(

@@ -1,6 +1,7 @@
 //! The `lightbench` command as a user runs it, one module per command, and the
 //! helpers they share.
 
+mod adapters;
 mod bench;
 mod compare;
 mod diff;
