@@ -173,7 +173,7 @@ fn threshold(j: u32) -> f32 {
 // c with NaN (from degenerate inputs) as +max, so every pass keeps it.
 fn finite_or_max(c: f32) -> f32 {
     if ((bitcast<u32>(c) & 0x7fffffffu) > 0x7f800000u) {
-        return 3.4028235e38;
+        return 0x1.fffffep+127f;
     }
     return c;
 }
@@ -258,9 +258,9 @@ fn add_to_rungs(out: ptr<function, Cut>, c: f32, p: f32, lo: u32) {
     let j = vec4<i32>(i32(lo)) + vec4<i32>(0, 1, 2, 3);
     let v = vec4<f32>(c);
     let zero = vec4<f32>(0.0);
-    (*out).rungs[0] += select(zero, v, j >= first & j <= last);
-    (*out).rungs[1] += select(zero, v, j + 4 >= first & j + 4 <= last);
-    (*out).rungs[2] += select(zero, v, j + 8 >= first & j + 8 <= last);
+    (*out).rungs[0] += select(zero, v, (j >= first) & (j <= last));
+    (*out).rungs[1] += select(zero, v, (j + 4 >= first) & (j + 4 <= last));
+    (*out).rungs[2] += select(zero, v, (j + 8 >= first) & (j + 8 <= last));
 }
 
 // A light of bound l is kept at rung j when l > ε·2^-j (its ancestors' bounds
@@ -496,7 +496,7 @@ fn tile_bounds(@builtin(global_invocation_id) gid: vec3<u32>,
         n = tile_normals[i].xyz;
     }
     let surface = p.w != 0.0;
-    let big = 3.4028235e38;
+    let big = 0x1.fffffep+127f;
     reduce_a[t] = select(vec4<f32>(big), vec4<f32>(p.xyz, 0.0), surface);
     reduce_b[t] = select(vec4<f32>(-big), vec4<f32>(p.xyz, 0.0), surface);
     workgroupBarrier();

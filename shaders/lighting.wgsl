@@ -500,7 +500,9 @@ struct Sum {
     c: vec3<f32>,
 }
 
-const F32_MAX: f32 = 3.4028235e38;
+// The largest f32, in hex: its decimal 3.4028235e38 is above it exactly, which
+// Tint refuses.
+const F32_MAX: f32 = 0x1.fffffep+127f;
 
 // `one` is 1.0 read from a buffer (SceneParams.gamma.z): WGSL lets a compiler
 // reassociate, and llvmpipe does cancel (t - s) - y to 0 when it can see the

@@ -8,6 +8,7 @@ mod compare;
 mod diff;
 mod eval;
 mod inputs;
+mod kernels;
 mod main_job;
 mod options;
 mod render;
@@ -64,8 +65,13 @@ pub(crate) enum Command {
     /// folders): every metric side by side with a verdict from both runs' spreads.
     /// Exit code 1 when something got slower or less accurate beyond --threshold.
     Diff(diff::DiffArgs),
-    /// List every adapter wgpu finds, with the index --adapter takes.
+    /// List every adapter wgpu finds, with the index --adapter takes, and the
+    /// device tuning each would run with.
     Adapters,
+    /// Write the WGSL a WebGPU implementation compiles for lightbench, and a
+    /// manifest of every pipeline: module, entry point, override constants,
+    /// bindings and workgroup size.
+    Kernels(kernels::KernelsArgs),
 }
 
 /// A bad command-line value: `command line: LOCATION: MESSAGE`, exit status 2.
@@ -107,6 +113,7 @@ impl Cli {
             Some(Command::Compare(args)) => compare::run(args),
             Some(Command::Diff(args)) => diff::run(args),
             Some(Command::Adapters) => adapters::run(),
+            Some(Command::Kernels(args)) => kernels::run(args),
             None => main_job::run(&self.main),
         }
     }

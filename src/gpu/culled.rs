@@ -39,6 +39,20 @@ pub(crate) struct CulledPipelines {
 /// operations in `normal_cos_bound`.
 const GPU_COS_MARGIN: f32 = 4e-6;
 
+/// The overrides of the culled shading kernels (listed.wgsl) for a scene of
+/// `features` in bins of `bin_points`: the specialized kernel's, precise.
+pub(super) fn listed_constants(
+    features: &Features,
+    bin_points: u32,
+    tuning: &super::DeviceTuning,
+) -> Vec<(&'static str, f64)> {
+    let mut constants = KernelSpec::Specialized(*features).overrides();
+    constants.push(("NUMERICS", 0.0));
+    constants.extend(tuning.branch_form_overrides());
+    constants.push(("CULL_BIN_POINTS", f64::from(bin_points.max(1))));
+    constants
+}
+
 impl Gpu {
     fn culled_pipelines(
         &self,
@@ -62,10 +76,7 @@ impl Gpu {
             )
         };
         let (search, write) = (list(wgsl::CULL_SEARCH_ENTRY), list(wgsl::CULL_WRITE_ENTRY));
-        let mut constants = KernelSpec::Specialized(features).overrides();
-        constants.push(("NUMERICS", 0.0));
-        constants.extend(self.branch_form_overrides());
-        constants.push(("CULL_BIN_POINTS", f64::from(bin_points.max(1))));
+        let constants = listed_constants(&features, bin_points, &self.tuning);
         let shade_entry = |entry| {
             build_pipeline(
                 &self.device,

@@ -15,6 +15,7 @@ mod faults;
 mod layouts;
 mod passes;
 mod pipelines;
+mod plan;
 mod probe;
 mod ranges;
 mod raster;
@@ -94,3 +95,7 @@ pub use passes::PassTime;
 use passes::*;
 pub(crate) use passes::{balanced_grid, InOut, SceneBuffers};
 use pipelines::*;
+pub use plan::{
+    device_pipelines, reflect, scene_pipelines, Binding, PlannedPipeline, Reflection, RenderState,
+    Stage,
+};

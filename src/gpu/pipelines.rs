@@ -73,6 +73,88 @@ impl KernelSpec {
     }
 }
 
+/// What a lighting pipeline is built from, device-free: the file it is named by,
+/// the assembled module, the entry point and every override it sets.
+pub(super) struct SourcePlan {
+    pub(super) label: &'static str,
+    pub(super) source: &'static str,
+    pub(super) entry: &'static str,
+    pub(super) constants: Vec<(&'static str, f64)>,
+}
+
+impl PipelineKey {
+    /// The module, entry point and overrides of this key's pipeline with
+    /// `tuning`: the one place they are chosen, for building it on a device and
+    /// for listing it (`lightbench kernels`).
+    pub(super) fn plan(&self, tuning: &DeviceTuning) -> SourcePlan {
+        let (label, source, entry, spec, side, numerics) = match *self {
+            PipelineKey::Vertex(f, numerics, points, tier) => (
+                "vertex.wgsl",
+                vertex_source(tuning, numerics, tier),
+                points.entry(),
+                f,
+                None,
+                numerics,
+            ),
+            PipelineKey::VertexPass(f, numerics) => (
+                "vertex_pass.wgsl",
+                if numerics.f16_vertex_normals() {
+                    wgsl::VERTEX_PASS_F16_NORMALS
+                } else {
+                    wgsl::VERTEX_PASS
+                },
+                wgsl::VERTEX_PASS_ENTRY,
+                f,
+                None,
+                numerics,
+            ),
+            PipelineKey::Texel(output, side, f, numerics, tier) => (
+                "texel.wgsl",
+                output.source(tier),
+                wgsl::TEXEL_ENTRY,
+                f,
+                Some(side),
+                numerics,
+            ),
+            PipelineKey::TexelPass(output, side, f, numerics) => (
+                "texel_pass.wgsl",
+                output.pass_source(),
+                wgsl::TEXEL_PASS_ENTRY,
+                f,
+                Some(side),
+                numerics,
+            ),
+        };
+        let mut constants = spec.overrides();
+        constants.push(("NUMERICS", f64::from(numerics.code())));
+        constants.extend(tuning.branch_form_overrides());
+        if let Some(side) = side {
+            constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
+        }
+        SourcePlan {
+            label,
+            source,
+            entry,
+            constants,
+        }
+    }
+}
+
+/// The per-vertex module for `numerics` with `tuning`'s index and inputs,
+/// spelling out the light loops of tier `tier` ([`wgsl::unroll_tier`]).
+pub(super) fn vertex_source(
+    tuning: &DeviceTuning,
+    numerics: Numerics,
+    tier: usize,
+) -> &'static str {
+    let column = wgsl::vertex_column(
+        numerics.f16_vertex_normals(),
+        tuning.subgroup_index,
+        tuning.texture_inputs,
+    );
+    wgsl::VERTEX_UNROLLED[tier][column]
+}
+
 /// A compute pipeline for `entry` of `source`; `layout: None` derives the bind
 /// group layout from the shader.
 pub(super) fn build_pipeline(
@@ -138,54 +220,20 @@ impl Gpu {
         if let Some(b) = cache.get(&key) {
             return Ok((b.pipeline.clone(), None));
         }
-        let (layout, label, source, entry, spec, side, numerics) = match key {
-            PipelineKey::Vertex(f, numerics, points, tier) => (
-                self.vertex_layout(numerics),
-                "vertex.wgsl",
-                self.vertex_source(numerics, tier),
-                points.entry(),
-                f,
-                None,
-                numerics,
-            ),
-            PipelineKey::VertexPass(f, numerics) => (
-                &self.vertex_pass_layouts[usize::from(numerics.f16_vertex_normals())],
-                "vertex_pass.wgsl",
-                if numerics.f16_vertex_normals() {
-                    wgsl::VERTEX_PASS_F16_NORMALS
-                } else {
-                    wgsl::VERTEX_PASS
-                },
-                wgsl::VERTEX_PASS_ENTRY,
-                f,
-                None,
-                numerics,
-            ),
-            PipelineKey::Texel(output, side, f, numerics, tier) => (
-                &self.texel_layouts[output.index()],
-                "texel.wgsl",
-                output.source(tier),
-                wgsl::TEXEL_ENTRY,
-                f,
-                Some(side),
-                numerics,
-            ),
-            PipelineKey::TexelPass(output, side, f, numerics) => (
-                &self.texel_pass_layouts[output.index()],
-                "texel_pass.wgsl",
-                output.pass_source(),
-                wgsl::TEXEL_PASS_ENTRY,
-                f,
-                Some(side),
-                numerics,
-            ),
+        let layout = match key {
+            PipelineKey::Vertex(_, numerics, _, _) => self.vertex_layout(numerics),
+            PipelineKey::VertexPass(_, numerics) => {
+                &self.vertex_pass_layouts[usize::from(numerics.f16_vertex_normals())]
+            }
+            PipelineKey::Texel(output, ..) => &self.texel_layouts[output.index()],
+            PipelineKey::TexelPass(output, ..) => &self.texel_pass_layouts[output.index()],
         };
-        let mut constants = spec.overrides();
-        constants.push(("NUMERICS", f64::from(numerics.code())));
-        constants.extend(self.branch_form_overrides());
-        if let Some(side) = side {
-            constants.push((wgsl::TEXEL_WORKGROUP_OVERRIDE, f64::from(side)));
-        }
+        let SourcePlan {
+            label,
+            source,
+            entry,
+            constants,
+        } = key.plan(&self.tuning);
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();
         let source = self.injected_source(source);

@@ -51,13 +51,4 @@ impl Gpu {
             self.clear_pipelines();
         }
     }
-
-    /// The device-level overrides every lighting pipeline gets.
-    pub(super) fn branch_form_overrides(&self) -> [(&'static str, f64); 2] {
-        let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        [
-            ("BRANCH_FREE_RANGES", flag(self.tuning.branch_free_ranges)),
-            ("BRANCH_FREE_TEXELS", flag(self.tuning.branch_free_texels)),
-        ]
-    }
 }

@@ -23,6 +23,23 @@ fn normal_format(normals: NormalFormat) -> wgpu::TextureFormat {
     }
 }
 
+/// The G-buffer pass's vertex buffers (stride, location; each a `float32x4`),
+/// colour targets and depth format, in WebGPU's names, for a listing of the
+/// pipeline (`gpu::plan`); `raster_pipeline` builds them.
+pub(super) fn planned_state(normals: NormalFormat) -> super::plan::RenderState {
+    let name = |f: wgpu::TextureFormat| match f {
+        wgpu::TextureFormat::Rgba32Float => "rgba32float",
+        wgpu::TextureFormat::Rgba16Float => "rgba16float",
+        wgpu::TextureFormat::Depth32Float => "depth32float",
+        _ => "unlisted",
+    };
+    super::plan::RenderState {
+        vertex_buffers: vec![(16, 0), (16, 1)],
+        targets: vec![name(POSITION_FORMAT), name(normal_format(normals))],
+        depth: name(DEPTH_FORMAT),
+    }
+}
+
 fn normal_bytes(normals: NormalFormat) -> u32 {
     match normals {
         NormalFormat::Rgba32Float => 16,

@@ -96,6 +96,35 @@ impl DeviceTuning {
         }
     }
 
+    /// The defaults of each class of device the defaults tell apart: llvmpipe
+    /// before Mesa 25, llvmpipe from Mesa 25, and every other device (with
+    /// WebGPU's default limits and no subgroups). Together they select every
+    /// module variant a device can get.
+    pub fn classes() -> [(&'static str, DeviceTuning); 3] {
+        let limits = wgpu::Limits::default();
+        let of = |name: &str, driver: &str, features| {
+            let info = wgpu::AdapterInfo {
+                name: name.into(),
+                driver_info: driver.into(),
+                ..wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Vulkan)
+            };
+            DeviceTuning::defaults(&DeviceTraits {
+                info: &info,
+                features,
+                limits: &limits,
+            })
+        };
+        let sub = wgpu::Features::SUBGROUP;
+        [
+            (
+                "llvmpipe before Mesa 25",
+                of("llvmpipe", "Mesa 22.3.6", sub),
+            ),
+            ("llvmpipe from Mesa 25", of("llvmpipe", "Mesa 25.0.7", sub)),
+            ("any other device", of("a GPU", "", wgpu::Features::empty())),
+        ]
+    }
+
     /// The defaults with `LIGHTBENCH_TUNING`'s overrides applied.
     pub fn from_env(device: &DeviceTraits) -> Result<DeviceTuning> {
         let tuning = DeviceTuning::defaults(device);
@@ -154,6 +183,16 @@ impl DeviceTuning {
             )));
         }
         Ok(self)
+    }
+
+    /// The overrides every lighting pipeline gets from the device: the forms of
+    /// its data-dependent branches.
+    pub fn branch_form_overrides(&self) -> [(&'static str, f64); 2] {
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        [
+            ("BRANCH_FREE_RANGES", flag(self.branch_free_ranges)),
+            ("BRANCH_FREE_TEXELS", flag(self.branch_free_texels)),
+        ]
     }
 
     /// `(name, value)` of every field, in [`DeviceTuning::NAMES`]' order.

@@ -96,17 +96,6 @@ impl Gpu {
         on
     }
 
-    /// The per-vertex module for `numerics` with this device's index and
-    /// inputs, spelling out the light loops of tier `tier` ([`wgsl::unroll_tier`]).
-    pub(super) fn vertex_source(&self, numerics: Numerics, tier: usize) -> &'static str {
-        let column = wgsl::vertex_column(
-            numerics.f16_vertex_normals(),
-            self.tuning.subgroup_index,
-            self.tuning.texture_inputs,
-        );
-        wgsl::VERTEX_UNROLLED[tier][column]
-    }
-
     /// Points one invocation of the per-vertex kernel shades.
     pub fn vertex_points(&self) -> VertexPoints {
         VertexPoints::from_count(self.tuning.vertex_points)

@@ -264,6 +264,8 @@ pub const CULL_TILE_BOUNDS_ENTRY: &str = "tile_bounds";
 pub const BUILTINS: &str = include_str!("../../shaders/builtins.wgsl");
 pub const BUILTINS_ENTRY: &str = "eval_builtin";
 pub const BUILTINS_OVERRIDE: &str = "BUILTIN";
+/// `BUILTIN` takes the codes below this, one a builtin (`study::builtins`).
+pub const BUILTIN_CODES: u32 = 13;
 
 /// The modules of [`ALL`] that need `wgpu::Features::SUBGROUP` (naga's
 /// `Capabilities::SUBGROUP`).

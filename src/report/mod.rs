@@ -5,6 +5,7 @@
 pub mod adapters;
 pub mod files;
 pub mod image;
+pub mod kernels;
 pub mod lit_mesh;
 pub mod main_job;
 pub mod plot;

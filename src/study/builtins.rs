@@ -456,6 +456,14 @@ pub fn run(gpu: &Gpu) -> Result<BuiltinsReport> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn the_builtins_take_every_code_the_shader_has_once() {
+        let mut codes: Vec<u32> = builtins().iter().map(|b| b.code).collect();
+        codes.sort_unstable();
+        let expected: Vec<u32> = (0..crate::kernel::wgsl::BUILTIN_CODES).collect();
+        assert_eq!(codes, expected);
+    }
+
     fn find(name: &str) -> Builtin {
         builtins().into_iter().find(|b| b.name == name).unwrap()
     }

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod builtins;
 pub mod compare;
 pub mod diff;
+pub mod kernels;
 pub mod light_fn;
 pub mod machine;
 pub mod main_job;

@@ -25,3 +25,4 @@ mod shaders;
 mod simd_baseline;
 mod specialize;
 mod texel;
+mod webgpu;
