@@ -6,6 +6,7 @@ mod common;
 
 mod agreement;
 mod architecture;
+mod backends;
 mod cli;
 mod culling;
 mod docs;
