@@ -26,11 +26,28 @@ pub use skip::skip;
 pub fn gpu(test: &str) -> Option<&'static Gpu> {
     static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
     match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
-        Ok(gpu) => Some(gpu),
+        Ok(gpu) => {
+            expect_adapter(gpu);
+            Some(gpu)
+        }
         Err(e) => {
             skip(test, &format!("no GPU: {e}"));
             None
         }
+    }
+}
+
+/// The suite runs again on a second driver (`.ci/run`: SwiftShader, by
+/// `VK_ICD_FILENAMES`): `LIGHTBENCH_EXPECT_ADAPTER` names a part of the adapter
+/// that run must get, so that a driver quietly falling back to another cannot
+/// pass for it.
+fn expect_adapter(gpu: &Gpu) {
+    if let Ok(part) = std::env::var("LIGHTBENCH_EXPECT_ADAPTER") {
+        let name = &gpu.adapter_info().name;
+        assert!(
+            name.to_lowercase().contains(&part.to_lowercase()),
+            "LIGHTBENCH_EXPECT_ADAPTER={part}, but the device is {name}"
+        );
     }
 }
 
