@@ -133,28 +133,6 @@ pub(crate) struct InOut<'a> {
     pub constants: &'a [(&'a str, f64)],
 }
 
-#[cfg(test)]
-mod tests {
-    use super::balanced_grid;
-
-    #[test]
-    fn balanced_grids_cover_every_group_with_equal_rows() {
-        for (groups, per_dim) in [
-            (1, 65535),
-            (65535, 65535),
-            (65536, 65535),
-            (131071, 65535),
-            (10, 3),
-        ] {
-            let (x, y) = balanced_grid(groups, per_dim);
-            assert!(x <= per_dim && x * y >= groups, "{groups}: {x} x {y}");
-            // Rows are equally full: the last one lacks less than one row's share.
-            assert!(x * y - groups < y, "{groups}: {x} x {y}");
-        }
-        assert_eq!(balanced_grid(65536, 65535), (32768, 2));
-    }
-}
-
 impl Gpu {
     /// Caps points per chunk (the device's limits cap it too).
     pub fn set_max_chunk_points(&mut self, max: usize) {
@@ -577,5 +555,27 @@ impl Gpu {
         }
         buffer.unmap();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::balanced_grid;
+
+    #[test]
+    fn balanced_grids_cover_every_group_with_equal_rows() {
+        for (groups, per_dim) in [
+            (1, 65535),
+            (65535, 65535),
+            (65536, 65535),
+            (131071, 65535),
+            (10, 3),
+        ] {
+            let (x, y) = balanced_grid(groups, per_dim);
+            assert!(x <= per_dim && x * y >= groups, "{groups}: {x} x {y}");
+            // Rows are equally full: the last one lacks less than one row's share.
+            assert!(x * y - groups < y, "{groups}: {x} x {y}");
+        }
+        assert_eq!(balanced_grid(65536, 65535), (32768, 2));
     }
 }

@@ -299,8 +299,7 @@ pub fn reflect(p: &PlannedPipeline) -> Result<Reflection, PruneError> {
             if uses[handle].is_empty() {
                 return None;
             }
-            let module = &full;
-            let (kind, access) = binding_kind(&module, g);
+            let (kind, access) = binding_kind(&full, g);
             Some(Binding {
                 group: rb.group,
                 binding: rb.binding,
