@@ -35,6 +35,11 @@ use std::path::Path;
 pub(crate) struct Cli {
     #[command(subcommand)]
     pub(crate) command: Option<Command>,
+    /// The cpu-simd path: 16 (AVX-512), 8 (AVX2+FMA), sse2 (the baseline every
+    /// x86-64 CPU has), or auto, the widest this CPU has. Every path gives the
+    /// same colors; a path this CPU lacks is refused.
+    #[arg(long, global = true, value_name = "auto|16|8|sse2", default_value = "auto", value_parser = simd_lanes)]
+    pub(crate) simd_lanes: SimdLanes,
     #[command(flatten)]
     pub(crate) main: main_job::MainArgs,
 }
@@ -100,9 +105,19 @@ pub(crate) fn no_scene() -> Error {
     )
 }
 
+/// A `--simd-lanes` value: `None` for auto.
+#[derive(Clone, Copy)]
+pub(crate) struct SimdLanes(Option<lightbench::eval::cpu_simd::Width>);
+
+fn simd_lanes(s: &str) -> Result<SimdLanes, String> {
+    lightbench::eval::cpu_simd::Width::parse(s).map(SimdLanes)
+}
+
 impl Cli {
     /// Runs the chosen command (the main job when none is given).
     pub(crate) fn run(&self) -> anyhow::Result<()> {
+        lightbench::eval::cpu_simd::set_width(self.simd_lanes.0)
+            .map_err(|e| cli_error("--simd-lanes", &e))?;
         match &self.command {
             Some(Command::Eval(args)) => eval::run(args),
             Some(Command::Render(args)) => render::run(args),

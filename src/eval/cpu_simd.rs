@@ -8,11 +8,12 @@
 //! needs the scaled (out-of-range) path of `safe_normalize` or `incidence`, that
 //! light's batch falls back to the scalar functions for every lane.
 //!
-//! The vector width is whatever the build targets: `wide` picks AVX/AVX2/FMA only
-//! when they are enabled at compile time (`RUSTFLAGS="-C target-cpu=native"`,
-//! see the README); without them an f32x8 is two SSE2 halves. With AVX-512F and
-//! DQ enabled too, [`evaluate_packed`] runs 16 lanes; [`evaluate_packed_at`]
-//! still runs 8, which the tests hold to the same bounds.
+//! The path is chosen at run time ([`Width`]): 16 lanes where the CPU has
+//! AVX-512F and DQ, 8 with AVX2 and FMA, else the SSE2 baseline; every one is
+//! compiled in every x86-64 build. All three take the same operations in the
+//! same order (no `mul_add` is fused: `wide` fuses only where FMA is enabled at
+//! compile time, and the default build enables none), so they give the same
+//! bits, which the tests hold them to.
 
 use std::mem::MaybeUninit;
 
@@ -26,22 +27,9 @@ use crate::kernel::layout::*;
 use crate::kernel::pack::PackedScene;
 use crate::scene::SpecularModel;
 
-/// The lanes `evaluate_packed` computes in and their instruction set, for reports.
+/// The path `evaluate_packed` takes, for reports.
 pub fn describe() -> String {
-    if Width::widest() != Width::Lanes8 {
-        return format!(", {}", Width::widest().name());
-    }
-    let avx2 = cfg!(target_feature = "avx2");
-    let fma = cfg!(target_feature = "fma");
-    let avx = cfg!(target_feature = "avx");
-    format!(
-        ", f32x8 as {}",
-        match (avx2 && fma, avx) {
-            (true, _) => "AVX2+FMA",
-            (false, true) => "AVX",
-            _ => "2 x SSE2 (build with RUSTFLAGS=\"-C target-cpu=native\" for AVX2)",
-        }
-    )
+    format!(", {}", Width::widest().name())
 }
 
 #[derive(Clone, Copy)]
@@ -121,9 +109,14 @@ fn or_zero<F: Lanes>(mask: F, x: F) -> F {
 }
 
 fn in_safe_range<F: Lanes>(len2: F) -> bool {
+    safe_range_mask(len2).all()
+}
+
+/// The lanes whose squared length is in the plain formulas' safe range.
+#[inline(always)]
+fn safe_range_mask<F: Lanes>(len2: F) -> F {
     len2.cmp_ge(F::splat(cpu::SAFE_LEN2_MIN))
         .and(len2.cmp_le(F::splat(cpu::SAFE_LEN2_MAX)))
-        .all()
 }
 
 /// `cpu::safe_normalize` lane by lane: the plain formula when every lane is in
@@ -288,10 +281,17 @@ fn attenuated<F: Lanes>(f: F, radiance: V<F>, response: V<F>) -> V<F> {
 #[inline(always)]
 fn incidence<F: Lanes, const ATTENUATION: bool>(light: &LightData, p: V<F>) -> Option<(V<F>, F)> {
     let w = V::splat(light.position).sub(p);
-    let d2 = w.dot(w);
-    if !in_safe_range(d2) {
+    if !in_safe_range(w.dot(w)) {
         return None;
     }
+    Some(plain_incidence::<F, ATTENUATION>(light, w))
+}
+
+/// `cpu::incidence`'s plain formulas for the light vector `w` on every lane, in
+/// range or not (a lane out of range gets a meaningless value).
+#[inline(always)]
+fn plain_incidence<F: Lanes, const ATTENUATION: bool>(light: &LightData, w: V<F>) -> (V<F>, F) {
+    let d2 = w.dot(w);
     let inv_d = F::splat(1.0) / d2.sqrt();
     let att = if !ATTENUATION {
         F::splat(1.0)
@@ -305,7 +305,7 @@ fn incidence<F: Lanes, const ATTENUATION: bool>(light: &LightData, p: V<F>) -> O
             inv_d,
         )
     };
-    Some((w.scale(inv_d), att))
+    (w.scale(inv_d), att)
 }
 
 #[inline(always)]
@@ -504,15 +504,41 @@ fn positioned_tile<
             scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
         }
     };
-    // f · radiance · the response from a first pass's f and response bases, or
-    // where the first pass found a lane out of range, the scalar functions.
+    // f (attenuation times a spot's cone factor) of the light vector `l` at lanes' points.
+    let cone = |light: &LightData, spot: bool, l: V<F>, att: F| {
+        if !spot {
+            return att;
+        }
+        let neg = V {
+            x: -l.x,
+            y: -l.y,
+            z: -l.z,
+        };
+        att * spot_factor(light, neg.dot(V::splat(light.direction)))
+    };
+    // f · radiance · the response from a first pass's f and response bases.
+    // Where the first pass found a lane out of range, that lane takes the scalar
+    // functions and every other lane the vector formulas, so that no lane's
+    // color depends on which points share its batch: every path, of whatever
+    // width, then gives the same bits.
     let attenuated_response =
         |light: &LightData, spot: bool, f: &Frame<F>, p: V<F>, first: Option<(F, (F, F))>| {
-            let Some((fs, (ndl, x))) = first else {
-                return scalar(light, spot, p, f);
-            };
+            let radiance = V::splat(light.radiance);
+            if let Some((fs, (ndl, x))) = first {
+                return attenuated(fs, radiance, response_from::<F, SPECULAR, POWER>(s, ndl, x));
+            }
+            let w = V::splat(light.position).sub(p);
+            let (l, att) = plain_incidence::<F, ATTENUATION>(light, w);
+            let (ndl, x) = bases(f, l);
             let response = response_from::<F, SPECULAR, POWER>(s, ndl, x);
-            attenuated(fs, V::splat(light.radiance), response)
+            let vector = attenuated(cone(light, spot, l, att), radiance, response);
+            let lanes = scalar(light, spot, p, f);
+            let in_range = safe_range_mask(w.dot(w));
+            V {
+                x: in_range.blend(vector.x, lanes.x),
+                y: in_range.blend(vector.y, lanes.y),
+                z: in_range.blend(vector.z, lanes.z),
+            }
         };
     for light in points {
         in_two_passes(
@@ -527,20 +553,13 @@ fn positioned_tile<
         );
     }
     for light in spots {
-        let axis = V::splat(light.direction);
         in_two_passes(
             color,
             frames,
             p,
             |f, p| {
                 let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
-                let neg = V {
-                    x: -l.x,
-                    y: -l.y,
-                    z: -l.z,
-                };
-                let fs = att * spot_factor(light, neg.dot(axis));
-                Some((fs, bases(f, l)))
+                Some((cone(light, true, l, att), bases(f, l)))
             },
             |f, p, r, c| c.add(attenuated_response(light, true, f, p, r)),
         );
@@ -570,15 +589,108 @@ fn scalar_lanes<F: Lanes, const SPECULAR: bool, const ATTENUATION: bool, const M
     })
 }
 
-type TileFn<F> = fn(&PackedScene, &[V<F>], &[V<F>]) -> [V<F>; TILE_BATCHES];
+/// One tile's whole job, compiled for one lane type: load the points from
+/// `start` into batches (the model matrix applied), shade them, store `dst`.
+/// `unsafe`: the lane type's instructions must be on this CPU (`Width::supported`).
+type TileJob = unsafe fn(&PackedScene, &Points, usize, &mut [MaybeUninit<[f32; 3]>]);
 
-fn tile_fn<F: Lanes>(scene: &PackedScene) -> TileFn<F> {
-    tile_fn_at(scene, cpu::compiled_power(scene.features.specular_power))
+/// A lane type's tile jobs, each compiled with that type's instructions
+/// enabled (`#[target_feature]`), so that everything `shade_tile` inlines runs
+/// in them: `wide` chooses its instructions at compile time, and these
+/// functions are where the choice is made.
+trait Path: Lanes {
+    fn job<const SPECULAR: bool, const ATTENUATION: bool, const BLINN: bool, const POWER: u32>(
+    ) -> TileJob;
+}
+
+impl Path for wide::f32x8 {
+    fn job<const S: bool, const A: bool, const B: bool, const P: u32>() -> TileJob {
+        tile_job_baseline::<S, A, B, P>
+    }
+}
+
+/// The SSE2 baseline: what every x86-64 CPU runs.
+unsafe fn tile_job_baseline<const S: bool, const A: bool, const B: bool, const P: u32>(
+    scene: &PackedScene,
+    points: &Points,
+    start: usize,
+    dst: &mut [MaybeUninit<[f32; 3]>],
+) {
+    tile_job::<wide::f32x8, S, A, B, P>(scene, points, start, dst)
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Path for super::lanes::F32x8Avx2 {
+    fn job<const S: bool, const A: bool, const B: bool, const P: u32>() -> TileJob {
+        tile_job_avx2::<S, A, B, P>
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma")]
+unsafe fn tile_job_avx2<const S: bool, const A: bool, const B: bool, const P: u32>(
+    scene: &PackedScene,
+    points: &Points,
+    start: usize,
+    dst: &mut [MaybeUninit<[f32; 3]>],
+) {
+    tile_job::<super::lanes::F32x8Avx2, S, A, B, P>(scene, points, start, dst)
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Path for super::lanes::F32x16 {
+    fn job<const S: bool, const A: bool, const B: bool, const P: u32>() -> TileJob {
+        tile_job_avx512::<S, A, B, P>
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma,avx512f,avx512dq")]
+unsafe fn tile_job_avx512<const S: bool, const A: bool, const B: bool, const P: u32>(
+    scene: &PackedScene,
+    points: &Points,
+    start: usize,
+    dst: &mut [MaybeUninit<[f32; 3]>],
+) {
+    tile_job::<super::lanes::F32x16, S, A, B, P>(scene, points, start, dst)
+}
+
+/// The body every tile job inlines.
+#[inline(always)]
+fn tile_job<F: Lanes, const S: bool, const A: bool, const B: bool, const P: u32>(
+    scene: &PackedScene,
+    points: &Points,
+    start: usize,
+    dst: &mut [MaybeUninit<[f32; 3]>],
+) {
+    let lanes = F::N;
+    let batches = dst.len().div_ceil(lanes);
+    let mut p: [V<F>; TILE_BATCHES] =
+        std::array::from_fn(|b| load_batch(&points.positions, start + b * lanes));
+    let mut n: [V<F>; TILE_BATCHES] =
+        std::array::from_fn(|b| load_batch(&points.normals, start + b * lanes));
+    if scene.features.model_matrix {
+        let s = &scene.params;
+        for (p, n) in p.iter_mut().zip(n.iter_mut()) {
+            *p = columns(p, [s.model_x, s.model_y, s.model_z], Some(s.model_w));
+            *n = columns(n, [s.normal_x, s.normal_y, s.normal_z], None);
+        }
+    }
+    let colors = shade_tile::<F, S, A, B, P>(scene, &p[..batches], &n[..batches]);
+    for (c, dst) in colors.iter().zip(dst.chunks_mut(lanes)) {
+        for (i, d) in dst.iter_mut().enumerate() {
+            d.write([c.x.lane(i), c.y.lane(i), c.z.lane(i)]);
+        }
+    }
+}
+
+fn tile_fn<F: Path>(scene: &PackedScene) -> TileJob {
+    tile_fn_at::<F>(scene, cpu::compiled_power(scene.features.specular_power))
 }
 
 /// `tile_fn` with the specular power compiled for `power` (from
 /// `cpu::compiled_power`), or raised at run time where it is 0.
-fn tile_fn_at<F: Lanes>(scene: &PackedScene, power: u32) -> TileFn<F> {
+fn tile_fn_at<F: Path>(scene: &PackedScene, power: u32) -> TileJob {
     let f = &scene.features;
     let blinn = f.specular_model == SpecularModel::Blinn;
     match (f.specular, f.attenuation_model() != ATTENUATION_SKIP, blinn) {
@@ -586,15 +698,22 @@ fn tile_fn_at<F: Lanes>(scene: &PackedScene, power: u32) -> TileFn<F> {
         (true, true, false) => specular_tile_fn::<F, true, false>(power),
         (true, false, true) => specular_tile_fn::<F, false, true>(power),
         (true, false, false) => specular_tile_fn::<F, false, false>(power),
-        (false, true, _) => shade_tile::<F, false, true, false, 0>,
-        (false, false, _) => shade_tile::<F, false, false, false, 0>,
+        (false, true, _) => F::job::<false, true, false, 0>(),
+        (false, false, _) => F::job::<false, false, false, 0>(),
     }
 }
 
-/// `shade_tile` with a specular term, for each of `cpu::COMPILED_POWERS` and
+/// The tile job with a specular term, for each of `cpu::COMPILED_POWERS` and
 /// for the power at run time (0).
-fn specular_tile_fn<F: Lanes, const ATTENUATION: bool, const BLINN: bool>(power: u32) -> TileFn<F> {
-    cpu::with_compiled_power!(power, shade_tile::<F, true, ATTENUATION, BLINN>)
+fn specular_tile_fn<F: Path, const ATTENUATION: bool, const BLINN: bool>(power: u32) -> TileJob {
+    match power {
+        8 => F::job::<true, ATTENUATION, BLINN, 8>(),
+        16 => F::job::<true, ATTENUATION, BLINN, 16>(),
+        32 => F::job::<true, ATTENUATION, BLINN, 32>(),
+        64 => F::job::<true, ATTENUATION, BLINN, 64>(),
+        128 => F::job::<true, ATTENUATION, BLINN, 128>(),
+        _ => F::job::<true, ATTENUATION, BLINN, 0>(),
+    }
 }
 
 /// `cpu::model_point` / `cpu::model_normal` per lane: c0·x + c1·y + c2·z (+ c3).
@@ -610,83 +729,137 @@ fn columns<F: Lanes>(v: &V<F>, c: [[f32; 4]; 3], translation: Option<[f32; 4]>) 
     r
 }
 
-/// The lane widths the SIMD path can compute in, widest first: 16 lanes where
-/// the build targets AVX-512 ([`super::lanes`]), and always `wide`'s 8.
+/// The paths cpu-simd can take, widest first. Each is compiled in every x86-64
+/// build (inside `#[target_feature]` functions) and chosen at run time: the
+/// widest this CPU has, or the one `set_width` (`--simd-lanes`) names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Width {
-    Lanes8,
-    #[cfg(all(
-        target_arch = "x86_64",
-        target_feature = "avx512f",
-        target_feature = "avx512dq"
-    ))]
+    /// 16 lanes in AVX-512 registers (AVX-512F and DQ).
     Lanes16,
+    /// 8 lanes in AVX registers (AVX2 and FMA).
+    Lanes8,
+    /// 8 lanes as two SSE2 halves: the x86-64 baseline, and the portable path
+    /// elsewhere.
+    Baseline,
 }
 
+/// The width `set_width` chose (0: the widest this CPU has).
+static CHOSEN: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
 impl Width {
-    /// Every width this build has, widest first.
-    pub fn available() -> Vec<Width> {
-        #[allow(unused_mut)]
-        let mut widths = vec![Width::Lanes8];
-        #[cfg(all(
-            target_arch = "x86_64",
-            target_feature = "avx512f",
-            target_feature = "avx512dq"
-        ))]
-        widths.insert(0, Width::Lanes16);
-        widths
-    }
+    /// Widest first.
+    pub const ALL: [Width; 3] = [Width::Lanes16, Width::Lanes8, Width::Baseline];
 
-    /// What `evaluate_packed` uses: the widest. Measured on this project's
-    /// Xeon (docs/measurements.md), 16 lanes beat 8.
-    pub fn widest() -> Width {
-        Width::available()[0]
-    }
-
-    /// The lanes' type, for reports.
-    pub fn name(self) -> &'static str {
+    /// Whether this CPU has the path's instructions.
+    pub fn supported(self) -> bool {
         match self {
-            Width::Lanes8 => <wide::f32x8 as Lanes>::NAME,
-            #[cfg(all(
-                target_arch = "x86_64",
-                target_feature = "avx512f",
-                target_feature = "avx512dq"
-            ))]
-            Width::Lanes16 => <super::lanes::F32x16 as Lanes>::NAME,
+            #[cfg(target_arch = "x86_64")]
+            Width::Lanes16 => {
+                is_x86_feature_detected!("avx512f")
+                    && is_x86_feature_detected!("avx512dq")
+                    && Width::Lanes8.supported()
+            }
+            #[cfg(target_arch = "x86_64")]
+            Width::Lanes8 => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Width::Lanes16 | Width::Lanes8 => false,
+            Width::Baseline => true,
         }
     }
+
+    /// Every path this CPU can take, widest first.
+    pub fn available() -> Vec<Width> {
+        Width::ALL.into_iter().filter(|w| w.supported()).collect()
+    }
+
+    /// What `evaluate_packed` uses: the one `set_width` chose, else the widest
+    /// this CPU has (16 lanes beat 8 where both run: docs/measurements.md).
+    pub fn widest() -> Width {
+        match CHOSEN.load(std::sync::atomic::Ordering::Relaxed) {
+            1 => Width::Lanes16,
+            2 => Width::Lanes8,
+            3 => Width::Baseline,
+            _ => Width::available()[0],
+        }
+    }
+
+    /// The path's name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Width::Lanes16 => "16 lanes (AVX-512F+DQ)",
+            Width::Lanes8 => "8 lanes (AVX2+FMA)",
+            Width::Baseline => "8 lanes (SSE2 baseline)",
+        }
+    }
+
+    /// The path a `--simd-lanes` value names: `auto` (`None`: the widest),
+    /// `16`, `8` or `sse2`; refused where this CPU lacks it.
+    pub fn parse(s: &str) -> Result<Option<Width>, String> {
+        let w = match s {
+            "auto" => return Ok(None),
+            "16" => Width::Lanes16,
+            "8" => Width::Lanes8,
+            "sse2" => Width::Baseline,
+            _ => return Err(format!("{s:?}: expected auto, 16, 8 or sse2")),
+        };
+        if !w.supported() {
+            return Err(format!(
+                "{s}: this CPU lacks the instructions of {}",
+                w.name()
+            ));
+        }
+        Ok(Some(w))
+    }
+}
+
+/// Makes `evaluate_packed` use `width` (`None`: the widest this CPU has), for
+/// the whole process. A width this CPU lacks is refused.
+pub fn set_width(width: Option<Width>) -> Result<(), String> {
+    let code = match width {
+        None => 0,
+        Some(w) if !w.supported() => {
+            return Err(format!("this CPU lacks the instructions of {}", w.name()))
+        }
+        Some(Width::Lanes16) => 1,
+        Some(Width::Lanes8) => 2,
+        Some(Width::Baseline) => 3,
+    };
+    CHOSEN.store(code, std::sync::atomic::Ordering::Relaxed);
+    Ok(())
 }
 
 /// Evaluates every point with the SIMD path (the specialized kernel's features,
-/// precise numerics), in parallel over batches of points, at the widest lanes.
+/// precise numerics), in parallel over tiles of points, on `Width::widest`.
 pub fn evaluate_packed(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
     evaluate_packed_at(scene, points, Width::widest())
 }
 
-/// [`evaluate_packed`] at a given lane width.
+/// [`evaluate_packed`] on a given path; one this CPU lacks runs the widest it has.
 pub fn evaluate_packed_at(scene: &PackedScene, points: &Points, width: Width) -> Vec<[f32; 3]> {
+    let width = if width.supported() {
+        width
+    } else {
+        Width::available()[0]
+    };
     match width {
-        Width::Lanes8 => evaluate_lanes::<wide::f32x8>(scene, points),
-        #[cfg(all(
-            target_arch = "x86_64",
-            target_feature = "avx512f",
-            target_feature = "avx512dq"
-        ))]
-        Width::Lanes16 => evaluate_lanes::<super::lanes::F32x16>(scene, points),
+        #[cfg(target_arch = "x86_64")]
+        Width::Lanes16 => evaluate_tiles(scene, points, 16, tile_fn::<super::lanes::F32x16>(scene)),
+        #[cfg(target_arch = "x86_64")]
+        Width::Lanes8 => {
+            evaluate_tiles(scene, points, 8, tile_fn::<super::lanes::F32x8Avx2>(scene))
+        }
+        _ => evaluate_tiles(scene, points, 8, tile_fn::<wide::f32x8>(scene)),
     }
 }
 
-fn evaluate_lanes<F: Lanes>(scene: &PackedScene, points: &Points) -> Vec<[f32; 3]> {
-    evaluate_tiles(scene, points, tile_fn::<F>(scene))
-}
-
-/// Every point through `shade`, one tile of `TILE_BATCHES` batches at a time.
-fn evaluate_tiles<F: Lanes>(
+/// Every point through `job`, one tile of `TILE_BATCHES` batches of `lanes`
+/// points at a time. `job` must be of a path this CPU has.
+fn evaluate_tiles(
     scene: &PackedScene,
     points: &Points,
-    shade: TileFn<F>,
+    lanes: usize,
+    job: TileJob,
 ) -> Vec<[f32; 3]> {
-    let lanes = F::N;
     let tile = TILE_BATCHES * lanes;
     let len = points.len();
     // Written in place, not zeroed first: zeroing the output cost about 5% of a
@@ -695,27 +868,8 @@ fn evaluate_tiles<F: Lanes>(
     out.spare_capacity_mut()[..len]
         .par_chunks_mut(tile)
         .enumerate()
-        .for_each(|(t, dst)| {
-            let start = t * tile;
-            let batches = dst.len().div_ceil(lanes);
-            let mut p: [V<F>; TILE_BATCHES] =
-                std::array::from_fn(|b| load_batch(&points.positions, start + b * lanes));
-            let mut n: [V<F>; TILE_BATCHES] =
-                std::array::from_fn(|b| load_batch(&points.normals, start + b * lanes));
-            if scene.features.model_matrix {
-                let s = &scene.params;
-                for (p, n) in p.iter_mut().zip(n.iter_mut()) {
-                    *p = columns(p, [s.model_x, s.model_y, s.model_z], Some(s.model_w));
-                    *n = columns(n, [s.normal_x, s.normal_y, s.normal_z], None);
-                }
-            }
-            let colors = shade(scene, &p[..batches], &n[..batches]);
-            for (c, dst) in colors.iter().zip(dst.chunks_mut(lanes)) {
-                for (i, d) in dst.iter_mut().enumerate() {
-                    d.write([c.x.lane(i), c.y.lane(i), c.z.lane(i)]);
-                }
-            }
-        });
+        // SAFETY: `job` is of a path `evaluate_packed_at` found on this CPU.
+        .for_each(|(t, dst)| unsafe { job(scene, points, t * tile, dst) });
     // SAFETY: the chunks above cover out's first `len` elements and every one of
     // them was written (each chunk's batches cover it whole).
     unsafe { out.set_len(len) };
@@ -803,10 +957,14 @@ mod tests {
                 let packed = PackedScene::new(&scene);
                 let power = cpu::compiled_power(packed.features.specular_power);
                 assert_eq!(power, e as u32);
-                let compiled =
-                    evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, power));
+                let compiled = evaluate_tiles(
+                    &packed,
+                    &points,
+                    8,
+                    tile_fn_at::<wide::f32x8>(&packed, power),
+                );
                 let run_time =
-                    evaluate_tiles(&packed, &points, tile_fn_at::<wide::f32x8>(&packed, 0));
+                    evaluate_tiles(&packed, &points, 8, tile_fn_at::<wide::f32x8>(&packed, 0));
                 let lit = compiled
                     .iter()
                     .filter(|c| c.iter().any(|&x| x > 0.0))

@@ -1,12 +1,19 @@
-//! The vector lanes `cpu_simd` computes in: `wide::f32x8` (AVX2, or two SSE2
-//! halves), and where the build targets AVX-512 (`-C target-cpu=native` on a CPU
-//! that has it) a 16-lane [`F32x16`] of our own over `core::arch`'s 512-bit
-//! intrinsics, since the locked `wide` 0.7 stops at eight lanes.
+//! The vector lanes `cpu_simd` computes in, one type per path, every one compiled
+//! in every x86-64 build: `wide::f32x8` (the SSE2 baseline: two halves), and two
+//! of our own over `core::arch`, since `wide` picks its instructions by `cfg` at
+//! compile time and so emits the baseline's even inside a `#[target_feature]`
+//! function: [`F32x8Avx2`] (one AVX register) and [`F32x16`] (one AVX-512
+//! register; the locked `wide` 0.7 stops at eight lanes).
 //!
-//! Both follow `wide`'s semantics lane for lane, so the two widths compute the
+//! The two `core::arch` types are only ever made on the paths `cpu_simd` takes
+//! once it has found their instructions at run time (`Width::supported`), inside
+//! functions compiled with them (`#[target_feature]`): that is what makes their
+//! `unsafe` blocks sound.
+//!
+//! All three follow `wide`'s semantics lane for lane, so every path computes the
 //! same values: a comparison gives an all-ones or all-zeros lane, `blend` takes
 //! the sign bit of its mask, `max`/`min` return `self` where `rhs` is NaN, `-x`
-//! is `0 − x`, and `ln`/`exp` are `wide`'s own on each half.
+//! is `0 − x`, and `ln`/`exp` are `wide`'s own on each 8-lane part.
 
 use std::ops::{Add, Div, Mul, MulAssign, Neg, Sub};
 
@@ -185,18 +192,12 @@ impl Lanes for f32x8 {
     }
 }
 
-#[cfg(all(
-    target_arch = "x86_64",
-    target_feature = "avx512f",
-    target_feature = "avx512dq"
-))]
+#[cfg(target_arch = "x86_64")]
+pub use avx2::F32x8Avx2;
+#[cfg(target_arch = "x86_64")]
 pub use avx512::F32x16;
 
-#[cfg(all(
-    target_arch = "x86_64",
-    target_feature = "avx512f",
-    target_feature = "avx512dq"
-))]
+#[cfg(target_arch = "x86_64")]
 mod avx512 {
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, MulAssign, Neg, Sub};
@@ -206,8 +207,8 @@ mod avx512 {
     use super::Lanes;
 
     /// Sixteen f32 lanes in one AVX-512 register. Every intrinsic used needs
-    /// only AVX-512F and DQ, which this type exists only with (the `cfg`
-    /// above): so each `unsafe` block below is sound.
+    /// only AVX-512F and DQ, and the type is made only where those were found
+    /// at run time (the module docs): so each `unsafe` block below is sound.
     #[derive(Clone, Copy)]
     #[repr(transparent)]
     pub struct F32x16(__m512);
@@ -227,7 +228,7 @@ mod avx512 {
 
         #[inline(always)]
         fn mask(self) -> __mmask16 {
-            // SAFETY: AVX-512DQ (the module's cfg); the sign bit of each lane.
+            // SAFETY: AVX-512DQ (found at run time); the sign bit of each lane.
             unsafe { _mm512_movepi32_mask(_mm512_castps_si512(self.0)) }
         }
 
@@ -384,12 +385,221 @@ mod avx512 {
             F32x16::from_halves(self.halves().map(f32x8::exp))
         }
 
-        /// Two halves by f32x8's transpose.
+        /// Two halves by the AVX transpose (AVX-512F implies AVX).
         #[inline(always)]
         fn from_points(points: &[[f32; 4]]) -> [Self; 3] {
+            use super::avx2::F32x8Avx2;
             let (lo, hi) = points.split_at(8);
-            let (lo, hi) = (f32x8::from_points(lo), f32x8::from_points(hi));
-            [0, 1, 2].map(|c| F32x16::from_halves([lo[c], hi[c]]))
+            let (lo, hi) = (F32x8Avx2::from_points(lo), F32x8Avx2::from_points(hi));
+            // SAFETY: two 32-byte vectors of f32 lanes are one 64-byte vector.
+            [0, 1, 2].map(|c| {
+                F32x16(unsafe { std::mem::transmute::<[F32x8Avx2; 2], __m512>([lo[c], hi[c]]) })
+            })
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, MulAssign, Neg, Sub};
+
+    use wide::f32x8;
+
+    use super::Lanes;
+
+    /// Eight f32 lanes in one AVX register, with `wide::f32x8`'s semantics under
+    /// AVX. Every intrinsic used needs only AVX, and the type is made only where
+    /// AVX2 and FMA were found at run time (the module docs): so each `unsafe`
+    /// block below is sound.
+    #[derive(Clone, Copy)]
+    #[repr(transparent)]
+    pub struct F32x8Avx2(__m256);
+
+    impl F32x8Avx2 {
+        #[inline(always)]
+        fn wide(self) -> f32x8 {
+            // SAFETY: both are 32 bytes of f32 lanes, every bit pattern valid.
+            unsafe { std::mem::transmute::<__m256, f32x8>(self.0) }
+        }
+
+        #[inline(always)]
+        fn from_wide(v: f32x8) -> F32x8Avx2 {
+            // SAFETY: as in `wide`.
+            F32x8Avx2(unsafe { std::mem::transmute::<f32x8, __m256>(v) })
+        }
+
+        #[inline(always)]
+        fn cmp<const P: i32>(self, rhs: F32x8Avx2) -> F32x8Avx2 {
+            // SAFETY: AVX; all ones where the comparison holds.
+            F32x8Avx2(unsafe { _mm256_cmp_ps::<P>(self.0, rhs.0) })
+        }
+
+        /// `wide`'s NaN rule for max and min: `self` where `rhs` is NaN.
+        #[inline(always)]
+        fn unless_rhs_nan(self, rhs: F32x8Avx2, r: __m256) -> F32x8Avx2 {
+            // SAFETY: AVX.
+            unsafe {
+                let nan = _mm256_cmp_ps::<_CMP_UNORD_Q>(rhs.0, rhs.0);
+                F32x8Avx2(_mm256_blendv_ps(r, self.0, nan))
+            }
+        }
+    }
+
+    macro_rules! binary {
+        ($trait:ident, $method:ident, $intrinsic:ident) => {
+            impl $trait for F32x8Avx2 {
+                type Output = F32x8Avx2;
+                #[inline(always)]
+                fn $method(self, rhs: F32x8Avx2) -> F32x8Avx2 {
+                    // SAFETY: AVX.
+                    F32x8Avx2(unsafe { $intrinsic(self.0, rhs.0) })
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm256_add_ps);
+    binary!(Sub, sub, _mm256_sub_ps);
+    binary!(Mul, mul, _mm256_mul_ps);
+    binary!(Div, div, _mm256_div_ps);
+
+    impl Neg for F32x8Avx2 {
+        type Output = F32x8Avx2;
+        #[inline(always)]
+        fn neg(self) -> F32x8Avx2 {
+            F32x8Avx2::splat(0.0) - self
+        }
+    }
+
+    impl MulAssign for F32x8Avx2 {
+        #[inline(always)]
+        fn mul_assign(&mut self, rhs: F32x8Avx2) {
+            *self = *self * rhs;
+        }
+    }
+
+    impl Lanes for F32x8Avx2 {
+        const N: usize = 8;
+        const NAME: &'static str = "f32x8 (AVX2)";
+
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            // SAFETY: AVX.
+            F32x8Avx2(unsafe { _mm256_set1_ps(x) })
+        }
+
+        #[inline(always)]
+        fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+            let a: [f32; 8] = std::array::from_fn(f);
+            // SAFETY: AVX; an unaligned load of 8 f32 from `a`.
+            F32x8Avx2(unsafe { _mm256_loadu_ps(a.as_ptr()) })
+        }
+
+        #[inline(always)]
+        fn lane(self, i: usize) -> f32 {
+            // SAFETY: 32 bytes of f32 lanes.
+            let lanes = unsafe { std::mem::transmute::<__m256, [f32; 8]>(self.0) };
+            lanes[i]
+        }
+
+        #[inline(always)]
+        fn cmp_ge(self, rhs: Self) -> Self {
+            self.cmp::<_CMP_GE_OQ>(rhs)
+        }
+
+        #[inline(always)]
+        fn cmp_gt(self, rhs: Self) -> Self {
+            self.cmp::<_CMP_GT_OQ>(rhs)
+        }
+
+        #[inline(always)]
+        fn cmp_le(self, rhs: Self) -> Self {
+            self.cmp::<_CMP_LE_OQ>(rhs)
+        }
+
+        #[inline(always)]
+        fn blend(self, t: Self, f: Self) -> Self {
+            // SAFETY: AVX; by the sign bit of each lane of the mask.
+            F32x8Avx2(unsafe { _mm256_blendv_ps(f.0, t.0, self.0) })
+        }
+
+        #[inline(always)]
+        fn all(self) -> bool {
+            // SAFETY: AVX; the sign bit of each lane.
+            unsafe { _mm256_movemask_ps(self.0) == 0xff }
+        }
+
+        #[inline(always)]
+        fn and(self, rhs: Self) -> Self {
+            // SAFETY: AVX.
+            F32x8Avx2(unsafe { _mm256_and_ps(self.0, rhs.0) })
+        }
+
+        #[inline(always)]
+        fn max(self, rhs: Self) -> Self {
+            // SAFETY: AVX.
+            let m = unsafe { _mm256_max_ps(self.0, rhs.0) };
+            self.unless_rhs_nan(rhs, m)
+        }
+
+        #[inline(always)]
+        fn min(self, rhs: Self) -> Self {
+            // SAFETY: AVX.
+            let m = unsafe { _mm256_min_ps(self.0, rhs.0) };
+            self.unless_rhs_nan(rhs, m)
+        }
+
+        #[inline(always)]
+        fn at_least(self, lo: f32) -> Self {
+            // SAFETY: AVX. maxps gives its second operand where either is NaN.
+            F32x8Avx2(unsafe { _mm256_max_ps(self.0, _mm256_set1_ps(lo)) })
+        }
+
+        #[inline(always)]
+        fn at_most(self, hi: f32) -> Self {
+            // SAFETY: AVX.
+            F32x8Avx2(unsafe { _mm256_min_ps(self.0, _mm256_set1_ps(hi)) })
+        }
+
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: AVX.
+            F32x8Avx2(unsafe { _mm256_sqrt_ps(self.0) })
+        }
+
+        #[inline(always)]
+        fn ln(self) -> Self {
+            F32x8Avx2::from_wide(self.wide().ln())
+        }
+
+        #[inline(always)]
+        fn exp(self) -> Self {
+            F32x8Avx2::from_wide(self.wide().exp())
+        }
+
+        /// A 4 × 4 transpose in each 128-bit half: eight 16-byte loads and eight
+        /// shuffles, where building each lane from a scalar store stalls on
+        /// store forwarding (docs/measurements.md).
+        #[inline(always)]
+        fn from_points(points: &[[f32; 4]]) -> [Self; 3] {
+            let p: &[[f32; 4]; 8] = points.try_into().expect("eight points");
+            // SAFETY: AVX, and every load reads one whole [f32; 4] of `p`.
+            unsafe {
+                let row = |i: usize| _mm_loadu_ps(p[i].as_ptr());
+                // Point i in the low half, point i + 4 in the high half.
+                let pair = |i: usize| {
+                    _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(row(i)), row(i + 4))
+                };
+                let (r0, r1, r2, r3) = (pair(0), pair(1), pair(2), pair(3));
+                // Per half: x0 x1 y0 y1 | x2 x3 y2 y3 | z0 z1 w0 w1 | z2 z3 w2 w3.
+                let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpacklo_ps(r2, r3));
+                let (t2, t3) = (_mm256_unpackhi_ps(r0, r1), _mm256_unpackhi_ps(r2, r3));
+                [
+                    F32x8Avx2(_mm256_shuffle_ps::<0x44>(t0, t1)),
+                    F32x8Avx2(_mm256_shuffle_ps::<0xEE>(t0, t1)),
+                    F32x8Avx2(_mm256_shuffle_ps::<0x44>(t2, t3)),
+                ]
+            }
         }
     }
 }
@@ -454,40 +664,55 @@ mod test_values {
     }
 }
 
-#[cfg(all(
-    test,
-    target_arch = "x86_64",
-    target_feature = "avx512f",
-    target_feature = "avx512dq"
-))]
+#[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::test_values::{bits, inputs};
     use super::*;
 
-    /// Each lane of a 16-lane result against the 8-lane one on the same lanes.
-    fn same(
+    /// Whether this CPU has `what`; where it lacks it, a loud SKIP, or a panic
+    /// where a skip is not allowed (CI, `LIGHTBENCH_REQUIRE_GPU`).
+    fn cpu_has(found: bool, what: &str) -> bool {
+        if !found {
+            let set = |v: &str| std::env::var(v).is_ok_and(|x| !x.is_empty() && x != "0");
+            assert!(
+                !set("CI") && !set("LIGHTBENCH_REQUIRE_GPU"),
+                "{what}: this CPU lacks it, and CI runs every test"
+            );
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "\n*** SKIP {what}: this CPU lacks it ***\n"
+            );
+        }
+        found
+    }
+
+    /// Each lane of an `L` result against `wide::f32x8`'s on the same lanes,
+    /// eight at a time.
+    fn same<L: Lanes>(
         what: &str,
         a: &[f32],
         b: &[f32],
-        f16: impl Fn(F32x16, F32x16) -> F32x16,
+        fl: impl Fn(L, L) -> L,
         f8: impl Fn(f32x8, f32x8) -> f32x8,
     ) {
-        for chunk in 0..a.len() / 16 {
-            let (x, y) = (&a[16 * chunk..], &b[16 * chunk..]);
-            let wide16 = f16(F32x16::from_fn(|i| x[i]), F32x16::from_fn(|i| y[i]));
-            for half in 0..2 {
+        for chunk in 0..a.len() / L::N {
+            let (x, y) = (&a[L::N * chunk..], &b[L::N * chunk..]);
+            let ours = fl(L::from_fn(|i| x[i]), L::from_fn(|i| y[i]));
+            for part in 0..L::N / 8 {
                 let narrow = f8(
-                    f32x8::from_fn(|i| x[8 * half + i]),
-                    f32x8::from_fn(|i| y[8 * half + i]),
+                    f32x8::from_fn(|i| x[8 * part + i]),
+                    f32x8::from_fn(|i| y[8 * part + i]),
                 );
                 for i in 0..8 {
-                    let (w, n) = (wide16.lane(8 * half + i), narrow.lane(i));
+                    let (w, n) = (ours.lane(8 * part + i), narrow.lane(i));
                     assert_eq!(
                         bits(w),
                         bits(n),
-                        "{what}({}, {}): 16 lanes {w:e}, 8 lanes {n:e}",
-                        x[8 * half + i],
-                        y[8 * half + i]
+                        "{what}({}, {}): {} {w:e}, f32x8 {n:e}",
+                        x[8 * part + i],
+                        y[8 * part + i],
+                        L::NAME
                     );
                 }
             }
@@ -514,28 +739,28 @@ mod tests {
         x.exp()
     }
 
-    #[test]
-    fn sixteen_lanes_compute_what_eight_do() {
+    /// Every operation of `L` against `wide::f32x8`, over the special values.
+    fn computes_what_wide_does<L: Lanes>() {
         let a = inputs();
         // Every pairing of a with a rotation of itself.
         for shift in 0..a.len() {
             let b: Vec<f32> = (0..a.len()).map(|i| a[(i + shift) % a.len()]).collect();
-            same("add", &a, &b, |x, y| x + y, |x, y| x + y);
-            same("sub", &a, &b, |x, y| x - y, |x, y| x - y);
-            same("mul", &a, &b, |x, y| x * y, |x, y| x * y);
-            same("div", &a, &b, |x, y| x / y, |x, y| x / y);
-            same("max", &a, &b, Lanes::max, Lanes::max);
-            same("min", &a, &b, Lanes::min, Lanes::min);
+            same::<L>("add", &a, &b, |x, y| x + y, |x, y| x + y);
+            same::<L>("sub", &a, &b, |x, y| x - y, |x, y| x - y);
+            same::<L>("mul", &a, &b, |x, y| x * y, |x, y| x * y);
+            same::<L>("div", &a, &b, |x, y| x / y, |x, y| x / y);
+            same::<L>("max", &a, &b, Lanes::max, Lanes::max);
+            same::<L>("min", &a, &b, Lanes::min, Lanes::min);
             let lo = b[0];
             if !lo.is_nan() {
-                same(
+                same::<L>(
                     "at_least",
                     &a,
                     &b,
                     |x, _| x.at_least(lo),
                     |x, _| x.at_least(lo),
                 );
-                same(
+                same::<L>(
                     "at_most",
                     &a,
                     &b,
@@ -543,22 +768,50 @@ mod tests {
                     |x, _| x.at_most(lo),
                 );
             }
-            same("ge", &a, &b, Lanes::cmp_ge, Lanes::cmp_ge);
-            same("gt", &a, &b, Lanes::cmp_gt, Lanes::cmp_gt);
-            same("le", &a, &b, Lanes::cmp_le, Lanes::cmp_le);
-            same("blend", &a, &b, blend_larger, blend_larger);
-            same("and", &a, &b, equal_by_and, equal_by_and);
+            same::<L>("ge", &a, &b, Lanes::cmp_ge, Lanes::cmp_ge);
+            same::<L>("gt", &a, &b, Lanes::cmp_gt, Lanes::cmp_gt);
+            same::<L>("le", &a, &b, Lanes::cmp_le, Lanes::cmp_le);
+            same::<L>("blend", &a, &b, blend_larger, blend_larger);
+            same::<L>("and", &a, &b, equal_by_and, equal_by_and);
         }
-        same("neg", &a, &a, |x, _| -x, |x, _| -x);
-        same("sqrt", &a, &a, sqrt, sqrt);
-        same("ln", &a, &a, ln, ln);
-        same("exp", &a, &a, exp, exp);
-        let mut m = F32x16::splat(1.0);
-        m *= F32x16::splat(3.0);
-        assert_eq!(m.lane(15), 3.0);
-        let all = Lanes::cmp_ge(F32x16::splat(1.0), F32x16::splat(0.0));
+        same::<L>("neg", &a, &a, |x, _| -x, |x, _| -x);
+        same::<L>("sqrt", &a, &a, sqrt, sqrt);
+        same::<L>("ln", &a, &a, ln, ln);
+        same::<L>("exp", &a, &a, exp, exp);
+        let mut m = L::splat(1.0);
+        m *= L::splat(3.0);
+        assert_eq!(m.lane(L::N - 1), 3.0);
+        let all = Lanes::cmp_ge(L::splat(1.0), L::splat(0.0));
         assert!(all.all());
-        let one_off = F32x16::from_fn(|i| if i == 9 { -1.0 } else { 1.0 });
-        assert!(!Lanes::cmp_ge(one_off, F32x16::splat(0.0)).all());
+        let one_off = L::from_fn(|i| if i == L::N - 2 { -1.0 } else { 1.0 });
+        assert!(!Lanes::cmp_ge(one_off, L::splat(0.0)).all());
+        // The transpose: lane i of x, y and z from point i.
+        let points: Vec<[f32; 4]> = (0..L::N)
+            .map(|i| [i as f32, 10.0 + i as f32, -(i as f32), 9.0])
+            .collect();
+        let [x, y, z] = L::from_points(&points);
+        for (i, p) in points.iter().enumerate() {
+            assert_eq!(
+                [x.lane(i), y.lane(i), z.lane(i)],
+                [p[0], p[1], p[2]],
+                "point {i}"
+            );
+        }
+    }
+
+    #[test]
+    fn sixteen_lanes_compute_what_eight_do() {
+        let found = is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq");
+        if cpu_has(found, "the 16-lane path (AVX-512F and DQ)") {
+            computes_what_wide_does::<F32x16>();
+        }
+    }
+
+    #[test]
+    fn avx2_lanes_compute_what_the_baseline_does() {
+        let found = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+        if cpu_has(found, "the AVX2 path") {
+            computes_what_wide_does::<F32x8Avx2>();
+        }
     }
 }

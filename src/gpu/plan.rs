@@ -5,6 +5,7 @@
 //! ported, or compiled by another WebGPU implementation.
 
 use super::pipelines::{KernelSpec, PipelineKey};
+pub use super::raster::RenderState;
 use super::texel::{NormalFormat, TexelOutput};
 use super::tuning::DeviceTuning;
 use super::vertex::VertexPoints;
@@ -37,15 +38,6 @@ pub struct PlannedPipeline {
     pub constants: Vec<(&'static str, f64)>,
     /// What it computes, in words.
     pub what: String,
-}
-
-/// A render pipeline's fixed state: vertex buffers as (stride, location), each
-/// attribute a `float32x4`; colour target formats; the depth format.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RenderState {
-    pub vertex_buffers: Vec<(u32, u32)>,
-    pub targets: Vec<&'static str>,
-    pub depth: &'static str,
 }
 
 /// A binding an entry point uses.

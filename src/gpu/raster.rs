@@ -23,17 +23,26 @@ fn normal_format(normals: NormalFormat) -> wgpu::TextureFormat {
     }
 }
 
+/// A render pipeline's fixed state: vertex buffers as (stride, location), each
+/// attribute a `float32x4`; colour target formats; the depth format.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RenderState {
+    pub vertex_buffers: Vec<(u32, u32)>,
+    pub targets: Vec<&'static str>,
+    pub depth: &'static str,
+}
+
 /// The G-buffer pass's vertex buffers (stride, location; each a `float32x4`),
 /// colour targets and depth format, in WebGPU's names, for a listing of the
 /// pipeline (`gpu::plan`); `raster_pipeline` builds them.
-pub(super) fn planned_state(normals: NormalFormat) -> super::plan::RenderState {
+pub(super) fn planned_state(normals: NormalFormat) -> RenderState {
     let name = |f: wgpu::TextureFormat| match f {
         wgpu::TextureFormat::Rgba32Float => "rgba32float",
         wgpu::TextureFormat::Rgba16Float => "rgba16float",
         wgpu::TextureFormat::Depth32Float => "depth32float",
         _ => "unlisted",
     };
-    super::plan::RenderState {
+    RenderState {
         vertex_buffers: vec![(16, 0), (16, 1)],
         targets: vec![name(POSITION_FORMAT), name(normal_format(normals))],
         depth: name(DEPTH_FORMAT),

@@ -93,6 +93,54 @@ fn cpu_simd_agrees_with_reference_on_random_scenes() {
     });
 }
 
+/// The SSE2 baseline, the path a CPU without AVX2 takes, is held to the same
+/// agreement bound (`--simd-lanes sse2` forces it elsewhere).
+#[test]
+fn cpu_simd_baseline_agrees_with_reference_on_random_scenes() {
+    check("cpu-simd sse2", |scene, points| {
+        cpu_simd::evaluate_packed_at(&PackedScene::new(scene), points, cpu_simd::Width::Baseline)
+    });
+}
+
+/// Every cpu-simd path this CPU has gives the same bits over the agreement
+/// scenes, model matrices, gammas and the scalar fallback included: they take
+/// the same operations in the same order (src/eval/cpu_simd.rs), none fused.
+#[test]
+fn every_cpu_simd_path_gives_the_same_bits() {
+    use cpu_simd::Width;
+    let widths = Width::available();
+    for w in [Width::Lanes16, Width::Lanes8] {
+        if !widths.contains(&w) {
+            crate::common::skip::skip(
+                "every_cpu_simd_path_gives_the_same_bits",
+                &format!("this CPU lacks {}", w.name()),
+            );
+        }
+    }
+    let mut compared = 0;
+    for (seed, (scene, points)) in scenes().iter().enumerate() {
+        let packed = PackedScene::new(scene);
+        let base = cpu_simd::evaluate_packed_at(&packed, points, Width::Baseline);
+        for &w in &widths {
+            let got = cpu_simd::evaluate_packed_at(&packed, points, w);
+            for (i, (a, b)) in got.iter().zip(&base).enumerate() {
+                assert_eq!(
+                    a.map(f32::to_bits),
+                    b.map(f32::to_bits),
+                    "scene {seed}, point {i}: {} against {}",
+                    w.name(),
+                    Width::Baseline.name()
+                );
+            }
+            compared += got.len();
+        }
+    }
+    assert!(
+        compared >= 3 * SCENES as usize * POINTS_PER_SCENE / 2,
+        "{compared}"
+    );
+}
+
 #[test]
 fn gpu_agrees_with_reference_on_random_scenes() {
     let Some(gpu) = gpu("gpu_agrees_with_reference_on_random_scenes") else {

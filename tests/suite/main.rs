@@ -23,7 +23,6 @@ mod paths;
 mod pictures;
 mod presets;
 mod shaders;
-mod simd_baseline;
 mod specialize;
 mod texel;
 mod webgpu;
