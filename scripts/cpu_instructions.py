@@ -6,7 +6,7 @@ do not. For each light kind this builds two scenes from the base scene, one and
 eight lights of that kind (its first light of the kind, shifted as the main
 job's per-kind scenes are), runs `lightbench bench --backend B` on each under
 `valgrind --tool=callgrind`, counting only inside the shading function
-(cpu-simd: `shade_tile`; cpu: `shade_point*`, with everything they call), and
+(cpu-simd: its tile jobs, `tile_job_*`, which inline `shade_tile` and the batches' loads and stores; cpu: `shade_point*`, with everything they call), and
 reports (eight - one) / 7 per vertex: the marginal instructions of a light, and
 directional over point. An instruction is not a cycle (a square root or a
 division costs many), so the ratio bounds the timed one from above where the
@@ -23,7 +23,7 @@ import argparse, copy, json, os, re, subprocess, sys, tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-FUNCTIONS = {"cpu-simd": "*shade_tile*", "cpu": "*shade_point*"}
+FUNCTIONS = {"cpu-simd": "*tile_job*", "cpu": "*shade_point*"}
 KINDS = ("directional", "point", "spot")
 
 

@@ -40,6 +40,7 @@ struct V<F> {
 }
 
 impl<F: Lanes> V<F> {
+    #[inline(always)]
     fn splat(v: [f32; 4]) -> V<F> {
         V {
             x: F::splat(v[0]),
@@ -48,6 +49,7 @@ impl<F: Lanes> V<F> {
         }
     }
 
+    #[inline(always)]
     fn sub(self, o: V<F>) -> V<F> {
         V {
             x: self.x - o.x,
@@ -56,6 +58,7 @@ impl<F: Lanes> V<F> {
         }
     }
 
+    #[inline(always)]
     fn add(self, o: V<F>) -> V<F> {
         V {
             x: self.x + o.x,
@@ -64,6 +67,7 @@ impl<F: Lanes> V<F> {
         }
     }
 
+    #[inline(always)]
     fn scale(self, s: F) -> V<F> {
         V {
             x: self.x * s,
@@ -72,6 +76,7 @@ impl<F: Lanes> V<F> {
         }
     }
 
+    #[inline(always)]
     fn mul(self, o: V<F>) -> V<F> {
         V {
             x: self.x * o.x,
@@ -81,10 +86,12 @@ impl<F: Lanes> V<F> {
     }
 
     /// x·x + y·y + z·z in that order, as glam's `dot`.
+    #[inline(always)]
     fn dot(self, o: V<F>) -> F {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
+    #[inline(always)]
     fn lane(self, i: usize) -> Vec3 {
         Vec3::new(self.x.lane(i), self.y.lane(i), self.z.lane(i))
     }
@@ -190,7 +197,7 @@ fn power<F: Lanes>(x: F, n: u32) -> F {
 /// `cpu::attenuation`, the near/far choice per lane.
 #[inline(always)]
 fn attenuation<F: Lanes>(k: [f32; 4], orders: [u32; 2], d: F, r: F) -> F {
-    let [k0, k1, k2] = [k[0], k[1], k[2]].map(F::splat);
+    let (k0, k1, k2) = (F::splat(k[0]), F::splat(k[1]), F::splat(k[2]));
     let near = match orders[0] {
         0 => k0 + d * (k1 + k2 * d),
         1 => k1 + d * k2,
@@ -219,6 +226,7 @@ fn windowed_attenuation<F: Lanes>(k: [f32; 4], d: F, r: F) -> F {
     w * f.min(F::splat(k[2]))
 }
 
+#[derive(Clone, Copy)]
 struct Frame<F> {
     n: V<F>,
     v: V<F>,
@@ -308,22 +316,25 @@ fn plain_incidence<F: Lanes, const ATTENUATION: bool>(light: &LightData, w: V<F>
     (w.scale(inv_d), att)
 }
 
+/// The cone's edge ramp, clamped to [0, 1].
+#[inline(always)]
+fn cone_edge<F: Lanes>(light: &LightData, cos_t: F) -> F {
+    ((cos_t - F::splat(light.cone[0])) * F::splat(light.cone[1]))
+        .at_least(0.0)
+        .at_most(1.0)
+}
+
 #[inline(always)]
 fn spot_factor<F: Lanes>(light: &LightData, cos_t: F) -> F {
     let co = F::splat(light.cone[0]);
-    let edge = || {
-        ((cos_t - co) * F::splat(light.cone[1]))
-            .at_least(0.0)
-            .at_most(1.0)
-    };
     let mut f = match light.kind[1] {
         CONE_SMOOTH => {
-            let t = edge();
+            let t = cone_edge(light, cos_t);
             t * t * (F::splat(3.0) - F::splat(2.0) * t)
         }
-        CONE_LINEAR => edge(),
+        CONE_LINEAR => cone_edge(light, cos_t),
         CONE_SQUARED => {
-            let t = edge();
+            let t = cone_edge(light, cos_t);
             t * t
         }
         _ => cos_t.cmp_ge(co).blend(F::splat(1.0), F::splat(0.0)),
@@ -363,26 +374,38 @@ fn gamma<F: Lanes>(s: &SceneParams, linear: F) -> F {
 /// batch's whole: in two passes it holds several batches' halves
 /// (docs/measurements.md). Each batch gets the same operations in the same
 /// order, so the same bits.
+///
+/// The passes are a trait's methods, not closures: a closure is a function of
+/// its own, compiled without the `#[target_feature]` of the tile job it runs
+/// in, so its lane operations would be calls (12× slower, measured); trait
+/// methods marked `#[inline(always)]` are compiled into the job.
 #[inline(always)]
-fn in_two_passes<F: Lanes, T: Copy>(
+fn in_two_passes<F: Lanes, L: TwoPass<F>>(
     color: &mut [V<F>],
     frames: &[Frame<F>],
     p: &[V<F>],
-    first: impl Fn(&Frame<F>, V<F>) -> T,
-    second: impl Fn(&Frame<F>, V<F>, T, V<F>) -> V<F>,
+    light: &L,
 ) {
     // Left unset, since setting it cost a memset a light (about an instruction
     // a vertex-light, callgrind).
-    let mut firsts = [const { MaybeUninit::<T>::uninit() }; TILE_BATCHES];
+    let mut firsts = [const { MaybeUninit::<L::First>::uninit() }; TILE_BATCHES];
     for ((r, f), &p) in firsts.iter_mut().zip(frames).zip(p) {
-        r.write(first(f, p));
+        r.write(light.first(f, p));
     }
     for (((c, f), &p), r) in color.iter_mut().zip(frames).zip(p).zip(&firsts) {
         // SAFETY: this zip is no longer than the last loop's (it adds `color`),
         // which wrote `r`.
         let r = unsafe { r.assume_init() };
-        *c = second(f, p, r, *c);
+        *c = light.second(f, p, r, *c);
     }
+}
+
+/// A light's two passes over a batch (`in_two_passes`).
+trait TwoPass<F: Lanes> {
+    type First: Copy;
+    fn first(&self, f: &Frame<F>, p: V<F>) -> Self::First;
+    /// The batch's color `c` with the light's contribution added.
+    fn second(&self, f: &Frame<F>, p: V<F>, first: Self::First, c: V<F>) -> V<F>;
 }
 
 /// Batches shaded together: each light is applied to every batch of a tile before
@@ -432,13 +455,16 @@ fn shade_tile<
 /// Each batch's unit normal and view vector; a partial tile repeats its last batch.
 #[inline(always)]
 fn tile_frames<F: Lanes>(s: &SceneParams, p: &[V<F>], n_raw: &[V<F>]) -> [Frame<F>; TILE_BATCHES] {
-    std::array::from_fn(|b| {
+    let zero = V::splat([0.0; 4]);
+    let mut frames = [Frame { n: zero, v: zero }; TILE_BATCHES];
+    for (b, frame) in frames.iter_mut().enumerate() {
         let (p, n) = (p[b.min(p.len() - 1)], n_raw[b.min(p.len() - 1)]);
-        Frame {
+        *frame = Frame {
             n: safe_normalize(n),
             v: safe_normalize(V::splat(s.camera).sub(p)),
-        }
-    })
+        };
+    }
+    frames
 }
 
 /// The directional lights into `color`, two at a time: a pair's passes load the
@@ -452,30 +478,65 @@ fn directional_tile<F: Lanes, const SPECULAR: bool, const BLINN: bool, const POW
     p: &[V<F>],
     color: &mut [V<F>],
 ) {
-    let splat_light = |light: &LightData| (V::splat(light.direction), V::splat(light.radiance));
-    let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
-    let contribution =
-        |radiance: V<F>, (ndl, x)| radiance.mul(response_from::<F, SPECULAR, POWER>(s, ndl, x));
+    let splat_light = |light: &LightData| Directional::<F, SPECULAR, BLINN, POWER> {
+        s,
+        l: V::splat(light.direction),
+        radiance: V::splat(light.radiance),
+    };
     let mut pairs = lights.chunks_exact(2);
     for pair in &mut pairs {
-        let ((la, ra), (lb, rb)) = (splat_light(&pair[0]), splat_light(&pair[1]));
-        in_two_passes(
-            color,
-            frames,
-            p,
-            |f, _| (bases(f, la), bases(f, lb)),
-            |_, _, (a, b), c| c.add(contribution(ra, a)).add(contribution(rb, b)),
-        );
+        let two = (splat_light(&pair[0]), splat_light(&pair[1]));
+        in_two_passes(color, frames, p, &two);
     }
     for light in pairs.remainder() {
-        let (l, radiance) = splat_light(light);
-        in_two_passes(
-            color,
-            frames,
-            p,
-            |f, _| bases(f, l),
-            |_, _, r, c| c.add(contribution(radiance, r)),
-        );
+        in_two_passes(color, frames, p, &splat_light(light));
+    }
+}
+
+/// A directional light, its direction and radiance splatted.
+struct Directional<'a, F, const SPECULAR: bool, const BLINN: bool, const POWER: u32> {
+    s: &'a SceneParams,
+    l: V<F>,
+    radiance: V<F>,
+}
+
+impl<F: Lanes, const S: bool, const B: bool, const P: u32> Directional<'_, F, S, B, P> {
+    #[inline(always)]
+    fn contribution(&self, (ndl, x): (F, F)) -> V<F> {
+        self.radiance.mul(response_from::<F, S, P>(self.s, ndl, x))
+    }
+}
+
+impl<F: Lanes, const S: bool, const B: bool, const P: u32> TwoPass<F>
+    for Directional<'_, F, S, B, P>
+{
+    type First = (F, F);
+
+    #[inline(always)]
+    fn first(&self, f: &Frame<F>, _: V<F>) -> (F, F) {
+        response_bases::<F, S, B>(f, self.l)
+    }
+
+    #[inline(always)]
+    fn second(&self, _: &Frame<F>, _: V<F>, r: (F, F), c: V<F>) -> V<F> {
+        c.add(self.contribution(r))
+    }
+}
+
+/// Two directional lights in one pair of passes, added in order.
+impl<F: Lanes, const S: bool, const B: bool, const P: u32> TwoPass<F>
+    for (Directional<'_, F, S, B, P>, Directional<'_, F, S, B, P>)
+{
+    type First = ((F, F), (F, F));
+
+    #[inline(always)]
+    fn first(&self, f: &Frame<F>, p: V<F>) -> Self::First {
+        (self.0.first(f, p), self.1.first(f, p))
+    }
+
+    #[inline(always)]
+    fn second(&self, _: &Frame<F>, _: V<F>, (a, b): Self::First, c: V<F>) -> V<F> {
+        c.add(self.0.contribution(a)).add(self.1.contribution(b))
     }
 }
 
@@ -495,18 +556,47 @@ fn positioned_tile<
     p: &[V<F>],
     color: &mut [V<F>],
 ) {
-    let bases = |f: &Frame<F>, l: V<F>| response_bases::<F, SPECULAR, BLINN>(f, l);
-    let scalar = |light: &LightData, spot: bool, p: V<F>, f: &Frame<F>| {
-        if SPECULAR && BLINN {
-            scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_BLINN>(s, light, spot, p, f)
-        } else {
-            // Without specular the model is unused: one instantiation serves both.
-            scalar_lanes::<F, SPECULAR, ATTENUATION, SPECULAR_PHONG>(s, light, spot, p, f)
+    for light in points {
+        let light = Positioned::<F, SPECULAR, ATTENUATION, BLINN, POWER, false>::new(s, light);
+        in_two_passes(color, frames, p, &light);
+    }
+    for light in spots {
+        let light = Positioned::<F, SPECULAR, ATTENUATION, BLINN, POWER, true>::new(s, light);
+        in_two_passes(color, frames, p, &light);
+    }
+}
+
+/// A point (`SPOT` false) or spot light over a tile's batches.
+struct Positioned<
+    'a,
+    F,
+    const S: bool,
+    const A: bool,
+    const B: bool,
+    const P: u32,
+    const SPOT: bool,
+> {
+    s: &'a SceneParams,
+    light: &'a LightData,
+    radiance: V<F>,
+}
+
+impl<'a, F: Lanes, const S: bool, const A: bool, const B: bool, const P: u32, const SPOT: bool>
+    Positioned<'a, F, S, A, B, P, SPOT>
+{
+    #[inline(always)]
+    fn new(s: &'a SceneParams, light: &'a LightData) -> Self {
+        Positioned {
+            s,
+            light,
+            radiance: V::splat(light.radiance),
         }
-    };
-    // f (attenuation times a spot's cone factor) of the light vector `l` at lanes' points.
-    let cone = |light: &LightData, spot: bool, l: V<F>, att: F| {
-        if !spot {
+    }
+
+    /// f: the attenuation, times a spot's cone factor, of the light vector `l`.
+    #[inline(always)]
+    fn cone(&self, l: V<F>, att: F) -> F {
+        if !SPOT {
             return att;
         }
         let neg = V {
@@ -514,55 +604,64 @@ fn positioned_tile<
             y: -l.y,
             z: -l.z,
         };
-        att * spot_factor(light, neg.dot(V::splat(light.direction)))
-    };
-    // f · radiance · the response from a first pass's f and response bases.
-    // Where the first pass found a lane out of range, that lane takes the scalar
-    // functions and every other lane the vector formulas, so that no lane's
-    // color depends on which points share its batch: every path, of whatever
-    // width, then gives the same bits.
-    let attenuated_response =
-        |light: &LightData, spot: bool, f: &Frame<F>, p: V<F>, first: Option<(F, (F, F))>| {
-            let radiance = V::splat(light.radiance);
-            if let Some((fs, (ndl, x))) = first {
-                return attenuated(fs, radiance, response_from::<F, SPECULAR, POWER>(s, ndl, x));
-            }
-            let w = V::splat(light.position).sub(p);
-            let (l, att) = plain_incidence::<F, ATTENUATION>(light, w);
-            let (ndl, x) = bases(f, l);
-            let response = response_from::<F, SPECULAR, POWER>(s, ndl, x);
-            let vector = attenuated(cone(light, spot, l, att), radiance, response);
-            let lanes = scalar(light, spot, p, f);
-            let in_range = safe_range_mask(w.dot(w));
-            V {
-                x: in_range.blend(vector.x, lanes.x),
-                y: in_range.blend(vector.y, lanes.y),
-                z: in_range.blend(vector.z, lanes.z),
-            }
-        };
-    for light in points {
-        in_two_passes(
-            color,
-            frames,
-            p,
-            |f, p| {
-                let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
-                Some((att, bases(f, l)))
-            },
-            |f, p, r, c| c.add(attenuated_response(light, false, f, p, r)),
-        );
+        att * spot_factor(self.light, neg.dot(V::splat(self.light.direction)))
     }
-    for light in spots {
-        in_two_passes(
-            color,
-            frames,
-            p,
-            |f, p| {
-                let (l, att) = incidence::<F, ATTENUATION>(light, p)?;
-                Some((cone(light, true, l, att), bases(f, l)))
-            },
-            |f, p, r, c| c.add(attenuated_response(light, true, f, p, r)),
-        );
+
+    /// The light at a batch through the scalar functions, lane by lane.
+    #[inline(always)]
+    fn scalar(&self, p: V<F>, f: &Frame<F>) -> V<F> {
+        if S && B {
+            scalar_lanes::<F, S, A, SPECULAR_BLINN>(self.s, self.light, SPOT, p, f)
+        } else {
+            // Without specular the model is unused: one instantiation serves both.
+            scalar_lanes::<F, S, A, SPECULAR_PHONG>(self.s, self.light, SPOT, p, f)
+        }
+    }
+
+    /// A batch with a lane out of the safe range: that lane through the scalar
+    /// functions, every other lane the vector formulas, so that no lane's color
+    /// depends on which points share its batch (every path, of whatever width,
+    /// then gives the same bits).
+    #[cold]
+    #[inline(never)]
+    fn mixed(&self, f: &Frame<F>, p: V<F>) -> V<F> {
+        let w = V::splat(self.light.position).sub(p);
+        let (l, att) = plain_incidence::<F, A>(self.light, w);
+        let (ndl, x) = response_bases::<F, S, B>(f, l);
+        let response = response_from::<F, S, P>(self.s, ndl, x);
+        let vector = attenuated(self.cone(l, att), self.radiance, response);
+        let lanes = self.scalar(p, f);
+        let in_range = safe_range_mask(w.dot(w));
+        V {
+            x: in_range.blend(vector.x, lanes.x),
+            y: in_range.blend(vector.y, lanes.y),
+            z: in_range.blend(vector.z, lanes.z),
+        }
+    }
+}
+
+impl<F: Lanes, const S: bool, const A: bool, const B: bool, const P: u32, const SPOT: bool>
+    TwoPass<F> for Positioned<'_, F, S, A, B, P, SPOT>
+{
+    /// f and the response bases, or `None` where a lane is out of the safe range.
+    type First = Option<(F, (F, F))>;
+
+    #[inline(always)]
+    fn first(&self, f: &Frame<F>, p: V<F>) -> Self::First {
+        let (l, att) = incidence::<F, A>(self.light, p)?;
+        Some((self.cone(l, att), response_bases::<F, S, B>(f, l)))
+    }
+
+    #[inline(always)]
+    fn second(&self, f: &Frame<F>, p: V<F>, first: Self::First, c: V<F>) -> V<F> {
+        let Some((fs, (ndl, x))) = first else {
+            return c.add(self.mixed(f, p));
+        };
+        c.add(attenuated(
+            fs,
+            self.radiance,
+            response_from::<F, S, P>(self.s, ndl, x),
+        ))
     }
 }
 
@@ -665,10 +764,12 @@ fn tile_job<F: Lanes, const S: bool, const A: bool, const B: bool, const P: u32>
 ) {
     let lanes = F::N;
     let batches = dst.len().div_ceil(lanes);
-    let mut p: [V<F>; TILE_BATCHES] =
-        std::array::from_fn(|b| load_batch(&points.positions, start + b * lanes));
-    let mut n: [V<F>; TILE_BATCHES] =
-        std::array::from_fn(|b| load_batch(&points.normals, start + b * lanes));
+    let zero = V::splat([0.0; 4]);
+    let (mut p, mut n) = ([zero; TILE_BATCHES], [zero; TILE_BATCHES]);
+    for b in 0..TILE_BATCHES {
+        p[b] = load_batch(&points.positions, start + b * lanes);
+        n[b] = load_batch(&points.normals, start + b * lanes);
+    }
     if scene.features.model_matrix {
         let s = &scene.params;
         for (p, n) in p.iter_mut().zip(n.iter_mut()) {

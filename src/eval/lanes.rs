@@ -377,12 +377,14 @@ mod avx512 {
 
         #[inline(always)]
         fn ln(self) -> Self {
-            F32x16::from_halves(self.halves().map(f32x8::ln))
+            let [a, b] = self.halves();
+            F32x16::from_halves([a.ln(), b.ln()])
         }
 
         #[inline(always)]
         fn exp(self) -> Self {
-            F32x16::from_halves(self.halves().map(f32x8::exp))
+            let [a, b] = self.halves();
+            F32x16::from_halves([a.exp(), b.exp()])
         }
 
         /// Two halves by the AVX transpose (AVX-512F implies AVX).
@@ -392,9 +394,15 @@ mod avx512 {
             let (lo, hi) = points.split_at(8);
             let (lo, hi) = (F32x8Avx2::from_points(lo), F32x8Avx2::from_points(hi));
             // SAFETY: two 32-byte vectors of f32 lanes are one 64-byte vector.
-            [0, 1, 2].map(|c| {
-                F32x16(unsafe { std::mem::transmute::<[F32x8Avx2; 2], __m512>([lo[c], hi[c]]) })
-            })
+            // Written out: a closure would be compiled without AVX-512.
+            let [x, y, z] = [[lo[0], hi[0]], [lo[1], hi[1]], [lo[2], hi[2]]];
+            unsafe {
+                [
+                    F32x16(std::mem::transmute::<[F32x8Avx2; 2], __m512>(x)),
+                    F32x16(std::mem::transmute::<[F32x8Avx2; 2], __m512>(y)),
+                    F32x16(std::mem::transmute::<[F32x8Avx2; 2], __m512>(z)),
+                ]
+            }
         }
     }
 }
@@ -583,14 +591,20 @@ mod avx2 {
         #[inline(always)]
         fn from_points(points: &[[f32; 4]]) -> [Self; 3] {
             let p: &[[f32; 4]; 8] = points.try_into().expect("eight points");
-            // SAFETY: AVX, and every load reads one whole [f32; 4] of `p`.
+            // SAFETY: AVX, and every load reads one whole [f32; 4] of `p`. Written
+            // out, without closures: a closure is compiled without the AVX of the
+            // tile job it runs in.
             unsafe {
-                let row = |i: usize| _mm_loadu_ps(p[i].as_ptr());
                 // Point i in the low half, point i + 4 in the high half.
-                let pair = |i: usize| {
-                    _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(row(i)), row(i + 4))
-                };
-                let (r0, r1, r2, r3) = (pair(0), pair(1), pair(2), pair(3));
+                macro_rules! pair {
+                    ($i:expr) => {
+                        _mm256_insertf128_ps::<1>(
+                            _mm256_castps128_ps256(_mm_loadu_ps(p[$i].as_ptr())),
+                            _mm_loadu_ps(p[$i + 4].as_ptr()),
+                        )
+                    };
+                }
+                let (r0, r1, r2, r3) = (pair!(0), pair!(1), pair!(2), pair!(3));
                 // Per half: x0 x1 y0 y1 | x2 x3 y2 y3 | z0 z1 w0 w1 | z2 z3 w2 w3.
                 let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpacklo_ps(r2, r3));
                 let (t2, t3) = (_mm256_unpackhi_ps(r0, r1), _mm256_unpackhi_ps(r2, r3));

@@ -278,6 +278,7 @@ pub fn report_json(r: &MainJobReport) -> Value {
         "device": r.device,
         "device_limits": r.device_limits,
         "cpu_threads": r.cpu_threads,
+        "simd_path": r.simd_path,
         "vertices": r.options.vertices,
         "lights_per_kind": r.options.lights_per_kind,
         "runs": r.options.runs,

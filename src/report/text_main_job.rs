@@ -220,8 +220,8 @@ fn header(job: &MainJobReport, f: &mut fmt::Formatter<'_>) -> fmt::Result {
     let lp = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset".into());
     writeln!(
         f,
-        "cpu: f32, {} rayon threads; LP_NUM_THREADS={lp} (lavapipe's thread count)",
-        job.cpu_threads
+        "cpu: f32, {} rayon threads, cpu-simd {}; LP_NUM_THREADS={lp} (lavapipe's thread count)",
+        job.cpu_threads, job.simd_path
     )?;
     writeln!(f)?;
     Ok(())

@@ -156,6 +156,8 @@ pub struct MainJobReport {
     /// The gpu's limits that shape the kernels, and whether it has timestamps.
     pub device_limits: Option<String>,
     pub cpu_threads: usize,
+    /// The path cpu-simd took (`cpu_simd::Width::name`).
+    pub simd_path: &'static str,
     /// The largest CPU cache (level, bytes), as sysfs reports it.
     pub last_level_cache: Option<(u32, u64)>,
     pub vertex_uber: DomainCosts,
@@ -655,6 +657,7 @@ pub fn run_main_job(gpu: Option<&Gpu>, options: &MainJobOptions) -> Result<MainJ
         device: gpu.map(|g| describe_adapter(g.adapter_info())),
         device_limits: gpu.map(crate::gpu::describe_limits),
         cpu_threads: rayon::current_num_threads(),
+        simd_path: crate::eval::cpu_simd::Width::widest().name(),
         last_level_cache: crate::study::machine::last_level_cache(),
         vertex_uber: tables.uber,
         vertex: tables.specialized,
