@@ -7,6 +7,7 @@ mod compare;
 mod diff;
 mod eval;
 mod input;
+mod kernels;
 mod main_job;
 mod reliability;
 mod render;
