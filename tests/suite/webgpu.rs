@@ -38,33 +38,44 @@ fn dawn_environment() -> Result<(PathBuf, PathBuf), String> {
     Ok((icd, lib))
 }
 
+/// `lightbench kernels EXTRA --out DIR/kernels`, run in the checkout.
+fn kernels(dir: &Path, extra: &[&str]) -> PathBuf {
+    let out = dir.join("kernels");
+    let written = Command::new(env!("CARGO_BIN_EXE_lightbench"))
+        .arg("kernels")
+        .args(extra)
+        .arg("--out")
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&written.stderr);
+    assert!(written.status.success(), "{err}");
+    out
+}
+
+/// The Dawn script on a kernels folder, on Mesa 25's lavapipe.
+fn dawn(out: &Path, (icd, lib): &(PathBuf, PathBuf)) -> std::process::Output {
+    Command::new("node")
+        .arg(root().join("tests/webgpu/create_pipelines.mjs"))
+        .arg(out)
+        .env("VK_ICD_FILENAMES", icd)
+        .env("LD_LIBRARY_PATH", lib)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn every_pipeline_of_lightbench_kernels_creates_under_dawn() {
-    let (icd, lib) = match dawn_environment() {
+    let driver = match dawn_environment() {
         Ok(found) => found,
         Err(why) => return skip("Dawn (WebGPU in Node) on Mesa 25", &why),
     };
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("kernels");
-    let written = Command::new(env!("CARGO_BIN_EXE_lightbench"))
-        .args(["kernels", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        written.status.success(),
-        "{}",
-        String::from_utf8_lossy(&written.stderr)
-    );
+    let out = kernels(dir.path(), &[]);
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
-    let ran = Command::new("node")
-        .arg(root().join("tests/webgpu/create_pipelines.mjs"))
-        .arg(&out)
-        .env("VK_ICD_FILENAMES", &icd)
-        .env("LD_LIBRARY_PATH", &lib)
-        .output()
-        .unwrap();
+    let ran = dawn(&out, &driver);
     let stdout = String::from_utf8_lossy(&ran.stdout);
     let line = stdout.lines().rev().find(|l| l.starts_with('{'));
     let summary: serde_json::Value = line
@@ -100,23 +111,12 @@ fn every_pipeline_of_lightbench_kernels_creates_under_dawn() {
 fn dawn_refuses_a_planted_literal_that_naga_accepts() {
     // The test above can fail: Tint refuses the decimal f32 maximum that naga
     // reads, the literal lighting.wgsl once had.
-    let (icd, lib) = match dawn_environment() {
+    let driver = match dawn_environment() {
         Ok(found) => found,
         Err(why) => return skip("Dawn (WebGPU in Node) on Mesa 25", &why),
     };
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("kernels");
-    let written = Command::new(env!("CARGO_BIN_EXE_lightbench"))
-        .args(["kernels", "--scene", "scenes/ff_peer.json", "--out"])
-        .arg(&out)
-        .current_dir(root())
-        .output()
-        .unwrap();
-    assert!(
-        written.status.success(),
-        "{}",
-        String::from_utf8_lossy(&written.stderr)
-    );
+    let out = kernels(dir.path(), &["--scene", "scenes/ff_peer.json"]);
     let path = out.join("manifest.json");
     let mut manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
@@ -135,13 +135,7 @@ fn dawn_refuses_a_planted_literal_that_naga_accepts() {
     let text = std::fs::read_to_string(&module).unwrap();
     assert!(text.contains("0x1.fffffep+127f"));
     std::fs::write(&module, text.replace("0x1.fffffep+127f", "3.4028235e38")).unwrap();
-    let ran = Command::new("node")
-        .arg(root().join("tests/webgpu/create_pipelines.mjs"))
-        .arg(&out)
-        .env("VK_ICD_FILENAMES", &icd)
-        .env("LD_LIBRARY_PATH", &lib)
-        .output()
-        .unwrap();
+    let ran = dawn(&out, &driver);
     let stdout = String::from_utf8_lossy(&ran.stdout);
     assert_eq!(ran.status.code(), Some(1), "{stdout}");
     assert!(
