@@ -10,13 +10,10 @@ timed runs differs by two dispatches, so (Ir(3) − Ir(1)) / 2 / (vertices × 8)
 one dispatch's instructions per vertex-light, the per-vertex work (loads, stores)
 spread over the 8 lights; compile, upload and checks cancel out.
 
-Valgrind has no AVX-512, so the binary must be built without it (the repository
-builds for the native CPU), in its own target directory:
-
-    CARGO_TARGET_DIR=/tmp/tgt_v3 RUSTFLAGS="-C target-cpu=x86-64-v3" cargo build --release
-
-and llvmpipe then generates AVX2 code: the counts describe that code, not the
-AVX-512 code a native run gets. Each measurement takes about a minute.
+Valgrind has no AVX-512: under it the default build (`cargo build --release`)
+takes cpu-simd's AVX2 path, and llvmpipe generates AVX2 code, so the counts
+describe that code, not the AVX-512 code a native run gets. Each measurement
+takes about a minute.
 
 Usage: scripts/instr_count.py BINARY[,BINARY...] [--mesa25 DIR] [-- bench args]
 Mesa 25 is measured too when --mesa25 names the unpacked driver (docs/measurements.md).

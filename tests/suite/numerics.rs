@@ -299,7 +299,7 @@ fn every_variant_stays_within_its_bounds_on_random_scenes_without_nan() {
             let v = Variant::new(Kernel::Specialized, n);
             let mut backends = vec![("cpu", cpu::evaluate_packed(&packed, &points, v))];
             if n == Numerics::Precise {
-                // Every lane width this build has (8, and 16 with AVX-512).
+                // Every cpu-simd path this CPU has (16 lanes, 8, the SSE2 baseline).
                 use lightbench::eval::cpu_simd::{evaluate_packed_at, Width};
                 for w in Width::available() {
                     backends.push((w.name(), evaluate_packed_at(&packed, &points, w)));
